@@ -1,0 +1,351 @@
+//! Guaranteed accuracy (MATH.md 4): for a plan (nominal or actual directions) and a bounded
+//! error budget, the best error each parameter's linear estimate can guarantee, the weights l
+//! that attain it (MATH.md (4.1), (4.2)) and the dual certificate (the worst-case parameter
+//! vector). The same LP gives the minimax estimator.
+//!
+//! min Σ_s δ̄_s |l_s| + Σ_k w̄_k |g_kᵀ l|  s.t.  H_Jᵀ l = e_j, over the identified columns J.
+//!
+//! Entry points: [`Budget`], [`plan_bounds`], [`PlanBounds`], [`minimax_rows`].
+
+use crate::error::{Error, Result};
+use crate::linalg::DenseMatrix;
+use crate::lp::{LinearProgram, LpStatus};
+use crate::param::{PARAM_COUNT, Param};
+use crate::plan::{Plan, regressor_matrix};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+/// Weights below this fraction of the largest weight are set to exactly zero.
+pub const WEIGHT_THRESHOLD: f64 = 1e-7;
+
+/// How the noise of the norm measurement is bounded, in units of g'.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", content = "value", rename_all = "kebab-case")]
+pub enum NoiseBound {
+    /// One bound δ̄ on the noise of z in every position.
+    Scalar(f64),
+    /// A bound δ̄ on each accelerometer's noise: position s gets δ̄ ‖n_s‖₁ (MATH.md 2.2).
+    PerAxis(f64),
+    /// A bound per position on the noise of z.
+    PerPosition(Vec<f64>),
+}
+
+/// A systematic error column g with amplitude bound w̄: ξ = δ + g w, |w| ≤ w̄ (MATH.md 4.2).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Systematic {
+    /// What it is, for reports.
+    pub name: String,
+    /// The column g (one entry per position).
+    pub column: Vec<f64>,
+    /// The bound w̄ ≥ 0.
+    pub bound: f64,
+}
+
+/// An error budget for the bound computation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Budget {
+    /// The noise bound.
+    pub noise: NoiseBound,
+    /// Bound ε̄_g on the relative error of g', |g' − g|/g' (MATH.md 4.2, column 1).
+    pub g_error: f64,
+    /// Further systematic columns.
+    #[serde(default)]
+    pub systematic: Vec<Systematic>,
+}
+
+impl Budget {
+    /// Per-axis noise δ̄ and no other error.
+    pub fn per_axis(noise: f64) -> Budget {
+        Budget {
+            noise: NoiseBound::PerAxis(noise),
+            g_error: 0.0,
+            systematic: Vec::new(),
+        }
+    }
+
+    /// One noise bound δ̄ on z in every position.
+    pub fn scalar(noise: f64) -> Budget {
+        Budget {
+            noise: NoiseBound::Scalar(noise),
+            g_error: 0.0,
+            systematic: Vec::new(),
+        }
+    }
+
+    /// The per-position weights δ̄_s for the given directions; validates the budget.
+    pub fn position_weights(&self, directions: &[Vector3<f64>]) -> Result<Vec<f64>> {
+        let bad = |option: &str, reason: String| Error::InvalidOption {
+            option: option.into(),
+            reason,
+        };
+        let w = match &self.noise {
+            NoiseBound::Scalar(d) | NoiseBound::PerAxis(d) => {
+                if !(d.is_finite() && *d > 0.0) {
+                    return Err(bad(
+                        "noise",
+                        format!("the noise bound must be a positive number (in g'), got {d}"),
+                    ));
+                }
+                match self.noise {
+                    NoiseBound::Scalar(_) => vec![*d; directions.len()],
+                    _ => directions.iter().map(|n| d * n.abs().sum()).collect(),
+                }
+            }
+            NoiseBound::PerPosition(v) => {
+                if v.len() != directions.len() {
+                    return Err(Error::CountMismatch {
+                        what: "number of per-position noise bounds".into(),
+                        expected: directions.len(),
+                        found: v.len(),
+                        hint: "give one bound per plan position".into(),
+                    });
+                }
+                if let Some((s, d)) = v
+                    .iter()
+                    .enumerate()
+                    .find(|(_, d)| !(d.is_finite() && **d > 0.0))
+                {
+                    return Err(bad(
+                        "noise",
+                        format!(
+                            "the noise bound of position {} must be a positive number, got {d}",
+                            s + 1
+                        ),
+                    ));
+                }
+                v.clone()
+            }
+        };
+        if !(self.g_error.is_finite() && self.g_error >= 0.0) {
+            return Err(bad(
+                "g_error",
+                format!("must be a number ≥ 0, got {}", self.g_error),
+            ));
+        }
+        for s in &self.systematic {
+            if s.column.len() != directions.len() || !(s.bound.is_finite() && s.bound >= 0.0) {
+                return Err(bad(
+                    "systematic",
+                    format!(
+                        "column `{}` needs one entry per position and a bound ≥ 0",
+                        s.name
+                    ),
+                ));
+            }
+        }
+        Ok(w)
+    }
+}
+
+/// The guaranteed error of one parameter.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ParamBound {
+    /// The parameter.
+    pub param: Param,
+    /// The guaranteed error of q_j (units of g' for biases, dimensionless otherwise);
+    /// `None` when the plan does not identify it.
+    pub bound: Option<f64>,
+    /// The optimal weights l (one per position; entries below the threshold exactly zero).
+    pub weights: Vec<f64>,
+    /// The dual certificate: a parameter vector (q order) the data cannot tell from zero
+    /// whose j-th component equals the bound (the worst case).
+    pub certificate: Vec<f64>,
+    /// The solver's status.
+    pub status: Option<LpStatus>,
+    /// Interior-point iterations.
+    pub iterations: u32,
+}
+
+/// All bounds of a plan under a budget.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlanBounds {
+    /// The plan's name.
+    pub plan: String,
+    /// The budget assumed.
+    pub budget: Budget,
+    /// One entry per parameter, q order.
+    pub params: Vec<ParamBound>,
+}
+
+/// Half-widths of the guaranteed intervals on what users read.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ReadableBounds {
+    /// Biases, in units of g' (multiply by g' for the reading unit).
+    pub bias_g: [Option<f64>; 3],
+    /// Scale errors (first order: k ≈ y_ii).
+    pub scale_error: [Option<f64>; 3],
+    /// Skew angles in rad (first order: φ ≈ −(x_ij + x_ji)).
+    pub skew_rad: [Option<f64>; 3],
+}
+
+impl PlanBounds {
+    /// The bound of one parameter.
+    pub fn get(&self, p: Param) -> Option<f64> {
+        self.params[p.index()].bound
+    }
+
+    /// Mapped to biases, scale errors and skew angles.
+    pub fn readable(&self) -> ReadableBounds {
+        let b = |i: usize| self.params[i].bound;
+        ReadableBounds {
+            bias_g: [b(0), b(1), b(2)],
+            scale_error: [b(3), b(4), b(5)],
+            skew_rad: [b(6), b(7), b(8)],
+        }
+    }
+
+    /// The guaranteed noise factors: bounds divided by the noise level (for scalar and
+    /// per-axis budgets).
+    pub fn factors(&self) -> Option<[Option<f64>; PARAM_COUNT]> {
+        let d = match self.budget.noise {
+            NoiseBound::Scalar(d) | NoiseBound::PerAxis(d) => d,
+            NoiseBound::PerPosition(_) => return None,
+        };
+        Some(std::array::from_fn(|j| self.params[j].bound.map(|b| b / d)))
+    }
+}
+
+/// Solve the LP (4.2) for parameter j of the identified columns `cols` of H.
+fn solve_one(
+    h_cols: &DenseMatrix,
+    cols: &[usize],
+    j: usize,
+    weights: &[f64],
+    systematic: &[(Vec<f64>, f64)],
+    what: &str,
+) -> Result<(Vec<f64>, Vec<f64>, f64, LpStatus, u32)> {
+    let n = h_cols.rows;
+    let m = systematic.len();
+    // x = [l (n); t (n); u (m)]
+    let mut cost = vec![0.0; 2 * n + m];
+    cost[n..2 * n].copy_from_slice(weights);
+    for (k, (_, w)) in systematic.iter().enumerate() {
+        cost[2 * n + k] = *w;
+    }
+    let mut lp = LinearProgram::new(cost);
+    let jj = cols
+        .iter()
+        .position(|&c| c == j)
+        .expect("j is an identified column (invariant)");
+    for (c, _) in cols.iter().enumerate() {
+        let row: Vec<(usize, f64)> = (0..n)
+            .filter_map(|s| {
+                let v = h_cols.get(s, c);
+                (v != 0.0).then_some((s, v))
+            })
+            .collect();
+        lp.equalities.push((row, if c == jj { 1.0 } else { 0.0 }));
+    }
+    for s in 0..n {
+        lp.inequalities.push((vec![(s, 1.0), (n + s, -1.0)], 0.0));
+        lp.inequalities.push((vec![(s, -1.0), (n + s, -1.0)], 0.0));
+    }
+    for (k, (g, _)) in systematic.iter().enumerate() {
+        let mut plus: Vec<(usize, f64)> = g
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| **v != 0.0)
+            .map(|(s, v)| (s, *v))
+            .collect();
+        let mut minus: Vec<(usize, f64)> = plus.iter().map(|(s, v)| (*s, -v)).collect();
+        plus.push((2 * n + k, -1.0));
+        minus.push((2 * n + k, -1.0));
+        lp.inequalities.push((plus, 0.0));
+        lp.inequalities.push((minus, 0.0));
+    }
+    let sol = lp.solve(what)?;
+    let mut l = sol.x[..n].to_vec();
+    let lmax = l.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    for v in l.iter_mut() {
+        if v.abs() < WEIGHT_THRESHOLD * lmax {
+            *v = 0.0;
+        }
+    }
+    let mut cert = vec![0.0; PARAM_COUNT];
+    for (c, &col) in cols.iter().enumerate() {
+        cert[col] = sol.y_equalities[c];
+    }
+    // The guaranteed error of the thresholded weights, recomputed exactly.
+    let mut value: f64 = l.iter().zip(weights).map(|(a, w)| a.abs() * w).sum();
+    for (g, w) in systematic {
+        value += w * g.iter().zip(&l).map(|(a, b)| a * b).sum::<f64>().abs();
+    }
+    Ok((l, cert, value, sol.status, sol.iterations))
+}
+
+/// The guaranteed errors of every parameter for a plan, at its nominal directions or at the
+/// given actual ones (MATH.md 4.1, 4.2). Parameters the plan does not identify get `None`.
+pub fn plan_bounds(
+    plan: &Plan,
+    directions: Option<&[Vector3<f64>]>,
+    budget: &Budget,
+) -> Result<PlanBounds> {
+    let dirs = directions.unwrap_or(plan.directions());
+    if dirs.len() != plan.len() {
+        return Err(Error::CountMismatch {
+            what: "number of directions".into(),
+            expected: plan.len(),
+            found: dirs.len(),
+            hint: "give one direction per plan position".into(),
+        });
+    }
+    let weights = budget.position_weights(dirs)?;
+    let mut systematic: Vec<(Vec<f64>, f64)> = Vec::new();
+    if budget.g_error > 0.0 {
+        systematic.push((vec![1.0; dirs.len()], budget.g_error));
+    }
+    for s in &budget.systematic {
+        if s.bound > 0.0 {
+            systematic.push((s.column.clone(), s.bound));
+        }
+    }
+    let ident = plan.identifiable();
+    let cols: Vec<usize> = (0..PARAM_COUNT).filter(|&j| ident[j]).collect();
+    let h = regressor_matrix(dirs).select_columns(&cols);
+    let mut params = Vec::with_capacity(PARAM_COUNT);
+    for p in Param::ALL {
+        if !ident[p.index()] {
+            params.push(ParamBound {
+                param: p,
+                bound: None,
+                weights: vec![0.0; dirs.len()],
+                certificate: vec![0.0; PARAM_COUNT],
+                status: None,
+                iterations: 0,
+            });
+            continue;
+        }
+        let what = format!(
+            "the guaranteed error of {} (plan `{}`)",
+            p.name(),
+            plan.name()
+        );
+        let (l, cert, value, status, iterations) =
+            solve_one(&h, &cols, p.index(), &weights, &systematic, &what)?;
+        params.push(ParamBound {
+            param: p,
+            bound: Some(value),
+            weights: l,
+            certificate: cert,
+            status: Some(status),
+            iterations,
+        });
+    }
+    Ok(PlanBounds {
+        plan: plan.name().to_string(),
+        budget: budget.clone(),
+        params,
+    })
+}
+
+/// The rows L (9 × N) of the minimax estimator for the actual directions: the LP weights
+/// under per-axis noise (MATH.md 4.1). Rows of unidentified parameters are zero.
+pub fn minimax_rows(plan: &Plan, directions: &[Vector3<f64>]) -> Result<DenseMatrix> {
+    let b = plan_bounds(plan, Some(directions), &Budget::per_axis(1.0))?;
+    let n = directions.len();
+    let mut l = DenseMatrix::zeros(PARAM_COUNT, n);
+    for (j, pb) in b.params.iter().enumerate() {
+        l.data[j * n..(j + 1) * n].copy_from_slice(&pb.weights);
+    }
+    Ok(l)
+}

@@ -1,0 +1,292 @@
+//! Linear estimators q̂ = E z of the parameter vector from the norm measurements (MATH.md 3, 4):
+//! the closed form of MATH.md (3.1) made unbiased for the actual directions,
+//! E = (L H(n))⁻¹ L (MATH.md (3.2)); least squares E = H(n)⁺ for any other plan; and the
+//! minimax estimator whose rows are the LP weights of MATH.md (4.1) (see [`crate::bound`]).
+//!
+//! Entry points: [`Estimator`], [`LinearEstimator::build`], [`LinearEstimator::apply`].
+
+use crate::error::{Error, Result};
+use crate::linalg::DenseMatrix;
+use crate::param::{PARAM_COUNT, Param};
+use crate::plan::{Plan, RANK_TOLERANCE, identifiable_parameters, regressor_matrix};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::str::FromStr;
+
+/// Which linear estimator to use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Estimator {
+    /// The closed form of MATH.md (3.1), optimal in the guaranteed sense for the 18-position
+    /// plan (and the six-position plan); plans without a closed form fall back to least squares
+    /// and the result says so.
+    #[default]
+    Closed,
+    /// Least squares on the actual regressor: better on average for i.i.d. noise, worse in the
+    /// guaranteed sense (MATH.md 4.4).
+    LeastSquares,
+    /// The optimal guaranteed estimator from the LP of MATH.md (4.1), for any plan.
+    Minimax,
+}
+
+impl Estimator {
+    /// The spelling used in options, files and the CLI.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Estimator::Closed => "closed",
+            Estimator::LeastSquares => "least-squares",
+            Estimator::Minimax => "minimax",
+        }
+    }
+}
+
+impl fmt::Display for Estimator {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl FromStr for Estimator {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Estimator> {
+        match s.trim().to_ascii_lowercase().replace('_', "-").as_str() {
+            "closed" | "closed-form" => Ok(Estimator::Closed),
+            "least-squares" | "lstsq" | "ls" => Ok(Estimator::LeastSquares),
+            "minimax" => Ok(Estimator::Minimax),
+            other => Err(Error::InvalidOption {
+                option: "estimator".into(),
+                reason: format!(
+                    "unknown estimator `{other}`; choose closed, minimax or least-squares"
+                ),
+            }),
+        }
+    }
+}
+
+/// A linear estimator for one set of directions: q̂ = E z, rows of unidentified parameters zero.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinearEstimator {
+    /// The estimator actually used (the closed form falls back to least squares).
+    pub kind: Estimator,
+    /// Which parameters are estimated.
+    pub identified: [bool; PARAM_COUNT],
+    /// E, 9 × N.
+    pub matrix: DenseMatrix,
+    /// The regressor H(n) of the actual directions, N × 9.
+    pub regressor: DenseMatrix,
+}
+
+fn names(params: impl Iterator<Item = usize>) -> Vec<String> {
+    params
+        .filter_map(Param::from_index)
+        .map(|p| p.name().to_string())
+        .collect()
+}
+
+impl LinearEstimator {
+    /// Build the estimator for a plan's identified parameters and the actual directions
+    /// (`directions[s]` for plan position s + 1).
+    pub fn build(
+        plan: &Plan,
+        directions: &[Vector3<f64>],
+        kind: Estimator,
+    ) -> Result<LinearEstimator> {
+        let l = match kind {
+            Estimator::Closed => plan.closed_form(),
+            Estimator::LeastSquares => None,
+            Estimator::Minimax => Some(crate::bound::minimax_rows(plan, directions)?),
+        };
+        Self::with_rows(plan, directions, l, kind)
+    }
+
+    /// Build from given rows L (9 × N, or `None` for least squares): E = (L_J H_J)⁻¹ L_J.
+    pub(crate) fn with_rows(
+        plan: &Plan,
+        directions: &[Vector3<f64>],
+        rows: Option<DenseMatrix>,
+        kind: Estimator,
+    ) -> Result<LinearEstimator> {
+        if directions.len() != plan.len() {
+            return Err(Error::CountMismatch {
+                what: "number of directions".into(),
+                expected: plan.len(),
+                found: directions.len(),
+                hint: "give one direction per plan position".into(),
+            });
+        }
+        let ident = plan.identifiable();
+        let missing_core: Vec<usize> = (0..6).filter(|&j| !ident[j]).collect();
+        if !missing_core.is_empty() {
+            return Err(Error::NotIdentifiable {
+                parameters: names(missing_core.into_iter()),
+                reason: format!(
+                    "plan `{}` cannot determine them (rank of H(n) is {}); biases and scale errors need each axis both up and down",
+                    plan.name(),
+                    plan.rank()
+                ),
+            });
+        }
+        let cols: Vec<usize> = (0..PARAM_COUNT).filter(|&j| ident[j]).collect();
+        let h = regressor_matrix(directions);
+        let hj = h.select_columns(&cols);
+        // The actual directions must identify what the plan identifies.
+        let s = hj.singular_values().ok_or_else(|| Error::NotIdentifiable {
+            parameters: names(cols.iter().copied()),
+            reason: "the SVD of the regressor did not converge".into(),
+        })?;
+        let smin = s.last().copied().unwrap_or(0.0);
+        if !(smin > RANK_TOLERANCE * s[0]) {
+            let (actual, _) = identifiable_parameters(directions);
+            let lost: Vec<usize> = cols.iter().copied().filter(|&j| !actual[j]).collect();
+            let lost = if lost.is_empty() { cols.clone() } else { lost };
+            return Err(Error::NotIdentifiable {
+                parameters: names(lost.into_iter()),
+                reason: "the actual directions of the positions do not determine them (duplicated positions, or positions far from the plan); check the directions or repeat the missing positions".into(),
+            });
+        }
+        let n = plan.len();
+        let (ej, kind) = match rows {
+            Some(l) => {
+                let mut lj = DenseMatrix::zeros(cols.len(), n);
+                for (r, &j) in cols.iter().enumerate() {
+                    lj.data[r * n..(r + 1) * n].copy_from_slice(l.row(j));
+                }
+                let m = lj.matmul(&hj);
+                let e = m.solve(&lj).ok_or_else(|| Error::NotIdentifiable {
+                    parameters: names(cols.iter().copied()),
+                    reason: "L H(n) is singular for the actual directions; use the least-squares estimator".into(),
+                })?;
+                (e, kind)
+            }
+            None => {
+                let (p, _) =
+                    hj.truncated_pinv(cols.len())
+                        .ok_or_else(|| Error::NotIdentifiable {
+                            parameters: names(cols.iter().copied()),
+                            reason: "the least-squares solve failed".into(),
+                        })?;
+                (p, Estimator::LeastSquares)
+            }
+        };
+        let mut e = DenseMatrix::zeros(PARAM_COUNT, n);
+        for (r, &j) in cols.iter().enumerate() {
+            e.data[j * n..(j + 1) * n].copy_from_slice(ej.row(r));
+        }
+        Ok(LinearEstimator {
+            kind,
+            identified: ident,
+            matrix: e,
+            regressor: h,
+        })
+    }
+
+    /// q̂ = E z.
+    pub fn apply(&self, z: &[f64]) -> [f64; PARAM_COUNT] {
+        let n = self.matrix.cols;
+        let mut q = [0.0; PARAM_COUNT];
+        for (j, qj) in q.iter_mut().enumerate() {
+            let row = &self.matrix.data[j * n..(j + 1) * n];
+            *qj = row.iter().zip(z).map(|(a, b)| a * b).sum();
+        }
+        q
+    }
+
+    /// The weights l (row of E) of one parameter.
+    pub fn weights(&self, p: Param) -> &[f64] {
+        self.matrix.row(p.index())
+    }
+
+    /// H(n_s) q for position s (0-based): the part of z the estimate explains.
+    pub fn fitted(&self, s: usize, q: &[f64; PARAM_COUNT]) -> f64 {
+        self.regressor
+            .row(s)
+            .iter()
+            .zip(q)
+            .map(|(a, b)| a * b)
+            .sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn max_abs_diff(a: &DenseMatrix, b: &DenseMatrix) -> f64 {
+        a.data
+            .iter()
+            .zip(&b.data)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn closed_form_on_the_ideal_plan_is_l_itself() {
+        let plan = Plan::optimal18();
+        let e = LinearEstimator::build(&plan, plan.directions(), Estimator::Closed).unwrap();
+        assert_eq!(e.kind, Estimator::Closed);
+        assert!(max_abs_diff(&e.matrix, &plan.closed_form().unwrap()) < 1e-15);
+    }
+
+    #[test]
+    fn estimators_are_unbiased_for_off_plan_directions() {
+        let plan = Plan::optimal18();
+        let dirs: Vec<Vector3<f64>> = plan
+            .directions()
+            .iter()
+            .enumerate()
+            .map(|(s, n)| {
+                let t = 0.05 * ((s as f64) * 1.7).sin();
+                let r = nalgebra::Rotation3::new(Vector3::new(t, -0.7 * t, 0.4 * t));
+                r * n
+            })
+            .collect();
+        for kind in [Estimator::Closed, Estimator::LeastSquares] {
+            let e = LinearEstimator::build(&plan, &dirs, kind).unwrap();
+            let eh = e.matrix.matmul(&e.regressor);
+            for i in 0..9 {
+                for j in 0..9 {
+                    let t = if i == j { 1.0 } else { 0.0 };
+                    assert!(
+                        (eh.get(i, j) - t).abs() < 1e-12,
+                        "{kind}: EH[{i},{j}] = {}",
+                        eh.get(i, j)
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn twelve_falls_back_to_least_squares() {
+        let plan = Plan::twelve();
+        let e = LinearEstimator::build(&plan, plan.directions(), Estimator::Closed).unwrap();
+        assert_eq!(e.kind, Estimator::LeastSquares);
+    }
+
+    #[test]
+    fn duplicated_position_names_the_lost_parameters() {
+        let plan = Plan::six();
+        let mut dirs = plan.directions().to_vec();
+        dirs[1] = dirs[0];
+        let err = LinearEstimator::build(&plan, &dirs, Estimator::Closed).unwrap_err();
+        match err {
+            Error::NotIdentifiable { parameters, .. } => {
+                assert_eq!(parameters, ["bias_1", "scale_error_1"]);
+            }
+            other => panic!("unexpected {other:?}"),
+        }
+    }
+
+    #[test]
+    fn estimator_names_parse() {
+        assert_eq!("closed".parse::<Estimator>().unwrap(), Estimator::Closed);
+        assert_eq!(
+            "least_squares".parse::<Estimator>().unwrap(),
+            Estimator::LeastSquares
+        );
+        assert_eq!("MINIMAX".parse::<Estimator>().unwrap(), Estimator::Minimax);
+        let e = "kalman".parse::<Estimator>().unwrap_err();
+        assert!(e.to_string().contains("unknown estimator `kalman`"));
+    }
+}

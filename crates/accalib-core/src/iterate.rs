@@ -1,0 +1,271 @@
+//! The iterated calibration procedure of MATH.md 5.2 (steps 1–9), generalised to any number of
+//! iterations as in MATH.md 8, with the Lyapunov step (5.1) or the exact geometric mean (5.2).
+//!
+//! With P_0 = I and Δ̃_0 = 0, iteration m corrects the readings by the previous estimate,
+//! c_s = P_{m−1}⁻¹ (Ã_s − Δ̃_{m−1}), forms z_s = ½(|c_s|² − 1), estimates q = E z and updates
+//! * geometric mean: P_m = P_{m−1} (U K U)^{1/2} P_{m−1}, K = I + 2Y, U = P_{m−1}⁻¹, and
+//!   Δ̃_m = Δ̃_{m−1} + P_{m−1}² P_m⁻¹ b (the exact bias of 5.2 step 9);
+//! * Lyapunov: U Ẑ + Ẑ U = 2(Y + I − U), P_m = I + Ẑ, Δ̃_m = Δ̃_{m−1} + P_{m−1} b (the paper's
+//!   formulas; iteration 1 is then the paper-style conversion X^(1)).
+//!
+//! Entry point: [`calibrate`] with [`CalibrationOptions`].
+
+use crate::error::{Error, Result};
+use crate::estimate::{Estimator, LinearEstimator};
+use crate::linalg::{geometric_mean_update, lyapunov_symmetric, spd_sqrt, symmetrize};
+use crate::model::{Calibration, IterationRecord, Parameters, PositionResidual, Stop, TriadModel};
+use crate::observe::Observations;
+use crate::param::{norm_measurement, split_q};
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// The size of |Z| or |Δ0/g'| beyond which the estimate is taken to have left the method's range.
+pub const METHOD_RANGE: f64 = 0.25;
+
+/// How the symmetric matrix is recovered at each iteration (MATH.md 5.2 step 9).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MatrixUpdate {
+    /// The exact matrix geometric mean of MATH.md (5.2): no linearisation.
+    #[default]
+    GeometricMean,
+    /// The Lyapunov equation of MATH.md (5.1) and the paper's bias formula.
+    Lyapunov,
+}
+
+/// Options of [`calibrate`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CalibrationOptions {
+    /// The linear estimator.
+    pub estimator: Estimator,
+    /// The matrix-recovery step.
+    pub update: MatrixUpdate,
+    /// Iterations always done (default 3: the paper's two and the recommended third, MATH.md 6.3).
+    pub min_iterations: usize,
+    /// Iterations at most (default 10).
+    pub max_iterations: usize,
+    /// Stop once the update (largest change of an entry of I + Z or of Δ0/g') is below this
+    /// (default 1e-10).
+    pub tolerance: f64,
+}
+
+impl Default for CalibrationOptions {
+    fn default() -> Self {
+        CalibrationOptions {
+            estimator: Estimator::Closed,
+            update: MatrixUpdate::GeometricMean,
+            min_iterations: 3,
+            max_iterations: 10,
+            tolerance: 1e-10,
+        }
+    }
+}
+
+impl CalibrationOptions {
+    /// Exactly `n` iterations (n = 2 is the paper's procedure).
+    pub fn fixed_iterations(n: usize) -> Self {
+        CalibrationOptions {
+            min_iterations: n,
+            max_iterations: n,
+            ..Default::default()
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        if self.max_iterations == 0 || self.max_iterations > 1000 {
+            return Err(Error::InvalidOption {
+                option: "max_iterations".into(),
+                reason: format!("must be between 1 and 1000, got {}", self.max_iterations),
+            });
+        }
+        if self.min_iterations == 0 || self.min_iterations > self.max_iterations {
+            return Err(Error::InvalidOption {
+                option: "min_iterations".into(),
+                reason: format!(
+                    "must be between 1 and max_iterations ({}), got {}",
+                    self.max_iterations, self.min_iterations
+                ),
+            });
+        }
+        if !(self.tolerance > 0.0) || !self.tolerance.is_finite() {
+            return Err(Error::InvalidOption {
+                option: "tolerance".into(),
+                reason: format!("must be a positive number, got {}", self.tolerance),
+            });
+        }
+        Ok(())
+    }
+}
+
+fn max_abs_entry(m: &Matrix3<f64>) -> f64 {
+    m.iter().fold(0.0f64, |a, &b| a.max(b.abs()))
+}
+
+/// One step of the iteration: from (P_{m−1}, Δ̃_{m−1}) and the z the corrected readings give.
+struct Step {
+    p: Matrix3<f64>,
+    d: Vector3<f64>,
+    q: [f64; 9],
+    z: Vec<f64>,
+}
+
+fn corrected_z(u: &Matrix3<f64>, d: &Vector3<f64>, a: &[Vector3<f64>], z: &mut Vec<f64>) {
+    z.clear();
+    z.extend(a.iter().map(|a_s| norm_measurement(&(u * (a_s - d)))));
+}
+
+fn step(
+    est: &LinearEstimator,
+    update: MatrixUpdate,
+    p: &Matrix3<f64>,
+    d: &Vector3<f64>,
+    a: &[Vector3<f64>],
+    iteration: usize,
+    mut z: Vec<f64>,
+) -> Result<Step> {
+    let diverged = |upd: f64| Error::Diverged {
+        iteration,
+        update: upd,
+        range: METHOD_RANGE,
+    };
+    let u = p.try_inverse().ok_or_else(|| diverged(f64::INFINITY))?;
+    corrected_z(&u, d, a, &mut z);
+    let q = est.apply(&z);
+    let (b, y) = split_q(&q);
+    let (p_new, d_new) = match update {
+        MatrixUpdate::GeometricMean => {
+            let k = Matrix3::identity() + y * 2.0;
+            let p_new = geometric_mean_update(p, &k).ok_or_else(|| diverged(f64::INFINITY))?;
+            let p_new_inv = p_new.try_inverse().ok_or_else(|| diverged(f64::INFINITY))?;
+            (p_new, d + p * p * p_new_inv * b)
+        }
+        MatrixUpdate::Lyapunov => {
+            let w = (y + Matrix3::identity() - u) * 2.0;
+            let zhat = lyapunov_symmetric(&u, &w).ok_or_else(|| diverged(f64::INFINITY))?;
+            (symmetrize(&(Matrix3::identity() + zhat)), d + p * b)
+        }
+    };
+    if !p_new.iter().chain(d_new.iter()).all(|x| x.is_finite()) || spd_sqrt(&p_new).is_none() {
+        return Err(diverged(f64::INFINITY));
+    }
+    Ok(Step {
+        p: p_new,
+        d: d_new,
+        q,
+        z,
+    })
+}
+
+/// Calibrate a triad from observations: the iterated procedure of MATH.md 5.2.
+///
+/// Returns the model, the parameters, the per-iteration trace and the per-position residuals.
+/// Stops when the update is below `tolerance` after at least `min_iterations`, or after
+/// `max_iterations` ([`Stop::MaxIterations`], reported, not an error). An update that grows
+/// twice in a row, or an estimate outside the method's range, is [`Error::Diverged`].
+pub fn calibrate(obs: &Observations, options: &CalibrationOptions) -> Result<Calibration> {
+    options.validate()?;
+    let plan = obs.plan();
+    let directions = obs.directions();
+    let est = LinearEstimator::build(plan, &directions, options.estimator)?;
+    calibrate_with(obs, &est, options)
+}
+
+/// [`calibrate`] with a prebuilt estimator (its directions must be those of `obs`).
+pub fn calibrate_with(
+    obs: &Observations,
+    est: &LinearEstimator,
+    options: &CalibrationOptions,
+) -> Result<Calibration> {
+    options.validate()?;
+    let g = obs.g();
+    let a = obs.normalised_readings();
+    let mut p = Matrix3::identity();
+    let mut d = Vector3::zeros();
+    let mut records: Vec<IterationRecord> = Vec::with_capacity(options.max_iterations);
+    let mut prev_update = f64::INFINITY;
+    let mut growth = 0usize;
+    let mut stop = if options.min_iterations == options.max_iterations {
+        Stop::FixedCount
+    } else {
+        Stop::MaxIterations
+    };
+    let mut z = Vec::with_capacity(a.len());
+    for m in 1..=options.max_iterations {
+        let s = step(est, options.update, &p, &d, &a, m, z)?;
+        let update = max_abs_entry(&(s.p - p)).max((s.d - d).amax());
+        let z_rms = (s.z.iter().map(|x| x * x).sum::<f64>() / s.z.len() as f64).sqrt();
+        let model = TriadModel::from_normalised(&s.p, &s.d, g);
+        records.push(IterationRecord {
+            iteration: m,
+            update,
+            z_rms,
+            parameters: Parameters::of(&model, &est.identified),
+            model,
+        });
+        if max_abs_entry(&(s.p - Matrix3::identity())) > METHOD_RANGE || s.d.amax() > METHOD_RANGE {
+            return Err(Error::Diverged {
+                iteration: m,
+                update,
+                range: METHOD_RANGE,
+            });
+        }
+        if m >= 3 && update > prev_update && update > 1e3 * options.tolerance {
+            growth += 1;
+            if growth >= 2 {
+                return Err(Error::Diverged {
+                    iteration: m,
+                    update,
+                    range: METHOD_RANGE,
+                });
+            }
+        } else {
+            growth = 0;
+        }
+        prev_update = update;
+        p = s.p;
+        d = s.d;
+        z = s.z;
+        let _ = s.q;
+        if m >= options.min_iterations
+            && update < options.tolerance
+            && options.min_iterations != options.max_iterations
+        {
+            stop = Stop::Converged;
+            break;
+        }
+    }
+    let model = TriadModel::from_normalised(&p, &d, g);
+    let residuals = residuals(&a, &p, &d, est);
+    Ok(Calibration {
+        parameters: Parameters::of(&model, &est.identified),
+        model,
+        identified: est.identified,
+        estimator: est.kind,
+        iterations: records,
+        stop,
+        residuals,
+        plan: obs.plan().name().to_string(),
+        g,
+    })
+}
+
+fn residuals(
+    a: &[Vector3<f64>],
+    p: &Matrix3<f64>,
+    d: &Vector3<f64>,
+    est: &LinearEstimator,
+) -> Vec<PositionResidual> {
+    let u = p.try_inverse().unwrap_or_else(Matrix3::identity);
+    let mut z = Vec::with_capacity(a.len());
+    corrected_z(&u, d, a, &mut z);
+    let q = est.apply(&z);
+    a.iter()
+        .enumerate()
+        .map(|(s, a_s)| PositionResidual {
+            position: s + 1,
+            norm_error_before: a_s.norm() - 1.0,
+            norm_error_after: (u * (a_s - d)).norm() - 1.0,
+            fit_residual: z[s] - est.fitted(s, &q),
+        })
+        .collect()
+}

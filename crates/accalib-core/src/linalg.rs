@@ -1,0 +1,281 @@
+//! Linear-algebra glue: SPD square roots and the Lyapunov solve of MATH.md 5.3 (nalgebra, fixed
+//! size), and the dynamically sized rank-revealing work on regressors of any plan (faer).
+//!
+//! Entry points: [`spd_sqrt`], [`lyapunov_symmetric`], [`geometric_mean_update`],
+//! [`DenseMatrix`] with [`DenseMatrix::truncated_pinv`] and [`DenseMatrix::singular_values`].
+//! No faer type crosses this module's boundary.
+
+use nalgebra::{Matrix3, SymmetricEigen};
+
+/// Symmetrise a 3×3 matrix: ½(A + Aᵀ).
+pub fn symmetrize(a: &Matrix3<f64>) -> Matrix3<f64> {
+    (a + a.transpose()) * 0.5
+}
+
+/// The SPD square root of a symmetric positive definite matrix, by eigen-decomposition
+/// (MATH.md 8: use `eigh` for square roots). Returns `None` if an eigenvalue is not positive.
+pub fn spd_sqrt(a: &Matrix3<f64>) -> Option<Matrix3<f64>> {
+    let e = SymmetricEigen::new(symmetrize(a));
+    if e.eigenvalues.iter().any(|&l| !(l > 0.0) || !l.is_finite()) {
+        return None;
+    }
+    let d = Matrix3::from_diagonal(&e.eigenvalues.map(f64::sqrt));
+    let r = symmetrize(&(e.eigenvectors * d * e.eigenvectors.transpose()));
+    // One Newton step R ← ½(R + R⁻¹A) removes the eigen-decomposition's rounding (quadratic
+    // convergence from a start accurate to a few ulp).
+    match r.try_inverse() {
+        Some(ri) => Some(symmetrize(&((r + ri * a) * 0.5))),
+        None => Some(r),
+    }
+}
+
+/// The unique symmetric solution Z of U Z + Z U = W for symmetric positive definite U
+/// (MATH.md (5.1), 5.3): Z = V [(VᵀWV)_ij / (λ_i + λ_j)] Vᵀ with U = V Λ Vᵀ.
+/// Returns `None` when U is not positive definite (λ_i + λ_j ≤ 0).
+pub fn lyapunov_symmetric(u: &Matrix3<f64>, w: &Matrix3<f64>) -> Option<Matrix3<f64>> {
+    let e = SymmetricEigen::new(symmetrize(u));
+    let v = e.eigenvectors;
+    let lam = e.eigenvalues;
+    if lam.iter().any(|&l| !(l > 0.0)) {
+        return None;
+    }
+    let mut t = v.transpose() * symmetrize(w) * v;
+    for i in 0..3 {
+        for j in 0..3 {
+            t[(i, j)] /= lam[i] + lam[j];
+        }
+    }
+    Some(symmetrize(&(v * t * v.transpose())))
+}
+
+/// The exact (non-linearised) update of MATH.md (5.2) generalised as in MATH.md 8:
+/// given the previous symmetric estimate P_prev and the quadratic form K seen through the
+/// correction U = P_prev⁻¹, the new P solving P U² P = K is P_prev (U K U)^{1/2} P_prev.
+pub fn geometric_mean_update(p_prev: &Matrix3<f64>, k: &Matrix3<f64>) -> Option<Matrix3<f64>> {
+    let u = p_prev.try_inverse()?;
+    let inner = spd_sqrt(&symmetrize(&(u * k * u)))?;
+    Some(symmetrize(&(p_prev * inner * p_prev)))
+}
+
+/// A small row-major dense matrix used for regressors and estimator matrices of any plan.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DenseMatrix {
+    /// Number of rows.
+    pub rows: usize,
+    /// Number of columns.
+    pub cols: usize,
+    /// Entries, row-major, `rows * cols` of them.
+    pub data: Vec<f64>,
+}
+
+impl DenseMatrix {
+    /// A zero matrix.
+    pub fn zeros(rows: usize, cols: usize) -> Self {
+        DenseMatrix {
+            rows,
+            cols,
+            data: vec![0.0; rows * cols],
+        }
+    }
+
+    /// Entry (i, j).
+    #[inline]
+    pub fn get(&self, i: usize, j: usize) -> f64 {
+        self.data[i * self.cols + j]
+    }
+
+    /// Set entry (i, j).
+    #[inline]
+    pub fn set(&mut self, i: usize, j: usize, v: f64) {
+        self.data[i * self.cols + j] = v;
+    }
+
+    /// Row i as a slice.
+    pub fn row(&self, i: usize) -> &[f64] {
+        &self.data[i * self.cols..(i + 1) * self.cols]
+    }
+
+    /// Keep only the listed columns, in that order.
+    pub fn select_columns(&self, cols: &[usize]) -> DenseMatrix {
+        let mut out = DenseMatrix::zeros(self.rows, cols.len());
+        for i in 0..self.rows {
+            for (jj, &j) in cols.iter().enumerate() {
+                out.set(i, jj, self.get(i, j));
+            }
+        }
+        out
+    }
+
+    /// Matrix product self · other.
+    pub fn matmul(&self, other: &DenseMatrix) -> DenseMatrix {
+        assert_eq!(
+            self.cols, other.rows,
+            "matmul: inner dimensions (invariant)"
+        );
+        let mut out = DenseMatrix::zeros(self.rows, other.cols);
+        for i in 0..self.rows {
+            for k in 0..self.cols {
+                let a = self.get(i, k);
+                if a == 0.0 {
+                    continue;
+                }
+                for j in 0..other.cols {
+                    out.data[i * other.cols + j] += a * other.get(k, j);
+                }
+            }
+        }
+        out
+    }
+
+    /// Transpose.
+    pub fn transpose(&self) -> DenseMatrix {
+        let mut out = DenseMatrix::zeros(self.cols, self.rows);
+        for i in 0..self.rows {
+            for j in 0..self.cols {
+                out.set(j, i, self.get(i, j));
+            }
+        }
+        out
+    }
+
+    fn to_faer(&self) -> faer::Mat<f64> {
+        faer::Mat::from_fn(self.rows, self.cols, |i, j| self.get(i, j))
+    }
+
+    /// Singular values, nonincreasing. `None` if the SVD did not converge.
+    pub fn singular_values(&self) -> Option<Vec<f64>> {
+        if self.rows == 0 || self.cols == 0 {
+            return Some(Vec::new());
+        }
+        self.to_faer().singular_values().ok()
+    }
+
+    /// The thin SVD: (U (rows×r), σ (r), V (cols×r)), r = min(rows, cols).
+    pub fn thin_svd(&self) -> Option<(DenseMatrix, Vec<f64>, DenseMatrix)> {
+        let svd = self.to_faer().thin_svd().ok()?;
+        let r = self.rows.min(self.cols);
+        let s: Vec<f64> = (0..r).map(|i| svd.S()[i]).collect();
+        let mut u = DenseMatrix::zeros(self.rows, r);
+        let mut v = DenseMatrix::zeros(self.cols, r);
+        for k in 0..r {
+            for i in 0..self.rows {
+                u.set(i, k, svd.U()[(i, k)]);
+            }
+            for j in 0..self.cols {
+                v.set(j, k, svd.V()[(j, k)]);
+            }
+        }
+        Some((u, s, v))
+    }
+
+    /// The pseudo-inverse truncated to the `rank` largest singular values (cols × rows).
+    /// Returns the pseudo-inverse and all singular values. `None` if the SVD failed or the
+    /// requested rank exceeds min(rows, cols).
+    pub fn truncated_pinv(&self, rank: usize) -> Option<(DenseMatrix, Vec<f64>)> {
+        let (u, s, v) = self.thin_svd()?;
+        if rank > s.len() {
+            return None;
+        }
+        let mut out = DenseMatrix::zeros(self.cols, self.rows);
+        for k in 0..rank {
+            if !(s[k] > 0.0) {
+                return None;
+            }
+            let inv = 1.0 / s[k];
+            for i in 0..self.cols {
+                let vik = v.get(i, k) * inv;
+                for j in 0..self.rows {
+                    out.data[i * self.rows + j] += vik * u.get(j, k);
+                }
+            }
+        }
+        Some((out, s))
+    }
+
+    /// Solve the square system self · X = rhs by LU with partial pivoting (faer).
+    /// `None` if the matrix is not square or is numerically singular (reciprocal condition
+    /// estimate below `1e-12`).
+    pub fn solve(&self, rhs: &DenseMatrix) -> Option<DenseMatrix> {
+        if self.rows != self.cols || rhs.rows != self.rows {
+            return None;
+        }
+        let s = self.singular_values()?;
+        if s.is_empty() || !(s[s.len() - 1] > 1e-12 * s[0]) {
+            return None;
+        }
+        use faer::linalg::solvers::Solve;
+        let lu = self.to_faer().partial_piv_lu();
+        let x = lu.solve(rhs.to_faer());
+        let mut out = DenseMatrix::zeros(rhs.rows, rhs.cols);
+        for i in 0..rhs.rows {
+            for j in 0..rhs.cols {
+                out.set(i, j, x[(i, j)]);
+            }
+        }
+        Some(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample_spd() -> Matrix3<f64> {
+        Matrix3::new(1.02, 0.01, -0.005, 0.01, 0.97, 0.008, -0.005, 0.008, 1.01)
+    }
+
+    #[test]
+    fn spd_sqrt_squares_back() {
+        let a = sample_spd();
+        let r = spd_sqrt(&a).unwrap();
+        let err = (r * r - a).amax();
+        assert!(err < 1e-15, "{err:e}");
+        assert!(spd_sqrt(&Matrix3::from_diagonal_element(-1.0)).is_none());
+    }
+
+    #[test]
+    fn lyapunov_solves_its_equation() {
+        let u = sample_spd();
+        let w = Matrix3::new(0.02, 0.003, 0.001, 0.003, -0.01, 0.002, 0.001, 0.002, 0.005);
+        let z = lyapunov_symmetric(&u, &w).unwrap();
+        assert!((u * z + z * u - w).norm() < 1e-17 * 100.0);
+        assert!((z - z.transpose()).norm() == 0.0);
+    }
+
+    #[test]
+    fn geometric_mean_solves_p_u2_p_eq_k() {
+        let p_prev = sample_spd();
+        let k = Matrix3::new(1.01, 0.002, 0.0, 0.002, 0.99, 0.001, 0.0, 0.001, 1.005);
+        let p = geometric_mean_update(&p_prev, &k).unwrap();
+        let u = p_prev.try_inverse().unwrap();
+        let err = (p * u * u * p - k).amax();
+        assert!(err < 1e-15, "{err:e}");
+    }
+
+    #[test]
+    fn pinv_of_full_rank_is_left_inverse() {
+        let mut a = DenseMatrix::zeros(5, 3);
+        for i in 0..5 {
+            for j in 0..3 {
+                a.set(
+                    i,
+                    j,
+                    ((i * 3 + j) as f64).sin() + if i == j { 2.0 } else { 0.0 },
+                );
+            }
+        }
+        let (p, s) = a.truncated_pinv(3).unwrap();
+        assert_eq!(s.len(), 3);
+        let id = p.matmul(&a);
+        for i in 0..3 {
+            for j in 0..3 {
+                let e = if i == j { 1.0 } else { 0.0 };
+                assert!((id.get(i, j) - e).abs() < 1e-13);
+            }
+        }
+        let x = a.transpose().matmul(&a).solve(&a.transpose()).unwrap();
+        for (u, v) in x.data.iter().zip(&p.data) {
+            assert!((u - v).abs() < 1e-12);
+        }
+    }
+}

@@ -1,0 +1,525 @@
+//! Observations: one mean reading per plan position, with the direction of the specific force
+//! in stand coordinates (from the plan, or measured by the table's angle sensors, MATH.md 3.3),
+//! built from per-position means or from raw samples grouped by position.
+//!
+//! Entry points: [`Observations::from_means`], [`Observations::from_samples`],
+//! [`Observations::with_directions`]; [`Observations::z`] is the norm measurement of
+//! MATH.md (2.2) for every position.
+
+use crate::error::{Error, Result, check_finite};
+use crate::param::norm_measurement;
+use crate::plan::{Plan, unit_direction};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+/// Standard gravity, the default g' (m/s²). Readings in another unit need g' in that unit.
+pub const STANDARD_GRAVITY_MPS2: f64 = 9.80665;
+
+/// The relative distance of the median reading norm from g' beyond which the readings are
+/// taken to be in another unit than g'.
+pub const UNIT_MISMATCH_LIMIT: f64 = 0.2;
+
+/// The relative distance of one position's reading norm from g' beyond which it is outside
+/// the method's small-error range.
+pub const POSITION_NORM_LIMIT: f64 = 0.3;
+
+/// One position's data.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PositionData {
+    /// 1-based position number in the plan.
+    pub position: usize,
+    /// Direction of the specific force (unit, pointing up) in stand coordinates: the plan's
+    /// nominal one, or the measured one.
+    pub direction: [f64; 3],
+    /// Whether `direction` was measured (true) or taken from the plan (false).
+    pub measured_direction: bool,
+    /// Mean reading over the dwell, in the reading unit.
+    pub reading: [f64; 3],
+    /// Number of samples averaged (1 for a given mean).
+    pub samples: usize,
+    /// Sample standard deviation of each axis over the dwell (0 for a given mean).
+    pub spread: [f64; 3],
+}
+
+/// One raw sample: its position label (1-based), its reading, and optionally the measured
+/// direction of the specific force at that sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// 1-based position number in the plan.
+    pub position: usize,
+    /// The reading, in the reading unit.
+    pub reading: [f64; 3],
+    /// The measured direction, if the stand gives one.
+    pub direction: Option<[f64; 3]>,
+}
+
+/// The data of a calibration: a plan and one [`PositionData`] per plan position.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Observations {
+    plan: Plan,
+    positions: Vec<PositionData>,
+    g: f64,
+}
+
+fn check_g(g: f64) -> Result<f64> {
+    check_finite(g, || "g' (the local gravity in the reading unit)".into())?;
+    if g <= 0.0 {
+        return Err(Error::InvalidOption {
+            option: "g".into(),
+            reason: format!(
+                "g' must be positive (the local gravity in the readings' unit), got {g}"
+            ),
+        });
+    }
+    Ok(g)
+}
+
+impl Observations {
+    /// Observations from one mean reading per plan position, in plan order. `g` is the local
+    /// gravity g' in the readings' unit ([`STANDARD_GRAVITY_MPS2`] for m/s², 1 for readings in g).
+    pub fn from_means(plan: &Plan, readings: &[[f64; 3]], g: f64) -> Result<Observations> {
+        let g = check_g(g)?;
+        if readings.is_empty() {
+            return Err(Error::Empty {
+                what: "the readings".into(),
+                hint: format!(
+                    "give one mean reading per position of plan `{}`",
+                    plan.name()
+                ),
+            });
+        }
+        if readings.len() != plan.len() {
+            return Err(Error::CountMismatch {
+                what: format!("number of readings for plan `{}`", plan.name()),
+                expected: plan.len(),
+                found: readings.len(),
+                hint: "give one mean reading per plan position, in plan order (or raw samples with position labels)".into(),
+            });
+        }
+        let positions = readings
+            .iter()
+            .enumerate()
+            .map(|(s, r)| {
+                for (k, &x) in r.iter().enumerate() {
+                    check_finite(x, || {
+                        format!("reading of position {}, axis a{}", s + 1, k + 1)
+                    })?;
+                }
+                let n = plan.directions()[s];
+                Ok(PositionData {
+                    position: s + 1,
+                    direction: [n.x, n.y, n.z],
+                    measured_direction: false,
+                    reading: *r,
+                    samples: 1,
+                    spread: [0.0; 3],
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let obs = Observations {
+            plan: plan.clone(),
+            positions,
+            g,
+        };
+        obs.check_units()?;
+        Ok(obs)
+    }
+
+    /// Observations from raw samples labelled by position (1-based). Samples of one position
+    /// are averaged; their count and spread are kept. Measured directions, when given, must be
+    /// given for every sample or for none; they are averaged and renormalised per position.
+    pub fn from_samples(plan: &Plan, samples: &[Sample], g: f64) -> Result<Observations> {
+        let g = check_g(g)?;
+        if samples.is_empty() {
+            return Err(Error::Empty {
+                what: "the samples".into(),
+                hint: format!(
+                    "give samples for each of the {} positions of plan `{}`",
+                    plan.len(),
+                    plan.name()
+                ),
+            });
+        }
+        let n = plan.len();
+        let with_dirs = samples[0].direction.is_some();
+        let mut sum = vec![[0.0f64; 3]; n];
+        let mut sum_sq = vec![[0.0f64; 3]; n];
+        let mut dir_sum = vec![[0.0f64; 3]; n];
+        let mut count = vec![0usize; n];
+        // Shifted sums for a stable spread: shift by the first sample of each position.
+        let mut shift: Vec<Option<[f64; 3]>> = vec![None; n];
+        for (i, smp) in samples.iter().enumerate() {
+            if smp.position == 0 || smp.position > n {
+                return Err(Error::BadPosition {
+                    position: smp.position,
+                    message: format!(
+                        "sample {} is labelled position {}, but plan `{}` has positions 1 to {n}; check the position column (numbers start at 1)",
+                        i + 1,
+                        smp.position,
+                        plan.name()
+                    ),
+                });
+            }
+            for (k, &x) in smp.reading.iter().enumerate() {
+                check_finite(x, || {
+                    format!(
+                        "reading of sample {} (position {}), axis a{}",
+                        i + 1,
+                        smp.position,
+                        k + 1
+                    )
+                })?;
+            }
+            let s = smp.position - 1;
+            let sh = *shift[s].get_or_insert(smp.reading);
+            for k in 0..3 {
+                let d = smp.reading[k] - sh[k];
+                sum[s][k] += d;
+                sum_sq[s][k] += d * d;
+            }
+            match (with_dirs, smp.direction) {
+                (true, Some(d)) => {
+                    for (k, &x) in d.iter().enumerate() {
+                        check_finite(x, || {
+                            format!("direction of sample {}, component n{}", i + 1, k + 1)
+                        })?;
+                        dir_sum[s][k] += x;
+                    }
+                }
+                (false, None) => {}
+                _ => {
+                    return Err(Error::CountMismatch {
+                        what: "samples with a measured direction".into(),
+                        expected: if with_dirs { samples.len() } else { 0 },
+                        found: samples.iter().filter(|x| x.direction.is_some()).count(),
+                        hint: "give the measured direction for every sample or for none".into(),
+                    });
+                }
+            }
+            count[s] += 1;
+        }
+        if let Some(missing) = count.iter().position(|&c| c == 0) {
+            let all_missing: Vec<String> = count
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| **c == 0)
+                .map(|(s, _)| (s + 1).to_string())
+                .collect();
+            return Err(Error::BadPosition {
+                position: missing + 1,
+                message: format!(
+                    "plan `{}` has {n} positions but there are no samples for position(s) {}; record every position or choose the plan that was run",
+                    plan.name(),
+                    all_missing.join(", ")
+                ),
+            });
+        }
+        let mut positions = Vec::with_capacity(n);
+        for s in 0..n {
+            let c = count[s] as f64;
+            let sh = shift[s].expect("every position has a sample (checked above)");
+            let mut mean = [0.0; 3];
+            let mut spread = [0.0; 3];
+            for k in 0..3 {
+                let m = sum[s][k] / c;
+                mean[k] = sh[k] + m;
+                spread[k] = if count[s] > 1 {
+                    ((sum_sq[s][k] - c * m * m).max(0.0) / (c - 1.0)).sqrt()
+                } else {
+                    0.0
+                };
+            }
+            let direction = if with_dirs {
+                let d = [dir_sum[s][0] / c, dir_sum[s][1] / c, dir_sum[s][2] / c];
+                let u = unit_direction(s + 1, &d)?;
+                [u.x, u.y, u.z]
+            } else {
+                let u = plan.directions()[s];
+                [u.x, u.y, u.z]
+            };
+            positions.push(PositionData {
+                position: s + 1,
+                direction,
+                measured_direction: with_dirs,
+                reading: mean,
+                samples: count[s],
+                spread,
+            });
+        }
+        let obs = Observations {
+            plan: plan.clone(),
+            positions,
+            g,
+        };
+        obs.check_units()?;
+        Ok(obs)
+    }
+
+    /// Replace the nominal directions by measured ones (table angle sensors, MATH.md 3.3), one
+    /// unit vector per position in plan order.
+    pub fn with_directions(mut self, directions: &[[f64; 3]]) -> Result<Observations> {
+        if directions.len() != self.positions.len() {
+            return Err(Error::CountMismatch {
+                what: "number of measured directions".into(),
+                expected: self.positions.len(),
+                found: directions.len(),
+                hint: "give one direction per position, in plan order".into(),
+            });
+        }
+        for (p, d) in self.positions.iter_mut().zip(directions) {
+            let u = unit_direction(p.position, d)?;
+            p.direction = [u.x, u.y, u.z];
+            p.measured_direction = true;
+        }
+        Ok(self)
+    }
+
+    fn check_units(&self) -> Result<()> {
+        let mut ratios: Vec<f64> = self
+            .positions
+            .iter()
+            .map(|p| Vector3::from(p.reading).norm() / self.g)
+            .collect();
+        let mut sorted = ratios.clone();
+        sorted.sort_by(|a, b| a.total_cmp(b));
+        let median = if sorted.len() % 2 == 1 {
+            sorted[sorted.len() / 2]
+        } else {
+            0.5 * (sorted[sorted.len() / 2 - 1] + sorted[sorted.len() / 2])
+        };
+        if (median - 1.0).abs() > UNIT_MISMATCH_LIMIT {
+            return Err(Error::UnitMismatch {
+                median_norm: median * self.g,
+                ratio: median,
+                g: self.g,
+                hint: unit_hint(median, self.g),
+            });
+        }
+        for (s, r) in ratios.drain(..).enumerate() {
+            if (r - 1.0).abs() > POSITION_NORM_LIMIT {
+                return Err(Error::ReadingOutOfRange {
+                    position: s + 1,
+                    ratio: r,
+                    limit: POSITION_NORM_LIMIT,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The plan the data follow.
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+
+    /// g', the local gravity in the readings' unit.
+    pub fn g(&self) -> f64 {
+        self.g
+    }
+
+    /// The per-position data, position 1 first.
+    pub fn positions(&self) -> &[PositionData] {
+        &self.positions
+    }
+
+    /// Number of positions.
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Whether there are no positions (never true for constructed observations).
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+
+    /// The directions as vectors.
+    pub fn directions(&self) -> Vec<Vector3<f64>> {
+        self.positions
+            .iter()
+            .map(|p| Vector3::from(p.direction))
+            .collect()
+    }
+
+    /// The normalised readings Ã = A'/g'.
+    pub fn normalised_readings(&self) -> Vec<Vector3<f64>> {
+        self.positions
+            .iter()
+            .map(|p| Vector3::from(p.reading) / self.g)
+            .collect()
+    }
+
+    /// The norm measurement z_s = ½(|Ã_s|² − 1) of MATH.md (2.2) for every position.
+    pub fn z(&self) -> Vec<f64> {
+        self.normalised_readings()
+            .iter()
+            .map(norm_measurement)
+            .collect()
+    }
+
+    /// A copy without the listed positions (1-based); the plan is rebuilt as a user plan of the
+    /// remaining nominal directions, and position numbers keep referring to the original plan
+    /// through [`PositionData::position`].
+    pub fn without_positions(&self, drop: &[usize]) -> Result<Observations> {
+        let keep: Vec<&PositionData> = self
+            .positions
+            .iter()
+            .filter(|p| !drop.contains(&p.position))
+            .collect();
+        let nominal: Vec<[f64; 3]> = keep
+            .iter()
+            .map(|p| {
+                let n = self.plan.directions()[p.position - 1];
+                [n.x, n.y, n.z]
+            })
+            .collect();
+        let plan = Plan::from_directions(
+            &format!("{} without {:?}", self.plan.name(), drop),
+            &nominal,
+        )?;
+        Ok(Observations {
+            plan,
+            positions: keep.into_iter().cloned().collect(),
+            g: self.g,
+        })
+    }
+}
+
+fn unit_hint(ratio: f64, g: f64) -> String {
+    let guesses: [(f64, &str); 5] = [
+        (
+            1.0 / STANDARD_GRAVITY_MPS2,
+            "the readings look like they are in g: pass g = 1",
+        ),
+        (
+            STANDARD_GRAVITY_MPS2,
+            "the readings look like they are in m/s² while g' was given in g: pass g = 9.80665 (or your local gravity in m/s²)",
+        ),
+        (
+            1000.0 / STANDARD_GRAVITY_MPS2,
+            "the readings look like they are in mg: pass g = 1000",
+        ),
+        (
+            STANDARD_GRAVITY_MPS2 / 1000.0,
+            "the readings look like m/s² with g' given in mg: pass g in m/s²",
+        ),
+        (
+            1000.0,
+            "the readings look like they are in mg while g' was given in g: pass g = 1000",
+        ),
+    ];
+    for (r, text) in guesses {
+        if (ratio / r - 1.0).abs() < 0.1 {
+            return text.to_string();
+        }
+    }
+    format!(
+        "give g' in the readings' own unit (now {g}); readings in ADC counts or with large offsets must first be brought near nominal by a coarse scale and offset"
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ideal_means(plan: &Plan, g: f64) -> Vec<[f64; 3]> {
+        plan.directions()
+            .iter()
+            .map(|n| [g * n.x, g * n.y, g * n.z])
+            .collect()
+    }
+
+    #[test]
+    fn z_is_zero_for_ideal_readings() {
+        let plan = Plan::optimal18();
+        let obs = Observations::from_means(&plan, &ideal_means(&plan, 9.81), 9.81).unwrap();
+        assert!(obs.z().iter().all(|z| z.abs() < 1e-15));
+    }
+
+    #[test]
+    fn samples_are_averaged_with_counts_and_spread() {
+        let plan = Plan::six();
+        let mut samples = Vec::new();
+        for (s, n) in plan.directions().iter().enumerate() {
+            for k in 0..4 {
+                let e = if k % 2 == 0 { 0.01 } else { -0.01 };
+                samples.push(Sample {
+                    position: s + 1,
+                    reading: [9.8 * n.x + e, 9.8 * n.y, 9.8 * n.z],
+                    direction: None,
+                });
+            }
+        }
+        let obs = Observations::from_samples(&plan, &samples, 9.8).unwrap();
+        for p in obs.positions() {
+            assert_eq!(p.samples, 4);
+            assert!((p.spread[0] - (4.0f64 * 1e-4 / 3.0).sqrt()).abs() < 1e-12);
+        }
+        assert!((obs.positions()[0].reading[0] - 9.8).abs() < 1e-12);
+    }
+
+    #[test]
+    fn bad_inputs_have_specific_errors() {
+        let plan = Plan::optimal18();
+        let mut r = ideal_means(&plan, 9.81);
+        assert!(matches!(
+            Observations::from_means(&plan, &r[..17], 9.81),
+            Err(Error::CountMismatch {
+                expected: 18,
+                found: 17,
+                ..
+            })
+        ));
+        r[3][1] = f64::NAN;
+        let e = Observations::from_means(&plan, &r, 9.81).unwrap_err();
+        assert!(e.to_string().contains("position 4, axis a2"), "{e}");
+        let r = ideal_means(&plan, 1.0);
+        let e = Observations::from_means(&plan, &r, 9.80665).unwrap_err();
+        assert!(matches!(e, Error::UnitMismatch { .. }));
+        assert!(e.to_string().contains("pass g = 1"), "{e}");
+        let mut r = ideal_means(&plan, 9.81);
+        r[5] = [0.0, 0.0, -5.0];
+        assert!(matches!(
+            Observations::from_means(&plan, &r, 9.81),
+            Err(Error::ReadingOutOfRange { position: 6, .. })
+        ));
+        let samples = vec![Sample {
+            position: 19,
+            reading: [9.81, 0.0, 0.0],
+            direction: None,
+        }];
+        assert!(matches!(
+            Observations::from_samples(&plan, &samples, 9.81),
+            Err(Error::BadPosition { position: 19, .. })
+        ));
+        let samples = vec![Sample {
+            position: 1,
+            reading: [9.81, 0.0, 0.0],
+            direction: None,
+        }];
+        let e = Observations::from_samples(&plan, &samples, 9.81).unwrap_err();
+        assert!(
+            e.to_string().contains("no samples for position(s) 2, 3"),
+            "{e}"
+        );
+        assert!(matches!(
+            Observations::from_means(&plan, &ideal_means(&plan, 9.81), -1.0),
+            Err(Error::InvalidOption { .. })
+        ));
+    }
+
+    #[test]
+    fn measured_directions_are_checked_and_kept() {
+        let plan = Plan::six();
+        let obs = Observations::from_means(&plan, &ideal_means(&plan, 9.81), 9.81).unwrap();
+        let mut d: Vec<[f64; 3]> = plan.directions().iter().map(|n| [n.x, n.y, n.z]).collect();
+        d[2] = [0.0, 1.2, 0.0];
+        assert!(matches!(
+            obs.clone().with_directions(&d),
+            Err(Error::NotUnitDirection { position: 3, .. })
+        ));
+        d[2] = [0.0, 1.0, 0.0];
+        let obs = obs.with_directions(&d).unwrap();
+        assert!(obs.positions().iter().all(|p| p.measured_direction));
+        assert!(obs.clone().with_directions(&d[..5]).is_err());
+    }
+}

@@ -1,0 +1,507 @@
+//! Test plans: the optimal 18-position plan of MATH.md 3.1 and the other built-in plans, with
+//! the parameters each identifies (rank of H(n), MATH.md 2.2, 3.4) and operator instructions.
+//!
+//! Entry points: [`Plan::optimal18`], [`Plan::six`], [`Plan::twelve`], [`Plan::fourteen`],
+//! [`Plan::from_directions`], [`Plan::by_name`]; [`Plan::identifiable`] and
+//! [`Plan::closed_form`] (the matrix L of MATH.md (3.1) when the plan carries one).
+
+use crate::error::{Error, Result, check_finite};
+use crate::linalg::DenseMatrix;
+use crate::param::{PARAM_COUNT, Param, regressor};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::FRAC_1_SQRT_2;
+
+/// Accepted deviation of a direction's norm from 1; within it directions are renormalised.
+pub const DIRECTION_NORM_TOLERANCE: f64 = 1e-3;
+
+/// Relative singular-value threshold below which H(n) is taken to be rank deficient.
+pub const RANK_TOLERANCE: f64 = 1e-6;
+
+/// Which built-in plan a plan is, if any.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlanKind {
+    /// The optimal 18-position plan of MATH.md 3.1.
+    Optimal18,
+    /// The six-position plan (±axes).
+    Six,
+    /// The twelve 45° positions (positions 7–18 of the optimal plan).
+    Twelve,
+    /// ±axes and the eight cube diagonals.
+    Fourteen,
+    /// Directions given by the user.
+    User,
+}
+
+/// A calibration plan: the nominal direction of the specific force (pointing up, stand
+/// coordinates) in each position, numbered from 1 in the order given.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    name: String,
+    kind: PlanKind,
+    directions: Vec<Vector3<f64>>,
+    identifiable: [bool; PARAM_COUNT],
+    rank: usize,
+}
+
+/// The 18 directions of MATH.md 3.1 in their fixed order.
+pub fn optimal18_directions() -> Vec<Vector3<f64>> {
+    let c = FRAC_1_SQRT_2;
+    [
+        [1.0, 0.0, 0.0],
+        [-1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, -1.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [0.0, 0.0, -1.0],
+        [c, c, 0.0],
+        [c, -c, 0.0],
+        [-c, -c, 0.0],
+        [-c, c, 0.0],
+        [c, 0.0, c],
+        [c, 0.0, -c],
+        [-c, 0.0, -c],
+        [-c, 0.0, c],
+        [0.0, c, c],
+        [0.0, c, -c],
+        [0.0, -c, -c],
+        [0.0, -c, c],
+    ]
+    .iter()
+    .map(|v| Vector3::new(v[0], v[1], v[2]))
+    .collect()
+}
+
+impl Plan {
+    /// The optimal 18-position plan (MATH.md 3.1), in exactly that order.
+    pub fn optimal18() -> Plan {
+        Plan::build("optimal18", PlanKind::Optimal18, optimal18_directions())
+    }
+
+    /// The six-position plan: +p1, −p1, +p2, −p2, +p3, −p3 up. Identifies biases and scale
+    /// errors only (MATH.md 3.4).
+    pub fn six() -> Plan {
+        Plan::build(
+            "six",
+            PlanKind::Six,
+            optimal18_directions().into_iter().take(6).collect(),
+        )
+    }
+
+    /// The twelve 45° positions (positions 7–18 of the optimal plan).
+    pub fn twelve() -> Plan {
+        Plan::build(
+            "twelve",
+            PlanKind::Twelve,
+            optimal18_directions().into_iter().skip(6).collect(),
+        )
+    }
+
+    /// ±axes followed by the eight cube diagonals (±1, ±1, ±1)/√3.
+    pub fn fourteen() -> Plan {
+        let mut d: Vec<_> = optimal18_directions().into_iter().take(6).collect();
+        let s = 1.0 / 3f64.sqrt();
+        for sx in [1.0, -1.0] {
+            for sy in [1.0, -1.0] {
+                for sz in [1.0, -1.0] {
+                    d.push(Vector3::new(sx * s, sy * s, sz * s));
+                }
+            }
+        }
+        Plan::build("fourteen", PlanKind::Fourteen, d)
+    }
+
+    /// The names accepted by [`Plan::by_name`].
+    pub const NAMES: [&'static str; 4] = ["optimal18", "six", "twelve", "fourteen"];
+
+    /// A built-in plan by name: `optimal18` (also `18`), `six` (`6`), `twelve` (`12`),
+    /// `fourteen` (`14`).
+    pub fn by_name(name: &str) -> Result<Plan> {
+        match name.trim().to_ascii_lowercase().as_str() {
+            "optimal18" | "18" | "optimal" => Ok(Plan::optimal18()),
+            "six" | "6" => Ok(Plan::six()),
+            "twelve" | "12" => Ok(Plan::twelve()),
+            "fourteen" | "14" => Ok(Plan::fourteen()),
+            other => Err(Error::InvalidPlan(format!(
+                "unknown plan `{other}`; the built-in plans are {}, or give the directions of a user plan",
+                Plan::NAMES.join(", ")
+            ))),
+        }
+    }
+
+    /// A user plan from unit directions of the specific force (stand coordinates). Directions
+    /// within [`DIRECTION_NORM_TOLERANCE`] of unit norm are renormalised; others are rejected.
+    pub fn from_directions(name: &str, directions: &[[f64; 3]]) -> Result<Plan> {
+        if directions.is_empty() {
+            return Err(Error::Empty {
+                what: "the plan's list of directions".into(),
+                hint:
+                    "give at least the positions needed to identify the biases and scale errors (6)"
+                        .into(),
+            });
+        }
+        let d = directions
+            .iter()
+            .enumerate()
+            .map(|(i, v)| unit_direction(i + 1, v))
+            .collect::<Result<Vec<_>>>()?;
+        let plan = Plan::build(name, PlanKind::User, d);
+        Ok(plan)
+    }
+
+    fn build(name: &str, kind: PlanKind, directions: Vec<Vector3<f64>>) -> Plan {
+        let (identifiable, rank) = identifiable_parameters(&directions);
+        Plan {
+            name: name.to_string(),
+            kind,
+            directions,
+            identifiable,
+            rank,
+        }
+    }
+
+    /// The plan's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Which built-in plan this is.
+    pub fn kind(&self) -> PlanKind {
+        self.kind
+    }
+
+    /// Number of positions.
+    pub fn len(&self) -> usize {
+        self.directions.len()
+    }
+
+    /// Whether the plan has no positions (never true for a constructed plan).
+    pub fn is_empty(&self) -> bool {
+        self.directions.is_empty()
+    }
+
+    /// The nominal directions, position 1 first.
+    pub fn directions(&self) -> &[Vector3<f64>] {
+        &self.directions
+    }
+
+    /// Rank of H(n) over the plan's nominal directions.
+    pub fn rank(&self) -> usize {
+        self.rank
+    }
+
+    /// For each parameter of q (MATH.md 2.2 order), whether the plan identifies it.
+    pub fn identifiable(&self) -> [bool; PARAM_COUNT] {
+        self.identifiable
+    }
+
+    /// The identified parameters, in q order.
+    pub fn identified_params(&self) -> Vec<Param> {
+        Param::ALL
+            .iter()
+            .copied()
+            .filter(|p| self.identifiable[p.index()])
+            .collect()
+    }
+
+    /// The regressor H(n) (N × 9) of the nominal directions.
+    pub fn regressor(&self) -> DenseMatrix {
+        regressor_matrix(&self.directions)
+    }
+
+    /// The closed-form estimator L (9 × N) of MATH.md (3.1), when the plan contains the 18
+    /// optimal directions (or, for a plan identifying only biases and scale errors, the six
+    /// faces). Positions repeated in the plan share their weight equally; other positions get
+    /// weight 0. Rows of parameters the plan does not identify are zero. `None` when no closed
+    /// form applies.
+    pub fn closed_form(&self) -> Option<DenseMatrix> {
+        let reference = optimal18_directions();
+        let needed = if self.identifiable.iter().all(|&b| b) {
+            18
+        } else if self.identifiable[..6].iter().all(|&b| b)
+            && !self.identifiable[6..].iter().any(|&b| b)
+        {
+            6
+        } else {
+            return None;
+        };
+        // Positions of the plan matching each reference direction.
+        let mut matches: Vec<Vec<usize>> = vec![Vec::new(); needed];
+        for (s, n) in self.directions.iter().enumerate() {
+            for (r, n0) in reference.iter().take(needed).enumerate() {
+                if (n - n0).norm() < 1e-9 {
+                    matches[r].push(s);
+                }
+            }
+        }
+        if matches.iter().any(|m| m.is_empty()) {
+            return None;
+        }
+        // Rows of MATH.md (3.1) over the reference positions (0-based).
+        let mut l_ref = DenseMatrix::zeros(PARAM_COUNT, 18);
+        for i in 0..3 {
+            l_ref.set(i, 2 * i, 0.5);
+            l_ref.set(i, 2 * i + 1, -0.5);
+            l_ref.set(3 + i, 2 * i, 0.5);
+            l_ref.set(3 + i, 2 * i + 1, 0.5);
+        }
+        for (p, first) in [(6usize, 6usize), (7, 10), (8, 14)] {
+            for (k, sign) in [0.5, -0.5, 0.5, -0.5].iter().enumerate() {
+                l_ref.set(p, first + k, *sign);
+            }
+        }
+        let mut l = DenseMatrix::zeros(PARAM_COUNT, self.len());
+        for (r, m) in matches.iter().enumerate() {
+            let share = 1.0 / m.len() as f64;
+            for &s in m {
+                for p in 0..PARAM_COUNT {
+                    if self.identifiable[p] {
+                        l.set(p, s, l_ref.get(p, r) * share);
+                    }
+                }
+            }
+        }
+        Some(l)
+    }
+
+    /// Operator instructions, one per position: which axes point up or down and the turn from
+    /// the previous position.
+    pub fn instructions(&self) -> Vec<String> {
+        let mut out = Vec::with_capacity(self.len());
+        for (s, n) in self.directions.iter().enumerate() {
+            let mut text = format!("position {}: {}", s + 1, describe_up(n));
+            if s > 0 {
+                text.push_str("; ");
+                text.push_str(&describe_turn(&self.directions[s - 1], n));
+            }
+            out.push(text);
+        }
+        out
+    }
+}
+
+/// Validate and renormalise one direction (1-based `position` for the message).
+pub(crate) fn unit_direction(position: usize, v: &[f64; 3]) -> Result<Vector3<f64>> {
+    for (k, &x) in v.iter().enumerate() {
+        check_finite(x, || {
+            format!("direction of position {position}, component n{}", k + 1)
+        })?;
+    }
+    let n = Vector3::new(v[0], v[1], v[2]);
+    let norm = n.norm();
+    if (norm - 1.0).abs() > DIRECTION_NORM_TOLERANCE {
+        return Err(Error::NotUnitDirection {
+            position,
+            norm,
+            tolerance: DIRECTION_NORM_TOLERANCE,
+        });
+    }
+    Ok(n / norm)
+}
+
+/// The regressor H(n) (N × 9) of MATH.md (2.3) for the given directions.
+pub fn regressor_matrix(directions: &[Vector3<f64>]) -> DenseMatrix {
+    let mut h = DenseMatrix::zeros(directions.len(), PARAM_COUNT);
+    for (s, n) in directions.iter().enumerate() {
+        h.data[s * PARAM_COUNT..(s + 1) * PARAM_COUNT].copy_from_slice(&regressor(n));
+    }
+    h
+}
+
+/// Which parameters the directions identify (e_j in the row space of H(n)), and rank H(n).
+pub fn identifiable_parameters(directions: &[Vector3<f64>]) -> ([bool; PARAM_COUNT], usize) {
+    let h = regressor_matrix(directions);
+    let Some((_, s, v)) = h.thin_svd() else {
+        return ([false; PARAM_COUNT], 0);
+    };
+    let smax = s.first().copied().unwrap_or(0.0);
+    let rank = s.iter().filter(|&&x| x > RANK_TOLERANCE * smax).count();
+    let mut out = [false; PARAM_COUNT];
+    for (j, o) in out.iter_mut().enumerate() {
+        let proj: f64 = (0..rank).map(|k| v.get(j, k).powi(2)).sum();
+        *o = proj > 1.0 - 1e-9;
+    }
+    (out, rank)
+}
+
+fn axis_name(i: usize) -> &'static str {
+    ["p1", "p2", "p3"][i]
+}
+
+fn describe_up(n: &Vector3<f64>) -> String {
+    let mut parts = Vec::new();
+    for i in 0..3 {
+        let c = n[i];
+        if c.abs() < 1e-9 {
+            continue;
+        }
+        let angle_from_up = c.clamp(-1.0, 1.0).acos().to_degrees();
+        if angle_from_up < 1e-6 {
+            parts.push(format!("{} up", axis_name(i)));
+        } else if (180.0 - angle_from_up) < 1e-6 {
+            parts.push(format!("{} down", axis_name(i)));
+        } else if c > 0.0 {
+            parts.push(format!("{} {:.1}° from up", axis_name(i), angle_from_up));
+        } else {
+            parts.push(format!(
+                "{} {:.1}° from down",
+                axis_name(i),
+                180.0 - angle_from_up
+            ));
+        }
+    }
+    let horizontal: Vec<_> = (0..3)
+        .filter(|&i| n[i].abs() < 1e-9)
+        .map(axis_name)
+        .collect();
+    let mut s = parts.join(", ");
+    if !horizontal.is_empty() && parts.len() > 1 {
+        s.push_str(&format!(" ({} horizontal)", horizontal.join(", ")));
+    }
+    s
+}
+
+fn describe_turn(prev: &Vector3<f64>, cur: &Vector3<f64>) -> String {
+    let axis = prev.cross(cur);
+    let sin = axis.norm();
+    let cos = prev.dot(cur);
+    let angle = sin.atan2(cos).to_degrees();
+    if angle < 1e-6 {
+        return "no turn from the previous position".into();
+    }
+    if sin < 1e-9 {
+        return "turn 180° from the previous position (upside down)".into();
+    }
+    let a = axis / sin;
+    // Name the axis when it is a block axis.
+    let named = (0..3).find(|&i| (a[i].abs() - 1.0).abs() < 1e-9);
+    match named {
+        Some(i) => format!(
+            "turn {angle:.0}° about {}{} from the previous position",
+            if a[i] > 0.0 { "+" } else { "-" },
+            axis_name(i)
+        ),
+        None => format!(
+            "turn {angle:.1}° about ({:.3}, {:.3}, {:.3}) from the previous position",
+            a.x, a.y, a.z
+        ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn optimal18_has_rank_9_and_lh_is_identity() {
+        let plan = Plan::optimal18();
+        assert_eq!(plan.len(), 18);
+        assert_eq!(plan.rank(), 9);
+        assert!(plan.identifiable().iter().all(|&b| b));
+        let l = plan.closed_form().unwrap();
+        let lh = l.matmul(&plan.regressor());
+        let mut worst: f64 = 0.0;
+        for i in 0..9 {
+            for j in 0..9 {
+                let e = if i == j { 1.0 } else { 0.0 };
+                worst = worst.max((lh.get(i, j) - e).abs());
+            }
+        }
+        assert!(worst <= 1e-15, "|LH - I| = {worst:e}");
+    }
+
+    #[test]
+    fn closed_form_reproduces_the_fragment_for_delta12() {
+        let l = Plan::optimal18().closed_form().unwrap();
+        // Δ̃12 = (z7 − z8 + z9 − z10)/2, positions 1-based.
+        let row: Vec<f64> = l.row(6).to_vec();
+        let mut expected = vec![0.0; 18];
+        expected[6] = 0.5;
+        expected[7] = -0.5;
+        expected[8] = 0.5;
+        expected[9] = -0.5;
+        assert_eq!(row, expected);
+    }
+
+    #[test]
+    fn six_position_plan_identifies_biases_and_scales_only() {
+        let plan = Plan::six();
+        assert_eq!(plan.rank(), 6);
+        let names: Vec<_> = plan.identified_params().iter().map(|p| p.name()).collect();
+        assert_eq!(
+            names,
+            [
+                "bias_1",
+                "bias_2",
+                "bias_3",
+                "scale_error_1",
+                "scale_error_2",
+                "scale_error_3"
+            ]
+        );
+        let l = plan.closed_form().unwrap();
+        let lh = l.matmul(&plan.regressor());
+        for i in 0..6 {
+            for j in 0..9 {
+                let e = if i == j { 1.0 } else { 0.0 };
+                assert!((lh.get(i, j) - e).abs() < 1e-15);
+            }
+        }
+    }
+
+    #[test]
+    fn other_plans_identify_everything_without_closed_form() {
+        for plan in [Plan::twelve(), Plan::fourteen()] {
+            assert_eq!(plan.rank(), 9, "{}", plan.name());
+            assert!(plan.closed_form().is_none());
+        }
+    }
+
+    #[test]
+    fn closed_form_survives_reordering_and_extra_positions() {
+        let mut d: Vec<[f64; 3]> = optimal18_directions()
+            .iter()
+            .rev()
+            .map(|v| [v.x, v.y, v.z])
+            .collect();
+        d.push([1.0, 0.0, 0.0]);
+        let plan = Plan::from_directions("shuffled", &d).unwrap();
+        let l = plan.closed_form().unwrap();
+        let lh = l.matmul(&plan.regressor());
+        for i in 0..9 {
+            for j in 0..9 {
+                let e = if i == j { 1.0 } else { 0.0 };
+                assert!((lh.get(i, j) - e).abs() < 1e-15);
+            }
+        }
+    }
+
+    #[test]
+    fn rejects_bad_directions() {
+        assert!(matches!(
+            Plan::from_directions("x", &[[1.1, 0.0, 0.0]]),
+            Err(Error::NotUnitDirection { position: 1, .. })
+        ));
+        assert!(matches!(
+            Plan::from_directions("x", &[[1.0, 0.0, 0.0], [f64::NAN, 0.0, 0.0]]),
+            Err(Error::NonFinite { .. })
+        ));
+        assert!(matches!(
+            Plan::from_directions("x", &[]),
+            Err(Error::Empty { .. })
+        ));
+        let e = Plan::by_name("seventeen").unwrap_err();
+        assert!(e.to_string().contains("unknown plan `seventeen`"), "{e}");
+    }
+
+    #[test]
+    fn instructions_name_axes_and_turns() {
+        let text = Plan::optimal18().instructions();
+        assert_eq!(text.len(), 18);
+        assert!(text[0].starts_with("position 1: p1 up"), "{}", text[0]);
+        assert!(text[1].contains("p1 down"), "{}", text[1]);
+        assert!(text[7].contains("turn 90° about"), "{}", text[7]);
+        assert!(text[6].contains("45.0° from up"), "{}", text[6]);
+    }
+}

@@ -1,0 +1,114 @@
+//! MATH.md 6.2: Monte Carlo over 500 random blocks per scenario.
+
+mod common;
+
+use accalib_core::{
+    CalibrationOptions, MatrixUpdate, Noise, Plan, Simulation, calibrate, simulate,
+};
+use common::{errors_at, errors_physical, f3, max3};
+
+const BLOCKS: u64 = 500;
+
+fn run(
+    sim_for: impl Fn(u64) -> Simulation,
+    options: &CalibrationOptions,
+) -> ([f64; 3], [f64; 3], [f64; 3], [f64; 3]) {
+    let mut it1 = [0.0; 3];
+    let mut it2 = [0.0; 3];
+    let mut it2_phys = [0.0; 3];
+    let mut last = [0.0; 3];
+    for seed in 0..BLOCKS {
+        let data = simulate(&sim_for(seed)).unwrap();
+        let cal = calibrate(&data.observations, options).unwrap();
+        it1 = max3(it1, errors_at(&cal, 1, &data.truth));
+        it2 = max3(it2, errors_at(&cal, 2, &data.truth));
+        it2_phys = max3(
+            it2_phys,
+            errors_physical(&cal.iterations[1].parameters, &data.truth),
+        );
+        last = max3(last, errors_at(&cal, cal.iterations.len(), &data.truth));
+    }
+    (it1, it2, it2_phys, last)
+}
+
+fn scenario_a(seed: u64) -> Simulation {
+    Simulation::rough_stand(Plan::optimal18(), seed)
+}
+
+#[test]
+fn scenario_a_paper_style_two_iterations() {
+    let opts = CalibrationOptions {
+        update: MatrixUpdate::Lyapunov,
+        ..CalibrationOptions::fixed_iterations(2)
+    };
+    let (it1, it2, it2_phys, _) = run(scenario_a, &opts);
+    eprintln!(
+        "scenario A (Lyapunov, paper-style): it1 {} it2 {} it2 physical k {}",
+        f3(it1),
+        f3(it2),
+        f3(it2_phys)
+    );
+    // Iteration 1: of order 1e-3 (MATH.md 6.2: 1.08e-3, 1.32e-3, 1.74e-3).
+    for (v, name) in it1.iter().zip(["bias", "k", "phi"]) {
+        assert!(
+            *v > 3e-4 && *v < 3e-3,
+            "iteration 1 {name} max {v:e} not of order 1e-3"
+        );
+    }
+    // Iteration 2: below 1.5e-4 everywhere (physical k, with the g' term), k without g' term below 1e-4.
+    assert!(it2_phys.iter().all(|&v| v < 1.5e-4), "{it2_phys:?}");
+    assert!(it2[1] < 1e-4, "k without the g' term {:e}", it2[1]);
+    assert!(it2[0] < 1e-4 && it2[2] < 1e-4, "{it2:?}");
+}
+
+#[test]
+fn scenario_a_geometric_mean_to_convergence() {
+    let (it1, it2, it2_phys, last) = run(scenario_a, &CalibrationOptions::default());
+    eprintln!(
+        "scenario A (geometric mean): it1 {} it2 {} it2 phys {} final {}",
+        f3(it1),
+        f3(it2),
+        f3(it2_phys),
+        f3(last)
+    );
+    assert!(it1.iter().all(|&v| v > 3e-4 && v < 3e-3), "{it1:?}");
+    assert!(it2_phys.iter().all(|&v| v < 1.5e-4), "{it2_phys:?}");
+    assert!(it2[1] < 1e-4, "{it2:?}");
+    // Noise-free, iterated to convergence: exact up to rounding.
+    assert!(last.iter().all(|&v| v < 1e-9), "{last:?}");
+}
+
+#[test]
+fn scenario_d_off_plan_known_directions() {
+    let sim = |seed| Simulation {
+        off_plan: 5f64.to_radians(),
+        noise: Noise::Uniform { bound: 1e-5 },
+        ..Simulation::rough_stand(Plan::optimal18(), 10_000 + seed)
+    };
+    let (it1, it2, it2_phys, last) = run(sim, &CalibrationOptions::default());
+    eprintln!(
+        "scenario D: it1 {} it2 {} it2 phys {} final {}",
+        f3(it1),
+        f3(it2),
+        f3(it2_phys),
+        f3(last)
+    );
+    assert!(it1.iter().all(|&v| v > 3e-4 && v < 4e-3), "{it1:?}");
+    assert!(it2_phys.iter().all(|&v| v < 1.5e-4), "{it2_phys:?}");
+    assert!(it2[1] < 1e-4, "{it2:?}");
+}
+
+#[test]
+fn scenario_c_noise_limited() {
+    let sim = |seed| Simulation {
+        noise: Noise::Uniform { bound: 1e-4 },
+        ..Simulation::rough_stand(Plan::optimal18(), 20_000 + seed)
+    };
+    let (_, it2, _, last) = run(sim, &CalibrationOptions::default());
+    eprintln!("scenario C: it2 {} final {}", f3(it2), f3(last));
+    // Noise floor δ̄, δ̄, 2√2 δ̄ (MATH.md 6.3) plus the small systematic remainder.
+    assert!(
+        last[0] < 1e-4 + 2e-5 && last[1] < 1e-4 + 2e-5 && last[2] < 2.0 * 2f64.sqrt() * 1e-4 + 2e-5,
+        "{last:?}"
+    );
+}
