@@ -235,7 +235,7 @@ pub fn calibrate_with(
         }
     }
     let model = TriadModel::from_normalised(&p, &d, g);
-    let residuals = residuals(&a, &p, &d, est);
+    let residuals = residuals(obs, &a, &p, &d, est);
     Ok(Calibration {
         parameters: Parameters::of(&model, &est.identified),
         model,
@@ -246,10 +246,13 @@ pub fn calibrate_with(
         residuals,
         plan: obs.plan().name().to_string(),
         g,
+        guaranteed: None,
+        inconsistent_positions: Vec::new(),
     })
 }
 
 fn residuals(
+    obs: &Observations,
     a: &[Vector3<f64>],
     p: &Matrix3<f64>,
     d: &Vector3<f64>,
@@ -262,10 +265,11 @@ fn residuals(
     a.iter()
         .enumerate()
         .map(|(s, a_s)| PositionResidual {
-            position: s + 1,
+            position: obs.positions()[s].position,
             norm_error_before: a_s.norm() - 1.0,
             norm_error_after: (u * (a_s - d)).norm() - 1.0,
             fit_residual: z[s] - est.fitted(s, &q),
+            bound: None,
         })
         .collect()
 }

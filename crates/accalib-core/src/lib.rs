@@ -7,14 +7,17 @@
 //! module names the section it implements.
 
 pub mod bound;
+pub mod check;
 pub mod error;
 pub mod estimate;
+pub mod format;
 pub mod iterate;
 pub mod linalg;
 pub mod lp;
 pub mod model;
 pub mod observe;
 pub mod param;
+pub mod pipeline;
 pub mod plan;
 pub mod simulate;
 
@@ -27,5 +30,6 @@ pub use model::{
 };
 pub use observe::{Observations, PositionData, STANDARD_GRAVITY_MPS2, Sample};
 pub use param::{PARAM_COUNT, Param};
+pub use pipeline::{CalibrateRequest, run};
 pub use plan::{Plan, PlanKind};
 pub use simulate::{Block, Noise, SimulatedData, Simulation, Truth, simulate};

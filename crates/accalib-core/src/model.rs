@@ -164,6 +164,71 @@ pub struct PositionResidual {
     pub norm_error_after: f64,
     /// The final norm measurement minus what the final estimate explains, z − H(n) q̂.
     pub fit_residual: f64,
+    /// The guaranteed bound on |fit_residual| for consistent data (noise plus the position's
+    /// second-order residual bound), when a budget was given.
+    #[serde(default)]
+    pub bound: Option<f64>,
+}
+
+/// The a-priori error budget a guaranteed interval assumes (all relative to g', angles in rad).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PriorBudget {
+    /// Bound a on every entry of the block's error matrix X (|x_ij| ≤ a).
+    pub prior_bound: f64,
+    /// Bound b on |Δ0_i|/g'.
+    pub bias_bound: f64,
+    /// Bound ν̄ on each component of the unknown stand (orientation) error, per position.
+    pub stand_error: f64,
+    /// Bound δ̄ on each accelerometer's noise of a position mean, in g'.
+    pub noise: f64,
+    /// Bound ε̄_g on |g' − g|/g'.
+    pub g_error: f64,
+}
+
+impl Default for PriorBudget {
+    /// The paper's budget (MATH.md 0.6): a = b = ν̄ = 2e-2, δ̄ = 1e-5, ε̄_g = 1e-4.
+    fn default() -> Self {
+        PriorBudget {
+            prior_bound: 2e-2,
+            bias_bound: 2e-2,
+            stand_error: 2e-2,
+            noise: 1e-5,
+            g_error: 1e-4,
+        }
+    }
+}
+
+/// Guaranteed half-widths of the intervals around the reported parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Guaranteed {
+    /// Biases, in the reading unit.
+    pub bias: [Option<f64>; 3],
+    /// Scale errors (relative to g'; includes ε̄_g).
+    pub scale_error: [Option<f64>; 3],
+    /// Skew angles (rad).
+    pub skew_rad: [Option<f64>; 3],
+    /// The budget assumed.
+    pub budget: PriorBudget,
+    /// `a-priori` (from the budget alone) or `a-posteriori` (the estimate plus its bound in
+    /// place of the prior bounds).
+    pub kind: String,
+    /// What exactly is guaranteed.
+    pub statement: String,
+    /// The half-widths after each iteration, first to last (normalised: bias in g').
+    pub per_iteration: Vec<[Option<f64>; 9]>,
+}
+
+/// A position the consistency check found incompatible with the budget.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct InconsistentPosition {
+    /// 1-based position number.
+    pub position: usize,
+    /// Its fit residual (dimensionless, relative to g').
+    pub residual: f64,
+    /// The bound the residual exceeds.
+    pub bound: f64,
+    /// Whether the calibration was redone without it.
+    pub dropped: bool,
 }
 
 /// Why the iteration stopped.
@@ -199,6 +264,12 @@ pub struct Calibration {
     pub plan: String,
     /// g', the local gravity in the reading unit.
     pub g: f64,
+    /// Guaranteed intervals, when an a-priori budget was given.
+    #[serde(default)]
+    pub guaranteed: Option<Guaranteed>,
+    /// Positions the consistency check rejected (empty when consistent or not checked).
+    #[serde(default)]
+    pub inconsistent_positions: Vec<InconsistentPosition>,
 }
 
 impl Calibration {
