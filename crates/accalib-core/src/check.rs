@@ -1,16 +1,270 @@
-//! The consistency check tied to the budget (set-membership): placeholder being written.
+//! Guaranteed intervals and the consistency check tied to the budget (set-membership).
+//!
+//! After a calibration, [`check_and_bound`] attaches the guaranteed intervals of
+//! [`crate::guarantee`] (a-priori and a-posteriori, the tighter one reported) and tests whether
+//! some parameter vector explains every position's norm measurement within its guaranteed
+//! bound (noise plus the position's second-order residual bound): the LP
+//! min t s.t. |z_s − H_s q| ≤ t β_s, consistent when t ≤ 1. When it is not, positions are
+//! removed one at a time (re-calibrating without each candidate, keeping the one that restores
+//! consistency best) until the rest is consistent; they are reported by number with their
+//! residual and bound, and with `drop_inconsistent` the calibration is redone without them
+//! when the remaining plan still identifies every parameter.
+//!
+//! An orientation error of the stand is not a fault here: the norm measurement sees it only at
+//! second order (MATH.md 2.3), and the budget's ν̄ already covers it.
+//!
+//! Entry points: [`check_and_bound`], [`consistency`].
 
 use crate::error::Result;
-use crate::model::{Calibration, PriorBudget};
+use crate::estimate::LinearEstimator;
+use crate::guarantee::{ChainStart, guaranteed_chain};
+use crate::iterate::calibrate_with;
+use crate::linalg::DenseMatrix;
+use crate::lp::LinearProgram;
+use crate::model::{Calibration, Guaranteed, InconsistentPosition, PriorBudget};
 use crate::observe::Observations;
+use crate::param::{PARAM_COUNT, norm_measurement};
 use crate::pipeline::CalibrateRequest;
+use nalgebra::{Matrix3, Vector3};
 
-/// Attach bounds and run the consistency check.
-pub fn check_and_bound(
-    _obs: &Observations,
+/// The most positions the consistency check will remove.
+pub const MAX_DROPPED: usize = 3;
+
+fn validate_budget(b: &PriorBudget) -> Result<()> {
+    let fields = [
+        ("prior_bound", b.prior_bound, 0.2),
+        ("bias_bound", b.bias_bound, 0.2),
+        ("stand_error", b.stand_error, 0.5),
+        ("noise", b.noise, 0.1),
+        ("g_error", b.g_error, 0.1),
+    ];
+    for (name, v, max) in fields {
+        if !v.is_finite() || v < 0.0 || v > max {
+            return Err(crate::Error::InvalidOption {
+                option: name.into(),
+                reason: format!("the budget's {name} must be a number between 0 and {max}, got {v}"),
+            });
+        }
+    }
+    if b.noise <= 0.0 {
+        return Err(crate::Error::InvalidOption {
+            option: "noise".into(),
+            reason: "the noise bound must be positive: no real reading is noise-free; give the bound on each accelerometer's error of a position mean, in g' (for example 1e-5)".into(),
+        });
+    }
+    Ok(())
+}
+
+/// The statement attached to every guaranteed interval.
+pub const GUARANTEE_STATEMENT: &str = "Guaranteed to second order: if |x_ij| <= prior_bound for every entry of the block's error matrix, |bias_i|/g' <= bias_bound, every component of each position's unknown orientation error <= stand_error (rad), each accelerometer's error on each position mean <= noise (in g') and |g'-g|/g' <= g_error, then every true parameter lies within the reported value +- its half-width (scale errors against the physical scale, so g_error is included). Products of three small quantities (about prior_bound^3) are not bounded.";
+
+struct Bounded {
+    guaranteed: Guaranteed,
+    /// Per-position bounds on the norm measurement after the final iteration.
+    position_bounds: Vec<f64>,
+}
+
+fn bound_calibration(obs: &Observations, est: &LinearEstimator, cal: &Calibration, budget: &PriorBudget, request: &CalibrateRequest) -> Bounded {
+    let dirs = obs.directions();
+    let m = cal.iterations.len();
+    let update = request.options.update;
+    let prior = guaranteed_chain(&dirs, est, budget, update, m + 1, &ChainStart::a_priori(budget));
+    // A-posteriori: the estimate plus its bound in place of the prior bounds.
+    let p = cal.model.matrix3();
+    let z = p - Matrix3::identity();
+    let d = Vector3::from(cal.model.bias) / cal.g;
+    let a_post = z.abs() + prior.remaining_matrix;
+    let start = ChainStart {
+        matrix: a_post.zip_map(&ChainStart::a_priori(budget).matrix, f64::min),
+        bias: (d.abs() + prior.remaining_bias).zip_map(&Vector3::from_element(budget.bias_bound), f64::min),
+        z_size: a_post.amax().min(ChainStart::a_priori(budget).z_size),
+    };
+    let post = guaranteed_chain(&dirs, est, budget, update, m + 1, &start);
+    let last_prior = prior.per_iteration[m - 1];
+    let last_post = post.per_iteration[m - 1];
+    let best: [Option<f64>; PARAM_COUNT] = std::array::from_fn(|j| match (last_prior[j], last_post[j]) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
+    });
+    let position_bounds: Vec<f64> = prior
+        .position_bounds
+        .iter()
+        .zip(&post.position_bounds)
+        .map(|(a, b)| a.min(*b))
+        .collect();
+    let g = cal.g;
+    let guaranteed = Guaranteed {
+        bias: [0, 1, 2].map(|i| best[i].map(|v| v * g)),
+        scale_error: [3, 4, 5].map(|i| best[i]),
+        skew_rad: [6, 7, 8].map(|i| best[i]),
+        budget: *budget,
+        kind: "a-posteriori".into(),
+        statement: GUARANTEE_STATEMENT.into(),
+        per_iteration: prior.per_iteration[..m].to_vec(),
+    };
+    Bounded {
+        guaranteed,
+        position_bounds,
+    }
+}
+
+/// The final-frame norm measurements of a calibration: z_s = ½(|P⁻¹(Ã_s − Δ̃)|² − 1).
+fn final_z(obs: &Observations, cal: &Calibration) -> Vec<f64> {
+    let u = cal.model.matrix3().try_inverse().unwrap_or_else(Matrix3::identity);
+    let d = Vector3::from(cal.model.bias) / cal.g;
+    obs.normalised_readings().iter().map(|a| norm_measurement(&(u * (a - d)))).collect()
+}
+
+/// The smallest t such that some q explains every z_s within t·bounds_s (consistent when t ≤ 1).
+pub fn consistency(h: &DenseMatrix, identified: &[bool; PARAM_COUNT], z: &[f64], bounds: &[f64]) -> Result<f64> {
+    let cols: Vec<usize> = (0..PARAM_COUNT).filter(|&j| identified[j]).collect();
+    let nq = cols.len();
+    let mut cost = vec![0.0; nq + 1];
+    cost[nq] = 1.0;
+    let mut lp = LinearProgram::new(cost);
+    for (s, (&zs, &bs)) in z.iter().zip(bounds).enumerate() {
+        // z_s − H_s q ≤ t b_s  and  −(z_s − H_s q) ≤ t b_s
+        let mut plus: Vec<(usize, f64)> = cols.iter().enumerate().map(|(c, &j)| (c, -h.get(s, j))).collect();
+        plus.push((nq, -bs));
+        let minus: Vec<(usize, f64)> = plus.iter().map(|&(c, v)| if c == nq { (c, v) } else { (c, -v) }).collect();
+        lp.inequalities.push((plus, -zs));
+        lp.inequalities.push((minus, zs));
+    }
+    lp.inequalities.push((vec![(nq, -1.0)], 0.0));
+    Ok(lp.solve("the consistency check")?.objective)
+}
+
+struct Checked {
     cal: Calibration,
-    _budget: &PriorBudget,
-    _request: &CalibrateRequest,
-) -> Result<Calibration> {
-    Ok(cal)
+    est: LinearEstimator,
+    obs: Observations,
+    bounded: Bounded,
+    t: f64,
+}
+
+fn calibrate_and_check(obs: Observations, request: &CalibrateRequest, budget: &PriorBudget) -> Result<Checked> {
+    let est = LinearEstimator::build(obs.plan(), &obs.directions(), request.options.estimator)?;
+    let cal = calibrate_with(&obs, &est, &request.options)?;
+    let bounded = bound_calibration(&obs, &est, &cal, budget, request);
+    let z = final_z(&obs, &cal);
+    let t = consistency(&est.regressor, &est.identified, &z, &bounded.position_bounds)?;
+    Ok(Checked {
+        cal,
+        est,
+        obs,
+        bounded,
+        t,
+    })
+}
+
+fn finish(mut c: Checked) -> Calibration {
+    // The bound on each closed-form fit residual: |((I − H E) ξ)_s| ≤ Σ_t |(I − H E)_st| β_t.
+    let he = c.est.regressor.matmul(&c.est.matrix);
+    let n = he.rows;
+    for (s, r) in c.cal.residuals.iter_mut().enumerate() {
+        let bound: f64 = (0..n)
+            .map(|t| ((if s == t { 1.0 } else { 0.0 }) - he.get(s, t)).abs() * c.bounded.position_bounds[t])
+            .sum();
+        r.bound = Some(bound);
+    }
+    c.cal.guaranteed = Some(c.bounded.guaranteed);
+    let _ = &c.obs;
+    c.cal
+}
+
+/// Attach guaranteed intervals and residual bounds to a calibration and run the consistency
+/// check (see the module docs).
+pub fn check_and_bound(obs: &Observations, budget: &PriorBudget, request: &CalibrateRequest) -> Result<Calibration> {
+    validate_budget(budget)?;
+    let full = calibrate_and_check(obs.clone(), request, budget)?;
+    if full.t <= 1.0 {
+        return Ok(finish(full));
+    }
+    // Remove positions one at a time, keeping the removal that restores consistency best.
+    let ident = obs.plan().identifiable();
+    let mut dropped: Vec<usize> = Vec::new();
+    let mut best_t = full.t;
+    let mut current: Option<Checked> = None;
+    while dropped.len() < MAX_DROPPED {
+        let mut best: Option<(usize, Checked)> = None;
+        for p in obs.positions().iter().map(|p| p.position) {
+            if dropped.contains(&p) {
+                continue;
+            }
+            let mut trial = dropped.clone();
+            trial.push(p);
+            let Ok(reduced) = obs.without_positions(&trial) else { continue };
+            if reduced.plan().identifiable() != ident {
+                continue;
+            }
+            let Ok(c) = calibrate_and_check(reduced, request, budget) else { continue };
+            if best.as_ref().is_none_or(|(_, b)| c.t < b.t) {
+                best = Some((p, c));
+            }
+        }
+        let Some((p, c)) = best else { break };
+        if c.t >= best_t {
+            break;
+        }
+        best_t = c.t;
+        dropped.push(p);
+        let done = c.t <= 1.0;
+        current = Some(c);
+        if done {
+            break;
+        }
+    }
+    let restored = best_t <= 1.0;
+    let full_residuals: Vec<f64> = full.cal.residuals.iter().map(|r| r.fit_residual).collect();
+    let full_bounds = full.bounded.position_bounds.clone();
+    let residual_of = |p: usize| -> (f64, f64) {
+        let s = obs.positions().iter().position(|x| x.position == p).unwrap_or(0);
+        let r = full_residuals.get(s).copied().unwrap_or(f64::NAN);
+        (r, full_bounds.get(s).copied().unwrap_or(f64::NAN))
+    };
+    let mut result = if restored && request.drop_inconsistent {
+        finish(current.expect("a removal restored consistency"))
+    } else {
+        finish(full)
+    };
+    let flagged: Vec<usize> = if restored {
+        dropped.clone()
+    } else {
+        // Name the positions whose residual exceeds its bound.
+        result
+            .residuals
+            .iter()
+            .filter(|r| r.bound.is_some_and(|b| r.fit_residual.abs() > b))
+            .map(|r| r.position)
+            .collect()
+    };
+    result.inconsistent_positions = flagged
+        .iter()
+        .map(|&p| {
+            let (residual, bound) = residual_of(p);
+            InconsistentPosition {
+                position: p,
+                residual,
+                bound,
+                dropped: restored && request.drop_inconsistent,
+            }
+        })
+        .collect();
+    if result.inconsistent_positions.is_empty() {
+        // Inconsistent as a whole without a single culprit: report every position at its bound.
+        result.inconsistent_positions = obs
+            .positions()
+            .iter()
+            .map(|p| {
+                let (residual, bound) = residual_of(p.position);
+                InconsistentPosition {
+                    position: p.position,
+                    residual,
+                    bound,
+                    dropped: false,
+                }
+            })
+            .collect();
+    }
+    Ok(result)
 }

@@ -11,6 +11,7 @@ pub mod check;
 pub mod error;
 pub mod estimate;
 pub mod format;
+pub mod guarantee;
 pub mod iterate;
 pub mod linalg;
 pub mod lp;

@@ -25,9 +25,8 @@ pub struct CalibrateRequest {
 
 /// Calibrate, then (with a budget) bound and check.
 pub fn run(obs: &Observations, request: &CalibrateRequest) -> Result<Calibration> {
-    let cal = calibrate(obs, &request.options)?;
     match &request.budget {
-        None => Ok(cal),
-        Some(budget) => crate::check::check_and_bound(obs, cal, budget, request),
+        None => calibrate(obs, &request.options),
+        Some(budget) => crate::check::check_and_bound(obs, budget, request),
     }
 }

@@ -1,0 +1,111 @@
+//! The command line: the subcommands, their shared value parsers, and [`run`], which dispatches
+//! to one module per subcommand and returns the exit status.
+//!
+//! Entry points: [`Cli`], [`run`].
+
+use crate::error::Result;
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Calibrate accelerometer triads with guaranteed accuracy (Matasov's method): the optimal
+/// 18-position plan on a rough stand, the norm measurement, the iterated estimate and its
+/// guaranteed error bounds.
+///
+/// Exit status: 0 success; 1 calibrated but a check failed (inconsistent positions, not
+/// converged); 2 bad input or usage.
+#[derive(Debug, Parser)]
+#[command(name = "accalib", version, propagate_version = true)]
+pub struct Cli {
+    /// The subcommand.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Calibrate a triad from the readings of a test plan and print a report to sign off.
+    Calibrate(crate::calibrate::CalibrateArgs),
+    /// Show a plan's positions with operator instructions and its guaranteed noise factors.
+    Plan(crate::plan::PlanArgs),
+    /// Evaluate a plan: the guaranteed error of every parameter under a noise bound.
+    Bound(crate::bound::BoundArgs),
+    /// Simulate a calibration run on a stand: a realistic data set and its exact truth.
+    Simulate(crate::simulate::SimulateArgs),
+    /// Correct raw readings with a calibration file, streaming any number of rows.
+    Apply(crate::apply::ApplyArgs),
+    /// Draw a calibration file as an SVG picture: residuals against their bounds and every
+    /// parameter with its guaranteed interval.
+    Report(crate::report::ReportArgs),
+}
+
+/// Run one subcommand.
+pub fn run(cli: Cli) -> Result<ExitCode> {
+    match cli.command {
+        Command::Calibrate(a) => crate::calibrate::run(&a),
+        Command::Plan(a) => crate::plan::run(&a),
+        Command::Bound(a) => crate::bound::run(&a),
+        Command::Simulate(a) => crate::simulate::run(&a),
+        Command::Apply(a) => crate::apply::run(&a),
+        Command::Report(a) => crate::report::run(&a),
+    }
+}
+
+fn parse_f64(s: &str) -> std::result::Result<f64, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number"))?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(format!("`{s}` is not a finite number"))
+    }
+}
+
+/// A finite number greater than zero.
+pub fn positive(s: &str) -> std::result::Result<f64, String> {
+    let v = parse_f64(s)?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("must be greater than zero, got {s}"))
+    }
+}
+
+/// A finite number of at least zero.
+pub fn non_negative(s: &str) -> std::result::Result<f64, String> {
+    let v = parse_f64(s)?;
+    if v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("must be zero or more, got {s}"))
+    }
+}
+
+/// Any finite number.
+pub fn finite(s: &str) -> std::result::Result<f64, String> {
+    parse_f64(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn the_command_line_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn number_parsers_reject_nan_and_signs() {
+        assert!(positive("NaN").is_err());
+        assert!(positive("0").is_err());
+        assert_eq!(positive("1e-5"), Ok(1e-5));
+        assert!(non_negative("-1").is_err());
+        assert_eq!(non_negative("0"), Ok(0.0));
+        assert!(finite("inf").is_err());
+        assert!(finite("abc").unwrap_err().contains("not a number"));
+    }
+}

@@ -1,0 +1,27 @@
+//! `accalib`: calibrate accelerometer triads with guaranteed accuracy from the command line.
+//!
+//! This file only parses the arguments and hands them to [`cli::run`]; every subcommand lives in
+//! its own module and every number comes from `accalib-core`. Exit codes: 0 success, 1 calibrated
+//! but a check failed, 2 bad input or usage (see [`error`]).
+
+mod apply;
+mod bound;
+mod calibrate;
+mod cli;
+mod error;
+mod io;
+mod plan;
+mod render;
+mod report;
+mod simulate;
+
+use clap::Parser;
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let args = cli::Cli::parse();
+    match cli::run(args) {
+        Ok(code) => code,
+        Err(e) => error::report(&e),
+    }
+}
