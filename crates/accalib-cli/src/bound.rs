@@ -5,7 +5,7 @@
 //! Entry points: [`BoundArgs`], [`run`].
 
 use crate::error::{CliError, Context, Result};
-use crate::render::{Align, Format, Table, csv_line, sci, sci_opt};
+use crate::render::{Align, Format, Table, csv_line, sci, sci_opt, short};
 use accalib_core::format::read_plan;
 use accalib_core::{Budget, NoiseBound, Param, PlanBounds, plan_bounds};
 use std::fmt::Write as _;
@@ -138,14 +138,14 @@ fn render_table(bounds: &PlanBounds, args: &BoundArgs, positions: usize) -> Stri
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "Plan {} ({positions} positions): guaranteed errors for {} noise δ̄ = {:e} g', ε̄g = {:e}",
+        "Plan {} ({positions} positions): guaranteed errors for {} noise δ̄ = {} g', ε̄g = {}",
         bounds.plan,
         match args.noise_model {
             NoiseModel::PerAxis => "per-axis",
             NoiseModel::Scalar => "scalar",
         },
-        d,
-        bounds.budget.g_error
+        short(d),
+        short(bounds.budget.g_error)
     );
     let mut cols = vec![
         ("parameter", Align::Left),

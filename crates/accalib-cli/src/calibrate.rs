@@ -9,7 +9,7 @@
 //! Entry points: [`CalibrateArgs`], [`run`].
 
 use crate::error::{Context, EXIT_CHECK_FAILED, Result};
-use crate::render::{Align, Table, sci, sci_opt};
+use crate::render::{Align, Table, sci, sci_opt, short};
 use accalib_core::format::{infer_plan, read_plan, read_samples};
 use accalib_core::model::PriorBudget;
 use accalib_core::{
@@ -255,8 +255,12 @@ fn stop_text(cal: &Calibration, tolerance: f64) -> String {
 
 fn budget_text(b: &PriorBudget) -> String {
     format!(
-        "a = {:e}, b = {:e} g', ν̄ = {:e} rad, δ̄ = {:e} g', ε̄g = {:e}",
-        b.prior_bound, b.bias_bound, b.stand_error, b.noise, b.g_error
+        "a = {}, b = {} g', ν̄ = {} rad, δ̄ = {} g', ε̄g = {}",
+        short(b.prior_bound),
+        short(b.bias_bound),
+        short(b.stand_error),
+        short(b.noise),
+        short(b.g_error)
     )
 }
 

@@ -93,9 +93,32 @@ impl Table {
     }
 }
 
-/// A number in scientific notation with `digits` digits after the point (`-1.2345e-3`).
+/// A number in scientific notation with `digits` digits after the point and a signed
+/// two-digit exponent (`-1.2345e-03`); exactly zero prints as `0`.
 pub fn sci(v: f64, digits: usize) -> String {
-    format!("{v:.digits$e}")
+    if v == 0.0 {
+        return "0".to_string();
+    }
+    let s = format!("{v:.digits$e}");
+    match s.split_once('e') {
+        Some((mantissa, exp)) => {
+            let (sign, digits) = exp
+                .strip_prefix('-')
+                .map_or(("+", exp), |d| ("-", d));
+            format!("{mantissa}e{sign}{digits:0>2}")
+        }
+        None => s,
+    }
+}
+
+/// The shortest decimal of a number that reads back the same, in scientific notation outside
+/// [1e-3, 1e5) (`1e-5`, `0.02`, `0`).
+pub fn short(v: f64) -> String {
+    if v == 0.0 || (1e-3..1e5).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
 }
 
 /// [`sci`] for an optional value, `none` when absent.
@@ -141,6 +164,12 @@ mod tests {
             "a,\"b, c\"\n".to_string()
         );
         assert_eq!(fixed6(-1e-9), "0.000000");
-        assert_eq!(sci(0.00123, 2), "1.23e-3");
+        assert_eq!(sci(0.00123, 2), "1.23e-03");
+        assert_eq!(sci(-12345.0, 1), "-1.2e+04");
+        assert_eq!(sci(0.0, 3), "0");
+        assert_eq!(sci(f64::NAN, 3), "NaN");
+        assert_eq!(short(1e-5), "1e-5");
+        assert_eq!(short(0.02), "0.02");
+        assert_eq!(short(0.0), "0");
     }
 }

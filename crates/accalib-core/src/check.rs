@@ -117,12 +117,22 @@ fn final_z(obs: &Observations, cal: &Calibration) -> Vec<f64> {
 
 /// The smallest t such that some q explains every z_s within t·bounds_s (consistent when t ≤ 1).
 pub fn consistency(h: &DenseMatrix, identified: &[bool; PARAM_COUNT], z: &[f64], bounds: &[f64]) -> Result<f64> {
+    // Work in units of the largest bound: t is scale-free and the LP stays well scaled.
+    let scale = bounds.iter().fold(0.0f64, |a, &b| a.max(b));
+    if !(scale > 0.0) {
+        return Err(crate::Error::InvalidOption {
+            option: "noise".into(),
+            reason: "the residual bounds are zero; give a positive noise bound".into(),
+        });
+    }
+    let z: Vec<f64> = z.iter().map(|v| v / scale).collect();
+    let bounds: Vec<f64> = bounds.iter().map(|v| v / scale).collect();
     let cols: Vec<usize> = (0..PARAM_COUNT).filter(|&j| identified[j]).collect();
     let nq = cols.len();
     let mut cost = vec![0.0; nq + 1];
     cost[nq] = 1.0;
     let mut lp = LinearProgram::new(cost);
-    for (s, (&zs, &bs)) in z.iter().zip(bounds).enumerate() {
+    for (s, (&zs, &bs)) in z.iter().zip(&bounds).enumerate() {
         // z_s − H_s q ≤ t b_s  and  −(z_s − H_s q) ≤ t b_s
         let mut plus: Vec<(usize, f64)> = cols.iter().enumerate().map(|(c, &j)| (c, -h.get(s, j))).collect();
         plus.push((nq, -bs));
@@ -147,7 +157,18 @@ fn calibrate_and_check(obs: Observations, request: &CalibrateRequest, budget: &P
     let cal = calibrate_with(&obs, &est, &request.options)?;
     let bounded = bound_calibration(&obs, &est, &cal, budget, request);
     let z = final_z(&obs, &cal);
-    let t = consistency(&est.regressor, &est.identified, &z, &bounded.position_bounds)?;
+    // The estimator's own fit gives an upper bound on t; the LP is needed only above 1.
+    let q = est.apply(&z);
+    let t_fit = z
+        .iter()
+        .enumerate()
+        .map(|(s, zs)| (zs - est.fitted(s, &q)).abs() / bounded.position_bounds[s])
+        .fold(0.0f64, f64::max);
+    let t = if t_fit <= 1.0 {
+        t_fit
+    } else {
+        consistency(&est.regressor, &est.identified, &z, &bounded.position_bounds)?
+    };
     Ok(Checked {
         cal,
         est,
@@ -215,17 +236,22 @@ pub fn check_and_bound(obs: &Observations, budget: &PriorBudget, request: &Calib
         }
     }
     let restored = best_t <= 1.0;
+    // A flagged position's residual: its norm measurement in the frame of the calibration
+    // that is consistent without it (what the other positions imply it should read).
     let full_residuals: Vec<f64> = full.cal.residuals.iter().map(|r| r.fit_residual).collect();
     let full_bounds = full.bounded.position_bounds.clone();
+    let reference_z: Option<Vec<f64>> = current.as_ref().filter(|_| restored).map(|c| final_z(obs, &c.cal));
     let residual_of = |p: usize| -> (f64, f64) {
         let s = obs.positions().iter().position(|x| x.position == p).unwrap_or(0);
-        let r = full_residuals.get(s).copied().unwrap_or(f64::NAN);
+        let r = match &reference_z {
+            Some(z) => z[s],
+            None => full_residuals.get(s).copied().unwrap_or(f64::NAN),
+        };
         (r, full_bounds.get(s).copied().unwrap_or(f64::NAN))
     };
-    let mut result = if restored && request.drop_inconsistent {
-        finish(current.expect("a removal restored consistency"))
-    } else {
-        finish(full)
+    let mut result = match current {
+        Some(c) if restored && request.drop_inconsistent => finish(c),
+        _ => finish(full),
     };
     let flagged: Vec<usize> = if restored {
         dropped.clone()

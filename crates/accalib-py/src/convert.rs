@@ -8,10 +8,7 @@
 //! numeric lists as float64 arrays and `null` as NaN inside them), [`array_n3`], [`array_1d`].
 
 use crate::errors::input_error;
-use numpy::{
-    AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn, PyArrayMethods,
-    PyUntypedArrayMethods, ndarray::Array2,
-};
+use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn, ndarray::Array2};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
@@ -149,7 +146,10 @@ pub fn to_value<'py>(py: Python<'py>, value: &impl Serialize) -> PyResult<Bound<
 }
 
 /// A list of serde structs as a dict of columns (each converted like [`to_value`] would a list).
-pub fn to_columns<'py, T: Serialize>(py: Python<'py>, records: &[T]) -> PyResult<Bound<'py, PyDict>> {
+pub fn to_columns<'py, T: Serialize>(
+    py: Python<'py>,
+    records: &[T],
+) -> PyResult<Bound<'py, PyDict>> {
     let rows: Vec<Value> = records
         .iter()
         .map(serde_json::to_value)
@@ -276,9 +276,9 @@ pub fn py_to_json(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Value> {
     if let Ok(d) = obj.cast::<PyDict>() {
         let mut map = Map::new();
         for (k, v) in d.iter() {
-            let key: String = k.extract().map_err(|_| {
-                input_error(format!("{what}: keys must be strings, got {k}"))
-            })?;
+            let key: String = k
+                .extract()
+                .map_err(|_| input_error(format!("{what}: keys must be strings, got {k}")))?;
             let inner = py_to_json(&v, &format!("{what}[{key:?}]"))?;
             map.insert(key, inner);
         }
@@ -312,8 +312,15 @@ pub fn from_value<T: DeserializeOwned>(value: Value, what: &str) -> PyResult<T> 
 
 /// Keys of a dict that a struct's serialised form does not have, as an error naming the
 /// accepted keys.
-pub fn check_keys(given: &Map<String, Value>, accepted: &Map<String, Value>, what: &str) -> PyResult<()> {
-    let unknown: Vec<&String> = given.keys().filter(|k| !accepted.contains_key(*k)).collect();
+pub fn check_keys(
+    given: &Map<String, Value>,
+    accepted: &Map<String, Value>,
+    what: &str,
+) -> PyResult<()> {
+    let unknown: Vec<&String> = given
+        .keys()
+        .filter(|k| !accepted.contains_key(*k))
+        .collect();
     if unknown.is_empty() {
         return Ok(());
     }

@@ -151,7 +151,10 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("AccalibError", py.get_type::<AccalibError>())?;
     m.add("InputError", input_error_type(py)?)?;
-    m.add("IdentifiabilityError", py.get_type::<IdentifiabilityError>())?;
+    m.add(
+        "IdentifiabilityError",
+        py.get_type::<IdentifiabilityError>(),
+    )?;
     m.add("ConvergenceError", py.get_type::<ConvergenceError>())?;
     m.add("SolverError", py.get_type::<SolverError>())?;
     Ok(())

@@ -1,1 +1,45 @@
-//! tmp
+//! The Python package `accalib`: a thin PyO3 adapter over `accalib-core`. Each call converts
+//! its arguments ([`convert`]), releases the GIL around one core call and converts the result
+//! back; every core error is raised as the class [`errors`] maps it to. No numerics live here.
+//!
+//! The module is declared once, below; the Python-facing API is listed in
+//! `python/accalib/_accalib.pyi`, which `mypy.stubtest` checks against this module.
+
+mod bound;
+mod calibration;
+mod convert;
+mod errors;
+mod files;
+mod plan;
+mod simulate;
+
+/// Calibration of accelerometer triads with guaranteed accuracy (Rust extension module).
+#[pyo3::pymodule]
+mod _accalib {
+    use pyo3::prelude::*;
+
+    #[pymodule_export]
+    use crate::plan::PyPlan;
+
+    #[pymodule_export]
+    use crate::calibration::{PyBudget, PyCalibration, calibrate};
+
+    #[pymodule_export]
+    use crate::simulate::{PyObservations, simulate};
+
+    #[pymodule_export]
+    use crate::bound::bound;
+
+    #[pymodule_export]
+    use crate::files::{read_samples, write_samples};
+
+    /// The accalib version.
+    #[allow(non_upper_case_globals)]
+    #[pymodule_export]
+    const __version__: &str = env!("CARGO_PKG_VERSION");
+
+    #[pymodule_init]
+    fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
+        crate::errors::register(m)
+    }
+}

@@ -1,0 +1,353 @@
+//! `accalib report`: a calibration file drawn as one SVG picture (plotters): per position, the
+//! norm errors before and after calibration and the fit residual against its guaranteed bound
+//! (log scale); per parameter, the estimate with its guaranteed interval. Written atomically.
+//!
+//! Entry points: [`ReportArgs`], [`run`], [`render_svg`].
+
+use crate::error::{CliError, Context, Result};
+use accalib_core::{Calibration, Stop};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Draw a calibration file as an SVG picture.
+///
+/// Top: for each position, |A|/g' − 1 before calibration, |f|/g' − 1 after, and the fit
+/// residual with its guaranteed bound (absolute values, log scale). Bottom: each bias, scale
+/// error and skew angle with its guaranteed interval ("not identified" where the plan does not
+/// determine it).
+#[derive(Debug, clap::Args)]
+pub struct ReportArgs {
+    /// The calibration file (`accalib.calibration/1`).
+    #[arg(value_name = "CAL.json")]
+    pub calibration: PathBuf,
+
+    /// Write the SVG here (whole or not at all).
+    #[arg(short, long, value_name = "REPORT.svg")]
+    pub output: PathBuf,
+}
+
+/// Run `accalib report`.
+pub fn run(args: &ReportArgs) -> Result<ExitCode> {
+    let cal = Calibration::load(&args.calibration)
+        .context(|| "cannot read the calibration file".into())?;
+    let svg = render_svg(&cal, &args.calibration.display().to_string())?;
+    accalib_core::format::write_atomic(&args.output, svg.as_bytes())
+        .context(|| "cannot write the report".into())?;
+    crate::io::print(&format!("report written to {}\n", args.output.display()))?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn draw_err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> CliError {
+    CliError::Render(e.to_string())
+}
+
+const WIDTH: u32 = 1200;
+const HEIGHT: u32 = 1000;
+const FLOOR: f64 = 1e-16;
+
+/// The picture of a calibration, as SVG text.
+pub fn render_svg(cal: &Calibration, label: &str) -> Result<String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (WIDTH, HEIGHT)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let status = match cal.stop {
+            Stop::Converged => "converged",
+            Stop::FixedCount => "fixed iteration count",
+            Stop::MaxIterations => "NOT CONVERGED",
+        };
+        let checked = if cal.inconsistent_positions.is_empty() {
+            String::new()
+        } else {
+            format!(
+                ", INCONSISTENT positions {}",
+                cal.inconsistent_positions
+                    .iter()
+                    .map(|p| p.position.to_string())
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            )
+        };
+        let title = format!(
+            "{label}: plan {}, estimator {}, g' = {}, {} iterations ({status}{checked})",
+            cal.plan,
+            cal.estimator,
+            cal.g,
+            cal.iterations.len()
+        );
+        let root = root
+            .titled(&title, ("sans-serif", 20))
+            .map_err(draw_err)?;
+        let (top, bottom) = root.split_vertically(HEIGHT / 2 + 40);
+        draw_residuals(cal, &top)?;
+        let panels = bottom.split_evenly((1, 3));
+        let g = cal.guaranteed.as_ref();
+        let bias: Vec<(Option<f64>, Option<f64>)> = (0..3)
+            .map(|i| {
+                (
+                    cal.identified[i].then_some(cal.parameters.bias[i]),
+                    g.and_then(|g| g.bias[i]),
+                )
+            })
+            .collect();
+        let scale: Vec<(Option<f64>, Option<f64>)> = (0..3)
+            .map(|i| {
+                (
+                    cal.identified[3 + i].then_some(cal.parameters.scale_error[i]),
+                    g.and_then(|g| g.scale_error[i]),
+                )
+            })
+            .collect();
+        let skew: Vec<(Option<f64>, Option<f64>)> = (0..3)
+            .map(|i| {
+                (
+                    cal.parameters.skew_rad[i].filter(|_| cal.identified[6 + i]),
+                    g.and_then(|g| g.skew_rad[i]),
+                )
+            })
+            .collect();
+        let suffix = if g.is_some() {
+            ""
+        } else {
+            " (no guaranteed intervals)"
+        };
+        draw_parameters(
+            &panels[0],
+            &format!("bias, reading unit{suffix}"),
+            &["1", "2", "3"],
+            &bias,
+            &cal.plan,
+        )?;
+        draw_parameters(
+            &panels[1],
+            &format!("scale error{suffix}"),
+            &["1", "2", "3"],
+            &scale,
+            &cal.plan,
+        )?;
+        draw_parameters(
+            &panels[2],
+            &format!("skew angle, rad{suffix}"),
+            &["12", "13", "23"],
+            &skew,
+            &cal.plan,
+        )?;
+        root.present().map_err(draw_err)?;
+    }
+    Ok(svg)
+}
+
+fn draw_residuals(cal: &Calibration, area: &DrawingArea<SVGBackend, Shift>) -> Result<()> {
+    let n = cal.residuals.len().max(1);
+    let values: Vec<f64> = cal
+        .residuals
+        .iter()
+        .flat_map(|r| {
+            [
+                r.norm_error_before.abs(),
+                r.norm_error_after.abs(),
+                r.fit_residual.abs(),
+            ]
+            .into_iter()
+            .chain(r.bound)
+        })
+        .map(|v| v.max(FLOOR))
+        .collect();
+    let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = values.iter().copied().fold(0.0f64, f64::max);
+    let (lo, hi) = if lo.is_finite() && hi > 0.0 {
+        (lo / 3.0, hi * 3.0)
+    } else {
+        (1e-12, 1.0)
+    };
+    let x_of = |k: usize| k as f64 + 1.0;
+    let labels: Vec<String> = cal
+        .residuals
+        .iter()
+        .map(|r| r.position.to_string())
+        .collect();
+    let label_of = |x: &f64| {
+        let k = x.round() - 1.0;
+        if (x - x.round()).abs() < 1e-6 && k >= 0.0 {
+            labels.get(k as usize).cloned().unwrap_or_default()
+        } else {
+            String::new()
+        }
+    };
+    let mut chart = ChartBuilder::on(area)
+        .caption(
+            "per-position residuals, |value| relative to g' (log scale)",
+            ("sans-serif", 16),
+        )
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.5f64..(n as f64 + 0.5), (lo..hi).log_scale())
+        .map_err(draw_err)?;
+    chart
+        .configure_mesh()
+        .x_labels(n.min(40))
+        .x_label_formatter(&label_of)
+        .y_label_formatter(&|y| format!("{y:.0e}"))
+        .x_desc("position")
+        .disable_x_mesh()
+        .draw()
+        .map_err(draw_err)?;
+    let pts = |f: &dyn Fn(&accalib_core::PositionResidual) -> f64| -> Vec<(f64, f64)> {
+        cal.residuals
+            .iter()
+            .enumerate()
+            .map(|(k, r)| (x_of(k) , f(r).abs().max(FLOOR)))
+            .collect()
+    };
+    let before = pts(&|r| r.norm_error_before);
+    let after = pts(&|r| r.norm_error_after);
+    let fit = pts(&|r| r.fit_residual);
+    let red = RGBColor(200, 40, 40);
+    let blue = RGBColor(30, 90, 200);
+    let black = RGBColor(20, 20, 20);
+    chart
+        .draw_series(
+            before
+                .iter()
+                .map(|&(x, y)| Circle::new((x - 0.15, y), 4, red.filled())),
+        )
+        .map_err(draw_err)?
+        .label("|A|/g' − 1 before calibration")
+        .legend(move |(x, y)| Circle::new((x, y), 4, red.filled()));
+    chart
+        .draw_series(
+            after
+                .iter()
+                .map(|&(x, y)| TriangleMarker::new((x, y), 5, blue.filled())),
+        )
+        .map_err(draw_err)?
+        .label("|f|/g' − 1 after calibration")
+        .legend(move |(x, y)| TriangleMarker::new((x, y), 5, blue.filled()));
+    chart
+        .draw_series(
+            fit.iter()
+                .map(|&(x, y)| Cross::new((x + 0.15, y), 4, black.stroke_width(2))),
+        )
+        .map_err(draw_err)?
+        .label("|fit residual|")
+        .legend(move |(x, y)| Cross::new((x, y), 4, black.stroke_width(2)));
+    let bounds: Vec<(f64, f64)> = cal
+        .residuals
+        .iter()
+        .enumerate()
+        .filter_map(|(k, r)| r.bound.map(|b| (x_of(k), b.max(FLOOR))))
+        .collect();
+    if !bounds.is_empty() {
+        let green = RGBColor(20, 140, 60);
+        chart
+            .draw_series(bounds.iter().map(|&(x, b)| {
+                PathElement::new(vec![(x - 0.4, b), (x + 0.4, b)], green.stroke_width(3))
+            }))
+            .map_err(draw_err)?
+            .label("guaranteed bound on |fit residual|")
+            .legend(move |(x, y)| PathElement::new(vec![(x - 8, y), (x + 8, y)], green.stroke_width(3)));
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(draw_err)?;
+    Ok(())
+}
+
+fn draw_parameters(
+    area: &DrawingArea<SVGBackend, Shift>,
+    title: &str,
+    names: &[&str; 3],
+    values: &[(Option<f64>, Option<f64>)],
+    plan: &str,
+) -> Result<()> {
+    let identified: Vec<(usize, f64, Option<f64>)> = values
+        .iter()
+        .enumerate()
+        .filter_map(|(k, (v, h))| v.map(|v| (k, v, *h)))
+        .collect();
+    if identified.is_empty() {
+        let chart = ChartBuilder::on(area)
+            .caption(title, ("sans-serif", 16))
+            .margin(12)
+            .build_cartesian_2d(0.0f64..1.0, 0.0f64..1.0)
+            .map_err(draw_err)?;
+        chart
+            .plotting_area()
+            .draw(&Text::new(
+                format!("not identified by plan {plan}"),
+                (0.12, 0.5),
+                ("sans-serif", 16),
+            ))
+            .map_err(draw_err)?;
+        return Ok(());
+    }
+    let lo = identified
+        .iter()
+        .map(|(_, v, h)| v - h.unwrap_or(0.0))
+        .fold(f64::INFINITY, f64::min);
+    let hi = identified
+        .iter()
+        .map(|(_, v, h)| v + h.unwrap_or(0.0))
+        .fold(f64::NEG_INFINITY, f64::max);
+    let pad = ((hi - lo) * 0.12).max(lo.abs().max(hi.abs()) * 0.05).max(1e-15);
+    let (lo, hi) = (lo - pad, hi + pad);
+    let label_of = |x: &f64| {
+        let k = x.round() as i64 - 1;
+        if (x - x.round()).abs() < 1e-6 && (0..3).contains(&k) {
+            names[k as usize].to_string()
+        } else {
+            String::new()
+        }
+    };
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 16))
+        .margin(12)
+        .x_label_area_size(30)
+        .y_label_area_size(80)
+        .build_cartesian_2d(0.5f64..3.5, lo..hi)
+        .map_err(draw_err)?;
+    chart
+        .configure_mesh()
+        .x_labels(3)
+        .x_label_formatter(&label_of)
+        .y_label_formatter(&|y| format!("{y:.2e}"))
+        .disable_x_mesh()
+        .draw()
+        .map_err(draw_err)?;
+    let blue = RGBColor(30, 90, 200);
+    for (k, v, h) in &identified {
+        let x = *k as f64 + 1.0;
+        if let Some(h) = h {
+            let style = blue.stroke_width(2);
+            chart
+                .draw_series([
+                    PathElement::new(vec![(x, v - h), (x, v + h)], style),
+                    PathElement::new(vec![(x - 0.12, v - h), (x + 0.12, v - h)], style),
+                    PathElement::new(vec![(x - 0.12, v + h), (x + 0.12, v + h)], style),
+                ])
+                .map_err(draw_err)?;
+        }
+        chart
+            .draw_series([Circle::new((x, *v), 5, blue.filled())])
+            .map_err(draw_err)?;
+    }
+    for (k, (v, _)) in values.iter().enumerate() {
+        if v.is_none() {
+            chart
+                .draw_series([Text::new(
+                    "not identified".to_string(),
+                    (k as f64 + 0.7, 0.5 * (lo + hi)),
+                    ("sans-serif", 13),
+                )])
+                .map_err(draw_err)?;
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,235 @@
+//! `accalib simulate`: a realistic calibration data set from an explicit seed, so a newcomer
+//! can try the whole loop without a stand ([`accalib_core::simulate`], the recipe of MATH.md
+//! 6.1 on a rough stand by default), written as observation CSV with its exact truth as JSON.
+//!
+//! Entry points: [`SimulateArgs`], [`run`].
+
+use crate::error::{CliError, Context, Result};
+use crate::render::{Align, Table, sci};
+use accalib_core::format::{read_plan, write_samples_csv};
+use accalib_core::{Block, Noise, STANDARD_GRAVITY_MPS2, Simulation, simulate};
+use indicatif::ProgressBar;
+use std::fmt::Write as _;
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// The distribution of each sample's noise.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum NoiseKind {
+    /// Uniform in ±D g per axis (the bounded-error model the guarantees assume).
+    Uniform,
+    /// Gaussian with standard deviation D g per axis.
+    Gaussian,
+}
+
+fn rough() -> Simulation {
+    Simulation::rough_stand(accalib_core::Plan::six(), 0)
+}
+
+/// Simulate a calibration run on a stand: observation CSV and its exact truth.
+///
+/// Defaults are the core's rough stand (MATH.md 6.1): a random block with scale errors,
+/// misalignments and biases up to 2e-2, unknown stand errors up to 2e-2 rad per position and an
+/// error of g' up to 1e-4. The true gravity is 9.80665 (m/s²), the default g' of `calibrate`;
+/// the summary prints the g' the simulated engineer believes (`--g` for `calibrate`). The same
+/// seed gives the same data on every machine.
+#[derive(Debug, clap::Args)]
+pub struct SimulateArgs {
+    /// The plan run on the stand: optimal18, six, twelve, fourteen, or a plan file.
+    #[arg(long, value_name = "NAME|FILE")]
+    pub plan: String,
+
+    /// The seed of the random generator.
+    #[arg(long, value_name = "S")]
+    pub seed: u64,
+
+    /// Bound on each component of the unknown stand error per position (rad).
+    #[arg(long, value_name = "NU", default_value_t = rough().stand_error, value_parser = crate::cli::non_negative)]
+    pub stand_error: f64,
+
+    /// Bound on each component of an unknown constant mounting rotation (rad).
+    #[arg(long, value_name = "RAD", default_value_t = rough().mount_error, value_parser = crate::cli::non_negative)]
+    pub mount_error: f64,
+
+    /// Known deviation of each position from the plan (rad); the CSV then carries the measured
+    /// directions n1,n2,n3.
+    #[arg(long, value_name = "RAD", default_value_t = rough().off_plan, value_parser = crate::cli::non_negative)]
+    pub off_plan: f64,
+
+    /// Noise of each sample, per axis, in g (see --noise-kind). Default: no noise.
+    #[arg(long, value_name = "D", value_parser = crate::cli::non_negative)]
+    pub noise: Option<f64>,
+
+    /// The distribution of the noise.
+    #[arg(long, value_enum, default_value_t = NoiseKind::Uniform)]
+    pub noise_kind: NoiseKind,
+
+    /// Samples per position.
+    #[arg(long, value_name = "N", default_value_t = rough().samples)]
+    pub samples: usize,
+
+    /// The block: `random` (drawn from the seed) or a JSON file
+    /// `{"x": [[..3], [..3], [..3]], "bias": [..3], "pendulosity": [..3]}` (x: scale errors on
+    /// the diagonal, misalignments off it; bias in the reading unit; pendulosity optional).
+    #[arg(long, value_name = "random|FILE", default_value = "random")]
+    pub block: String,
+
+    /// Bound on every entry of a random block's error matrix.
+    #[arg(long, value_name = "A", default_value_t = rough().block_bound, value_parser = crate::cli::non_negative)]
+    pub block_bound: f64,
+
+    /// Bound on a random block's biases, in g.
+    #[arg(long, value_name = "B", default_value_t = rough().bias_bound, value_parser = crate::cli::non_negative)]
+    pub bias_bound: f64,
+
+    /// The true local gravity, in the reading unit.
+    #[arg(long, value_name = "VALUE", default_value_t = STANDARD_GRAVITY_MPS2, value_parser = crate::cli::positive)]
+    pub g: f64,
+
+    /// A fixed relative error ε of the g' given with the data: g' = g (1 + ε).
+    #[arg(long, value_name = "EPS", default_value_t = rough().g_relative_error, value_parser = crate::cli::finite, allow_negative_numbers = true)]
+    pub g_error: f64,
+
+    /// A random relative error of g', uniform in ±this, added to --g-error.
+    #[arg(long, value_name = "E", default_value_t = rough().g_relative_error_bound, value_parser = crate::cli::non_negative)]
+    pub g_error_bound: f64,
+
+    /// Write the observation CSV here (whole or not at all).
+    #[arg(short, long, value_name = "DATA.csv")]
+    pub output: PathBuf,
+
+    /// Write the exact truth here as JSON (bias, scale_error, skew_rad, matrix, g_true,
+    /// g_assumed).
+    #[arg(long, value_name = "TRUTH.json")]
+    pub truth: Option<PathBuf>,
+}
+
+/// Counts the lines written, to drive the progress bar.
+struct CountingWriter<'a, W: Write> {
+    inner: W,
+    bar: &'a ProgressBar,
+    pending: u64,
+}
+
+impl<W: Write> Write for CountingWriter<'_, W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.inner.write(buf)?;
+        self.pending += buf[..n].iter().filter(|&&b| b == b'\n').count() as u64;
+        if self.pending >= 65_536 {
+            self.bar.inc(self.pending);
+            self.pending = 0;
+        }
+        Ok(n)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.bar.inc(self.pending);
+        self.pending = 0;
+        self.inner.flush()
+    }
+}
+
+fn read_block(path: &str) -> Result<Block> {
+    let text = std::fs::read_to_string(path)
+        .context(|| format!("cannot read the block file `{path}`"))?;
+    serde_json::from_str(&text).map_err(|e| {
+        CliError::Input(format!(
+            "{path}:{}:{}: not a block: {e}; expected {{\"x\": [[x11, x12, x13], [x21, x22, x23], [x31, x32, x33]], \"bias\": [b1, b2, b3]}}",
+            e.line(),
+            e.column()
+        ))
+    })
+}
+
+/// Run `accalib simulate`.
+pub fn run(args: &SimulateArgs) -> Result<ExitCode> {
+    let plan = read_plan(&args.plan).context(|| format!("cannot use the plan `{}`", args.plan))?;
+    let block = match args.block.as_str() {
+        "random" => None,
+        path => Some(read_block(path)?),
+    };
+    let mut sim = Simulation::rough_stand(plan, args.seed);
+    sim.block = block;
+    sim.block_bound = args.block_bound;
+    sim.bias_bound = args.bias_bound;
+    sim.g = args.g;
+    sim.g_relative_error = args.g_error;
+    sim.g_relative_error_bound = args.g_error_bound;
+    sim.stand_error = args.stand_error;
+    sim.mount_error = args.mount_error;
+    sim.off_plan = args.off_plan;
+    sim.samples = args.samples;
+    sim.noise = match (args.noise, args.noise_kind) {
+        (None, _) => Noise::None,
+        (Some(bound), NoiseKind::Uniform) => Noise::Uniform { bound },
+        (Some(sigma), NoiseKind::Gaussian) => Noise::Gaussian { sigma },
+    };
+    let data = simulate(&sim).context(|| "cannot simulate".into())?;
+
+    let bar = crate::io::progress_bar(data.samples.len() as u64, "writing samples", false);
+    crate::io::write_file_atomically(&args.output, |file| {
+        let mut w = CountingWriter {
+            inner: std::io::BufWriter::with_capacity(1 << 20, file),
+            bar: &bar,
+            pending: 0,
+        };
+        write_samples_csv(&data.samples, &mut w)
+            .and_then(|()| w.flush())
+            .context(|| format!("cannot write `{}`", args.output.display()))
+    })?;
+    bar.finish_and_clear();
+    if let Some(path) = &args.truth {
+        let mut text = serde_json::to_string_pretty(&data.truth)
+            .map_err(|e| CliError::Input(e.to_string()))?;
+        text.push('\n');
+        accalib_core::format::write_atomic(path, text.as_bytes())
+            .context(|| "cannot write the truth file".into())?;
+    }
+
+    let t = &data.truth;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "Simulated plan {} with seed {}: {} positions × {} samples = {} rows written to {}",
+        sim.plan.name(),
+        sim.seed,
+        sim.plan.len(),
+        sim.samples,
+        data.samples.len(),
+        args.output.display()
+    );
+    if let Some(path) = &args.truth {
+        let _ = writeln!(s, "Truth written to {}", path.display());
+    }
+    let _ = writeln!(
+        s,
+        "True gravity g = {}; the g' given with the data is {} (relative error {:.3e})",
+        t.g_true,
+        t.g_assumed,
+        t.g_assumed / t.g_true - 1.0
+    );
+    let mut tab = Table::new(&[
+        ("truth", Align::Left),
+        ("1", Align::Right),
+        ("2", Align::Right),
+        ("3", Align::Right),
+    ]);
+    let row = |name: &str, v: &[f64; 3]| {
+        let mut r = vec![name.to_string()];
+        r.extend(v.iter().map(|x| sci(*x, 6)));
+        r
+    };
+    tab.row(row("bias (reading unit)", &t.bias));
+    tab.row(row("scale_error", &t.scale_error));
+    tab.row(row("skew_rad (12, 13, 23)", &t.skew_rad));
+    s.push_str(&tab.render(2));
+    let _ = writeln!(
+        s,
+        "Calibrate with: accalib calibrate {} --plan {} --g {}",
+        args.output.display(),
+        args.plan,
+        t.g_assumed
+    );
+    crate::io::print(&s)?;
+    Ok(ExitCode::SUCCESS)
+}

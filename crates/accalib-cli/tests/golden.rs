@@ -1,0 +1,151 @@
+//! The calibration file the binary prints (`calibrate --json`) and writes (`-o`) matches the
+//! core's result to 1e-12: on the golden cases in tests/data (`NAME.input.csv` or
+//! `NAME.input.json` with `NAME.expected.json`, optional extra arguments in `NAME.args`), and on
+//! the example data against `accalib_core::run` called here with the CLI's documented defaults.
+
+mod common;
+
+use accalib_core::format::{infer_plan, read_samples};
+use accalib_core::model::PriorBudget;
+use accalib_core::{CalibrateRequest, CalibrationOptions, Observations, STANDARD_GRAVITY_MPS2};
+use common::*;
+use std::path::Path;
+
+const TOL: f64 = 1e-12;
+
+fn core_result(input: &Path, request: &CalibrateRequest) -> serde_json::Value {
+    let samples = read_samples(input).unwrap();
+    let plan = infer_plan(&samples).unwrap();
+    let obs = Observations::from_samples(&plan, &samples, STANDARD_GRAVITY_MPS2).unwrap();
+    let cal = accalib_core::run(&obs, request).unwrap();
+    serde_json::from_str(&cal.to_json()).unwrap()
+}
+
+fn cli_json(args: &[&str]) -> serde_json::Value {
+    let run = accalib(args);
+    run.expect_code(0);
+    serde_json::from_str(&run.stdout).unwrap_or_else(|e| panic!("not JSON ({e}):\n{}", run.stdout))
+}
+
+fn assert_same(cli: &serde_json::Value, core: &serde_json::Value, what: &str) {
+    let diff = json_diff(cli, core, TOL, &[]);
+    assert!(diff.is_empty(), "{what}: {} differences:\n{}", diff.len(), diff.join("\n"));
+}
+
+#[test]
+fn calibrate_json_matches_core_with_default_budget() {
+    for name in ["rough18.csv", "six.csv"] {
+        let input = example(name);
+        let request = CalibrateRequest {
+            options: CalibrationOptions::default(),
+            budget: Some(PriorBudget::default()),
+            drop_inconsistent: false,
+        };
+        let core = core_result(&input, &request);
+        assert!(core["guaranteed"].is_object(), "the default run carries intervals");
+        assert_same(&cli_json(&["calibrate", s(&input), "--json"]), &core, name);
+    }
+}
+
+#[test]
+fn calibrate_options_reach_the_core() {
+    let input = example("rough18.csv");
+    let mut options = CalibrationOptions::fixed_iterations(2);
+    options.estimator = accalib_core::Estimator::LeastSquares;
+    let request = CalibrateRequest {
+        options,
+        budget: Some(PriorBudget {
+            noise: 2e-5,
+            stand_error: 1e-2,
+            prior_bound: 3e-2,
+            bias_bound: 4e-2,
+            g_error: 2e-4,
+        }),
+        drop_inconsistent: false,
+    };
+    let core = core_result(&input, &request);
+    let cli = cli_json(&[
+        "calibrate",
+        s(&input),
+        "--json",
+        "--iterations",
+        "2",
+        "--estimator",
+        "least-squares",
+        "--noise",
+        "2e-5",
+        "--stand-error",
+        "1e-2",
+        "--prior-bound",
+        "3e-2",
+        "--bias-bound",
+        "4e-2",
+        "--g-error",
+        "2e-4",
+    ]);
+    assert_eq!(cli["stop"], "fixed-count");
+    assert_eq!(cli["iterations"].as_array().unwrap().len(), 2);
+    assert_same(&cli, &core, "options");
+
+    let no_bounds = CalibrateRequest {
+        budget: None,
+        ..CalibrateRequest::default()
+    };
+    let core = core_result(&input, &no_bounds);
+    let cli = cli_json(&["calibrate", s(&input), "--json", "--no-bounds"]);
+    assert!(cli["guaranteed"].is_null());
+    assert_same(&cli, &core, "--no-bounds");
+}
+
+#[test]
+fn written_file_equals_printed_json() {
+    let dir = scratch("golden-written");
+    let out = dir.join("cal.json");
+    let input = example("rough18.csv");
+    let printed = cli_json(&["calibrate", s(&input), "--json", "-o", s(&out)]);
+    let written: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(written["format"], "accalib.calibration/1");
+    assert_eq!(printed, written);
+    assert_eq!(listing(&dir), ["cal.json"]);
+}
+
+#[test]
+fn golden_cases_in_tests_data() {
+    let data = repo_root().join("tests").join("data");
+    let Ok(entries) = std::fs::read_dir(&data) else {
+        return;
+    };
+    let mut inputs: Vec<_> = entries
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .filter(|p| {
+            let n = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
+            n.ends_with(".input.csv") || n.ends_with(".input.json")
+        })
+        .collect();
+    inputs.sort();
+    let mut checked = 0;
+    for input in inputs {
+        let name = input.file_name().unwrap().to_str().unwrap();
+        let stem = name.split(".input.").next().unwrap();
+        let expected_path = data.join(format!("{stem}.expected.json"));
+        let Ok(expected) = std::fs::read_to_string(&expected_path) else {
+            continue;
+        };
+        let expected: serde_json::Value = serde_json::from_str(&expected).unwrap();
+        if expected.get("format").and_then(|f| f.as_str()) != Some("accalib.calibration/1") {
+            continue;
+        }
+        let extra = std::fs::read_to_string(data.join(format!("{stem}.args"))).unwrap_or_default();
+        let mut args = vec!["calibrate", s(&input), "--json"];
+        args.extend(extra.split_whitespace());
+        let run = accalib(&args);
+        assert!(run.code == 0 || run.code == 1, "{stem}: {}", run.stderr);
+        let cli: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+        let diff = json_diff(&cli, &expected, TOL, &["version"]);
+        assert!(diff.is_empty(), "golden case {stem}:\n{}", diff.join("\n"));
+        checked += 1;
+    }
+    eprintln!("golden cases checked: {checked}");
+}

@@ -1,0 +1,51 @@
+"""accalib: calibration of accelerometer triads with guaranteed accuracy.
+
+The optimal 18-position plan, the norm measurement that makes rough angular information
+enough, closed-form and minimax estimates, the iterated procedure and guaranteed error bounds
+(Matasov's method). Everything is computed in Rust (``accalib._accalib``); this package only
+re-exports it.
+
+Quickstart::
+
+    import accalib
+
+    obs, truth = accalib.simulate(accalib.Plan.optimal18(), seed=1, stand_error=0.01745)
+    cal = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g)
+    corrected = cal.apply(obs.readings)      # (N, 3) specific force, same unit as readings
+"""
+
+from ._accalib import (
+    AccalibError,
+    Budget,
+    Calibration,
+    ConvergenceError,
+    IdentifiabilityError,
+    InputError,
+    Observations,
+    Plan,
+    SolverError,
+    __version__,
+    bound,
+    calibrate,
+    read_samples,
+    simulate,
+    write_samples,
+)
+
+__all__ = [
+    "AccalibError",
+    "Budget",
+    "Calibration",
+    "ConvergenceError",
+    "IdentifiabilityError",
+    "InputError",
+    "Observations",
+    "Plan",
+    "SolverError",
+    "__version__",
+    "bound",
+    "calibrate",
+    "read_samples",
+    "simulate",
+    "write_samples",
+]

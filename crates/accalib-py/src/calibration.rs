@@ -1,0 +1,625 @@
+//! `accalib.calibrate`, `accalib.Calibration` and `accalib.Budget`: the calibration entry
+//! point over [`accalib_core::run`] and its result.
+
+use crate::convert::{
+    array_1d, array_3x3, check_keys, from_value, position_labels, py_to_json, rows3, to_columns,
+    to_value,
+};
+use crate::errors::{CoreError, input_error};
+use crate::plan::PlanArg;
+use accalib_core::format::infer_plan;
+use accalib_core::model::PriorBudget;
+use accalib_core::{
+    CalibrateRequest, Calibration, CalibrationOptions, Estimator, Observations, Plan, Sample,
+};
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+use std::path::PathBuf;
+use std::str::FromStr;
+
+/// The a-priori error budget a guaranteed interval assumes (MATH.md 4.5).
+///
+/// Every bound is relative to g' (angles in rad). Omitted values take the core's defaults, the
+/// paper's budget: ``prior_bound = bias_bound = stand_error = 2e-2``, ``noise = 1e-5``,
+/// ``g_error = 1e-4``.
+///
+/// Parameters
+/// ----------
+/// prior_bound : float, optional
+///     Bound a on every entry of the block's error matrix (|x_ij| <= a), dimensionless.
+/// bias_bound : float, optional
+///     Bound b on |bias_i| / g', dimensionless.
+/// stand_error : float, optional
+///     Bound on each component of the unknown stand (orientation) error per position, rad.
+/// noise : float, optional
+///     Bound on each accelerometer's noise of a position mean, in units of g'.
+/// g_error : float, optional
+///     Bound on the relative error of g', |g' - g| / g'.
+#[pyclass(frozen, eq, module = "accalib", name = "Budget")]
+#[derive(Debug, Clone, PartialEq)]
+pub struct PyBudget {
+    inner: PriorBudget,
+}
+
+fn budget_template() -> PyResult<serde_json::Map<String, serde_json::Value>> {
+    match serde_json::to_value(PriorBudget::default()) {
+        Ok(serde_json::Value::Object(m)) => Ok(m),
+        _ => Err(pyo3::exceptions::PyTypeError::new_err(
+            "internal: the budget does not serialise to an object",
+        )),
+    }
+}
+
+/// A budget argument: None, a `Budget`, or a dict with some of its keys.
+fn budget_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<PriorBudget>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(None);
+    };
+    if let Ok(b) = obj.cast::<PyBudget>() {
+        return Ok(Some(b.get().inner));
+    }
+    if obj.is_instance_of::<PyDict>() {
+        let mut merged = budget_template()?;
+        let serde_json::Value::Object(given) = py_to_json(obj, "budget")? else {
+            unreachable!("a dict converts to a JSON object")
+        };
+        check_keys(&given, &merged, "budget")?;
+        merged.extend(given);
+        return from_value(serde_json::Value::Object(merged), "budget").map(Some);
+    }
+    Err(input_error(format!(
+        "budget must be None, a dict with keys prior_bound, bias_bound, stand_error, noise, g_error, or an accalib.Budget; got a value of type {}",
+        obj.get_type().name()?
+    )))
+}
+
+#[pymethods]
+impl PyBudget {
+    #[new]
+    #[pyo3(signature = (*, prior_bound = None, bias_bound = None, stand_error = None, noise = None, g_error = None))]
+    fn py_new(
+        prior_bound: Option<f64>,
+        bias_bound: Option<f64>,
+        stand_error: Option<f64>,
+        noise: Option<f64>,
+        g_error: Option<f64>,
+    ) -> PyBudget {
+        let d = PriorBudget::default();
+        PyBudget {
+            inner: PriorBudget {
+                prior_bound: prior_bound.unwrap_or(d.prior_bound),
+                bias_bound: bias_bound.unwrap_or(d.bias_bound),
+                stand_error: stand_error.unwrap_or(d.stand_error),
+                noise: noise.unwrap_or(d.noise),
+                g_error: g_error.unwrap_or(d.g_error),
+            },
+        }
+    }
+
+    /// Bound a on every entry of the block's error matrix.
+    #[getter]
+    fn prior_bound(&self) -> f64 {
+        self.inner.prior_bound
+    }
+
+    /// Bound b on |bias_i| / g'.
+    #[getter]
+    fn bias_bound(&self) -> f64 {
+        self.inner.bias_bound
+    }
+
+    /// Bound on each component of the stand error per position, rad.
+    #[getter]
+    fn stand_error(&self) -> f64 {
+        self.inner.stand_error
+    }
+
+    /// Bound on each accelerometer's noise of a position mean, units of g'.
+    #[getter]
+    fn noise(&self) -> f64 {
+        self.inner.noise
+    }
+
+    /// Bound on |g' - g| / g'.
+    #[getter]
+    fn g_error(&self) -> f64 {
+        self.inner.g_error
+    }
+
+    /// The budget as a dict (the keys ``calibrate(budget=...)`` accepts).
+    ///
+    /// Returns
+    /// -------
+    /// dict of str to float
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_value(py, &self.inner)
+    }
+
+    fn __repr__(&self) -> String {
+        let b = &self.inner;
+        format!(
+            "Budget(prior_bound={:e}, bias_bound={:e}, stand_error={:e}, noise={:e}, g_error={:e})",
+            b.prior_bound, b.bias_bound, b.stand_error, b.noise, b.g_error
+        )
+    }
+}
+
+/// The result of a calibration (immutable): the run-time model, the parameters, the
+/// iteration trace, residuals and, with a budget, guaranteed intervals.
+///
+/// Not-identified parameters (the skew angles of a six-position plan) are NaN in the arrays
+/// and ``None`` in the calibration file; ``identified`` names what was estimated.
+///
+/// Attributes
+/// ----------
+/// bias : numpy.ndarray, shape (3,), float64
+///     Biases, in the reading unit (the unit of ``g``).
+/// scale_error : numpy.ndarray, shape (3,), float64
+///     Scale errors k_i, relative to g' (dimensionless).
+/// skew_rad : numpy.ndarray, shape (3,), float64
+///     Skew angles phi_12, phi_13, phi_23 in rad (positive when the axes are splayed beyond
+///     90°); NaN where the plan does not identify them.
+/// matrix : numpy.ndarray, shape (3, 3), float64
+///     The symmetric matrix I + Z; the correction is ``f = inv(matrix) @ (a - bias)``.
+/// identified : list of str
+///     Names of the estimated parameters.
+/// guaranteed : dict or None
+///     Guaranteed half-widths (``bias``, ``scale_error``, ``skew_rad`` arrays, NaN where not
+///     identified; ``budget``, ``kind``, ``statement``, ``per_iteration`` of shape (iterations,
+///     9)) when a budget was given, else None.
+/// residuals : dict of str to numpy.ndarray
+///     Per-position columns, each of shape (N,): ``position`` (int64), ``norm_error_before``,
+///     ``norm_error_after``, ``fit_residual`` (relative to g') and ``bound`` (NaN without a
+///     budget).
+/// iterations : int
+///     Number of iterations done.
+/// trace : list of dict
+///     One dict per iteration: ``iteration``, ``update``, ``z_rms``, ``parameters`` and
+///     ``model``.
+/// stop : str
+///     ``"converged"``, ``"fixed-count"`` or ``"max-iterations"``.
+/// converged : bool
+///     False only when the maximum number of iterations was reached.
+/// inconsistent_positions : list of dict
+///     Positions the consistency check rejected: ``position``, ``residual``, ``bound``,
+///     ``dropped``.
+/// estimator : str
+///     The estimator used (``"closed"``, ``"least-squares"`` or ``"minimax"``).
+/// plan : str
+///     The plan's name.
+/// g : float
+///     g', the local gravity in the reading unit.
+#[pyclass(frozen, eq, module = "accalib", name = "Calibration")]
+#[derive(Debug, Clone, PartialEq)]
+pub struct PyCalibration {
+    inner: Calibration,
+}
+
+fn fmt3(v: &[f64]) -> String {
+    let parts: Vec<String> = v
+        .iter()
+        .map(|x| {
+            if x.is_nan() {
+                "nan".to_string()
+            } else {
+                format!("{x:.6e}")
+            }
+        })
+        .collect();
+    format!("[{}]", parts.join(", "))
+}
+
+#[pymethods]
+impl PyCalibration {
+    /// Biases, shape (3,), in the reading unit.
+    #[getter]
+    fn bias<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let b = self.inner.parameters.bias.map(Some);
+        array_1d(py, &b)
+    }
+
+    /// Scale errors, shape (3,), relative to g'.
+    #[getter]
+    fn scale_error<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let k = self.inner.parameters.scale_error.map(Some);
+        array_1d(py, &k)
+    }
+
+    /// Skew angles phi_12, phi_13, phi_23, shape (3,), rad; NaN where not identified.
+    #[getter]
+    fn skew_rad<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array_1d(py, &self.inner.parameters.skew_rad)
+    }
+
+    /// The symmetric matrix I + Z, shape (3, 3).
+    #[getter]
+    fn matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        array_3x3(py, &self.inner.model.matrix)
+    }
+
+    /// Names of the estimated parameters, in parameter order.
+    #[getter]
+    fn identified(&self) -> Vec<&'static str> {
+        accalib_core::Param::ALL
+            .iter()
+            .filter(|p| self.inner.identified[p.index()])
+            .map(|p| p.name())
+            .collect()
+    }
+
+    /// Guaranteed half-widths when a budget was given, else None.
+    #[getter]
+    fn guaranteed<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_value(py, &self.inner.guaranteed)
+    }
+
+    /// Per-position residual columns, each of shape (N,).
+    #[getter]
+    fn residuals<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        to_columns(py, &self.inner.residuals)
+    }
+
+    /// Number of iterations done.
+    #[getter]
+    fn iterations(&self) -> usize {
+        self.inner.iterations.len()
+    }
+
+    /// The iteration trace, one dict per iteration.
+    #[getter]
+    fn trace<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_value(py, &self.inner.iterations)
+    }
+
+    /// Why the iteration stopped.
+    #[getter]
+    fn stop<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_value(py, &self.inner.stop)
+    }
+
+    /// Whether the iteration converged (or ran the fixed number asked for).
+    #[getter]
+    fn converged(&self) -> bool {
+        self.inner.converged()
+    }
+
+    /// Positions the consistency check rejected.
+    #[getter]
+    fn inconsistent_positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_value(py, &self.inner.inconsistent_positions)
+    }
+
+    /// The estimator used.
+    #[getter]
+    fn estimator(&self) -> &'static str {
+        self.inner.estimator.as_str()
+    }
+
+    /// The plan's name.
+    #[getter]
+    fn plan(&self) -> &str {
+        &self.inner.plan
+    }
+
+    /// g', the local gravity in the reading unit.
+    #[getter]
+    fn g(&self) -> f64 {
+        self.inner.g
+    }
+
+    /// Correct raw readings: ``f = inv(matrix) @ (a - bias)`` for every row, computed in Rust
+    /// with the GIL released.
+    ///
+    /// Parameters
+    /// ----------
+    /// raw : array_like, shape (M, 3)
+    ///     Raw readings in the unit of ``bias``; any M (including 0), any float or int dtype,
+    ///     any memory layout. NaN propagates to its row.
+    ///
+    /// Returns
+    /// -------
+    /// numpy.ndarray, shape (M, 3), float64
+    ///     The specific force in the same unit, in the block frame closest to the sensitive
+    ///     axes.
+    fn apply<'py>(
+        &self,
+        py: Python<'py>,
+        raw: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let mut rows = rows3(raw, "raw")?;
+        let corrector = self.inner.model.corrector().ok_or_else(|| {
+            input_error("the calibration's matrix is singular; it cannot correct readings")
+        })?;
+        let m = rows.len();
+        let flat = py.detach(move || {
+            corrector.correct_in_place(&mut rows);
+            rows.into_flattened()
+        });
+        let arr = Array2::from_shape_vec((m, 3), flat).expect("M × 3 elements (invariant)");
+        Ok(arr.into_pyarray(py))
+    }
+
+    /// The calibration file (``accalib.calibration/1``, the CLI's format) as JSON text.
+    ///
+    /// Returns
+    /// -------
+    /// str
+    fn to_json(&self, py: Python<'_>) -> String {
+        py.detach(|| self.inner.to_json())
+    }
+
+    /// Read a calibration from the JSON text of a calibration file.
+    ///
+    /// Parameters
+    /// ----------
+    /// text : str
+    ///
+    /// Returns
+    /// -------
+    /// Calibration
+    ///
+    /// Raises
+    /// ------
+    /// InputError
+    ///     When the text is not a valid calibration file.
+    #[staticmethod]
+    fn from_json(py: Python<'_>, text: &str) -> PyResult<PyCalibration> {
+        let text = text.to_string();
+        let inner = py
+            .detach(|| Calibration::from_json(&text, "<string>"))
+            .map_err(CoreError)?;
+        Ok(PyCalibration { inner })
+    }
+
+    /// Write the calibration file (whole or not at all).
+    ///
+    /// Parameters
+    /// ----------
+    /// path : str or os.PathLike
+    fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        py.detach(|| self.inner.save(&path)).map_err(CoreError)?;
+        Ok(())
+    }
+
+    /// Read a calibration file written by ``save`` or by the CLI.
+    ///
+    /// Parameters
+    /// ----------
+    /// path : str or os.PathLike
+    ///
+    /// Returns
+    /// -------
+    /// Calibration
+    #[staticmethod]
+    fn load(py: Python<'_>, path: PathBuf) -> PyResult<PyCalibration> {
+        let inner = py.detach(|| Calibration::load(&path)).map_err(CoreError)?;
+        Ok(PyCalibration { inner })
+    }
+
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let from_json = py.get_type::<PyCalibration>().getattr("from_json")?;
+        PyTuple::new(
+            py,
+            [from_json, PyTuple::new(py, [self.to_json(py)])?.into_any()],
+        )
+    }
+
+    fn __repr__(&self) -> String {
+        let c = &self.inner;
+        let skew: Vec<f64> = c
+            .parameters
+            .skew_rad
+            .iter()
+            .map(|s| s.unwrap_or(f64::NAN))
+            .collect();
+        format!(
+            "Calibration(plan={:?}, estimator={:?}, g={}, iterations={}, converged={},\n    bias={},\n    scale_error={},\n    skew_rad={},\n    guaranteed={}, inconsistent_positions={})",
+            c.plan,
+            c.estimator.as_str(),
+            c.g,
+            c.iterations.len(),
+            if c.converged() { "True" } else { "False" },
+            fmt3(&c.parameters.bias),
+            fmt3(&c.parameters.scale_error),
+            fmt3(&skew),
+            if c.guaranteed.is_some() {
+                "{...}"
+            } else {
+                "None"
+            },
+            c.inconsistent_positions.len(),
+        )
+    }
+}
+
+/// Samples from per-position means: position s + 1 for row s.
+fn mean_samples(readings: &[[f64; 3]], directions: Option<&[[f64; 3]]>) -> Vec<Sample> {
+    readings
+        .iter()
+        .enumerate()
+        .map(|(s, r)| Sample {
+            position: s + 1,
+            reading: *r,
+            direction: directions.map(|d| d[s]),
+        })
+        .collect()
+}
+
+/// The observations the arguments describe: the one place that picks the core constructor.
+fn observations(
+    plan: Option<Plan>,
+    readings: &[[f64; 3]],
+    positions: Option<&[usize]>,
+    directions: Option<&[[f64; 3]]>,
+    g: f64,
+) -> accalib_core::Result<Observations> {
+    match positions {
+        None => {
+            let plan = match plan {
+                Some(p) => p,
+                None => infer_plan(&mean_samples(readings, directions))?,
+            };
+            let obs = Observations::from_means(&plan, readings, g)?;
+            match directions {
+                Some(d) => obs.with_directions(d),
+                None => Ok(obs),
+            }
+        }
+        Some(labels) => {
+            let per_sample = directions.filter(|d| d.len() == readings.len());
+            let samples: Vec<Sample> = readings
+                .iter()
+                .zip(labels)
+                .enumerate()
+                .map(|(i, (r, &p))| Sample {
+                    position: p,
+                    reading: *r,
+                    direction: per_sample.map(|d| d[i]),
+                })
+                .collect();
+            let plan = match plan {
+                Some(p) => p,
+                None => infer_plan(&samples)?,
+            };
+            let obs = Observations::from_samples(&plan, &samples, g)?;
+            match (directions, per_sample) {
+                (Some(d), None) => obs.with_directions(d),
+                _ => Ok(obs),
+            }
+        }
+    }
+}
+
+/// Calibrate an accelerometer triad (the iterated procedure, optionally with guaranteed
+/// intervals and the consistency check).
+///
+/// Parameters
+/// ----------
+/// readings : array_like, shape (N, 3) or (M, 3)
+///     Without ``positions``: one mean reading per plan position, in plan order. With
+///     ``positions``: raw samples, one row each. Any unit, as long as ``g`` is in the same
+///     unit.
+/// plan : Plan or str, optional
+///     The plan run on the stand (a ``Plan`` or a built-in name). None infers it from the
+///     number of positions (18: optimal18, 6: six) or, with ``directions``, builds a user plan
+///     of the measured directions.
+/// directions : array_like, shape (N, 3) or (M, 3), optional
+///     Measured unit directions of the specific force (stand coordinates, pointing up): one
+///     per position, or with ``positions`` one per sample. None uses the plan's nominal ones.
+/// positions : array_like of int, shape (M,), optional
+///     The 1-based plan position of every sample row of ``readings``.
+/// g : float, optional
+///     g', the local gravity in the readings' unit (default 9.80665, standard gravity in
+///     m/s²; pass 1 for readings in g).
+/// iterations : int, optional
+///     None iterates to convergence (at least 3, at most 10 iterations); an int runs exactly
+///     that many (2 is the paper's procedure).
+/// estimator : str, optional
+///     ``"closed"`` (default; falls back to least squares for plans without a closed form),
+///     ``"least-squares"`` or ``"minimax"``.
+/// budget : dict or Budget, optional
+///     The a-priori error budget (keys ``prior_bound``, ``bias_bound``, ``stand_error``,
+///     ``noise``, ``g_error``; omitted keys take the defaults of ``Budget``). With it the
+///     result carries guaranteed intervals and the consistency check.
+/// drop_inconsistent : bool, optional
+///     Re-calibrate without the positions the consistency check rejects (needs a budget).
+///
+/// Returns
+/// -------
+/// Calibration
+///
+/// Raises
+/// ------
+/// InputError
+///     For a wrong shape, NaN, mismatched lengths, an unknown plan or estimator name, a unit
+///     mix-up between the readings and ``g``, or another invalid option.
+/// IdentifiabilityError
+///     When the plan or the directions cannot determine a parameter.
+/// ConvergenceError
+///     When the iteration diverges.
+/// SolverError
+///     When a linear program (minimax estimator, bounds) is not solved.
+#[pyfunction]
+#[pyo3(signature = (readings, *, plan = None, directions = None, positions = None, g = accalib_core::STANDARD_GRAVITY_MPS2, iterations = None, estimator = "closed", budget = None, drop_inconsistent = false))]
+#[allow(clippy::too_many_arguments)]
+pub fn calibrate(
+    py: Python<'_>,
+    readings: &Bound<'_, PyAny>,
+    plan: Option<&Bound<'_, PyAny>>,
+    directions: Option<&Bound<'_, PyAny>>,
+    positions: Option<&Bound<'_, PyAny>>,
+    g: f64,
+    iterations: Option<i64>,
+    estimator: &str,
+    budget: Option<&Bound<'_, PyAny>>,
+    drop_inconsistent: bool,
+) -> PyResult<PyCalibration> {
+    let readings = rows3(readings, "readings")?;
+    let labels = match positions.filter(|p| !p.is_none()) {
+        None => None,
+        Some(p) => {
+            let labels = position_labels(p)?;
+            if labels.len() != readings.len() {
+                return Err(input_error(format!(
+                    "positions has {} labels but readings has {} rows; give one position label per reading row",
+                    labels.len(),
+                    readings.len()
+                )));
+            }
+            Some(labels)
+        }
+    };
+    let directions = match directions.filter(|d| !d.is_none()) {
+        None => None,
+        Some(d) => Some(rows3(d, "directions")?),
+    };
+    let plan = match plan.filter(|p| !p.is_none()) {
+        None => None,
+        Some(p) => Some(PlanArg::extract(p)?),
+    };
+    if let Some(d) = &directions {
+        if labels.is_none() && d.len() != readings.len() {
+            return Err(input_error(format!(
+                "directions has {} rows but readings has {}; give one measured direction per position, in the same order as the readings",
+                d.len(),
+                readings.len()
+            )));
+        }
+        // Guard for plan inference over labelled samples: labels beyond the sample count
+        // cannot all have samples, and inferring would size a table by the largest label.
+        if let (None, Some(l)) = (&plan, &labels) {
+            let max = l.iter().copied().max().unwrap_or(0);
+            if d.len() == readings.len() && max > readings.len() {
+                return Err(input_error(format!(
+                    "positions go up to {max} but there are only {} samples, so some positions have none; number the positions 1 to N without gaps, or pass the plan",
+                    readings.len()
+                )));
+            }
+        }
+    }
+    let mut options = match iterations {
+        None => CalibrationOptions::default(),
+        Some(n) if n < 0 => {
+            return Err(input_error(format!(
+                "iterations must be a positive number of iterations (2 is the paper's procedure) or None to iterate to convergence; got {n}"
+            )));
+        }
+        Some(n) => CalibrationOptions::fixed_iterations(n as usize),
+    };
+    options.estimator = Estimator::from_str(estimator).map_err(CoreError)?;
+    let request = CalibrateRequest {
+        options,
+        budget: budget_arg(budget)?,
+        drop_inconsistent,
+    };
+    let inner = py
+        .detach(|| -> accalib_core::Result<Calibration> {
+            let plan = plan.map(PlanArg::resolve).transpose()?;
+            let obs = observations(plan, &readings, labels.as_deref(), directions.as_deref(), g)?;
+            accalib_core::run(&obs, &request)
+        })
+        .map_err(CoreError)?;
+    Ok(PyCalibration { inner })
+}
