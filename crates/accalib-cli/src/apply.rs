@@ -136,12 +136,7 @@ struct Summary {
     rows: u64,
 }
 
-fn stream(
-    corrector: &Corrector,
-    input: &Path,
-    output: &mut File,
-    label: &str,
-) -> Result<Summary> {
+fn stream(corrector: &Corrector, input: &Path, output: &mut File, label: &str) -> Result<Summary> {
     let file = File::open(input).context(|| format!("cannot open the input `{label}`"))?;
     let size = file.metadata().map(|m| m.len()).unwrap_or(0);
     let mut rdr = csv::ReaderBuilder::new()
@@ -188,7 +183,7 @@ fn stream(
         }
         wtr.write_byte_record(&out).map_err(write_err)?;
         rows += 1;
-        if rows % 262_144 == 0 {
+        if rows.is_multiple_of(262_144) {
             bar.set_position(record.position().map_or(0, |p| p.byte()));
         }
     }

@@ -56,7 +56,7 @@ fn default_budget() -> PriorBudget {
     PriorBudget::default()
 }
 
-/// Calibrate a triad from the readings of a test plan.
+/// Calibrate a triad from the readings of a test plan and print a report to sign off.
 ///
 /// INPUT is CSV with a header `position,a1,a2,a3` and optionally `n1,n2,n3` (the measured
 /// direction of the specific force in stand coordinates, pointing up; needed for user plans and
@@ -174,8 +174,8 @@ pub fn run(args: &CalibrateArgs) -> Result<ExitCode> {
         )
     })?;
     let request = args.request();
-    let cal = accalib_core::run(&obs, &request)
-        .context(|| format!("cannot calibrate from `{input}`"))?;
+    let cal =
+        accalib_core::run(&obs, &request).context(|| format!("cannot calibrate from `{input}`"))?;
     if let Some(path) = &args.output {
         cal.save(path)
             .context(|| "cannot write the calibration file".into())?;

@@ -21,21 +21,15 @@ pub struct Cli {
     pub command: Command,
 }
 
-/// The subcommands.
+/// The subcommands (their `--help` is the doc comment of their argument struct).
 #[derive(Debug, Subcommand)]
+#[allow(missing_docs)]
 pub enum Command {
-    /// Calibrate a triad from the readings of a test plan and print a report to sign off.
     Calibrate(crate::calibrate::CalibrateArgs),
-    /// Show a plan's positions with operator instructions and its guaranteed noise factors.
     Plan(crate::plan::PlanArgs),
-    /// Evaluate a plan: the guaranteed error of every parameter under a noise bound.
     Bound(crate::bound::BoundArgs),
-    /// Simulate a calibration run on a stand: a realistic data set and its exact truth.
     Simulate(crate::simulate::SimulateArgs),
-    /// Correct raw readings with a calibration file, streaming any number of rows.
     Apply(crate::apply::ApplyArgs),
-    /// Draw a calibration file as an SVG picture: residuals against their bounds and every
-    /// parameter with its guaranteed interval.
     Report(crate::report::ReportArgs),
 }
 

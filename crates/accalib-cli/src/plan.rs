@@ -79,8 +79,10 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
         Format::Json => {
             let mut factors = BTreeMap::new();
             for (key, f) in [("per_axis", &fa), ("scalar", &fs)] {
-                let m: BTreeMap<&'static str, Option<f64>> =
-                    Param::ALL.iter().map(|p| (p.name(), f[p.index()])).collect();
+                let m: BTreeMap<&'static str, Option<f64>> = Param::ALL
+                    .iter()
+                    .map(|p| (p.name(), f[p.index()]))
+                    .collect();
                 factors.insert(key, m);
             }
             let out = PlanOut {

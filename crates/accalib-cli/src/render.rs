@@ -56,7 +56,7 @@ impl Table {
         let width = |c: usize| {
             std::iter::once(&self.headers[c])
                 .chain(self.rows.iter().map(|r| &r[c]))
-                .map(|s| s.chars().count())
+                .map(|s| display_width(s))
                 .max()
                 .unwrap_or(0)
         };
@@ -65,7 +65,7 @@ impl Table {
         let mut line = |cells: &[String]| {
             let mut l = " ".repeat(indent);
             for (c, cell) in cells.iter().enumerate() {
-                let pad = widths[c] - cell.chars().count();
+                let pad = widths[c] - display_width(cell);
                 let last = c + 1 == cells.len();
                 match self.align[c] {
                     Align::Right => {
@@ -93,6 +93,13 @@ impl Table {
     }
 }
 
+/// The number of columns a cell takes: its characters less combining marks (the bar of δ̄).
+fn display_width(s: &str) -> usize {
+    s.chars()
+        .filter(|c| !('\u{0300}'..='\u{036f}').contains(c))
+        .count()
+}
+
 /// A number in scientific notation with `digits` digits after the point and a signed
 /// two-digit exponent (`-1.2345e-03`); exactly zero prints as `0`.
 pub fn sci(v: f64, digits: usize) -> String {
@@ -102,9 +109,7 @@ pub fn sci(v: f64, digits: usize) -> String {
     let s = format!("{v:.digits$e}");
     match s.split_once('e') {
         Some((mantissa, exp)) => {
-            let (sign, digits) = exp
-                .strip_prefix('-')
-                .map_or(("+", exp), |d| ("-", d));
+            let (sign, digits) = exp.strip_prefix('-').map_or(("+", exp), |d| ("-", d));
             format!("{mantissa}e{sign}{digits:0>2}")
         }
         None => s,
@@ -155,6 +160,13 @@ mod tests {
             t.render(2),
             "  name    value\n  a         1.0\n  longer  -22.5\n"
         );
+    }
+
+    #[test]
+    fn combining_marks_take_no_column() {
+        let mut t = Table::new(&[("δ̄", Align::Left), ("x", Align::Left)]);
+        t.row(vec!["ab".into(), "1".into()]);
+        assert_eq!(t.render(0), "δ̄   x\nab  1\n");
     }
 
     #[test]

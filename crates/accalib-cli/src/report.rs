@@ -5,6 +5,7 @@
 //! Entry points: [`ReportArgs`], [`run`], [`render_svg`].
 
 use crate::error::{CliError, Context, Result};
+use crate::render::sci;
 use accalib_core::{Calibration, Stop};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -44,8 +45,7 @@ fn draw_err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> C
 }
 
 const WIDTH: u32 = 1200;
-const HEIGHT: u32 = 1000;
-const FLOOR: f64 = 1e-16;
+const HEIGHT: u32 = 1300;
 
 /// The picture of a calibration, as SVG text.
 pub fn render_svg(cal: &Calibration, label: &str) -> Result<String> {
@@ -77,63 +77,34 @@ pub fn render_svg(cal: &Calibration, label: &str) -> Result<String> {
             cal.g,
             cal.iterations.len()
         );
-        let root = root
-            .titled(&title, ("sans-serif", 20))
-            .map_err(draw_err)?;
-        let (top, bottom) = root.split_vertically(HEIGHT / 2 + 40);
+        let root = root.titled(&title, ("sans-serif", 20)).map_err(draw_err)?;
+        let (top, bottom) = root.split_vertically(560);
         draw_residuals(cal, &top)?;
-        let panels = bottom.split_evenly((1, 3));
         let g = cal.guaranteed.as_ref();
-        let bias: Vec<(Option<f64>, Option<f64>)> = (0..3)
-            .map(|i| {
-                (
-                    cal.identified[i].then_some(cal.parameters.bias[i]),
+        let panels = bottom.split_evenly((3, 3));
+        for (k, panel) in panels.iter().enumerate() {
+            let p = accalib_core::Param::ALL[k];
+            let i = k % 3;
+            let (value, half_width, unit) = match k / 3 {
+                0 => (
+                    Some(cal.parameters.bias[i]),
                     g.and_then(|g| g.bias[i]),
-                )
-            })
-            .collect();
-        let scale: Vec<(Option<f64>, Option<f64>)> = (0..3)
-            .map(|i| {
-                (
-                    cal.identified[3 + i].then_some(cal.parameters.scale_error[i]),
+                    "reading unit",
+                ),
+                1 => (
+                    Some(cal.parameters.scale_error[i]),
                     g.and_then(|g| g.scale_error[i]),
-                )
-            })
-            .collect();
-        let skew: Vec<(Option<f64>, Option<f64>)> = (0..3)
-            .map(|i| {
-                (
-                    cal.parameters.skew_rad[i].filter(|_| cal.identified[6 + i]),
+                    "",
+                ),
+                _ => (
+                    cal.parameters.skew_rad[i],
                     g.and_then(|g| g.skew_rad[i]),
-                )
-            })
-            .collect();
-        let suffix = if g.is_some() {
-            ""
-        } else {
-            " (no guaranteed intervals)"
-        };
-        draw_parameters(
-            &panels[0],
-            &format!("bias, reading unit{suffix}"),
-            &["1", "2", "3"],
-            &bias,
-            &cal.plan,
-        )?;
-        draw_parameters(
-            &panels[1],
-            &format!("scale error{suffix}"),
-            &["1", "2", "3"],
-            &scale,
-            &cal.plan,
-        )?;
-        draw_parameters(
-            &panels[2],
-            &format!("skew angle, rad{suffix}"),
-            &["12", "13", "23"],
-            &skew,
-            &cal.plan,
-        )?;
+                    "rad",
+                ),
+            };
+            let value = value.filter(|_| cal.identified[k]);
+            draw_parameter(panel, p.name(), unit, value, half_width, &cal.plan)?;
+        }
         root.present().map_err(draw_err)?;
     }
     Ok(svg)
@@ -153,12 +124,13 @@ fn draw_residuals(cal: &Calibration, area: &DrawingArea<SVGBackend, Shift>) -> R
             .into_iter()
             .chain(r.bound)
         })
-        .map(|v| v.max(FLOOR))
+        .filter(|v| *v > 0.0)
         .collect();
     let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = values.iter().copied().fold(0.0f64, f64::max);
+    // Headroom above for the legend; exact zeros are drawn on the bottom edge.
     let (lo, hi) = if lo.is_finite() && hi > 0.0 {
-        (lo / 3.0, hi * 3.0)
+        (lo / 3.0, hi * 300.0)
     } else {
         (1e-12, 1.0)
     };
@@ -178,7 +150,7 @@ fn draw_residuals(cal: &Calibration, area: &DrawingArea<SVGBackend, Shift>) -> R
     };
     let mut chart = ChartBuilder::on(area)
         .caption(
-            "per-position residuals, |value| relative to g' (log scale)",
+            "per-position residuals, |value| relative to g' (log scale; zero on the bottom edge)",
             ("sans-serif", 16),
         )
         .margin(12)
@@ -199,7 +171,7 @@ fn draw_residuals(cal: &Calibration, area: &DrawingArea<SVGBackend, Shift>) -> R
         cal.residuals
             .iter()
             .enumerate()
-            .map(|(k, r)| (x_of(k) , f(r).abs().max(FLOOR)))
+            .map(|(k, r)| (x_of(k), f(r).abs().max(lo)))
             .collect()
     };
     let before = pts(&|r| r.norm_error_before);
@@ -238,7 +210,7 @@ fn draw_residuals(cal: &Calibration, area: &DrawingArea<SVGBackend, Shift>) -> R
         .residuals
         .iter()
         .enumerate()
-        .filter_map(|(k, r)| r.bound.map(|b| (x_of(k), b.max(FLOOR))))
+        .filter_map(|(k, r)| r.bound.map(|b| (x_of(k), b.max(lo))))
         .collect();
     if !bounds.is_empty() {
         let green = RGBColor(20, 140, 60);
@@ -248,7 +220,9 @@ fn draw_residuals(cal: &Calibration, area: &DrawingArea<SVGBackend, Shift>) -> R
             }))
             .map_err(draw_err)?
             .label("guaranteed bound on |fit residual|")
-            .legend(move |(x, y)| PathElement::new(vec![(x - 8, y), (x + 8, y)], green.stroke_width(3)));
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x - 8, y), (x + 8, y)], green.stroke_width(3))
+            });
     }
     chart
         .configure_series_labels()
@@ -260,94 +234,70 @@ fn draw_residuals(cal: &Calibration, area: &DrawingArea<SVGBackend, Shift>) -> R
     Ok(())
 }
 
-fn draw_parameters(
+fn draw_parameter(
     area: &DrawingArea<SVGBackend, Shift>,
-    title: &str,
-    names: &[&str; 3],
-    values: &[(Option<f64>, Option<f64>)],
+    name: &str,
+    unit: &str,
+    value: Option<f64>,
+    half_width: Option<f64>,
     plan: &str,
 ) -> Result<()> {
-    let identified: Vec<(usize, f64, Option<f64>)> = values
-        .iter()
-        .enumerate()
-        .filter_map(|(k, (v, h))| v.map(|v| (k, v, *h)))
-        .collect();
-    if identified.is_empty() {
+    let unit = if unit.is_empty() {
+        String::new()
+    } else {
+        format!(" {unit}")
+    };
+    let Some(v) = value else {
         let chart = ChartBuilder::on(area)
-            .caption(title, ("sans-serif", 16))
-            .margin(12)
+            .caption(format!("{name}: not identified"), ("sans-serif", 15))
+            .margin(10)
             .build_cartesian_2d(0.0f64..1.0, 0.0f64..1.0)
             .map_err(draw_err)?;
         chart
             .plotting_area()
             .draw(&Text::new(
-                format!("not identified by plan {plan}"),
-                (0.12, 0.5),
-                ("sans-serif", 16),
+                format!("plan {plan} does not determine it"),
+                (0.2, 0.5),
+                ("sans-serif", 14),
             ))
             .map_err(draw_err)?;
         return Ok(());
-    }
-    let lo = identified
-        .iter()
-        .map(|(_, v, h)| v - h.unwrap_or(0.0))
-        .fold(f64::INFINITY, f64::min);
-    let hi = identified
-        .iter()
-        .map(|(_, v, h)| v + h.unwrap_or(0.0))
-        .fold(f64::NEG_INFINITY, f64::max);
-    let pad = ((hi - lo) * 0.12).max(lo.abs().max(hi.abs()) * 0.05).max(1e-15);
-    let (lo, hi) = (lo - pad, hi + pad);
-    let label_of = |x: &f64| {
-        let k = x.round() as i64 - 1;
-        if (x - x.round()).abs() < 1e-6 && (0..3).contains(&k) {
-            names[k as usize].to_string()
-        } else {
-            String::new()
-        }
     };
+    let caption = match half_width {
+        Some(h) => format!("{name} = {} ± {}{unit}", sci(v, 4), sci(h, 2)),
+        None => format!("{name} = {}{unit} (no guaranteed interval)", sci(v, 4)),
+    };
+    let span = half_width
+        .filter(|h| *h > 0.0)
+        .unwrap_or_else(|| (v.abs() * 0.1).max(1e-12));
+    let (lo, hi) = (v - 1.6 * span, v + 1.6 * span);
     let mut chart = ChartBuilder::on(area)
-        .caption(title, ("sans-serif", 16))
-        .margin(12)
-        .x_label_area_size(30)
-        .y_label_area_size(80)
-        .build_cartesian_2d(0.5f64..3.5, lo..hi)
+        .caption(caption, ("sans-serif", 15))
+        .margin(10)
+        .y_label_area_size(85)
+        .build_cartesian_2d(0.0f64..1.0, lo..hi)
         .map_err(draw_err)?;
     chart
         .configure_mesh()
-        .x_labels(3)
-        .x_label_formatter(&label_of)
-        .y_label_formatter(&|y| format!("{y:.2e}"))
         .disable_x_mesh()
+        .disable_x_axis()
+        .y_labels(5)
+        .y_label_formatter(&|y| sci(if y.abs() < 1e-9 * span { 0.0 } else { *y }, 4))
         .draw()
         .map_err(draw_err)?;
     let blue = RGBColor(30, 90, 200);
-    for (k, v, h) in &identified {
-        let x = *k as f64 + 1.0;
-        if let Some(h) = h {
-            let style = blue.stroke_width(2);
-            chart
-                .draw_series([
-                    PathElement::new(vec![(x, v - h), (x, v + h)], style),
-                    PathElement::new(vec![(x - 0.12, v - h), (x + 0.12, v - h)], style),
-                    PathElement::new(vec![(x - 0.12, v + h), (x + 0.12, v + h)], style),
-                ])
-                .map_err(draw_err)?;
-        }
+    if let Some(h) = half_width {
+        let style = blue.stroke_width(2);
         chart
-            .draw_series([Circle::new((x, *v), 5, blue.filled())])
+            .draw_series([
+                PathElement::new(vec![(0.5, v - h), (0.5, v + h)], style),
+                PathElement::new(vec![(0.4, v - h), (0.6, v - h)], style),
+                PathElement::new(vec![(0.4, v + h), (0.6, v + h)], style),
+            ])
             .map_err(draw_err)?;
     }
-    for (k, (v, _)) in values.iter().enumerate() {
-        if v.is_none() {
-            chart
-                .draw_series([Text::new(
-                    "not identified".to_string(),
-                    (k as f64 + 0.7, 0.5 * (lo + hi)),
-                    ("sans-serif", 13),
-                )])
-                .map_err(draw_err)?;
-        }
-    }
+    chart
+        .draw_series([Circle::new((0.5, v), 5, blue.filled())])
+        .map_err(draw_err)?;
     Ok(())
 }

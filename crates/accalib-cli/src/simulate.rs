@@ -130,8 +130,8 @@ impl<W: Write> Write for CountingWriter<'_, W> {
 }
 
 fn read_block(path: &str) -> Result<Block> {
-    let text = std::fs::read_to_string(path)
-        .context(|| format!("cannot read the block file `{path}`"))?;
+    let text =
+        std::fs::read_to_string(path).context(|| format!("cannot read the block file `{path}`"))?;
     serde_json::from_str(&text).map_err(|e| {
         CliError::Input(format!(
             "{path}:{}:{}: not a block: {e}; expected {{\"x\": [[x11, x12, x13], [x21, x22, x23], [x31, x32, x33]], \"bias\": [b1, b2, b3]}}",

@@ -29,7 +29,12 @@ fn cli_json(args: &[&str]) -> serde_json::Value {
 
 fn assert_same(cli: &serde_json::Value, core: &serde_json::Value, what: &str) {
     let diff = json_diff(cli, core, TOL, &[]);
-    assert!(diff.is_empty(), "{what}: {} differences:\n{}", diff.len(), diff.join("\n"));
+    assert!(
+        diff.is_empty(),
+        "{what}: {} differences:\n{}",
+        diff.len(),
+        diff.join("\n")
+    );
 }
 
 #[test]
@@ -42,7 +47,10 @@ fn calibrate_json_matches_core_with_default_budget() {
             drop_inconsistent: false,
         };
         let core = core_result(&input, &request);
-        assert!(core["guaranteed"].is_object(), "the default run carries intervals");
+        assert!(
+            core["guaranteed"].is_object(),
+            "the default run carries intervals"
+        );
         assert_same(&cli_json(&["calibrate", s(&input), "--json"]), &core, name);
     }
 }

@@ -19,12 +19,26 @@ fn recover(plan: &str, seed: &str, samples: &str) {
     accalib_in(
         &dir,
         &[
-            "simulate", "--plan", plan, "--seed", seed, "--noise", "1e-5", "--samples", samples,
-            "-o", "data.csv", "--truth", "truth.json",
+            "simulate",
+            "--plan",
+            plan,
+            "--seed",
+            seed,
+            "--noise",
+            "1e-5",
+            "--samples",
+            samples,
+            "-o",
+            "data.csv",
+            "--truth",
+            "truth.json",
         ],
     )
     .expect_code(0);
-    let run = accalib_in(&dir, &["calibrate", "data.csv", "--plan", plan, "-o", "cal.json"]);
+    let run = accalib_in(
+        &dir,
+        &["calibrate", "data.csv", "--plan", plan, "-o", "cal.json"],
+    );
     run.expect_code(0);
     assert!(run.stdout.contains("guaranteed interval"), "{}", run.stdout);
     let truth = read_json(&dir.join("truth.json"));
@@ -132,10 +146,20 @@ fn apply_inverts_the_calibrated_model() {
 #[test]
 fn corrected_samples_have_the_norm_of_gravity() {
     let dir = scratch("apply-norm");
-    accalib_in(&dir, &["calibrate", s(&example("rough18.csv")), "-o", "cal.json"]).expect_code(0);
     accalib_in(
         &dir,
-        &["apply", "cal.json", s(&example("rough18.csv")), "-o", "out.csv"],
+        &["calibrate", s(&example("rough18.csv")), "-o", "cal.json"],
+    )
+    .expect_code(0);
+    accalib_in(
+        &dir,
+        &[
+            "apply",
+            "cal.json",
+            s(&example("rough18.csv")),
+            "-o",
+            "out.csv",
+        ],
     )
     .expect_code(0);
     let mut rdr = csv::Reader::from_path(dir.join("out.csv")).unwrap();
@@ -145,7 +169,10 @@ fn corrected_samples_have_the_norm_of_gravity() {
         let fv: Vec<f64> = (4..7).map(|i| r[i].parse::<f64>().unwrap()).collect();
         let norm = (fv[0] * fv[0] + fv[1] * fv[1] + fv[2] * fv[2]).sqrt();
         // Per-sample noise is 1e-5 g per axis; the calibrated norm is within a few of that.
-        assert!((norm / 9.80665 - 1.0).abs() < 1e-4, "sample {n}: |f| = {norm}");
+        assert!(
+            (norm / 9.80665 - 1.0).abs() < 1e-4,
+            "sample {n}: |f| = {norm}"
+        );
         n += 1;
     }
     assert_eq!(n, 900);

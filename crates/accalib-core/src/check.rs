@@ -42,7 +42,9 @@ fn validate_budget(b: &PriorBudget) -> Result<()> {
         if !v.is_finite() || v < 0.0 || v > max {
             return Err(crate::Error::InvalidOption {
                 option: name.into(),
-                reason: format!("the budget's {name} must be a number between 0 and {max}, got {v}"),
+                reason: format!(
+                    "the budget's {name} must be a number between 0 and {max}, got {v}"
+                ),
             });
         }
     }
@@ -64,11 +66,24 @@ struct Bounded {
     position_bounds: Vec<f64>,
 }
 
-fn bound_calibration(obs: &Observations, est: &LinearEstimator, cal: &Calibration, budget: &PriorBudget, request: &CalibrateRequest) -> Bounded {
+fn bound_calibration(
+    obs: &Observations,
+    est: &LinearEstimator,
+    cal: &Calibration,
+    budget: &PriorBudget,
+    request: &CalibrateRequest,
+) -> Bounded {
     let dirs = obs.directions();
     let m = cal.iterations.len();
     let update = request.options.update;
-    let prior = guaranteed_chain(&dirs, est, budget, update, m + 1, &ChainStart::a_priori(budget));
+    let prior = guaranteed_chain(
+        &dirs,
+        est,
+        budget,
+        update,
+        m + 1,
+        &ChainStart::a_priori(budget),
+    );
     // A-posteriori: the estimate plus its bound in place of the prior bounds.
     let p = cal.model.matrix3();
     let z = p - Matrix3::identity();
@@ -76,16 +91,18 @@ fn bound_calibration(obs: &Observations, est: &LinearEstimator, cal: &Calibratio
     let a_post = z.abs() + prior.remaining_matrix;
     let start = ChainStart {
         matrix: a_post.zip_map(&ChainStart::a_priori(budget).matrix, f64::min),
-        bias: (d.abs() + prior.remaining_bias).zip_map(&Vector3::from_element(budget.bias_bound), f64::min),
+        bias: (d.abs() + prior.remaining_bias)
+            .zip_map(&Vector3::from_element(budget.bias_bound), f64::min),
         z_size: a_post.amax().min(ChainStart::a_priori(budget).z_size),
     };
     let post = guaranteed_chain(&dirs, est, budget, update, m + 1, &start);
     let last_prior = prior.per_iteration[m - 1];
     let last_post = post.per_iteration[m - 1];
-    let best: [Option<f64>; PARAM_COUNT] = std::array::from_fn(|j| match (last_prior[j], last_post[j]) {
-        (Some(a), Some(b)) => Some(a.min(b)),
-        (a, b) => a.or(b),
-    });
+    let best: [Option<f64>; PARAM_COUNT] =
+        std::array::from_fn(|j| match (last_prior[j], last_post[j]) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        });
     let position_bounds: Vec<f64> = prior
         .position_bounds
         .iter()
@@ -110,13 +127,25 @@ fn bound_calibration(obs: &Observations, est: &LinearEstimator, cal: &Calibratio
 
 /// The final-frame norm measurements of a calibration: z_s = ½(|P⁻¹(Ã_s − Δ̃)|² − 1).
 fn final_z(obs: &Observations, cal: &Calibration) -> Vec<f64> {
-    let u = cal.model.matrix3().try_inverse().unwrap_or_else(Matrix3::identity);
+    let u = cal
+        .model
+        .matrix3()
+        .try_inverse()
+        .unwrap_or_else(Matrix3::identity);
     let d = Vector3::from(cal.model.bias) / cal.g;
-    obs.normalised_readings().iter().map(|a| norm_measurement(&(u * (a - d)))).collect()
+    obs.normalised_readings()
+        .iter()
+        .map(|a| norm_measurement(&(u * (a - d))))
+        .collect()
 }
 
 /// The smallest t such that some q explains every z_s within t·bounds_s (consistent when t ≤ 1).
-pub fn consistency(h: &DenseMatrix, identified: &[bool; PARAM_COUNT], z: &[f64], bounds: &[f64]) -> Result<f64> {
+pub fn consistency(
+    h: &DenseMatrix,
+    identified: &[bool; PARAM_COUNT],
+    z: &[f64],
+    bounds: &[f64],
+) -> Result<f64> {
     // Work in units of the largest bound: t is scale-free and the LP stays well scaled.
     let scale = bounds.iter().fold(0.0f64, |a, &b| a.max(b));
     if !(scale > 0.0) {
@@ -134,9 +163,16 @@ pub fn consistency(h: &DenseMatrix, identified: &[bool; PARAM_COUNT], z: &[f64],
     let mut lp = LinearProgram::new(cost);
     for (s, (&zs, &bs)) in z.iter().zip(&bounds).enumerate() {
         // z_s − H_s q ≤ t b_s  and  −(z_s − H_s q) ≤ t b_s
-        let mut plus: Vec<(usize, f64)> = cols.iter().enumerate().map(|(c, &j)| (c, -h.get(s, j))).collect();
+        let mut plus: Vec<(usize, f64)> = cols
+            .iter()
+            .enumerate()
+            .map(|(c, &j)| (c, -h.get(s, j)))
+            .collect();
         plus.push((nq, -bs));
-        let minus: Vec<(usize, f64)> = plus.iter().map(|&(c, v)| if c == nq { (c, v) } else { (c, -v) }).collect();
+        let minus: Vec<(usize, f64)> = plus
+            .iter()
+            .map(|&(c, v)| if c == nq { (c, v) } else { (c, -v) })
+            .collect();
         lp.inequalities.push((plus, -zs));
         lp.inequalities.push((minus, zs));
     }
@@ -152,7 +188,11 @@ struct Checked {
     t: f64,
 }
 
-fn calibrate_and_check(obs: Observations, request: &CalibrateRequest, budget: &PriorBudget) -> Result<Checked> {
+fn calibrate_and_check(
+    obs: Observations,
+    request: &CalibrateRequest,
+    budget: &PriorBudget,
+) -> Result<Checked> {
     let est = LinearEstimator::build(obs.plan(), &obs.directions(), request.options.estimator)?;
     let cal = calibrate_with(&obs, &est, &request.options)?;
     let bounded = bound_calibration(&obs, &est, &cal, budget, request);
@@ -167,7 +207,12 @@ fn calibrate_and_check(obs: Observations, request: &CalibrateRequest, budget: &P
     let t = if t_fit <= 1.0 {
         t_fit
     } else {
-        consistency(&est.regressor, &est.identified, &z, &bounded.position_bounds)?
+        consistency(
+            &est.regressor,
+            &est.identified,
+            &z,
+            &bounded.position_bounds,
+        )?
     };
     Ok(Checked {
         cal,
@@ -184,7 +229,10 @@ fn finish(mut c: Checked) -> Calibration {
     let n = he.rows;
     for (s, r) in c.cal.residuals.iter_mut().enumerate() {
         let bound: f64 = (0..n)
-            .map(|t| ((if s == t { 1.0 } else { 0.0 }) - he.get(s, t)).abs() * c.bounded.position_bounds[t])
+            .map(|t| {
+                ((if s == t { 1.0 } else { 0.0 }) - he.get(s, t)).abs()
+                    * c.bounded.position_bounds[t]
+            })
             .sum();
         r.bound = Some(bound);
     }
@@ -195,7 +243,11 @@ fn finish(mut c: Checked) -> Calibration {
 
 /// Attach guaranteed intervals and residual bounds to a calibration and run the consistency
 /// check (see the module docs).
-pub fn check_and_bound(obs: &Observations, budget: &PriorBudget, request: &CalibrateRequest) -> Result<Calibration> {
+pub fn check_and_bound(
+    obs: &Observations,
+    budget: &PriorBudget,
+    request: &CalibrateRequest,
+) -> Result<Calibration> {
     validate_budget(budget)?;
     let full = calibrate_and_check(obs.clone(), request, budget)?;
     if full.t <= 1.0 {
@@ -214,11 +266,15 @@ pub fn check_and_bound(obs: &Observations, budget: &PriorBudget, request: &Calib
             }
             let mut trial = dropped.clone();
             trial.push(p);
-            let Ok(reduced) = obs.without_positions(&trial) else { continue };
+            let Ok(reduced) = obs.without_positions(&trial) else {
+                continue;
+            };
             if reduced.plan().identifiable() != ident {
                 continue;
             }
-            let Ok(c) = calibrate_and_check(reduced, request, budget) else { continue };
+            let Ok(c) = calibrate_and_check(reduced, request, budget) else {
+                continue;
+            };
             if best.as_ref().is_none_or(|(_, b)| c.t < b.t) {
                 best = Some((p, c));
             }
@@ -240,9 +296,16 @@ pub fn check_and_bound(obs: &Observations, budget: &PriorBudget, request: &Calib
     // that is consistent without it (what the other positions imply it should read).
     let full_residuals: Vec<f64> = full.cal.residuals.iter().map(|r| r.fit_residual).collect();
     let full_bounds = full.bounded.position_bounds.clone();
-    let reference_z: Option<Vec<f64>> = current.as_ref().filter(|_| restored).map(|c| final_z(obs, &c.cal));
+    let reference_z: Option<Vec<f64>> = current
+        .as_ref()
+        .filter(|_| restored)
+        .map(|c| final_z(obs, &c.cal));
     let residual_of = |p: usize| -> (f64, f64) {
-        let s = obs.positions().iter().position(|x| x.position == p).unwrap_or(0);
+        let s = obs
+            .positions()
+            .iter()
+            .position(|x| x.position == p)
+            .unwrap_or(0);
         let r = match &reference_z {
             Some(z) => z[s],
             None => full_residuals.get(s).copied().unwrap_or(f64::NAN),

@@ -120,8 +120,9 @@ pub fn guaranteed_chain(
                 }
             }
             let e1 = (1.0 + 2.0 * nu) * n1;
-            let w = delta * ((1.0 + eps_g) * (1.0 + 3.0 * amax) * e1 + 3.0 * bmax) * (1.0 + 3.0 * u)
-                + 1.5 * delta * delta * (1.0 + 3.0 * u).powi(2);
+            let w =
+                delta * ((1.0 + eps_g) * (1.0 + 3.0 * amax) * e1 + 3.0 * bmax) * (1.0 + 3.0 * u)
+                    + 1.5 * delta * delta * (1.0 + 3.0 * u).powi(2);
             position_bounds[s] = rho + unmodelled + w;
         }
         let mut e = [0.0f64; PARAM_COUNT];
@@ -130,7 +131,11 @@ pub fn guaranteed_chain(
                 continue;
             }
             let row = est.matrix.row(j);
-            *ej = row.iter().zip(&position_bounds).map(|(l, r)| l.abs() * r).sum();
+            *ej = row
+                .iter()
+                .zip(&position_bounds)
+                .map(|(l, r)| l.abs() * r)
+                .sum();
         }
         // Representable second-order terms.
         let half_b2 = 0.5 * b.norm_squared();
@@ -157,7 +162,11 @@ pub fn guaranteed_chain(
         let mut out = [None; PARAM_COUNT];
         for j in 0..PARAM_COUNT {
             if est.identified[j] {
-                let g_part = if (3..6).contains(&j) { eps_g * l_sums[j].abs() } else { 0.0 };
+                let g_part = if (3..6).contains(&j) {
+                    eps_g * l_sums[j].abs()
+                } else {
+                    0.0
+                };
                 out[j] = Some(e[j] * f_map + g_part);
             }
         }
@@ -168,7 +177,11 @@ pub fn guaranteed_chain(
             a_next[(i, i)] = e[3 + i] * f_map;
         }
         for (p, &(i, j)) in crate::param::SKEW_PAIRS.iter().enumerate() {
-            let v = if est.identified[6 + p] { 0.5 * e[6 + p] * f_map } else { a[(i, j)] };
+            let v = if est.identified[6 + p] {
+                0.5 * e[6 + p] * f_map
+            } else {
+                a[(i, j)]
+            };
             a_next[(i, j)] = v;
             a_next[(j, i)] = v;
         }

@@ -45,7 +45,7 @@ pub struct CalibrationOptions {
     /// Iterations at most (default 10).
     pub max_iterations: usize,
     /// Stop once the update (largest change of an entry of I + Z or of Δ0/g') is below this
-    /// (default 1e-10).
+    /// (default 1e-9, three orders below the best noise floor of a real stand).
     pub tolerance: f64,
 }
 
@@ -56,7 +56,7 @@ impl Default for CalibrationOptions {
             update: MatrixUpdate::GeometricMean,
             min_iterations: 3,
             max_iterations: 10,
-            tolerance: 1e-10,
+            tolerance: 1e-9,
         }
     }
 }

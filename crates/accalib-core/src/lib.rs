@@ -27,8 +27,8 @@ pub use error::{Error, ErrorKind, Result};
 pub use estimate::{Estimator, LinearEstimator};
 pub use iterate::{CalibrationOptions, MatrixUpdate, calibrate};
 pub use model::{
-    Calibration, Corrector, Guaranteed, InconsistentPosition, IterationRecord, Parameters, PositionResidual, PriorBudget,
-    Stop, TriadModel,
+    Calibration, Corrector, Guaranteed, InconsistentPosition, IterationRecord, Parameters,
+    PositionResidual, PriorBudget, Stop, TriadModel,
 };
 pub use observe::{Observations, PositionData, STANDARD_GRAVITY_MPS2, Sample};
 pub use param::{PARAM_COUNT, Param};

@@ -2,7 +2,10 @@
 //! block put in the wrong position is caught when it matters, and clean data raise no alarm
 //! (the clean cases are in `guaranteed.rs`).
 
-use accalib_core::{CalibrateRequest, CalibrationOptions, Noise, Observations, Plan, PriorBudget, Simulation, run, simulate};
+use accalib_core::{
+    CalibrateRequest, CalibrationOptions, Noise, Observations, Plan, PriorBudget, Simulation, run,
+    simulate,
+};
 
 fn request(noise: f64, drop: bool) -> CalibrateRequest {
     CalibrateRequest {
@@ -19,9 +22,17 @@ fn request(noise: f64, drop: bool) -> CalibrateRequest {
 }
 
 fn with_readings(obs: &Observations, f: impl Fn(usize, [f64; 3]) -> [f64; 3]) -> Observations {
-    let readings: Vec<[f64; 3]> = obs.positions().iter().enumerate().map(|(s, p)| f(s, p.reading)).collect();
+    let readings: Vec<[f64; 3]> = obs
+        .positions()
+        .iter()
+        .enumerate()
+        .map(|(s, p)| f(s, p.reading))
+        .collect();
     let dirs: Vec<[f64; 3]> = obs.positions().iter().map(|p| p.direction).collect();
-    Observations::from_means(obs.plan(), &readings, obs.g()).unwrap().with_directions(&dirs).unwrap()
+    Observations::from_means(obs.plan(), &readings, obs.g())
+        .unwrap()
+        .with_directions(&dirs)
+        .unwrap()
 }
 
 #[test]
@@ -38,10 +49,18 @@ fn a_glitch_of_5e_3_g_is_named_in_99_percent() {
         let bad = (seed % 18) as usize;
         let sign = if seed % 2 == 0 { 1.0 } else { -1.0 };
         let obs = with_readings(&data.observations, |s, r| {
-            if s == bad { r.map(|v| v * (1.0 + sign * 5e-3)) } else { r }
+            if s == bad {
+                r.map(|v| v * (1.0 + sign * 5e-3))
+            } else {
+                r
+            }
         });
         let cal = run(&obs, &request(1e-5, true)).unwrap();
-        let flagged: Vec<usize> = cal.inconsistent_positions.iter().map(|p| p.position).collect();
+        let flagged: Vec<usize> = cal
+            .inconsistent_positions
+            .iter()
+            .map(|p| p.position)
+            .collect();
         if flagged == [bad + 1] {
             named += 1;
             let p = &cal.inconsistent_positions[0];
@@ -52,13 +71,20 @@ fn a_glitch_of_5e_3_g_is_named_in_99_percent() {
                 let g = cal.guaranteed.as_ref().unwrap();
                 for i in 0..3 {
                     let e = (cal.parameters.bias[i] - data.truth.bias[i]).abs();
-                    assert!(e <= g.bias[i].unwrap(), "seed {seed}: bias error {e:e} > bound {:e} after dropping", g.bias[i].unwrap());
+                    assert!(
+                        e <= g.bias[i].unwrap(),
+                        "seed {seed}: bias error {e:e} > bound {:e} after dropping",
+                        g.bias[i].unwrap()
+                    );
                 }
             }
         }
     }
     eprintln!("glitch named in {named}/{trials}, dropped and re-calibrated in {dropped_ok}");
-    assert!(named as f64 >= 0.99 * trials as f64, "named only {named}/{trials}");
+    assert!(
+        named as f64 >= 0.99 * trials as f64,
+        "named only {named}/{trials}"
+    );
 }
 
 #[test]
@@ -68,7 +94,9 @@ fn without_dropping_the_glitch_is_reported_not_removed() {
         ..Simulation::rough_stand(Plan::optimal18(), 3)
     })
     .unwrap();
-    let obs = with_readings(&data.observations, |s, r| if s == 9 { r.map(|v| v * 1.005) } else { r });
+    let obs = with_readings(&data.observations, |s, r| {
+        if s == 9 { r.map(|v| v * 1.005) } else { r }
+    });
     let cal = run(&obs, &request(1e-5, false)).unwrap();
     assert_eq!(cal.inconsistent_positions.len(), 1);
     assert_eq!(cal.inconsistent_positions[0].position, 10);
@@ -87,7 +115,11 @@ fn wrong_position_case(seed: u64, options: CalibrationOptions) -> (bool, bool, b
     let right = 6 + (seed % 12) as usize;
     let wrong = if right % 2 == 0 { right + 1 } else { right - 1 };
     let obs = with_readings(&data.observations, |s, r| {
-        if s == right { data.observations.positions()[wrong].reading } else { r }
+        if s == right {
+            data.observations.positions()[wrong].reading
+        } else {
+            r
+        }
     });
     let mut req = request(1e-5, false);
     req.options = options;
@@ -96,10 +128,16 @@ fn wrong_position_case(seed: u64, options: CalibrationOptions) -> (bool, bool, b
     let g = clean.guaranteed.as_ref().unwrap();
     let moved = (0..3).any(|i| {
         (cal.parameters.bias[i] - clean.parameters.bias[i]).abs() > g.bias[i].unwrap()
-            || (cal.parameters.scale_error[i] - clean.parameters.scale_error[i]).abs() > g.scale_error[i].unwrap()
-            || (cal.parameters.skew_rad[i].unwrap() - clean.parameters.skew_rad[i].unwrap()).abs() > g.skew_rad[i].unwrap()
+            || (cal.parameters.scale_error[i] - clean.parameters.scale_error[i]).abs()
+                > g.scale_error[i].unwrap()
+            || (cal.parameters.skew_rad[i].unwrap() - clean.parameters.skew_rad[i].unwrap()).abs()
+                > g.skew_rad[i].unwrap()
     });
-    (moved, !cal.inconsistent_positions.is_empty(), cal.converged())
+    (
+        moved,
+        !cal.inconsistent_positions.is_empty(),
+        cal.converged(),
+    )
 }
 
 #[test]
@@ -109,11 +147,14 @@ fn a_block_in_the_wrong_position_is_caught_when_it_matters() {
     let mut mattered = 0;
     let mut caught = 0;
     for seed in 0..60u64 {
-        let (moved, flagged, _) = wrong_position_case(seed, CalibrationOptions::fixed_iterations(2));
+        let (moved, flagged, _) =
+            wrong_position_case(seed, CalibrationOptions::fixed_iterations(2));
         mattered += usize::from(moved);
         caught += usize::from(moved && flagged);
     }
-    eprintln!("two iterations: a wrong position moved an estimate beyond its bound in {mattered}/60 runs, caught in {caught}");
+    eprintln!(
+        "two iterations: a wrong position moved an estimate beyond its bound in {mattered}/60 runs, caught in {caught}"
+    );
     assert!(mattered > 0);
     assert_eq!(caught, mattered);
 }

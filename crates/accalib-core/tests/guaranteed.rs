@@ -6,7 +6,8 @@ mod common;
 use accalib_core::estimate::{Estimator, LinearEstimator};
 use accalib_core::simulate::{Block, Rng};
 use accalib_core::{
-    CalibrateRequest, CalibrationOptions, Calibration, Noise, Observations, Plan, PriorBudget, Simulation, Truth, run, simulate,
+    CalibrateRequest, Calibration, CalibrationOptions, Noise, Observations, Plan, PriorBudget,
+    Simulation, Truth, run, simulate,
 };
 use nalgebra::{Rotation3, Vector3};
 
@@ -50,10 +51,22 @@ fn random_calibrations_across_the_budget_stay_inside() {
     let mut count = 0;
     for seed in 0..1500u64 {
         let noise = [0.0, 1e-5, 3e-5, 1e-4][(seed % 4) as usize];
-        let plan = if seed % 5 == 4 { Plan::six() } else { Plan::optimal18() };
+        let plan = if seed % 5 == 4 {
+            Plan::six()
+        } else {
+            Plan::optimal18()
+        };
         let sim = Simulation {
-            noise: if noise > 0.0 { Noise::Uniform { bound: noise } } else { Noise::None },
-            off_plan: if seed % 3 == 0 { 5f64.to_radians() } else { 0.0 },
+            noise: if noise > 0.0 {
+                Noise::Uniform { bound: noise }
+            } else {
+                Noise::None
+            },
+            off_plan: if seed % 3 == 0 {
+                5f64.to_radians()
+            } else {
+                0.0
+            },
             ..Simulation::rough_stand(plan, 50_000 + seed)
         };
         let data = simulate(&sim).unwrap();
@@ -62,11 +75,21 @@ fn random_calibrations_across_the_budget_stay_inside() {
         for k in 0..3 {
             worst[k] = worst[k].max(r[k]);
         }
-        assert!(r.iter().all(|&x| x <= 1.0), "seed {seed}: truth outside the interval, ratios {r:?}");
-        assert!(cal.inconsistent_positions.is_empty(), "seed {seed}: false alarm {:?}", cal.inconsistent_positions);
+        assert!(
+            r.iter().all(|&x| x <= 1.0),
+            "seed {seed}: truth outside the interval, ratios {r:?}"
+        );
+        assert!(
+            cal.inconsistent_positions.is_empty(),
+            "seed {seed}: false alarm {:?}",
+            cal.inconsistent_positions
+        );
         count += 1;
     }
-    eprintln!("random: {count} calibrations, tightness (max error / bound) bias {:.3} k {:.3} phi {:.3}", worst[0], worst[1], worst[2]);
+    eprintln!(
+        "random: {count} calibrations, tightness (max error / bound) bias {:.3} k {:.3} phi {:.3}",
+        worst[0], worst[1], worst[2]
+    );
 }
 
 /// Readings with the stand error at its bound and the noise at ±δ̄ with the sign that hurts
@@ -118,7 +141,11 @@ fn adversarial_calibrations_stay_inside() {
     let mut count = 0;
     for seed in 0..600u64 {
         let noise = [1e-5, 1e-4][(seed % 2) as usize];
-        let plan = if seed % 6 == 5 { Plan::six() } else { Plan::optimal18() };
+        let plan = if seed % 6 == 5 {
+            Plan::six()
+        } else {
+            Plan::optimal18()
+        };
         let target = (seed as usize / 2) % plan.identified_params().len();
         let (obs, truth) = adversarial(90_000 + seed, &plan, noise, target);
         let cal = run(&obs, &request(noise)).unwrap();
@@ -126,9 +153,19 @@ fn adversarial_calibrations_stay_inside() {
         for k in 0..3 {
             worst[k] = worst[k].max(r[k]);
         }
-        assert!(r.iter().all(|&x| x <= 1.0), "seed {seed}: truth outside the interval, ratios {r:?}");
-        assert!(cal.inconsistent_positions.is_empty(), "seed {seed}: false alarm {:?}", cal.inconsistent_positions);
+        assert!(
+            r.iter().all(|&x| x <= 1.0),
+            "seed {seed}: truth outside the interval, ratios {r:?}"
+        );
+        assert!(
+            cal.inconsistent_positions.is_empty(),
+            "seed {seed}: false alarm {:?}",
+            cal.inconsistent_positions
+        );
         count += 1;
     }
-    eprintln!("adversarial: {count} calibrations, tightness bias {:.3} k {:.3} phi {:.3}", worst[0], worst[1], worst[2]);
+    eprintln!(
+        "adversarial: {count} calibrations, tightness bias {:.3} k {:.3} phi {:.3}",
+        worst[0], worst[1], worst[2]
+    );
 }

@@ -7,7 +7,11 @@ use accalib_core::{Error, Param, Plan};
 use nalgebra::Vector3;
 
 fn factors(plan: &Plan, budget: &Budget) -> Vec<Option<f64>> {
-    plan_bounds(plan, None, budget).unwrap().factors().unwrap().to_vec()
+    plan_bounds(plan, None, budget)
+        .unwrap()
+        .factors()
+        .unwrap()
+        .to_vec()
 }
 
 fn close(v: Option<f64>, want: f64, tol: f64) -> bool {
@@ -55,11 +59,27 @@ fn closed_form_attains_the_lp_and_least_squares_does_not() {
     }
     // Least squares (MATH.md 4.4 column d and g): 1.276 / 1.889 / 2, weighted 1.667 / 2.349 / 2.828.
     let l1 = |p: Param, w: &[f64]| weighted_l1(ls.weights(p), w);
-    assert!((l1(Param::Bias1, &ones) - 1.276).abs() < 1e-3, "{}", l1(Param::Bias1, &ones));
-    assert!((l1(Param::Scale1, &ones) - 1.889).abs() < 1e-3, "{}", l1(Param::Scale1, &ones));
+    assert!(
+        (l1(Param::Bias1, &ones) - 1.276).abs() < 1e-3,
+        "{}",
+        l1(Param::Bias1, &ones)
+    );
+    assert!(
+        (l1(Param::Scale1, &ones) - 1.889).abs() < 1e-3,
+        "{}",
+        l1(Param::Scale1, &ones)
+    );
     assert!((l1(Param::Cross12, &ones) - 2.0).abs() < 1e-9);
-    assert!((l1(Param::Bias1, &per_axis) - 1.667).abs() < 1e-3, "{}", l1(Param::Bias1, &per_axis));
-    assert!((l1(Param::Scale1, &per_axis) - 2.349).abs() < 1e-3, "{}", l1(Param::Scale1, &per_axis));
+    assert!(
+        (l1(Param::Bias1, &per_axis) - 1.667).abs() < 1e-3,
+        "{}",
+        l1(Param::Bias1, &per_axis)
+    );
+    assert!(
+        (l1(Param::Scale1, &per_axis) - 2.349).abs() < 1e-3,
+        "{}",
+        l1(Param::Scale1, &per_axis)
+    );
     assert!((l1(Param::Cross12, &per_axis) - 2.828).abs() < 1e-3);
 }
 
@@ -69,26 +89,59 @@ fn minimax_estimator_coincides_with_the_closed_form() {
     let closed = LinearEstimator::build(&plan, plan.directions(), Estimator::Closed).unwrap();
     let mm = LinearEstimator::build(&plan, plan.directions(), Estimator::Minimax).unwrap();
     assert_eq!(mm.kind, Estimator::Minimax);
-    let worst = closed.matrix.data.iter().zip(&mm.matrix.data).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    let worst = closed
+        .matrix
+        .data
+        .iter()
+        .zip(&mm.matrix.data)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
     assert!(worst < 1e-8, "max |l_minimax - l_closed| = {worst:e}");
 }
 
 #[test]
 fn other_plans() {
     let twelve = factors(&Plan::twelve(), &Budget::scalar(1.0));
-    assert!(close(twelve[0], 2f64.sqrt(), 1e-6) && close(twelve[3], 3.0, 1e-6) && close(twelve[6], 2.0, 1e-6), "{twelve:?}");
+    assert!(
+        close(twelve[0], 2f64.sqrt(), 1e-6)
+            && close(twelve[3], 3.0, 1e-6)
+            && close(twelve[6], 2.0, 1e-6),
+        "{twelve:?}"
+    );
     let fourteen = factors(&Plan::fourteen(), &Budget::scalar(1.0));
-    assert!(close(fourteen[0], 1.0, 1e-6) && close(fourteen[3], 1.0, 1e-6) && close(fourteen[6], 3.0, 1e-6), "{fourteen:?}");
-    let mut d: Vec<[f64; 3]> = Plan::optimal18().directions().iter().map(|v| [v.x, v.y, v.z]).collect();
-    d.extend(Plan::fourteen().directions()[6..].iter().map(|v| [v.x, v.y, v.z]));
-    let f26 = factors(&Plan::from_directions("26", &d).unwrap(), &Budget::scalar(1.0));
-    assert!(close(f26[0], 1.0, 1e-6) && close(f26[3], 1.0, 1e-6) && close(f26[6], 2.0, 1e-6), "{f26:?}");
+    assert!(
+        close(fourteen[0], 1.0, 1e-6)
+            && close(fourteen[3], 1.0, 1e-6)
+            && close(fourteen[6], 3.0, 1e-6),
+        "{fourteen:?}"
+    );
+    let mut d: Vec<[f64; 3]> = Plan::optimal18()
+        .directions()
+        .iter()
+        .map(|v| [v.x, v.y, v.z])
+        .collect();
+    d.extend(
+        Plan::fourteen().directions()[6..]
+            .iter()
+            .map(|v| [v.x, v.y, v.z]),
+    );
+    let f26 = factors(
+        &Plan::from_directions("26", &d).unwrap(),
+        &Budget::scalar(1.0),
+    );
+    assert!(
+        close(f26[0], 1.0, 1e-6) && close(f26[3], 1.0, 1e-6) && close(f26[6], 2.0, 1e-6),
+        "{f26:?}"
+    );
     let six = plan_bounds(&Plan::six(), None, &Budget::scalar(1.0)).unwrap();
     for j in 0..6 {
         assert!(close(six.params[j].bound, 1.0, 1e-6));
     }
     for j in 6..9 {
-        assert_eq!(six.params[j].bound, None, "cross terms of the six-position plan are not identified");
+        assert_eq!(
+            six.params[j].bound, None,
+            "cross terms of the six-position plan are not identified"
+        );
     }
 }
 
@@ -96,10 +149,22 @@ fn other_plans() {
 fn g_error_adds_exactly_its_bound_to_the_scale_errors() {
     let plan = Plan::optimal18();
     let base = plan_bounds(&plan, None, &Budget::per_axis(1e-5)).unwrap();
-    let with_g = plan_bounds(&plan, None, &Budget { g_error: 1e-4, ..Budget::per_axis(1e-5) }).unwrap();
+    let with_g = plan_bounds(
+        &plan,
+        None,
+        &Budget {
+            g_error: 1e-4,
+            ..Budget::per_axis(1e-5)
+        },
+    )
+    .unwrap();
     for p in Param::ALL {
         let added = with_g.get(p).unwrap() - base.get(p).unwrap();
-        let want = if matches!(p, Param::Scale1 | Param::Scale2 | Param::Scale3) { 1e-4 } else { 0.0 };
+        let want = if matches!(p, Param::Scale1 | Param::Scale2 | Param::Scale3) {
+            1e-4
+        } else {
+            0.0
+        };
         assert!((added - want).abs() < 1e-10, "{p:?}: added {added:e}");
     }
 }
@@ -112,14 +177,22 @@ fn certificates_are_worst_cases() {
     let h = plan.regressor();
     for pb in &b.params {
         let y = &pb.certificate;
-        assert!((y[pb.param.index()] - pb.bound.unwrap()).abs() < 1e-6, "{:?}", pb.param);
+        assert!(
+            (y[pb.param.index()] - pb.bound.unwrap()).abs() < 1e-6,
+            "{:?}",
+            pb.param
+        );
         for s in 0..18 {
             let hy: f64 = h.row(s).iter().zip(y).map(|(a, b)| a * b).sum();
             assert!(hy.abs() <= 1.0 + 1e-6);
         }
         // Sparsity: the thresholded weights have exactly the closed form's support.
         let nonzero = pb.weights.iter().filter(|w| **w != 0.0).count();
-        assert!(nonzero == 2 || nonzero == 4, "{:?}: {nonzero} nonzero weights", pb.param);
+        assert!(
+            nonzero == 2 || nonzero == 4,
+            "{:?}: {nonzero} nonzero weights",
+            pb.param
+        );
     }
 }
 
@@ -130,11 +203,17 @@ fn actual_directions_and_per_position_bounds() {
         .directions()
         .iter()
         .enumerate()
-        .map(|(s, n)| nalgebra::Rotation3::new(Vector3::new(0.03 * (s as f64).sin(), 0.02, -0.01)) * n)
+        .map(|(s, n)| {
+            nalgebra::Rotation3::new(Vector3::new(0.03 * (s as f64).sin(), 0.02, -0.01)) * n
+        })
         .collect();
     let b = plan_bounds(&plan, Some(&dirs), &Budget::per_axis(1.0)).unwrap();
     assert!(b.get(Param::Bias1).unwrap() > 0.99 && b.get(Param::Bias1).unwrap() < 1.1);
-    let per = Budget { noise: NoiseBound::PerPosition(vec![2.0; 18]), g_error: 0.0, systematic: vec![] };
+    let per = Budget {
+        noise: NoiseBound::PerPosition(vec![2.0; 18]),
+        g_error: 0.0,
+        systematic: vec![],
+    };
     let b2 = plan_bounds(&plan, None, &per).unwrap();
     assert!(close(b2.get(Param::Scale2), 2.0, 1e-6));
 }
@@ -144,11 +223,29 @@ fn bad_budgets_are_specific_errors() {
     let plan = Plan::optimal18();
     for bad in [0.0, -1.0, f64::NAN] {
         let e = plan_bounds(&plan, None, &Budget::per_axis(bad)).unwrap_err();
-        assert!(matches!(e, Error::InvalidOption { ref option, .. } if option == "noise"), "{e}");
+        assert!(
+            matches!(e, Error::InvalidOption { ref option, .. } if option == "noise"),
+            "{e}"
+        );
         assert!(e.to_string().contains("positive"), "{e}");
     }
-    let per = Budget { noise: NoiseBound::PerPosition(vec![1.0; 17]), g_error: 0.0, systematic: vec![] };
-    assert!(matches!(plan_bounds(&plan, None, &per), Err(Error::CountMismatch { expected: 18, found: 17, .. })));
-    let per = Budget { noise: NoiseBound::PerPosition(vec![]), g_error: 0.0, systematic: vec![] };
+    let per = Budget {
+        noise: NoiseBound::PerPosition(vec![1.0; 17]),
+        g_error: 0.0,
+        systematic: vec![],
+    };
+    assert!(matches!(
+        plan_bounds(&plan, None, &per),
+        Err(Error::CountMismatch {
+            expected: 18,
+            found: 17,
+            ..
+        })
+    ));
+    let per = Budget {
+        noise: NoiseBound::PerPosition(vec![]),
+        g_error: 0.0,
+        systematic: vec![],
+    };
     assert!(plan_bounds(&plan, None, &per).is_err());
 }

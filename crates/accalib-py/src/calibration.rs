@@ -557,6 +557,11 @@ pub fn calibrate(
     drop_inconsistent: bool,
 ) -> PyResult<PyCalibration> {
     let readings = rows3(readings, "readings")?;
+    if readings.is_empty() {
+        return Err(input_error(
+            "readings is empty (shape (0, 3)); give one mean reading per plan position, or raw samples with their positions",
+        ));
+    }
     let labels = match positions.filter(|p| !p.is_none()) {
         None => None,
         Some(p) => {

@@ -121,8 +121,12 @@ fn diff_at(
     use serde_json::Value;
     match (a, b) {
         (Value::Number(x), Value::Number(y)) => {
-            let (x, y) = (x.as_f64().unwrap_or(f64::NAN), y.as_f64().unwrap_or(f64::NAN));
-            if !((x - y).abs() <= tol * x.abs().max(y.abs()).max(1.0)) {
+            let (x, y) = (
+                x.as_f64().unwrap_or(f64::NAN),
+                y.as_f64().unwrap_or(f64::NAN),
+            );
+            let close = (x - y).abs() <= tol * x.abs().max(y.abs()).max(1.0);
+            if !close {
                 out.push(format!("{at}: {x:e} != {y:e}"));
             }
         }

@@ -1,0 +1,255 @@
+//! The subcommands' outputs through the binary: `plan` in its three formats (the CSV reads back
+//! as a plan file), `bound` against the known values of the optimal plan, `report`'s SVG, the
+//! exit status 1 of a calibration whose consistency check fails, and `simulate`'s
+//! reproducibility.
+
+mod common;
+
+use common::*;
+
+#[test]
+fn plan_formats_agree() {
+    let run = accalib(&["plan"]);
+    run.expect_code(0);
+    assert!(
+        run.stdout
+            .starts_with("Plan optimal18: 18 positions; identifies 9 of 9")
+    );
+    assert!(run.stdout.contains("p1 up"), "{}", run.stdout);
+    let json = accalib(&["plan", "optimal18", "--format", "json"]);
+    json.expect_code(0);
+    let v: serde_json::Value = serde_json::from_str(&json.stdout).unwrap();
+    assert_eq!(v["positions"].as_array().unwrap().len(), 18);
+    assert_eq!(v["positions"][0]["instruction"], "p1 up");
+    // The optimal plan's guaranteed factors (MATH.md 4.4): 1 for biases and scale errors,
+    // 2√2 for skew angles under per-axis noise, 2 under scalar noise.
+    let fa = &v["noise_factors"]["per_axis"];
+    let fs = &v["noise_factors"]["scalar"];
+    assert!((fa["bias_1"].as_f64().unwrap() - 1.0).abs() < 1e-6);
+    assert!((fa["skew_12"].as_f64().unwrap() - 8f64.sqrt()).abs() < 1e-6);
+    assert!((fs["skew_23"].as_f64().unwrap() - 2.0).abs() < 1e-6);
+    let six = accalib(&["plan", "six", "--format", "json"]);
+    let v6: serde_json::Value = serde_json::from_str(&six.stdout).unwrap();
+    assert!(v6["noise_factors"]["per_axis"]["skew_12"].is_null());
+    assert_eq!(v6["identified"].as_array().unwrap().len(), 6);
+
+    // The CSV is a plan file: feeding it back gives the same plan.
+    let dir = scratch("plan-csv");
+    let csv = accalib(&["plan", "six", "--format", "csv"]);
+    csv.expect_code(0);
+    assert!(csv.stdout.contains("\nposition,n1,n2,n3,instruction\n"));
+    std::fs::write(dir.join("mine.csv"), &csv.stdout).unwrap();
+    let again = accalib_in(&dir, &["plan", "mine.csv", "--format", "json"]);
+    again.expect_code(0);
+    let va: serde_json::Value = serde_json::from_str(&again.stdout).unwrap();
+    assert_eq!(va["plan"], "mine");
+    assert_eq!(va["positions"], v6["positions"]);
+    assert_eq!(va["noise_factors"], v6["noise_factors"]);
+}
+
+#[test]
+fn bound_reports_the_lp_values() {
+    let run = accalib(&[
+        "bound",
+        "--plan",
+        "optimal18",
+        "--noise",
+        "1e-5",
+        "--format",
+        "json",
+    ]);
+    run.expect_code(0);
+    let v: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    let params = v["params"].as_array().unwrap();
+    assert_eq!(params.len(), 9);
+    assert!((params[0]["bound"].as_f64().unwrap() - 1e-5).abs() < 1e-11);
+    assert!((params[6]["bound"].as_f64().unwrap() - 8f64.sqrt() * 1e-5).abs() < 1e-11);
+    let table = accalib(&[
+        "bound",
+        "--plan",
+        "six",
+        "--noise",
+        "1e-5",
+        "--g",
+        "9.8",
+        "--weights",
+    ]);
+    table.expect_code(0);
+    let skew = table
+        .stdout
+        .lines()
+        .find(|l| l.trim_start().starts_with("skew_12"))
+        .unwrap();
+    assert!(skew.contains("not identified"), "{}", table.stdout);
+    assert!(table.stdout.contains("9.8000e-05"), "{}", table.stdout);
+    assert!(table.stdout.contains("Optimal weights"));
+    let csv = accalib(&[
+        "bound",
+        "--plan",
+        "twelve",
+        "--noise",
+        "1e-5",
+        "--format",
+        "csv",
+        "--weights",
+    ]);
+    csv.expect_code(0);
+    let header = csv.stdout.lines().next().unwrap();
+    assert_eq!(header.split(',').count(), 4 + 12);
+}
+
+#[test]
+fn report_draws_an_svg() {
+    let dir = scratch("report");
+    for (name, identified) in [("rough18", true), ("six", false)] {
+        let cal = format!("{name}.json");
+        let svg = format!("{name}.svg");
+        accalib_in(
+            &dir,
+            &["calibrate", s(&example(&format!("{name}.csv"))), "-o", &cal],
+        )
+        .expect_code(0);
+        let run = accalib_in(&dir, &["report", &cal, "-o", &svg]);
+        run.expect_code(0);
+        let text = std::fs::read_to_string(dir.join(&svg)).unwrap();
+        assert!(text.starts_with("<svg"), "{}", &text[..100]);
+        assert!(text.trim_end().ends_with("</svg>"));
+        assert!(text.contains("bias_1 = "));
+        assert!(text.contains("guaranteed bound on |fit residual|"));
+        assert_eq!(text.contains("skew_12: not identified"), !identified);
+    }
+}
+
+#[test]
+fn failed_consistency_check_exits_1_with_the_calibration() {
+    let dir = scratch("inconsistent");
+    // Noise a hundred times the budget's δ̄.
+    accalib_in(
+        &dir,
+        &[
+            "simulate",
+            "--plan",
+            "optimal18",
+            "--seed",
+            "5",
+            "--noise",
+            "1e-3",
+            "--samples",
+            "5",
+            "-o",
+            "noisy.csv",
+        ],
+    )
+    .expect_code(0);
+    let run = accalib_in(&dir, &["calibrate", "noisy.csv", "-o", "cal.json"]);
+    run.expect_code(1)
+        .expect_stderr("check failed: position(s) 6, 7 are inconsistent with the error budget");
+    assert!(
+        run.stdout.contains("Inconsistent positions\n  position"),
+        "{}",
+        run.stdout
+    );
+    let cal: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("cal.json")).unwrap()).unwrap();
+    assert_eq!(cal["inconsistent_positions"].as_array().unwrap().len(), 2);
+    let json = accalib_in(
+        &dir,
+        &["calibrate", "noisy.csv", "--json", "--drop-inconsistent"],
+    );
+    json.expect_code(1).expect_stderr("redone without them");
+    let v: serde_json::Value = serde_json::from_str(&json.stdout).unwrap();
+    assert!(
+        v["inconsistent_positions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|p| p["dropped"] == true)
+    );
+    // With a budget that admits the noise, the same data pass.
+    accalib_in(&dir, &["calibrate", "noisy.csv", "--noise", "1e-3"]).expect_code(0);
+}
+
+#[test]
+fn simulate_is_reproducible_and_writes_the_truth() {
+    let dir = scratch("simulate");
+    let args = |out: &str, truth: &str| {
+        accalib_in(
+            &dir,
+            &[
+                "simulate",
+                "--plan",
+                "six",
+                "--seed",
+                "9",
+                "--noise",
+                "1e-5",
+                "--samples",
+                "3",
+                "-o",
+                out,
+                "--truth",
+                truth,
+            ],
+        )
+    };
+    let run = args("a.csv", "a.json");
+    run.expect_code(0);
+    assert!(
+        run.stdout.contains("6 positions × 3 samples = 18 rows"),
+        "{}",
+        run.stdout
+    );
+    args("b.csv", "b.json").expect_code(0);
+    let a = std::fs::read_to_string(dir.join("a.csv")).unwrap();
+    assert_eq!(a, std::fs::read_to_string(dir.join("b.csv")).unwrap());
+    assert_eq!(a.lines().count(), 19);
+    assert!(a.starts_with("position,a1,a2,a3\n"));
+    let t: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("a.json")).unwrap()).unwrap();
+    assert_eq!(t["g_true"], 9.80665);
+    // Off-plan positions carry their measured directions.
+    accalib_in(
+        &dir,
+        &[
+            "simulate",
+            "--plan",
+            "optimal18",
+            "--seed",
+            "9",
+            "--off-plan",
+            "0.01",
+            "-o",
+            "off.csv",
+        ],
+    )
+    .expect_code(0);
+    let off = std::fs::read_to_string(dir.join("off.csv")).unwrap();
+    assert!(off.starts_with("position,a1,a2,a3,n1,n2,n3\n"));
+    accalib_in(&dir, &["calibrate", "off.csv"]).expect_code(0);
+    // A block from a file is simulated as given.
+    std::fs::write(
+        dir.join("block.json"),
+        r#"{"x": [[0.01, 0.002, 0], [0, -0.005, 0.001], [0.003, 0, 0.002]], "bias": [0.05, -0.02, 0.01]}"#,
+    )
+    .unwrap();
+    let run = accalib_in(
+        &dir,
+        &[
+            "simulate",
+            "--plan",
+            "optimal18",
+            "--seed",
+            "1",
+            "--block",
+            "block.json",
+            "-o",
+            "blk.csv",
+            "--truth",
+            "blk.json",
+        ],
+    );
+    run.expect_code(0);
+    let t: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("blk.json")).unwrap()).unwrap();
+    assert_eq!(t["bias"], serde_json::json!([0.05, -0.02, 0.01]));
+}

@@ -1,0 +1,201 @@
+//! Every rejection path of the core, each asserting its specific error (issue 2).
+
+use accalib_core::{
+    CalibrateRequest, CalibrationOptions, Error, Observations, Plan, PriorBudget, Sample,
+    Simulation, calibrate, run, simulate,
+};
+
+fn ideal(plan: &Plan, g: f64) -> Vec<[f64; 3]> {
+    plan.directions()
+        .iter()
+        .map(|n| [g * n.x, g * n.y, g * n.z])
+        .collect()
+}
+
+#[test]
+fn nan_and_infinite_readings() {
+    let plan = Plan::optimal18();
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let mut r = ideal(&plan, 9.81);
+        r[11][2] = bad;
+        let e = Observations::from_means(&plan, &r, 9.81).unwrap_err();
+        assert!(matches!(e, Error::NonFinite { .. }), "{e:?}");
+        assert!(e.to_string().contains("position 12, axis a3"), "{e}");
+    }
+}
+
+#[test]
+fn directions_that_are_not_unit_vectors() {
+    let plan = Plan::optimal18();
+    let obs = Observations::from_means(&plan, &ideal(&plan, 9.81), 9.81).unwrap();
+    let mut d: Vec<[f64; 3]> = plan.directions().iter().map(|n| [n.x, n.y, n.z]).collect();
+    d[4] = [0.0, 0.0, 0.98];
+    let e = obs.clone().with_directions(&d).unwrap_err();
+    assert!(
+        matches!(e, Error::NotUnitDirection { position: 5, .. }),
+        "{e:?}"
+    );
+    assert!(
+        e.to_string()
+            .contains("norm 0.980000, not 1 (tolerance 1e-3)"),
+        "{e}"
+    );
+    // Within the tolerance the direction is renormalised.
+    d[4] = [0.0, 0.0, 0.9995];
+    let ok = obs.with_directions(&d).unwrap();
+    assert_eq!(ok.positions()[4].direction, [0.0, 0.0, 1.0]);
+}
+
+#[test]
+fn reading_count_that_does_not_match_the_plan() {
+    let plan = Plan::optimal18();
+    let r = ideal(&Plan::six(), 9.81);
+    let e = Observations::from_means(&plan, &r, 9.81).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "number of readings for plan `optimal18`: expected 18, found 6; give one mean reading per plan position, in plan order (or raw samples with position labels)"
+    );
+}
+
+#[test]
+fn readings_far_from_g_are_a_unit_mix_up() {
+    let plan = Plan::six();
+    let e = Observations::from_means(&plan, &ideal(&plan, 1.0), 9.80665).unwrap_err();
+    assert!(matches!(e, Error::UnitMismatch { .. }));
+    assert!(
+        e.to_string()
+            .contains("look like they are in g: pass g = 1"),
+        "{e}"
+    );
+    let e = Observations::from_means(&plan, &ideal(&plan, 9.81), 1.0).unwrap_err();
+    assert!(
+        e.to_string().contains("in m/s² while g' was given in g"),
+        "{e}"
+    );
+    let e = Observations::from_means(&plan, &ideal(&plan, 1000.0), 9.80665).unwrap_err();
+    assert!(e.to_string().contains("in mg: pass g = 1000"), "{e}");
+    let e = Observations::from_means(&plan, &ideal(&plan, 4096.0), 9.80665).unwrap_err();
+    assert!(e.to_string().contains("ADC counts"), "{e}");
+}
+
+#[test]
+fn duplicated_positions_name_the_unidentified_parameter() {
+    let plan = Plan::six();
+    let obs = Observations::from_means(&plan, &ideal(&plan, 9.81), 9.81).unwrap();
+    // The operator put +p2 up twice instead of +p2, −p2.
+    let mut d: Vec<[f64; 3]> = plan.directions().iter().map(|n| [n.x, n.y, n.z]).collect();
+    d[3] = d[2];
+    let obs = obs.with_directions(&d).unwrap();
+    let e = calibrate(&obs, &CalibrationOptions::default()).unwrap_err();
+    match &e {
+        Error::NotIdentifiable { parameters, .. } => {
+            assert_eq!(parameters, &["bias_2", "scale_error_2"])
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(e.to_string().contains("duplicated positions"), "{e}");
+    // A user plan that never turns p3 down cannot give bias 3 and scale 3.
+    let d: Vec<[f64; 3]> = vec![
+        [1.0, 0.0, 0.0],
+        [-1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, -1.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [0.0, 0.0, 1.0],
+    ];
+    let plan = Plan::from_directions("no -p3", &d).unwrap();
+    let obs = Observations::from_means(&plan, &ideal(&plan, 9.81), 9.81).unwrap();
+    let e = calibrate(&obs, &CalibrationOptions::default()).unwrap_err();
+    assert!(
+        matches!(&e, Error::NotIdentifiable { parameters, .. } if parameters == &["bias_3", "scale_error_3"]),
+        "{e}"
+    );
+}
+
+#[test]
+fn errors_beyond_the_method_range_diverge_with_a_message() {
+    // A block with errors of up to 20 % on a stand up to 0.3 rad off: outside the method's range.
+    let sim = Simulation {
+        block_bound: 0.2,
+        bias_bound: 0.2,
+        stand_error: 0.3,
+        ..Simulation::new(Plan::optimal18(), 5)
+    };
+    let data = simulate(&sim).unwrap();
+    let e = calibrate(&data.observations, &CalibrationOptions::default()).unwrap_err();
+    assert!(matches!(e, Error::Diverged { .. }), "{e:?}");
+    assert!(
+        e.to_string().contains("the method assumes small errors"),
+        "{e}"
+    );
+}
+
+#[test]
+fn bad_options() {
+    let plan = Plan::six();
+    let obs = Observations::from_means(&plan, &ideal(&plan, 9.81), 9.81).unwrap();
+    for opts in [
+        CalibrationOptions {
+            max_iterations: 0,
+            ..Default::default()
+        },
+        CalibrationOptions {
+            min_iterations: 11,
+            ..Default::default()
+        },
+        CalibrationOptions {
+            tolerance: f64::NAN,
+            ..Default::default()
+        },
+        CalibrationOptions {
+            tolerance: -1.0,
+            ..Default::default()
+        },
+    ] {
+        assert!(matches!(
+            calibrate(&obs, &opts),
+            Err(Error::InvalidOption { .. })
+        ));
+    }
+    for budget in [
+        PriorBudget {
+            noise: 0.0,
+            ..Default::default()
+        },
+        PriorBudget {
+            noise: -1e-5,
+            ..Default::default()
+        },
+        PriorBudget {
+            stand_error: f64::NAN,
+            ..Default::default()
+        },
+    ] {
+        let req = CalibrateRequest {
+            budget: Some(budget),
+            ..Default::default()
+        };
+        let e = run(&obs, &req).unwrap_err();
+        assert!(matches!(e, Error::InvalidOption { .. }), "{e:?}");
+    }
+}
+
+#[test]
+fn samples_with_and_without_directions_cannot_mix() {
+    let plan = Plan::six();
+    let mut samples: Vec<Sample> = ideal(&plan, 9.81)
+        .into_iter()
+        .enumerate()
+        .map(|(s, r)| Sample {
+            position: s + 1,
+            reading: r,
+            direction: None,
+        })
+        .collect();
+    samples[2].direction = Some([0.0, 1.0, 0.0]);
+    let e = Observations::from_samples(&plan, &samples, 9.81).unwrap_err();
+    assert!(
+        e.to_string().contains("for every sample or for none"),
+        "{e}"
+    );
+}

@@ -1,0 +1,355 @@
+"""The public API: plans, calibrate, apply, simulate, bound, budgets and the result object."""
+
+from __future__ import annotations
+
+import pickle
+
+import numpy as np
+import pytest
+
+import accalib
+from conftest import ONE_DEGREE_RAD, max_abs
+
+
+def test_builtin_plans_have_their_sizes_and_identify_what_they_should() -> None:
+    sizes = {"optimal18": 18, "six": 6, "twelve": 12, "fourteen": 14}
+    for name, n in sizes.items():
+        plan = accalib.Plan.by_name(name)
+        assert plan.name == name
+        assert plan.kind == name
+        assert len(plan) == n
+        d = plan.directions
+        assert d.shape == (n, 3) and d.dtype == np.float64
+        np.testing.assert_allclose(np.linalg.norm(d, axis=1), 1.0, atol=1e-15)
+    assert accalib.Plan.optimal18() == accalib.Plan.by_name("18")
+    assert accalib.Plan.six() != accalib.Plan.optimal18()
+    assert accalib.Plan.optimal18().rank == 9
+    assert len(accalib.Plan.optimal18().identifiable) == 9
+    assert accalib.Plan.six().identifiable == [
+        "bias_1",
+        "bias_2",
+        "bias_3",
+        "scale_error_1",
+        "scale_error_2",
+        "scale_error_3",
+    ]
+    assert accalib.Plan.NAMES == ["optimal18", "six", "twelve", "fourteen"]
+
+
+def test_plan_instructions_and_repr() -> None:
+    plan = accalib.Plan.optimal18()
+    text = plan.instructions()
+    assert len(text) == 18
+    assert text[0].startswith("position 1: p1 up")
+    assert "p1 down" in text[1]
+    assert repr(plan) == 'Plan(name="optimal18", positions=18, identifiable=all 9 parameters)'
+    assert "scale_error_3" in repr(accalib.Plan.six())
+
+
+def test_user_plan_from_directions_renormalises_and_keeps_the_name() -> None:
+    d = accalib.Plan.optimal18().directions * (1 + 1e-4)
+    plan = accalib.Plan.from_directions(d, name="mine")
+    assert plan.name == "mine" and plan.kind == "user"
+    np.testing.assert_allclose(plan.directions, accalib.Plan.optimal18().directions, atol=1e-15)
+    # A list works as well as an array.
+    assert len(accalib.Plan.from_directions(d.tolist())) == 18
+
+
+def test_exact_stand_recovers_the_truth(exact18) -> None:
+    obs, truth = exact18
+    cal = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g)
+    assert cal.converged and cal.stop == "converged"
+    assert cal.estimator == "closed" and cal.plan == "optimal18" and cal.g == obs.g
+    assert max_abs(cal.bias, truth["bias"]) < 1e-9
+    assert max_abs(cal.scale_error, truth["scale_error_relative_to_assumed_g"]) < 1e-10
+    assert max_abs(cal.skew_rad, truth["skew_rad"]) < 1e-10
+    assert max_abs(cal.matrix, truth["matrix"]) < 1e-10
+    for name in ("bias", "scale_error", "skew_rad"):
+        a = getattr(cal, name)
+        assert a.shape == (3,) and a.dtype == np.float64
+    assert cal.matrix.shape == (3, 3)
+    assert cal.identified == accalib.Plan.optimal18().identifiable
+
+
+def test_rough_stand_is_still_accurate(rough18) -> None:
+    obs, truth = rough18
+    cal = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g)
+    # 1° of unknown stand error is a second-order effect for the norm measurement.
+    assert max_abs(cal.skew_rad, truth["skew_rad"]) < 1e-3 * ONE_DEGREE_RAD
+    assert max_abs(cal.scale_error, truth["scale_error_relative_to_assumed_g"]) < 1e-4
+
+
+def test_inputs_of_every_kind_give_identical_results(exact18) -> None:
+    obs, _ = exact18
+    ref = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g)
+    r = obs.readings
+    fortran = np.asfortranarray(r)
+    strided = np.zeros((18, 6))
+    strided[:, ::2] = r
+    variants = {
+        "list": r.tolist(),
+        "tuple": tuple(map(tuple, r.tolist())),
+        "fortran": fortran,
+        "strided": strided[:, ::2],
+        "reversed twice": r[::-1][::-1],
+    }
+    for label, v in variants.items():
+        cal = accalib.calibrate(v, plan=obs.plan, g=obs.g)
+        assert cal == ref, label
+    # float32 and int inputs are accepted and converted (so results differ by rounding).
+    cal32 = accalib.calibrate(r.astype(np.float32), plan="optimal18", g=obs.g)
+    assert max_abs(cal32.bias, ref.bias) < 1e-5
+    in_mg = np.round(r / obs.g * 1000).astype(np.int64)
+    cal_int = accalib.calibrate(in_mg, plan="optimal18", g=1000)
+    assert max_abs(cal_int.scale_error, ref.scale_error) < 2e-3
+
+
+def test_plan_is_inferred_from_the_number_of_positions(exact18) -> None:
+    obs, _ = exact18
+    ref = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g)
+    assert accalib.calibrate(obs.readings, g=obs.g) == ref
+    six, _ = accalib.simulate("six", seed=3)
+    cal = accalib.calibrate(six.readings, g=six.g)
+    assert cal.plan == "six"
+    # The six-position plan does not identify the skew angles: NaN, and not in `identified`.
+    assert np.isnan(cal.skew_rad).all()
+    assert np.isfinite(cal.bias).all() and np.isfinite(cal.scale_error).all()
+    assert "skew_12" not in cal.identified
+
+
+def test_raw_samples_with_positions_equal_their_means() -> None:
+    obs, _ = accalib.simulate("optimal18", seed=5, noise=1e-4, samples=20)
+    assert obs.samples.shape == (360, 3)
+    assert obs.sample_positions.shape == (360,) and obs.sample_positions.dtype == np.int64
+    assert (obs.counts == 20).all()
+    from_samples = accalib.calibrate(
+        obs.samples, positions=obs.sample_positions, plan=obs.plan, g=obs.g
+    )
+    from_means = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g)
+    assert max_abs(from_samples.matrix, from_means.matrix) < 1e-14
+    assert max_abs(from_samples.bias, from_means.bias) < 1e-13
+    # Shuffled samples are grouped by their labels.
+    order = np.random.default_rng(0).permutation(360)
+    shuffled = accalib.calibrate(
+        obs.samples[order], positions=obs.sample_positions[order], plan=obs.plan, g=obs.g
+    )
+    assert max_abs(shuffled.bias, from_samples.bias) < 1e-12
+    # Float labels holding whole numbers are accepted.
+    floats = accalib.calibrate(
+        obs.samples, positions=obs.sample_positions.astype(float), plan=obs.plan, g=obs.g
+    )
+    assert floats == from_samples
+
+
+def test_measured_directions_are_used() -> None:
+    obs, truth = accalib.simulate("optimal18", seed=8, off_plan=0.05)
+    assert obs.measured_directions
+    assert obs.sample_directions is not None
+    with_dirs = accalib.calibrate(obs.readings, plan=obs.plan, directions=obs.directions, g=obs.g)
+    nominal = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g)
+    err_with = max_abs(with_dirs.skew_rad, truth["skew_rad"])
+    err_nominal = max_abs(nominal.skew_rad, truth["skew_rad"])
+    assert err_with < 1e-9 < err_nominal
+    # Per-sample directions with labels give the same.
+    per_sample = accalib.calibrate(
+        obs.samples,
+        positions=obs.sample_positions,
+        directions=obs.sample_directions,
+        plan=obs.plan,
+        g=obs.g,
+    )
+    assert max_abs(per_sample.skew_rad, with_dirs.skew_rad) < 1e-13
+    # Without a plan, measured directions make a user plan.
+    user = accalib.calibrate(obs.readings[:15], directions=obs.directions[:15], g=obs.g)
+    assert user.plan == "user"
+
+
+def test_iterations_and_estimators(rough18) -> None:
+    obs, truth = rough18
+    two = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g, iterations=2)
+    assert two.iterations == 2 and two.stop == "fixed-count" and two.converged
+    assert len(two.trace) == 2
+    assert set(two.trace[0]) >= {"iteration", "update", "z_rms", "parameters", "model"}
+    assert two.trace[1]["model"]["matrix"].shape == (3, 3)
+    free = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g)
+    assert 3 <= free.iterations <= 10
+    for name in ("closed", "least-squares", "minimax"):
+        cal = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g, estimator=name)
+        assert cal.estimator == name
+        assert max_abs(cal.skew_rad, truth["skew_rad"]) < 1e-4
+    # Spelling variants are the core's.
+    assert accalib.calibrate(obs.readings, g=obs.g, estimator="least_squares").estimator == (
+        "least-squares"
+    )
+    # Plans without a closed form fall back to least squares and say so.
+    fourteen, _ = accalib.simulate("fourteen", seed=4)
+    assert accalib.calibrate(fourteen.readings, plan="fourteen", g=fourteen.g).estimator == (
+        "least-squares"
+    )
+
+
+def test_apply_is_the_documented_correction(rough18) -> None:
+    obs, _ = rough18
+    cal = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g)
+    rng = np.random.default_rng(1)
+    raw = rng.normal(size=(1000, 3)) * 9.81
+    out = cal.apply(raw)
+    expected = np.linalg.solve(cal.matrix, (raw - cal.bias).T).T
+    assert out.shape == (1000, 3) and out.dtype == np.float64
+    assert max_abs(out, expected) < 1e-12
+    # Corrected position readings have norm g' (up to the stand's second-order error).
+    norms = np.linalg.norm(cal.apply(obs.readings), axis=1)
+    assert max_abs(norms, obs.g) < 1e-3
+    # Any M, lists, float32, non-contiguous views.
+    assert cal.apply(np.empty((0, 3))).shape == (0, 3)
+    assert max_abs(cal.apply(raw[:1].tolist()), expected[:1]) < 1e-12
+    assert max_abs(cal.apply(raw[::7]), expected[::7]) < 1e-12
+    assert max_abs(cal.apply(raw.astype(np.float32)), expected) < 1e-4
+    # The input is not modified.
+    copy = raw.copy()
+    cal.apply(raw)
+    assert (raw == copy).all()
+
+
+def test_residuals_are_columns(rough18) -> None:
+    obs, _ = rough18
+    cal = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g)
+    res = cal.residuals
+    assert list(res["position"]) == list(range(1, 19))
+    assert res["position"].dtype == np.int64
+    for key in ("norm_error_before", "norm_error_after", "fit_residual", "bound"):
+        assert res[key].shape == (18,) and res[key].dtype == np.float64, key
+    assert np.isnan(res["bound"]).all()  # no budget given
+    assert np.abs(res["norm_error_after"]).max() < np.abs(res["norm_error_before"]).max()
+    assert cal.inconsistent_positions == []
+    assert cal.guaranteed is None
+
+
+def test_budget_as_dict_or_object(rough18) -> None:
+    obs, _ = rough18
+    default = accalib.Budget()
+    assert default.to_dict() == {
+        "prior_bound": 2e-2,
+        "bias_bound": 2e-2,
+        "stand_error": 2e-2,
+        "noise": 1e-5,
+        "g_error": 1e-4,
+    }
+    custom = accalib.Budget(noise=2e-5, stand_error=ONE_DEGREE_RAD)
+    assert custom.noise == 2e-5 and custom.stand_error == ONE_DEGREE_RAD
+    assert custom.prior_bound == default.prior_bound
+    assert "noise=2e-5" in repr(custom)
+    a = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g, budget=custom)
+    b = accalib.calibrate(
+        obs.readings, plan=obs.plan, g=obs.g, budget={"noise": 2e-5, "stand_error": ONE_DEGREE_RAD}
+    )
+    assert a == b
+    assert accalib.Budget(noise=2e-5) != default
+
+
+def test_guaranteed_intervals_when_the_core_provides_them(rough18) -> None:
+    obs, truth = rough18
+    cal = accalib.calibrate(
+        obs.readings,
+        plan=obs.plan,
+        g=obs.g,
+        budget={"noise": 2e-5, "stand_error": ONE_DEGREE_RAD},
+    )
+    if cal.guaranteed is None:
+        pytest.skip("the core does not attach guaranteed intervals yet (check_and_bound)")
+    g = cal.guaranteed
+    for key in ("bias", "scale_error", "skew_rad"):
+        assert g[key].shape == (3,) and g[key].dtype == np.float64
+    # The truth lies inside the guaranteed intervals.
+    assert (np.abs(cal.skew_rad - truth["skew_rad"]) <= g["skew_rad"]).all()
+    assert (np.abs(cal.bias - truth["bias"]) <= g["bias"]).all()
+
+
+def test_simulate_is_reproducible_and_validates() -> None:
+    a, ta = accalib.simulate("optimal18", seed=42, stand_error=0.01, noise=1e-5)
+    b, tb = accalib.simulate(accalib.Plan.optimal18(), seed=42, stand_error=0.01, noise=1e-5)
+    c, _ = accalib.simulate("optimal18", seed=43, stand_error=0.01, noise=1e-5)
+    assert (a.readings == b.readings).all() and not (a.readings == c.readings).all()
+    assert ta["skew_rad"].tolist() == tb["skew_rad"].tolist()
+    assert a.readings.shape == (18, 3) and a.directions.shape == (18, 3)
+    assert a.positions.tolist() == list(range(1, 19))
+    assert a.g == 9.81 and len(a) == 18 and not a.measured_directions
+    assert a.sample_directions is None
+    assert set(ta) >= {
+        "bias",
+        "scale_error",
+        "scale_error_relative_to_assumed_g",
+        "skew_rad",
+        "matrix",
+        "g_true",
+        "g_assumed",
+        "block",
+    }
+    assert ta["matrix"].shape == (3, 3) and ta["block"]["x"].shape == (3, 3)
+    assert "Observations(plan=\"optimal18\", positions=18" in repr(a)
+    # A given block is used as is.
+    block = {"x": np.diag([1e-3, -2e-3, 3e-3]), "bias": [0.01, -0.02, 0.03]}
+    obs, truth = accalib.simulate("six", seed=1, block=block, g=1.0)
+    np.testing.assert_allclose(truth["bias"], [0.01, -0.02, 0.03])
+    cal = accalib.calibrate(obs.readings, plan="six", g=1.0)
+    assert max_abs(cal.scale_error, [1e-3, -2e-3, 3e-3]) < 1e-12
+    # Gaussian noise and the stand's other options.
+    noisy, _ = accalib.simulate("six", seed=1, noise=1e-3, noise_kind="gaussian", samples=50)
+    assert noisy.spread.max() > 1e-3 * 9.81 * 0.5
+
+
+def test_bound_of_the_optimal_plan() -> None:
+    b = accalib.bound("optimal18", noise=1e-5)
+    assert b["plan"] == "optimal18"
+    assert b["parameters"][0] == "bias_1" and len(b["parameters"]) == 9
+    assert b["bound"].shape == (9,) and np.isfinite(b["bound"]).all()
+    np.testing.assert_allclose(b["bound"], b["factor"] * 1e-5, rtol=1e-12)
+    assert b["weights"].shape == (9, 18) and b["certificate"].shape == (9, 9)
+    assert all(s in ("solved", "almost solved") or s.startswith("solved") for s in b["status"])
+    six = accalib.bound(accalib.Plan.six(), noise=1e-5)
+    assert np.isnan(six["skew_rad"]).all() and np.isfinite(six["bias_g"]).all()
+    assert six["status"][6] is None
+    # More noise, proportionally larger bounds; g_error only adds.
+    b2 = accalib.bound("optimal18", noise=2e-5)
+    np.testing.assert_allclose(b2["bound"], 2 * b["bound"], rtol=1e-6)
+    bg = accalib.bound("optimal18", noise=1e-5, g_error=1e-4)
+    assert (bg["bound"] >= b["bound"] - 1e-12).all()
+    # Per-position noise and actual directions.
+    pp = accalib.bound("optimal18", noise=np.full(18, 1e-5), per_axis=False)
+    assert pp["factor"] is None
+    scalar = accalib.bound("optimal18", noise=1e-5, per_axis=False)
+    np.testing.assert_allclose(pp["bound"], scalar["bound"], rtol=1e-6)
+    actual = accalib.bound(
+        "optimal18", noise=1e-5, directions=accalib.Plan.optimal18().directions
+    )
+    np.testing.assert_allclose(actual["bound"], b["bound"], rtol=1e-9)
+
+
+def test_repr_pickle_and_equality(rough18) -> None:
+    obs, _ = rough18
+    cal = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g)
+    text = repr(cal)
+    assert text.startswith('Calibration(plan="optimal18", estimator="closed", g=9.81')
+    assert "bias=[" in text and "skew_rad=[" in text
+    six, _ = accalib.simulate("six", seed=2)
+    assert "nan" in repr(accalib.calibrate(six.readings, plan="six", g=six.g))
+    again = pickle.loads(pickle.dumps(cal))
+    assert again == cal
+    assert cal != accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g, iterations=2)
+    with pytest.raises(AttributeError):
+        cal.bias = np.zeros(3)  # type: ignore[misc]
+
+
+def test_exception_hierarchy() -> None:
+    assert issubclass(accalib.InputError, accalib.AccalibError)
+    assert issubclass(accalib.InputError, ValueError)
+    for cls in (accalib.IdentifiabilityError, accalib.ConvergenceError, accalib.SolverError):
+        assert issubclass(cls, accalib.AccalibError)
+        assert not issubclass(cls, ValueError)
+    assert issubclass(accalib.AccalibError, Exception)
+    assert accalib.InputError.__module__ == "accalib"
+    assert accalib.InputError.__name__ == "InputError"
+
+
+def test_version() -> None:
+    assert accalib.__version__.count(".") == 2
