@@ -149,7 +149,9 @@ def test_measured_directions_are_used() -> None:
     nominal = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g)
     err_with = max_abs(with_dirs.skew_rad, truth["skew_rad"])
     err_nominal = max_abs(nominal.skew_rad, truth["skew_rad"])
-    assert err_with < 1e-9 < err_nominal
+    # The norm measurement makes the result nearly insensitive to the directions (the point
+    # of the method), yet the measured ones still remove what is left.
+    assert err_with < 1e-11 and err_with < err_nominal / 10
     # Per-sample directions with labels give the same.
     per_sample = accalib.calibrate(
         obs.samples,
