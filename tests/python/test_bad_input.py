@@ -202,9 +202,11 @@ def test_unknown_estimator_name(data) -> None:
 
 def test_unit_mix_up_readings_in_g_with_g_in_mps2(data) -> None:
     in_g = data.readings / data.g
-    with raises_input(
-        "which is 0.1020 times the local gravity g' = 9.80665 given for them; the readings look "
-        "like they are in g: pass g = 1"
+    with pytest.raises(
+        accalib.InputError,
+        match=r"^the readings have a median norm of 1\.\d{6}, which is 0\.10\d\d times the "
+        r"local gravity g' = 9\.80665 given for them; the readings look like they are in g: "
+        r"pass g = 1$",
     ) as info:
         accalib.calibrate(in_g)  # g defaults to 9.80665
     assert info.value.variant == "UnitMismatch"
@@ -215,7 +217,10 @@ def test_unit_mix_up_readings_in_g_with_g_in_mps2(data) -> None:
 def test_one_reading_out_of_range(data) -> None:
     r = data.readings.copy()
     r[4] *= 1.5
-    with raises_input("position 5: the reading norm is 1.5000 g', far outside the method's range"):
+    with pytest.raises(
+        accalib.InputError,
+        match=r"^position 5: the reading norm is 1\.5\d{3} g', far outside the method's range",
+    ):
         accalib.calibrate(r, g=data.g)
 
 
@@ -225,13 +230,13 @@ def test_bad_iterations_and_budget(data) -> None:
     with raises_input("invalid option `max_iterations`: must be between 1 and 1000, got 0"):
         accalib.calibrate(data.readings, g=data.g, iterations=0)
     with raises_input(
-        "budget: unknown key(s) `nosie`; the accepted keys are `prior_bound`, `bias_bound`, "
-        "`stand_error`, `noise`, `g_error`"
+        "budget: unknown key(s) `nosie`; the accepted keys are `bias_bound`, `g_error`, "
+        "`noise`, `prior_bound`, `stand_error`"
     ):
         accalib.calibrate(data.readings, g=data.g, budget={"nosie": 1e-5})
     with raises_input("budget: invalid type: string \"small\", expected f64"):
         accalib.calibrate(data.readings, g=data.g, budget={"noise": "small"})
-    with raises_input("budget[\"noise\"] is not a finite number (nan)"):
+    with raises_input("budget[\"noise\"] is not a finite number (NaN); give a finite value"):
         accalib.calibrate(data.readings, g=data.g, budget={"noise": float("nan")})
     with raises_input("budget must be None, a dict with keys prior_bound"):
         accalib.calibrate(data.readings, g=data.g, budget=1e-5)  # type: ignore[arg-type]
@@ -290,7 +295,9 @@ def test_bad_files(tmp_path) -> None:
     bad.write_text('{"format": "accalib.calibration/1"}')
     with raises_input("not a valid accalib calibration file"):
         accalib.Calibration.load(bad)
-    with raises_input("<string>:1:1: not a valid accalib calibration file"):
+    with raises_input(
+        "<string>:1:0: not a valid accalib calibration file: EOF while parsing a value"
+    ):
         accalib.Calibration.from_json("")
     csv = tmp_path / "in.csv"
     csv.write_text("position,a1,a_2,a3\n1,1,2,3\n")

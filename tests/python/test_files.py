@@ -3,6 +3,7 @@ golden cases in tests/data, and interoperability with the CLI."""
 
 from __future__ import annotations
 
+import csv
 import json
 import math
 import os
@@ -121,54 +122,57 @@ def test_observation_csv_round_trip(tmp_path) -> None:
 
 
 def golden_cases() -> list[Path]:
-    return sorted(DATA.glob("*.input.csv")) if DATA.is_dir() else []
+    return sorted(DATA.glob("*.case.json")) if DATA.is_dir() else []
 
 
 def _case_id(p: Path) -> str:
-    return p.name.removesuffix(".input.csv")
+    return p.name.removesuffix(".case.json")
 
 
-@pytest.mark.parametrize("case", golden_cases(), ids=_case_id)
-def test_golden_case_matches_the_rust_result(case: Path) -> None:
-    expected_path = case.with_name(_case_id(case) + ".expected.json")
-    if not expected_path.exists():
-        pytest.skip(f"{expected_path.name} is not there")
-    expected = json.loads(expected_path.read_text())
-    readings, positions, directions = accalib.read_samples(case)
-    plan: accalib.Plan | None = None
-    if expected["plan"] in accalib.Plan.NAMES:
-        plan = accalib.Plan.by_name(expected["plan"])
-    budget = expected["guaranteed"]["budget"] if expected.get("guaranteed") else None
-    iterations = len(expected["iterations"]) if expected["stop"] == "fixed-count" else None
-    one_per_position = (
-        plan is not None
-        and len(positions) == len(plan)
-        and positions.tolist() == list(range(1, len(plan) + 1))
-    )
-    cal = accalib.calibrate(
+def calibrate_case(case: dict) -> accalib.Calibration:
+    """A golden case through the Python surface: the same file, plan, g', estimator and
+    budget as tests/src/lib.rs (`calibrate_case`)."""
+    readings, positions, directions = accalib.read_samples(DATA / case["input"])
+    return accalib.calibrate(
         readings,
-        plan=plan,
-        positions=None if one_per_position else positions,
+        positions=positions,
         directions=directions,
-        g=expected["g"],
-        iterations=iterations,
-        estimator=expected["estimator"],
-        budget=budget,
-        drop_inconsistent=any(p.get("dropped") for p in expected["inconsistent_positions"]),
+        plan=accalib.Plan.read(case["plan"]),
+        g=case["g"],
+        estimator=case["estimator"],
+        budget=case["budget"],
     )
+
+
+@pytest.mark.parametrize("case_path", golden_cases(), ids=_case_id)
+def test_golden_case_matches_the_rust_result(case_path: Path) -> None:
+    case = json.loads(case_path.read_text())
+    cal = calibrate_case(case)
+    expected = json.loads((DATA / case["expected"]).read_text())
     assert_close(json.loads(cal.to_json()), expected)
-    # The expected file itself loads and corrects like the Python result.
-    loaded = accalib.Calibration.load(expected_path)
-    assert np.allclose(loaded.matrix, cal.matrix, rtol=0, atol=GOLDEN_TOLERANCE)
+    # The expected file itself loads, and it corrects readings like the Python result.
+    loaded = accalib.Calibration.load(DATA / case["expected"])
+    readings, _, _ = accalib.read_samples(DATA / case["input"])
+    np.testing.assert_allclose(loaded.apply(readings), cal.apply(readings), rtol=0, atol=1e-12)
+    # The truth lies inside the guaranteed intervals.
+    truth = json.loads((DATA / case["truth"]).read_text())
+    g = cal.guaranteed
+    assert g is not None
+    assert (np.abs(cal.bias - truth["bias"]) <= g["bias"]).all()
+    assert (np.abs(cal.scale_error - truth["scale_error"]) <= g["scale_error"]).all()
+    identified = ~np.isnan(cal.skew_rad)
+    assert (np.abs(cal.skew_rad - truth["skew_rad"])[identified] <= g["skew_rad"][identified]).all()
 
 
-def test_golden_cases_or_their_fallback() -> None:
-    """Without golden files, the JSON round trip stands in: a calibration computed here,
-    written, read back and recomputed from the file's own inputs agrees to 1e-12."""
-    if golden_cases():
-        assert all(
-            c.with_name(_case_id(c) + ".expected.json").exists() for c in golden_cases()
-        ), "every *.input.csv needs its *.expected.json"
+def test_golden_cases_exist_or_the_round_trip_stands_in() -> None:
+    """With golden files, each case is complete; without them, the JSON round trip stands in:
+    a calibration recomputed from its own file's settings agrees to 1e-12."""
+    cases = golden_cases()
+    if cases:
+        for c in cases:
+            case = json.loads(c.read_text())
+            for key in ("input", "expected", "truth"):
+                assert (DATA / case[key]).exists(), f"{c.name}: {case[key]} is missing"
         return
     obs, _ = accalib.simulate("optimal18", seed=5, stand_error=ONE_DEGREE_RAD, noise=1e-5)
     cal = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g)
@@ -201,33 +205,46 @@ def _run_cli(args: list[str]) -> subprocess.CompletedProcess[str]:
 def _cli_help() -> str:
     proc = _run_cli(["--help"])
     if proc.returncode != 0:
-        pytest.skip(f"the CLI does not build or run yet: {proc.stderr.strip()[-500:]}")
+        pytest.skip(f"the CLI does not build or run: {proc.stderr.strip()[-500:]}")
     return proc.stdout
 
 
 def test_cli_reads_what_python_writes_and_the_other_way_round(tmp_path) -> None:
     help_text = _cli_help()
-    if "calibrate" not in help_text:
-        pytest.skip("the CLI has no `calibrate` subcommand yet")
+    for command in ("calibrate", "apply"):
+        if command not in help_text:
+            pytest.skip(f"the CLI has no `{command}` subcommand")
     obs, _ = accalib.simulate("optimal18", seed=6, stand_error=ONE_DEGREE_RAD, noise=1e-5)
     data = tmp_path / "obs.csv"
     accalib.write_samples(data, obs.readings)
-    out = tmp_path / "cli-cal.json"
-    proc = _run_cli(["calibrate", str(data), "--g", repr(obs.g), "--output", str(out)])
-    if proc.returncode != 0 and "unexpected argument" in proc.stderr:
-        pytest.skip(f"the CLI's calibrate options differ from the expected ones: {proc.stderr}")
+
+    # CLI -> Python: the CLI's file loads and equals the Python calibration of the same data
+    # (the CLI computes bounds with the default budget unless --no-bounds).
+    cli_cal = tmp_path / "cli-cal.json"
+    proc = _run_cli(["calibrate", str(data), "--g", repr(obs.g), "--output", str(cli_cal)])
     assert proc.returncode == 0, proc.stderr
-    # CLI -> Python: the file loads and equals the Python calibration of the same data.
-    from_cli = accalib.Calibration.load(out)
-    here = accalib.calibrate(obs.readings, g=obs.g)
+    from_cli = accalib.Calibration.load(cli_cal)
+    here = accalib.calibrate(obs.readings, g=obs.g, budget=accalib.Budget())
     assert_close(json.loads(from_cli.to_json()), json.loads(here.to_json()))
-    # Python -> CLI: a file written by save is read by the CLI's apply.
+    proc = _run_cli(
+        ["calibrate", str(data), "--g", repr(obs.g), "--no-bounds", "--output", str(cli_cal)]
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert_close(
+        json.loads(accalib.Calibration.load(cli_cal).to_json()),
+        json.loads(accalib.calibrate(obs.readings, g=obs.g).to_json()),
+    )
+
+    # Python -> CLI: a file written by Calibration.save is read by `accalib apply`, which
+    # corrects like Calibration.apply.
     saved = tmp_path / "py-cal.json"
     here.save(saved)
-    if "apply" not in help_text:
-        pytest.skip("the CLI has no `apply` subcommand to read a calibration file")
+    raw = np.random.default_rng(3).normal(size=(50, 3)) * obs.g
+    raw_csv = tmp_path / "raw.csv"
+    raw_csv.write_text("a1,a2,a3\n" + "".join(f"{a!r},{b!r},{c!r}\n" for a, b, c in raw.tolist()))
     corrected = tmp_path / "corrected.csv"
-    proc = _run_cli(["apply", str(data), "--calibration", str(saved), "--output", str(corrected)])
+    proc = _run_cli(["apply", str(saved), str(raw_csv), "--output", str(corrected)])
     assert proc.returncode == 0, proc.stderr
-    text = corrected.read_text().splitlines()
-    assert len(text) >= 19
+    rows = list(csv.DictReader(corrected.open()))
+    f = np.array([[float(r["f1"]), float(r["f2"]), float(r["f3"])] for r in rows])
+    np.testing.assert_allclose(f, here.apply(raw), rtol=0, atol=1e-12)

@@ -193,3 +193,7 @@ pub fn json_max_diff(
         _ => Err(format!("{path}: {a} != {b}")),
     }
 }
+
+/// The README, so that its Rust quickstart is compiled and run as a doctest.
+#[doc = include_str!("../../README.md")]
+pub mod readme {}

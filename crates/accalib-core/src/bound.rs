@@ -205,6 +205,9 @@ impl PlanBounds {
     }
 }
 
+/// One solved LP (4.2): weights, certificate, guaranteed value, status, iterations.
+type OneBound = (Vec<f64>, Vec<f64>, f64, LpStatus, u32);
+
 /// Solve the LP (4.2) for parameter j of the identified columns `cols` of H.
 fn solve_one(
     h_cols: &DenseMatrix,
@@ -213,7 +216,7 @@ fn solve_one(
     weights: &[f64],
     systematic: &[(Vec<f64>, f64)],
     what: &str,
-) -> Result<(Vec<f64>, Vec<f64>, f64, LpStatus, u32)> {
+) -> Result<OneBound> {
     let n = h_cols.rows;
     let m = systematic.len();
     // x = [l (n); t (n); u (m)]

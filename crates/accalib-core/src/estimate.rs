@@ -130,22 +130,20 @@ impl LinearEstimator {
         let cols: Vec<usize> = (0..PARAM_COUNT).filter(|&j| ident[j]).collect();
         let h = regressor_matrix(directions);
         let hj = h.select_columns(&cols);
-        // The actual directions must identify what the plan identifies.
-        let s = hj.singular_values().ok_or_else(|| Error::NotIdentifiable {
-            parameters: names(cols.iter().copied()),
-            reason: "the SVD of the regressor did not converge".into(),
-        })?;
-        let smin = s.last().copied().unwrap_or(0.0);
-        if !(smin > RANK_TOLERANCE * s[0]) {
+        let n = plan.len();
+        let not_identified = || {
             let (actual, _) = identifiable_parameters(directions);
             let lost: Vec<usize> = cols.iter().copied().filter(|&j| !actual[j]).collect();
             let lost = if lost.is_empty() { cols.clone() } else { lost };
-            return Err(Error::NotIdentifiable {
+            Error::NotIdentifiable {
                 parameters: names(lost.into_iter()),
                 reason: "the actual directions of the positions do not determine them (duplicated positions, or positions far from the plan); check the directions or repeat the missing positions".into(),
-            });
-        }
-        let n = plan.len();
+            }
+        };
+        // The actual directions must identify what the plan identifies: the smallest singular
+        // value of H_J relative to the largest above RANK_TOLERANCE.
+        let well_conditioned =
+            |s: &[f64]| s.last().is_some_and(|&smin| smin > RANK_TOLERANCE * s[0]);
         let (ej, kind) = match rows {
             Some(l) => {
                 let mut lj = DenseMatrix::zeros(cols.len(), n);
@@ -153,6 +151,22 @@ impl LinearEstimator {
                     lj.data[r * n..(r + 1) * n].copy_from_slice(l.row(j));
                 }
                 let m = lj.matmul(&hj);
+                // Fast path: ‖L_J H_J − I‖∞ < ½ makes L_J H_J invertible with condition below 3,
+                // and then H_J has full column rank. Otherwise check the SVD of H_J.
+                let k = cols.len();
+                let dist = (0..k)
+                    .map(|i| {
+                        (0..k)
+                            .map(|j| (m.get(i, j) - if i == j { 1.0 } else { 0.0 }).abs())
+                            .sum::<f64>()
+                    })
+                    .fold(0.0f64, f64::max);
+                if !(dist < 0.5) {
+                    let s = hj.singular_values().ok_or_else(not_identified)?;
+                    if !well_conditioned(&s) {
+                        return Err(not_identified());
+                    }
+                }
                 let e = m.solve(&lj).ok_or_else(|| Error::NotIdentifiable {
                     parameters: names(cols.iter().copied()),
                     reason: "L H(n) is singular for the actual directions; use the least-squares estimator".into(),
@@ -160,12 +174,10 @@ impl LinearEstimator {
                 (e, kind)
             }
             None => {
-                let (p, _) =
-                    hj.truncated_pinv(cols.len())
-                        .ok_or_else(|| Error::NotIdentifiable {
-                            parameters: names(cols.iter().copied()),
-                            reason: "the least-squares solve failed".into(),
-                        })?;
+                let (p, s) = hj.truncated_pinv(cols.len()).ok_or_else(not_identified)?;
+                if !well_conditioned(&s) {
+                    return Err(not_identified());
+                }
                 (p, Estimator::LeastSquares)
             }
         };

@@ -12,7 +12,7 @@
 
 use crate::error::{Error, Result};
 use crate::estimate::{Estimator, LinearEstimator};
-use crate::linalg::{geometric_mean_update, lyapunov_symmetric, spd_sqrt, symmetrize};
+use crate::linalg::{geometric_mean_update, lyapunov_symmetric, symmetrize};
 use crate::model::{Calibration, IterationRecord, Parameters, PositionResidual, Stop, TriadModel};
 use crate::observe::Observations;
 use crate::param::{norm_measurement, split_q};
@@ -145,7 +145,9 @@ fn step(
             (symmetrize(&(Matrix3::identity() + zhat)), d + p * b)
         }
     };
-    if !p_new.iter().chain(d_new.iter()).all(|x| x.is_finite()) || spd_sqrt(&p_new).is_none() {
+    if !p_new.iter().chain(d_new.iter()).all(|x| x.is_finite())
+        || nalgebra::Cholesky::new(p_new).is_none()
+    {
         return Err(diverged(f64::INFINITY));
     }
     Ok(Step {

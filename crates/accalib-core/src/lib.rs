@@ -1,10 +1,68 @@
 //! # accalib-core
 //!
-//! Calibration of accelerometer triads with guaranteed accuracy: the optimal 18-position plan,
-//! the norm measurement that makes rough angular information enough, closed-form optimal
-//! estimates, the iterated procedure with its Lyapunov / geometric-mean step, and guaranteed
-//! error bounds from linear programming. The mathematics is in the project's `MATH.md`; every
-//! module names the section it implements.
+//! Calibration of accelerometer triads with guaranteed accuracy, by the method of A.I.
+//! Matasov's school of guaranteed estimation: the optimal 18-position plan, the norm
+//! measurement that makes rough angular information enough, closed-form optimal estimates, an
+//! iterated correction with the exact geometric-mean (or Lyapunov) step, and guaranteed error
+//! bounds from linear programming (clarabel). The mathematics is in the project's `MATH.md`;
+//! every module names the section it implements.
+//!
+//! ## Quickstart
+//!
+//! Simulate a block on a rough stand (unknown orientation errors of 2e-2 rad per position),
+//! calibrate it with the 18-position plan and compare with the truth:
+//!
+//! ```
+//! use accalib_core::{CalibrateRequest, Noise, Plan, PriorBudget, Simulation, run, simulate};
+//!
+//! let sim = Simulation {
+//!     noise: Noise::Uniform { bound: 1e-5 },   // per-axis noise of each sample, in g
+//!     ..Simulation::rough_stand(Plan::optimal18(), 42)
+//! };
+//! let data = simulate(&sim)?;
+//! let request = CalibrateRequest {
+//!     budget: Some(PriorBudget { noise: 1.1e-5, ..PriorBudget::default() }),
+//!     ..CalibrateRequest::default()
+//! };
+//! let cal = run(&data.observations, &request)?;
+//! let bounds = cal.guaranteed.as_ref().expect("a budget was given");
+//! for i in 0..3 {
+//!     let skew = cal.parameters.skew_rad[i].expect("the 18-position plan identifies every skew angle");
+//!     println!(
+//!         "axis {}: bias error {:.1e} m/s² (guaranteed ±{:.1e}), scale error {:.1e}, skew error {:.1e} rad",
+//!         i + 1,
+//!         cal.parameters.bias[i] - data.truth.bias[i],
+//!         bounds.bias[i].unwrap(),
+//!         cal.parameters.scale_error[i] - data.truth.scale_error[i],
+//!         skew - data.truth.skew_rad[i],
+//!     );
+//!     assert!((cal.parameters.bias[i] - data.truth.bias[i]).abs() <= bounds.bias[i].unwrap());
+//!     assert!((skew - data.truth.skew_rad[i]).abs() < 1e-4);
+//! }
+//! // At run time a navigation stack needs only the model: f = (I + Z)⁻¹ (a − Δ0).
+//! let corrector = cal.model.corrector().expect("a calibrated matrix is invertible");
+//! let f = corrector.correct(data.observations.positions()[0].reading);
+//! assert!(((f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt() / cal.g - 1.0).abs() < 1e-4);
+//! # Ok::<(), accalib_core::Error>(())
+//! ```
+//!
+//! ## Conventions
+//!
+//! * Parameter order q = (Δ̃1, Δ̃2, Δ̃3, x11, x22, x33, Δ12, Δ13, Δ23) and H(n) as in MATH.md 2.2,
+//!   fixed in [`param`].
+//! * Skew angle φ_ij = θ_ij − π/2: positive when axes i and j are splayed beyond 90° (MATH.md 1.2).
+//! * Readings in any unit; g' (local gravity in that unit) is given with the data
+//!   ([`STANDARD_GRAVITY_MPS2`] for m/s²). Biases come back in the reading unit, scale errors
+//!   relative to g', skew angles in rad.
+//! * Position numbers start at 1, in plan order (MATH.md 3.1 for the 18-position plan).
+//! * The calibrated frame is Op*, the block frame closest to the sensitive axes (MATH.md 2.4).
+//!
+//! ## Stages
+//!
+//! [`Plan`] → [`Observations`] → [`run`] (estimate, iterate, bound, check) → [`Calibration`] →
+//! [`TriadModel::corrector`] at run time. [`plan_bounds`] evaluates any plan's guaranteed
+//! accuracy; [`simulate`] makes synthetic data from an explicit seed; [`format`] reads and
+//! writes the files the CLI and the Python package share.
 
 pub mod bound;
 pub mod check;

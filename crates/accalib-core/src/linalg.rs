@@ -192,27 +192,31 @@ impl DenseMatrix {
         Some((out, s))
     }
 
-    /// Solve the square system self · X = rhs by LU with partial pivoting (faer).
-    /// `None` if the matrix is not square or is numerically singular (reciprocal condition
-    /// estimate below `1e-12`).
+    /// Solve the square system self · X = rhs by LU with full pivoting (nalgebra; these systems
+    /// are at most 9 × 9). `None` if the matrix is not square or is numerically singular (the
+    /// ratio of the smallest to the largest pivot below `1e-12`).
     pub fn solve(&self, rhs: &DenseMatrix) -> Option<DenseMatrix> {
         if self.rows != self.cols || rhs.rows != self.rows {
             return None;
         }
-        let s = self.singular_values()?;
-        if s.is_empty() || !(s[s.len() - 1] > 1e-12 * s[0]) {
+        let a = nalgebra::DMatrix::from_row_slice(self.rows, self.cols, &self.data);
+        let b = nalgebra::DMatrix::from_row_slice(rhs.rows, rhs.cols, &rhs.data);
+        let lu = a.full_piv_lu();
+        let u = lu.u();
+        let diag: Vec<f64> = (0..self.rows).map(|i| u[(i, i)].abs()).collect();
+        let dmax = diag.iter().copied().fold(0.0f64, f64::max);
+        let dmin = diag.iter().copied().fold(f64::INFINITY, f64::min);
+        if !(dmax > 0.0) || !(dmin > 1e-12 * dmax) {
             return None;
         }
-        use faer::linalg::solvers::Solve;
-        let lu = self.to_faer().partial_piv_lu();
-        let x = lu.solve(rhs.to_faer());
+        let x = lu.solve(&b)?;
         let mut out = DenseMatrix::zeros(rhs.rows, rhs.cols);
         for i in 0..rhs.rows {
             for j in 0..rhs.cols {
                 out.set(i, j, x[(i, j)]);
             }
         }
-        Some(out)
+        out.data.iter().all(|v| v.is_finite()).then_some(out)
     }
 }
 

@@ -113,7 +113,11 @@ fn wrong_position_case(seed: u64, options: CalibrationOptions) -> (bool, bool, b
     };
     let data = simulate(&sim).unwrap();
     let right = 6 + (seed % 12) as usize;
-    let wrong = if right % 2 == 0 { right + 1 } else { right - 1 };
+    let wrong = if right.is_multiple_of(2) {
+        right + 1
+    } else {
+        right - 1
+    };
     let obs = with_readings(&data.observations, |s, r| {
         if s == right {
             data.observations.positions()[wrong].reading

@@ -1,0 +1,94 @@
+"""The README's Python quickstart, executed.
+
+The README keeps its Python quickstart as the first ```python block after the
+`<!-- python-quickstart -->` marker (and before `<!-- /python-quickstart -->` or a second
+marker). When the README has that block, it is run as is; this file's own copy below is always
+run too, so the snippet is tested before it lands in the README.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+
+import pytest
+
+from conftest import REPO
+
+QUICKSTART = '''
+import numpy as np
+import accalib
+
+# A simulated run of the optimal 18-position plan on a rough stand (1° per position), m/s².
+obs, truth = accalib.simulate(accalib.Plan.optimal18(), seed=7, stand_error=0.01745, noise=1e-5)
+
+# Calibrate the per-position mean readings (N, 3); with a budget the result carries
+# guaranteed intervals and the consistency check.
+cal = accalib.calibrate(obs.readings, plan="optimal18", g=obs.g,
+                        budget={"noise": 2e-5, "stand_error": 0.02})
+print(cal)
+print("skew angles (rad):", cal.skew_rad, "+-", cal.guaranteed["skew_rad"])
+assert np.all(np.abs(cal.skew_rad - truth["skew_rad"]) <= cal.guaranteed["skew_rad"])
+
+# Correct raw readings, any (M, 3) array, in Rust; keep the calibration file (the CLI's format).
+f = cal.apply(obs.readings)
+assert np.allclose(np.linalg.norm(f, axis=1), obs.g, rtol=1e-4)
+cal.save("calibration.json")
+assert accalib.Calibration.load("calibration.json") == cal
+
+# Raw samples with their position labels work the same way.
+raw, _ = accalib.simulate("optimal18", seed=7, noise=1e-4, samples=50)
+cal2 = accalib.calibrate(raw.samples, positions=raw.sample_positions, g=raw.g)
+
+# Before running a plan: its guaranteed error per unit of noise.
+print(accalib.bound("optimal18", noise=1e-5)["factor"])
+
+# Bad input raises a specific exception that says what to do.
+try:
+    accalib.calibrate(obs.readings / obs.g)      # readings in g, but g' defaults to m/s²
+except accalib.InputError as e:
+    print(e)                                      # "... the readings look like they are in g: pass g = 1"
+'''
+
+MARKER = "<!-- python-quickstart -->"
+END_MARKERS = ("<!-- /python-quickstart -->", MARKER)
+
+
+def readme_quickstart() -> str | None:
+    readme = REPO / "README.md"
+    if not readme.exists():
+        return None
+    text = readme.read_text(encoding="utf-8")
+    start = text.find(MARKER)
+    if start < 0:
+        return None
+    rest = text[start + len(MARKER) :]
+    ends = [i for i in (rest.find(m) for m in END_MARKERS) if i >= 0]
+    if ends:
+        rest = rest[: min(ends)]
+    block = re.search(r"```python\n(.*?)```", rest, re.DOTALL)
+    return block.group(1) if block else None
+
+
+def run_snippet(code: str, tmp_path) -> None:
+    cwd = os.getcwd()
+    os.chdir(tmp_path)
+    try:
+        exec(compile(code, "quickstart", "exec"), {"__name__": "__quickstart__"})
+    finally:
+        os.chdir(cwd)
+
+
+def test_quickstart_copy_runs(tmp_path, capsys) -> None:
+    run_snippet(QUICKSTART, tmp_path)
+    out = capsys.readouterr().out
+    assert out.startswith('Calibration(plan="optimal18"')
+    assert "the readings look like they are in g: pass g = 1" in out
+    assert (tmp_path / "calibration.json").exists()
+
+
+def test_readme_quickstart_runs(tmp_path) -> None:
+    code = readme_quickstart()
+    if code is None:
+        pytest.skip("README.md has no ```python block after <!-- python-quickstart --> yet")
+    run_snippet(code, tmp_path)
