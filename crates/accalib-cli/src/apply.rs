@@ -1,20 +1,22 @@
 //! `accalib apply`: correct raw readings with a calibration file, f = (I + Z)⁻¹ (a − Δ0)
 //! ([`accalib_core::Corrector`]), streaming CSV in and CSV out in constant memory.
 //!
-//! Every input column is passed through unchanged, in its order; the corrected specific force
-//! is appended as the columns `f1,f2,f3` (same unit as the readings, shortest decimal that
-//! reads back to the same f64). The output is written to a temporary file and renamed at the
+//! Every input column is passed through unchanged (the bytes of each row are copied as they
+//! are); the corrected specific force is appended as the columns `f1,f2,f3` (same unit as the
+//! readings, the shortest decimal that reads back to the same f64). Rows without quotes are
+//! split at commas in place; quoted rows (also with line breaks inside quotes) go through the
+//! csv parser. Empty lines are skipped. The output is written to a temporary file and renamed at the
 //! end, so a failure half way (a bad cell in row 9 000 000) leaves no output behind.
 //!
 //! Entry points: [`ApplyArgs`], [`run`].
 
 use crate::error::{CliError, Context, Result};
 use accalib_core::{Calibration, Corrector};
-use std::fmt::Write as _;
 use std::fs::File;
-use std::io::Write as _;
+use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::mpsc::{Receiver, SyncSender, channel, sync_channel};
 
 /// The columns holding the raw readings.
 const READING_COLUMNS: [&str; 3] = ["a1", "a2", "a3"];
@@ -131,66 +133,237 @@ fn parse_cell(bytes: &[u8], label: &str, line: u64, column: usize, name: &str) -
     }
 }
 
+/// Read one CSV record into `buf` without its line terminator: one physical line, or several
+/// when a quoted field holds a line break (an odd number of `"` so far). Returns the number of
+/// physical lines and bytes consumed; `(0, 0)` at the end of the input.
+fn read_record(rdr: &mut impl BufRead, buf: &mut Vec<u8>) -> std::io::Result<(u64, u64)> {
+    buf.clear();
+    let (mut lines, mut bytes) = (0u64, 0u64);
+    let mut quotes = 0usize;
+    loop {
+        let start = buf.len();
+        let n = rdr.read_until(b'\n', buf)?;
+        if n == 0 {
+            break;
+        }
+        lines += 1;
+        bytes += n as u64;
+        quotes += buf[start..].iter().filter(|&&b| b == b'"').count();
+        if quotes % 2 == 0 {
+            break;
+        }
+    }
+    while matches!(buf.last(), Some(b'\n' | b'\r')) {
+        buf.pop();
+    }
+    Ok((lines, bytes))
+}
+
+/// The number of fields of a record and its cells at `idx`. Records without quotes are split
+/// at commas in place; quoted ones go through the csv parser.
+fn cells<'a>(
+    record: &'a [u8],
+    idx: &[usize; 3],
+    quoted: &'a mut csv::ByteRecord,
+) -> std::result::Result<(usize, [&'a [u8]; 3]), String> {
+    if !record.contains(&b'"') {
+        let mut out: [&[u8]; 3] = [b""; 3];
+        let mut count = 0;
+        for (i, field) in record.split(|&b| b == b',').enumerate() {
+            for k in 0..3 {
+                if idx[k] == i {
+                    out[k] = field;
+                }
+            }
+            count = i + 1;
+        }
+        return Ok((count, out));
+    }
+    let mut rdr = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_reader(record);
+    if !rdr.read_byte_record(quoted).map_err(|e| e.to_string())? {
+        quoted.clear();
+    }
+    let quoted: &'a csv::ByteRecord = quoted;
+    Ok((quoted.len(), idx.map(|i| quoted.get(i).unwrap_or(b""))))
+}
+
 /// What a run of apply did.
 struct Summary {
     rows: u64,
 }
 
+/// Read, correct and write every row: the work of the reading thread.
+fn produce(
+    corrector: &Corrector,
+    file: File,
+    size: u64,
+    w: &mut impl Write,
+    label: &str,
+) -> Result<Summary> {
+    let mut rdr = BufReader::with_capacity(1 << 20, file);
+    let read_err = |e| CliError::Io {
+        context: format!("cannot read the input `{label}`"),
+        source: e,
+    };
+    let write_err = |e| CliError::Io {
+        context: "cannot write the output".into(),
+        source: e,
+    };
+    let mut record = Vec::with_capacity(256);
+    let mut line: u64 = 0;
+    // The header: the first non-empty record.
+    let mut consumed = 0u64;
+    loop {
+        let (lines, bytes) = read_record(&mut rdr, &mut record).map_err(read_err)?;
+        line += lines;
+        consumed += bytes;
+        if lines == 0 || !record.is_empty() {
+            break;
+        }
+    }
+    let mut header = csv::ByteRecord::new();
+    let mut hdr = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_reader(record.as_slice());
+    hdr.read_byte_record(&mut header)
+        .map_err(|e| CliError::Input(format!("{label}:{line}: cannot read the header: {e}")))?;
+    let idx = find_columns(&header, label)?;
+    let width = header.len();
+    w.write_all(&record).map_err(write_err)?;
+    for c in CORRECTED_COLUMNS {
+        w.write_all(b",").map_err(write_err)?;
+        w.write_all(c.as_bytes()).map_err(write_err)?;
+    }
+    w.write_all(b"\n").map_err(write_err)?;
+
+    let bar = crate::io::progress_bar(size, "correcting", true);
+    let mut quoted = csv::ByteRecord::new();
+    let mut rows: u64 = 0;
+    loop {
+        let (lines, bytes) = read_record(&mut rdr, &mut record).map_err(read_err)?;
+        if lines == 0 {
+            break;
+        }
+        let first_line = line + 1;
+        line += lines;
+        consumed += bytes;
+        if record.is_empty() {
+            continue;
+        }
+        let (count, cell) = cells(&record, &idx, &mut quoted)
+            .map_err(|e| CliError::Input(format!("{label}:{first_line}: malformed CSV: {e}")))?;
+        if count != width {
+            return Err(CliError::Input(format!(
+                "{label}:{first_line}: malformed CSV: the row has {count} fields but the header has {width}; give one value per header column"
+            )));
+        }
+        let mut a = [0.0; 3];
+        for k in 0..3 {
+            a[k] = parse_cell(cell[k], label, first_line, idx[k] + 1, READING_COLUMNS[k])?;
+        }
+        let f = corrector.correct(a);
+        w.write_all(&record).map_err(write_err)?;
+        for v in f {
+            if !v.is_finite() {
+                return Err(CliError::Input(format!(
+                    "{label}:{first_line}: the corrected reading is not finite (the raw reading is far outside the sensor's range)"
+                )));
+            }
+            w.write_all(b",").map_err(write_err)?;
+            // serde_json writes the shortest decimal that reads back to the same f64.
+            serde_json::to_writer(&mut *w, &v).map_err(|e| write_err(std::io::Error::other(e)))?;
+        }
+        w.write_all(b"\n").map_err(write_err)?;
+        rows += 1;
+        if rows.is_multiple_of(262_144) {
+            bar.set_position(consumed);
+        }
+    }
+    w.flush().map_err(write_err)?;
+    bar.finish_and_clear();
+    Ok(Summary { rows })
+}
+
+/// The size of the chunks handed to the writing thread.
+const CHUNK: usize = 1 << 20;
+
+/// The number of full chunks that may wait for the writing thread (bounds the memory).
+const CHUNKS_IN_FLIGHT: usize = 4;
+
+/// A writer that fills chunks and hands them to the writing thread, recycling the buffers it
+/// gets back: at most `CHUNKS_IN_FLIGHT + 3` chunks exist at any time.
+struct ChunkWriter {
+    buf: Vec<u8>,
+    full: SyncSender<Vec<u8>>,
+    empty: Receiver<Vec<u8>>,
+}
+
+impl ChunkWriter {
+    fn ship(&mut self) -> std::io::Result<()> {
+        if self.buf.is_empty() {
+            return Ok(());
+        }
+        let next = self
+            .empty
+            .try_recv()
+            .unwrap_or_else(|_| Vec::with_capacity(CHUNK + 4096));
+        let full = std::mem::replace(&mut self.buf, next);
+        self.full
+            .send(full)
+            .map_err(|_| std::io::Error::other("the writing thread stopped"))
+    }
+}
+
+impl Write for ChunkWriter {
+    fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+        self.buf.extend_from_slice(bytes);
+        if self.buf.len() >= CHUNK {
+            self.ship()?;
+        }
+        Ok(bytes.len())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.ship()
+    }
+}
+
+/// Correct `input` into `output`: one thread reads, parses, corrects and formats; a second
+/// writes the formatted chunks, so the kernel's copying overlaps the arithmetic.
 fn stream(corrector: &Corrector, input: &Path, output: &mut File, label: &str) -> Result<Summary> {
     let file = File::open(input).context(|| format!("cannot open the input `{label}`"))?;
     let size = file.metadata().map(|m| m.len()).unwrap_or(0);
-    let mut rdr = csv::ReaderBuilder::new()
-        .has_headers(true)
-        .buffer_capacity(1 << 20)
-        .from_reader(file);
-    let malformed = |e: csv::Error| {
-        let line = e.position().map_or(0, |p| p.line());
-        CliError::Input(format!("{label}:{line}: malformed CSV: {e}"))
-    };
-    let headers = rdr.byte_headers().map_err(malformed)?.clone();
-    let idx = find_columns(&headers, label)?;
-    let mut wtr = csv::WriterBuilder::new()
-        .buffer_capacity(1 << 20)
-        .from_writer(output);
-    let write_err = |e: csv::Error| CliError::Input(format!("cannot write the output: {e}"));
-    let mut out_header = headers.clone();
-    for c in CORRECTED_COLUMNS {
-        out_header.push_field(c.as_bytes());
-    }
-    wtr.write_byte_record(&out_header).map_err(write_err)?;
-
-    let bar = crate::io::progress_bar(size, "correcting", true);
-    let mut record = csv::ByteRecord::new();
-    let mut out = csv::ByteRecord::new();
-    let mut number = String::with_capacity(32);
-    let mut rows: u64 = 0;
-    while rdr.read_byte_record(&mut record).map_err(malformed)? {
-        let line = record.position().map_or(0, |p| p.line());
-        let mut a = [0.0; 3];
-        for k in 0..3 {
-            let cell = record.get(idx[k]).unwrap_or(b"");
-            a[k] = parse_cell(cell, label, line, idx[k] + 1, READING_COLUMNS[k])?;
+    std::thread::scope(|scope| {
+        let (full_tx, full_rx) = sync_channel::<Vec<u8>>(CHUNKS_IN_FLIGHT);
+        let (empty_tx, empty_rx) = channel::<Vec<u8>>();
+        let writer = scope.spawn(move || -> std::io::Result<()> {
+            for mut buf in full_rx {
+                output.write_all(&buf)?;
+                buf.clear();
+                let _ = empty_tx.send(buf);
+            }
+            Ok(())
+        });
+        let mut w = ChunkWriter {
+            buf: Vec::with_capacity(CHUNK + 4096),
+            full: full_tx,
+            empty: empty_rx,
+        };
+        let produced = produce(corrector, file, size, &mut w, label);
+        drop(w);
+        let written = writer
+            .join()
+            .unwrap_or_else(|_| Err(std::io::Error::other("the writing thread failed")));
+        match written {
+            Err(e) => Err(CliError::Io {
+                context: "cannot write the output".into(),
+                source: e,
+            }),
+            Ok(()) => produced,
         }
-        let f = corrector.correct(a);
-        out.clear();
-        for field in record.iter() {
-            out.push_field(field);
-        }
-        for v in f {
-            number.clear();
-            let _ = write!(number, "{v}");
-            out.push_field(number.as_bytes());
-        }
-        wtr.write_byte_record(&out).map_err(write_err)?;
-        rows += 1;
-        if rows.is_multiple_of(262_144) {
-            bar.set_position(record.position().map_or(0, |p| p.byte()));
-        }
-    }
-    wtr.flush()
-        .context(|| "cannot write the output".to_string())?;
-    bar.finish_and_clear();
-    Ok(Summary { rows })
+    })
 }
 
 /// Run `accalib apply`.

@@ -1,7 +1,7 @@
 //! The calibration file the binary prints (`calibrate --json`) and writes (`-o`) matches the
-//! core's result to 1e-12: on the golden cases in tests/data (`NAME.input.csv` or
-//! `NAME.input.json` with `NAME.expected.json`, optional extra arguments in `NAME.args`), and on
-//! the example data against `accalib_core::run` called here with the CLI's documented defaults.
+//! core's result to 1e-12: on the golden cases in tests/data (`NAME.case.json` gives the input,
+//! plan, g', estimator and budget; `NAME.expected.json` is the calibration file), and on the
+//! example data against `accalib_core::run` called here with the CLI's documented defaults.
 
 mod common;
 
@@ -118,42 +118,75 @@ fn written_file_equals_printed_json() {
     assert_eq!(listing(&dir), ["cal.json"]);
 }
 
+/// The `calibrate` arguments of a golden case description (`NAME.case.json`: input, plan,
+/// g', estimator and budget).
+fn case_args(case: &serde_json::Value, data: &Path) -> Vec<String> {
+    let text = |k: &str| {
+        case[k]
+            .as_str()
+            .unwrap_or_else(|| panic!("case field `{k}`"))
+            .to_string()
+    };
+    let num = |v: &serde_json::Value| format!("{}", v.as_f64().expect("a number"));
+    let b = &case["budget"];
+    vec![
+        "calibrate".into(),
+        data.join(text("input")).to_str().unwrap().into(),
+        "--json".into(),
+        "--plan".into(),
+        text("plan"),
+        "--g".into(),
+        num(&case["g"]),
+        "--estimator".into(),
+        text("estimator"),
+        "--noise".into(),
+        num(&b["noise"]),
+        "--stand-error".into(),
+        num(&b["stand_error"]),
+        "--prior-bound".into(),
+        num(&b["prior_bound"]),
+        "--bias-bound".into(),
+        num(&b["bias_bound"]),
+        "--g-error".into(),
+        num(&b["g_error"]),
+    ]
+}
+
 #[test]
 fn golden_cases_in_tests_data() {
     let data = repo_root().join("tests").join("data");
     let Ok(entries) = std::fs::read_dir(&data) else {
         return;
     };
-    let mut inputs: Vec<_> = entries
+    let mut cases: Vec<_> = entries
         .filter_map(|e| e.ok())
         .map(|e| e.path())
-        .filter(|p| {
-            let n = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
-            n.ends_with(".input.csv") || n.ends_with(".input.json")
-        })
+        .filter(|p| p.to_string_lossy().ends_with(".case.json"))
         .collect();
-    inputs.sort();
-    let mut checked = 0;
-    for input in inputs {
-        let name = input.file_name().unwrap().to_str().unwrap();
-        let stem = name.split(".input.").next().unwrap();
-        let expected_path = data.join(format!("{stem}.expected.json"));
-        let Ok(expected) = std::fs::read_to_string(&expected_path) else {
-            continue;
-        };
-        let expected: serde_json::Value = serde_json::from_str(&expected).unwrap();
-        if expected.get("format").and_then(|f| f.as_str()) != Some("accalib.calibration/1") {
-            continue;
-        }
-        let extra = std::fs::read_to_string(data.join(format!("{stem}.args"))).unwrap_or_default();
-        let mut args = vec!["calibrate", s(&input), "--json"];
-        args.extend(extra.split_whitespace());
+    cases.sort();
+    for path in &cases {
+        let case: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let name = case["name"].as_str().unwrap_or("?").to_string();
+        let expected: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(data.join(case["expected"].as_str().unwrap())).unwrap(),
+        )
+        .unwrap();
+        let args = case_args(&case, &data);
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
         let run = accalib(&args);
-        assert!(run.code == 0 || run.code == 1, "{stem}: {}", run.stderr);
+        assert!(run.code == 0 || run.code == 1, "{name}: {}", run.stderr);
         let cli: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
         let diff = json_diff(&cli, &expected, TOL, &["version"]);
-        assert!(diff.is_empty(), "golden case {stem}:\n{}", diff.join("\n"));
-        checked += 1;
+        assert!(diff.is_empty(), "golden case {name}:\n{}", diff.join("\n"));
+        // The exit status follows the checks recorded in the expected file.
+        let failed = expected["converged"] == false
+            || !expected["inconsistent_positions"]
+                .as_array()
+                .unwrap()
+                .is_empty();
+        assert_eq!(run.code, i32::from(failed), "{name}: {}", run.stderr);
     }
-    eprintln!("golden cases checked: {checked}");
+    assert!(!cases.is_empty(), "no golden cases in {}", data.display());
+    eprintln!("golden cases checked: {}", cases.len());
 }

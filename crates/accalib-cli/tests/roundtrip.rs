@@ -114,8 +114,15 @@ fn apply_inverts_the_calibrated_model() {
         let a: Vec<f64> = (0..3)
             .map(|i| bias[i] + (0..3).map(|j| m[i][j] * fv[j]).sum::<f64>())
             .collect();
+        // Quoted commas, a line break inside quotes, CRLF endings and blank lines all pass.
+        let note = if k == 1 {
+            "row 1,\nsecond line".to_string()
+        } else {
+            format!("row {k}, quoted")
+        };
+        let end = if k == 2 { "\r\n\n" } else { "\n" };
         csv.push_str(&format!(
-            "{k}.5,{:?},\"row {k}, quoted\",{:?},{:?}\n",
+            "{k}.5,{:?},\"{note}\",{:?},{:?}{end}",
             a[0], a[1], a[2]
         ));
     }
@@ -129,7 +136,12 @@ fn apply_inverts_the_calibrated_model() {
     assert_eq!(rows.len(), forces.len());
     for (k, (row, fv)) in rows.iter().zip(&forces).enumerate() {
         assert_eq!(&row[0], format!("{k}.5"));
-        assert_eq!(&row[2], format!("row {k}, quoted"));
+        let note = if k == 1 {
+            "row 1,\nsecond line".to_string()
+        } else {
+            format!("row {k}, quoted")
+        };
+        assert_eq!(&row[2], note);
         for i in 0..3 {
             let got: f64 = row[5 + i].parse().unwrap();
             assert!(
