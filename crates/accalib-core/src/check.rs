@@ -195,6 +195,24 @@ fn calibrate_and_check(
 ) -> Result<Checked> {
     let est = LinearEstimator::build(obs.plan(), &obs.directions(), request.options.estimator)?;
     let cal = calibrate_with(&obs, &est, &request.options)?;
+    let (obs, est, budget) = if request.options.refine_directions {
+        // Directions from the data: bound on the final refined directions, with the direction
+        // error of iteration 1 (|Z n| + |Δ̃|, MATH.md 3.5) as the "stand" error.
+        let a = obs.normalised_readings();
+        let dirs = crate::iterate::refined_directions(
+            &a,
+            &cal.model.matrix3(),
+            &(Vector3::from(cal.model.bias) / cal.g),
+        );
+        let obs = obs.with_directions(&dirs.iter().map(|n| [n.x, n.y, n.z]).collect::<Vec<_>>())?;
+        let est = LinearEstimator::build(obs.plan(), &obs.directions(), request.options.estimator)?;
+        let mut b = *budget;
+        b.stand_error = b.stand_error.max(2.0 * b.prior_bound + b.bias_bound);
+        (obs, est, b)
+    } else {
+        (obs, est, *budget)
+    };
+    let budget = &budget;
     let bounded = bound_calibration(&obs, &est, &cal, budget, request);
     let z = final_z(&obs, &cal);
     // The estimator's own fit gives an upper bound on t; the LP is needed only above 1.

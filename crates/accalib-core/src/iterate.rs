@@ -47,6 +47,10 @@ pub struct CalibrationOptions {
     /// Stop once the update (largest change of an entry of I + Z or of Δ0/g') is below this
     /// (default 1e-9, three orders below the best noise floor of a real stand).
     pub tolerance: f64,
+    /// Re-estimate the directions from the corrected readings before every iteration
+    /// (MATH.md 3.5: no angle information, the `auto` plan). Default false.
+    #[serde(default)]
+    pub refine_directions: bool,
 }
 
 impl Default for CalibrationOptions {
@@ -57,6 +61,7 @@ impl Default for CalibrationOptions {
             min_iterations: 3,
             max_iterations: 10,
             tolerance: 1e-9,
+            refine_directions: false,
         }
     }
 }
@@ -192,7 +197,17 @@ pub fn calibrate_with(
         Stop::MaxIterations
     };
     let mut z = Vec::with_capacity(a.len());
+    let mut refined: Option<LinearEstimator> = None;
     for m in 1..=options.max_iterations {
+        if options.refine_directions && m > 1 {
+            let dirs = refined_directions(&a, &p, &d);
+            let plan = crate::plan::Plan::from_directions(
+                obs.plan().name(),
+                &dirs.iter().map(|n| [n.x, n.y, n.z]).collect::<Vec<_>>(),
+            )?;
+            refined = Some(LinearEstimator::build(&plan, &dirs, est.kind)?);
+        }
+        let est = refined.as_ref().unwrap_or(est);
         let s = step(est, options.update, &p, &d, &a, m, z)?;
         let update = max_abs_entry(&(s.p - p)).max((s.d - d).amax());
         let z_rms = (s.z.iter().map(|x| x * x).sum::<f64>() / s.z.len() as f64).sqrt();
@@ -237,6 +252,7 @@ pub fn calibrate_with(
         }
     }
     let model = TriadModel::from_normalised(&p, &d, g);
+    let est = refined.as_ref().unwrap_or(est);
     let residuals = residuals(obs, &a, &p, &d, est);
     Ok(Calibration {
         parameters: Parameters::of(&model, &est.identified),
@@ -251,6 +267,16 @@ pub fn calibrate_with(
         guaranteed: None,
         inconsistent_positions: Vec::new(),
     })
+}
+
+/// The directions the corrected readings show: n̂_s = P⁻¹(Ã_s − Δ̃) / |·| (MATH.md 3.5).
+pub fn refined_directions(
+    a: &[Vector3<f64>],
+    p: &Matrix3<f64>,
+    d: &Vector3<f64>,
+) -> Vec<Vector3<f64>> {
+    let u = p.try_inverse().unwrap_or_else(Matrix3::identity);
+    a.iter().map(|a_s| (u * (a_s - d)).normalize()).collect()
 }
 
 fn residuals(

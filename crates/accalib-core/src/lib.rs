@@ -78,6 +78,8 @@ pub mod observe;
 pub mod param;
 pub mod pipeline;
 pub mod plan;
+pub mod recording;
+pub mod segment;
 pub mod simulate;
 
 pub use bound::{Budget, NoiseBound, PlanBounds, plan_bounds};

@@ -1,0 +1,791 @@
+//! Static positions in a continuous recording (issue 6): detect the static intervals, match them
+//! to the positions of a plan (or take the data's own directions, MATH.md 3.5), bring raw units
+//! (ADC counts, large offsets) into the method's range, and build the observations.
+//!
+//! Detection works on windows of `window_s` seconds: a window is static when the spread of its
+//! readings (RMS over the axes of the per-axis standard deviation) is at most `threshold` times
+//! the noise floor. The floor comes from an initial rest (the first `initial_rest_s` seconds, when
+//! they are quiet and uniform) or, failing that, from a robust quantile of all window spreads.
+//! Runs of static windows, trimmed by `trim_s` at both ends, are the candidate segments; those
+//! shorter than `min_dwell_s`, or drifting (a settling sensor), are rejected with the reason.
+//! Two streaming passes over the recording; memory does not grow with its length.
+//!
+//! Entry points: [`SegmentOptions`], [`detect`], [`Segmentation`], [`match_segments`],
+//! [`PlanChoice`], [`RawUnits`].
+
+use crate::error::{Error, Result};
+use crate::observe::Observations;
+use crate::plan::Plan;
+use crate::recording::{RecordingSource, for_each_sample};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+/// Options of the static-interval detector.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SegmentOptions {
+    /// Window length (s), default 0.25.
+    pub window_s: f64,
+    /// A window is static when its spread is at most this many noise floors (default 4).
+    pub threshold: f64,
+    /// The shortest static interval kept (s), default 2.
+    pub min_dwell_s: f64,
+    /// Trimmed from both ends of each static interval (s), default 0.25.
+    pub trim_s: f64,
+    /// The initial rest used for the noise floor (s), default 2.
+    pub initial_rest_s: f64,
+    /// The quantile of window spreads used as the floor when there is no initial rest (default 0.1).
+    pub floor_quantile: f64,
+    /// A kept interval's total spread may be at most this many times the threshold spread
+    /// (default 2); beyond, it drifts (still settling) and is rejected.
+    pub drift_factor: f64,
+}
+
+impl Default for SegmentOptions {
+    fn default() -> Self {
+        SegmentOptions {
+            window_s: 0.25,
+            threshold: 4.0,
+            min_dwell_s: 2.0,
+            trim_s: 0.25,
+            initial_rest_s: 2.0,
+            floor_quantile: 0.1,
+            drift_factor: 2.0,
+        }
+    }
+}
+
+impl SegmentOptions {
+    fn validate(&self) -> Result<()> {
+        let positive = [
+            ("window_s", self.window_s),
+            ("threshold", self.threshold),
+            ("min_dwell_s", self.min_dwell_s),
+            ("initial_rest_s", self.initial_rest_s),
+            ("drift_factor", self.drift_factor),
+        ];
+        for (name, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::InvalidOption {
+                    option: name.into(),
+                    reason: format!("must be a positive number, got {v}"),
+                });
+            }
+        }
+        if !(self.trim_s.is_finite() && self.trim_s >= 0.0) {
+            return Err(Error::InvalidOption {
+                option: "trim_s".into(),
+                reason: format!("must be a number ≥ 0, got {}", self.trim_s),
+            });
+        }
+        if !(self.floor_quantile > 0.0 && self.floor_quantile < 1.0) {
+            return Err(Error::InvalidOption {
+                option: "floor_quantile".into(),
+                reason: format!("must be between 0 and 1, got {}", self.floor_quantile),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Whether a candidate segment was kept.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "status", content = "reason", rename_all = "kebab-case")]
+pub enum SegmentStatus {
+    /// Kept as a static position.
+    Kept,
+    /// Rejected, with the reason.
+    Rejected(String),
+}
+
+/// One candidate static interval.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Segment {
+    /// 1-based candidate number, in time order.
+    pub index: usize,
+    /// Start time of the kept (trimmed) part (s).
+    pub start_s: f64,
+    /// End time (s).
+    pub end_s: f64,
+    /// Samples in the kept part.
+    pub samples: usize,
+    /// Mean reading (input unit).
+    pub mean: [f64; 3],
+    /// Standard deviation per axis over the kept part (input unit).
+    pub spread: [f64; 3],
+    /// Kept or rejected.
+    pub status: SegmentStatus,
+    /// The plan position it was matched to (1-based), after matching.
+    pub position: Option<usize>,
+}
+
+/// The detector's output: every candidate and what the detector saw.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Segmentation {
+    /// All candidates, time order.
+    pub segments: Vec<Segment>,
+    /// The noise floor (window spread, input unit).
+    pub noise_floor: f64,
+    /// `initial rest` or `quantile`.
+    pub floor_source: String,
+    /// The static threshold (window spread, input unit).
+    pub threshold: f64,
+    /// Number of windows.
+    pub windows: usize,
+    /// Number of samples.
+    pub samples: usize,
+    /// Duration (s).
+    pub duration_s: f64,
+    /// A decimated trace (time s, |reading|) for plots, at most a few thousand points.
+    pub norm_trace: Vec<(f64, f64)>,
+}
+
+impl Segmentation {
+    /// The kept segments.
+    pub fn kept(&self) -> impl Iterator<Item = &Segment> {
+        self.segments
+            .iter()
+            .filter(|s| s.status == SegmentStatus::Kept)
+    }
+
+    /// A one-line account of what the detector saw.
+    pub fn summary(&self) -> String {
+        let kept = self.kept().count();
+        let mut reasons: Vec<(String, usize)> = Vec::new();
+        for s in &self.segments {
+            if let SegmentStatus::Rejected(r) = &s.status {
+                let key = r.split(':').next().unwrap_or(r).to_string();
+                match reasons.iter_mut().find(|(k, _)| *k == key) {
+                    Some((_, n)) => *n += 1,
+                    None => reasons.push((key, 1)),
+                }
+            }
+        }
+        let rejected: Vec<String> = reasons.iter().map(|(k, n)| format!("{n} {k}")).collect();
+        format!(
+            "{} samples over {:.1} s in {} windows; noise floor {:.3e} ({}), threshold {:.3e}; {} candidate interval(s): {kept} kept{}",
+            self.samples,
+            self.duration_s,
+            self.windows,
+            self.noise_floor,
+            self.floor_source,
+            self.threshold,
+            self.segments.len(),
+            if rejected.is_empty() {
+                String::new()
+            } else {
+                format!(", rejected: {}", rejected.join(", "))
+            }
+        )
+    }
+}
+
+/// Running mean and M2 per axis (Welford), combinable.
+#[derive(Debug, Clone, Copy, Default)]
+struct Acc {
+    n: usize,
+    mean: [f64; 3],
+    m2: [f64; 3],
+    t0: f64,
+    t1: f64,
+}
+
+impl Acc {
+    fn push(&mut self, t: f64, a: [f64; 3]) {
+        if self.n == 0 {
+            self.t0 = t;
+        }
+        self.t1 = t;
+        self.n += 1;
+        let n = self.n as f64;
+        for k in 0..3 {
+            let d = a[k] - self.mean[k];
+            self.mean[k] += d / n;
+            self.m2[k] += d * (a[k] - self.mean[k]);
+        }
+    }
+
+    fn merge(&mut self, o: &Acc) {
+        if o.n == 0 {
+            return;
+        }
+        if self.n == 0 {
+            *self = *o;
+            return;
+        }
+        let (na, nb) = (self.n as f64, o.n as f64);
+        let n = na + nb;
+        for k in 0..3 {
+            let d = o.mean[k] - self.mean[k];
+            self.mean[k] += d * nb / n;
+            self.m2[k] += o.m2[k] + d * d * na * nb / n;
+        }
+        self.n += o.n;
+        self.t1 = o.t1;
+    }
+
+    fn std(&self) -> [f64; 3] {
+        if self.n < 2 {
+            return [0.0; 3];
+        }
+        self.m2.map(|m| (m / (self.n - 1) as f64).max(0.0).sqrt())
+    }
+
+    fn spread(&self) -> f64 {
+        let s = self.std();
+        ((s[0] * s[0] + s[1] * s[1] + s[2] * s[2]) / 3.0).sqrt()
+    }
+}
+
+/// Windows by time, handed to a callback as they close.
+fn windows(
+    source: &RecordingSource<'_>,
+    window_s: f64,
+    mut f: impl FnMut(&Acc),
+) -> Result<crate::recording::RecordingInfo> {
+    let mut cur = Acc::default();
+    let info = for_each_sample(source, |t, a| {
+        if cur.n > 0 && t - cur.t0 >= window_s {
+            f(&cur);
+            cur = Acc::default();
+        }
+        cur.push(t, a);
+        Ok(())
+    })?;
+    if cur.n > 0 {
+        f(&cur);
+    }
+    Ok(info)
+}
+
+const HIST_MIN: f64 = -15.0;
+const HIST_BINS_PER_DECADE: f64 = 50.0;
+const HIST_BINS: usize = 1200;
+
+/// Detect the static intervals of a recording (two streaming passes).
+pub fn detect(source: &RecordingSource<'_>, options: &SegmentOptions) -> Result<Segmentation> {
+    options.validate()?;
+    // Pass 1: the spread distribution and the initial rest.
+    let mut hist = vec![0usize; HIST_BINS];
+    let mut zero = 0usize;
+    let mut count = 0usize;
+    let mut initial: Vec<f64> = Vec::new();
+    let mut first_t: Option<f64> = None;
+    let mut max_norm = 0.0f64;
+    let info = windows(source, options.window_s, |w| {
+        count += 1;
+        let s = w.spread();
+        let t0 = *first_t.get_or_insert(w.t0);
+        if w.t1 - t0 <= options.initial_rest_s && w.n >= 2 {
+            initial.push(s);
+        }
+        max_norm = max_norm.max(Vector3::from(w.mean).norm());
+        if s > 0.0 {
+            let b = ((s.log10() - HIST_MIN) * HIST_BINS_PER_DECADE)
+                .floor()
+                .clamp(0.0, (HIST_BINS - 1) as f64) as usize;
+            hist[b] += 1;
+        } else {
+            zero += 1;
+        }
+    })?;
+    // The floor never falls below rounding of the readings themselves.
+    let tiny = 1e-12 * max_norm.max(1e-300);
+    let quantile = || -> f64 {
+        let target = (options.floor_quantile * count as f64).ceil() as usize;
+        if zero >= target.max(1) {
+            return tiny;
+        }
+        let mut acc = zero;
+        for (b, &c) in hist.iter().enumerate() {
+            acc += c;
+            if acc >= target {
+                return 10f64.powf(HIST_MIN + (b as f64 + 1.0) / HIST_BINS_PER_DECADE);
+            }
+        }
+        tiny
+    };
+    let (floor, source_name) = {
+        let mut s = initial.clone();
+        s.sort_by(|a, b| a.total_cmp(b));
+        let uniform = s.len() >= 3 && s[s.len() - 1] <= 3.0 * s[0].max(tiny);
+        if uniform {
+            (s[s.len() / 2].max(tiny), "initial rest")
+        } else {
+            (quantile().max(tiny), "quantile")
+        }
+    };
+    let threshold = options.threshold * floor;
+    let trim_windows = (options.trim_s / options.window_s).ceil() as usize;
+
+    // Pass 2: runs of static windows.
+    let mut segments: Vec<Segment> = Vec::new();
+    let mut trace: Vec<(f64, f64)> = Vec::new();
+    let mut stride = 1usize;
+    let mut window_index = 0usize;
+    struct Run {
+        head: usize,
+        body: Acc,
+        tail: std::collections::VecDeque<Acc>,
+        last_mean: [f64; 3],
+        max_window_spread: f64,
+    }
+    let mut run: Option<Run> = None;
+    let close = |r: Run, segments: &mut Vec<Segment>| {
+        let body = r.body;
+        let index = segments.len() + 1;
+        let duration = if body.n > 0 { body.t1 - body.t0 } else { 0.0 };
+        let total = body.spread();
+        let status = if body.n < 2 || duration < options.min_dwell_s {
+            SegmentStatus::Rejected(format!(
+                "too short: {duration:.2} s after trimming, the minimum dwell is {} s",
+                options.min_dwell_s
+            ))
+        } else if total > options.drift_factor * threshold {
+            SegmentStatus::Rejected(format!(
+                "drifting: spread {total:.3e} over the interval, more than {} × the threshold (still settling?)",
+                options.drift_factor
+            ))
+        } else {
+            SegmentStatus::Kept
+        };
+        let _ = r.max_window_spread;
+        let _ = r.head;
+        segments.push(Segment {
+            index,
+            start_s: body.t0,
+            end_s: body.t1,
+            samples: body.n,
+            mean: body.mean,
+            spread: body.std(),
+            status,
+            position: None,
+        });
+    };
+    windows(source, options.window_s, |w| {
+        window_index += 1;
+        if window_index.is_multiple_of(stride) {
+            trace.push((0.5 * (w.t0 + w.t1), Vector3::from(w.mean).norm()));
+            if trace.len() >= 8000 {
+                trace = trace.iter().step_by(2).copied().collect();
+                stride *= 2;
+            }
+        }
+        let is_static = w.n >= 2 && w.spread() <= threshold;
+        let jumped = run.as_ref().is_some_and(|r| {
+            let d = Vector3::from(w.mean) - Vector3::from(r.last_mean);
+            d.norm() > threshold
+        });
+        if (!is_static || jumped)
+            && let Some(r) = run.take()
+        {
+            close(r, &mut segments);
+        }
+        if is_static {
+            let r = run.get_or_insert(Run {
+                head: 0,
+                body: Acc::default(),
+                tail: std::collections::VecDeque::new(),
+                last_mean: w.mean,
+                max_window_spread: 0.0,
+            });
+            r.last_mean = w.mean;
+            r.max_window_spread = r.max_window_spread.max(w.spread());
+            if r.head < trim_windows {
+                r.head += 1;
+                return;
+            }
+            r.tail.push_back(*w);
+            if r.tail.len() > trim_windows {
+                let oldest = r.tail.pop_front().expect("nonempty");
+                r.body.merge(&oldest);
+            }
+        }
+    })?;
+    if let Some(r) = run.take() {
+        close(r, &mut segments);
+    }
+    Ok(Segmentation {
+        segments,
+        noise_floor: floor,
+        floor_source: source_name.into(),
+        threshold,
+        windows: count,
+        samples: info.samples,
+        duration_s: info.end_s - info.start_s,
+        norm_trace: trace,
+    })
+}
+
+/// How the readings' units relate to the method's range (MATH.md assumes |norm/g' − 1| small).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum RawUnits {
+    /// Readings already in the unit of g' and near nominal.
+    Physical,
+    /// Subtract a nominal offset per axis; g' is then `scale` input units.
+    Nominal {
+        /// Offset per axis (input unit).
+        offset: [f64; 3],
+        /// Input units per g' (common to the three axes).
+        scale: f64,
+    },
+    /// A coarse fit from the segment means: per-axis offset and a common scale.
+    Auto,
+}
+
+/// The plan to match segments to.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlanChoice {
+    /// A plan run on a stand: every position must be found.
+    Plan(Plan),
+    /// No angle information: the kept segments are the positions and their own directions
+    /// are the plan (MATH.md 3.5), refined at every iteration.
+    Auto,
+}
+
+/// The outcome of matching.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Matched {
+    /// Observations in the method's units (after the offset; g' in input units).
+    pub observations: Observations,
+    /// The offset subtracted (input unit); add it back to report biases in the input's units.
+    pub offset: [f64; 3],
+    /// g' in input units.
+    pub g: f64,
+    /// For each plan position, the segments averaged into it (1-based candidate numbers).
+    pub coverage: Vec<Vec<usize>>,
+    /// The segmentation, with positions filled in.
+    pub segmentation: Segmentation,
+    /// Notes for the report (units, averaged segments, unmatched segments).
+    pub notes: Vec<String>,
+}
+
+/// Largest angle (rad) between a segment's direction and its plan position.
+pub const MATCH_ANGLE: f64 = 0.35;
+
+fn coarse_units(means: &[Vector3<f64>]) -> ([f64; 3], f64) {
+    let mut offset = [0.0; 3];
+    let mut scale = [0.0; 3];
+    for k in 0..3 {
+        let max = means.iter().map(|m| m[k]).fold(f64::NEG_INFINITY, f64::max);
+        let min = means.iter().map(|m| m[k]).fold(f64::INFINITY, f64::min);
+        offset[k] = 0.5 * (max + min);
+        scale[k] = 0.5 * (max - min);
+    }
+    // With enough segments, a diagonal ellipsoid fit refines both:
+    // Σ w_k m_k² + Σ v_k m_k + c = 1, offset_k = −v_k/(2 w_k), radius from the constant.
+    if means.len() >= 9 {
+        let mut ata = nalgebra::SMatrix::<f64, 7, 7>::zeros();
+        let mut atb = nalgebra::SVector::<f64, 7>::zeros();
+        for m in means {
+            let row = nalgebra::SVector::<f64, 7>::from_column_slice(&[
+                m.x * m.x,
+                m.y * m.y,
+                m.z * m.z,
+                m.x,
+                m.y,
+                m.z,
+                1.0,
+            ]);
+            ata += row * row.transpose();
+            atb += row;
+        }
+        if let Some(u) = ata.cholesky().map(|c| c.solve(&atb)) {
+            let w = [u[0], u[1], u[2]];
+            if w.iter().all(|&x| x > 0.0) {
+                let o = [
+                    -u[3] / (2.0 * w[0]),
+                    -u[4] / (2.0 * w[1]),
+                    -u[5] / (2.0 * w[2]),
+                ];
+                let r2 = 1.0 - u[6] + (0..3).map(|k| w[k] * o[k] * o[k]).sum::<f64>();
+                if r2 > 0.0 {
+                    let s: Vec<f64> = (0..3).map(|k| (r2 / w[k]).sqrt()).collect();
+                    if s.iter().all(|v| v.is_finite()) {
+                        return (o, (s[0] + s[1] + s[2]) / 3.0);
+                    }
+                }
+            }
+        }
+    }
+    (offset, (scale[0] + scale[1] + scale[2]) / 3.0)
+}
+
+/// Match the kept segments to a plan and build the observations.
+pub fn match_segments(
+    mut seg: Segmentation,
+    plan: &PlanChoice,
+    units: RawUnits,
+    g: f64,
+) -> Result<Matched> {
+    let kept: Vec<usize> = seg
+        .segments
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.status == SegmentStatus::Kept)
+        .map(|(i, _)| i)
+        .collect();
+    let needed = match plan {
+        PlanChoice::Plan(p) => p.len(),
+        PlanChoice::Auto => 9,
+    };
+    if kept.is_empty() {
+        return Err(Error::Empty {
+            what: "the static intervals of the recording".into(),
+            hint: format!(
+                "no rest at all was found: {}; the block must dwell still in each position for at least the minimum dwell (lower the threshold options only if the noise floor is wrong)",
+                seg.summary()
+            ),
+        });
+    }
+    if kept.len() < needed {
+        return Err(Error::CountMismatch {
+            what: "static segments found in the recording".into(),
+            expected: needed,
+            found: kept.len(),
+            hint: format!(
+                "too few static segments for the plan; the detector saw: {}",
+                seg.summary()
+            ),
+        });
+    }
+    let means: Vec<Vector3<f64>> = kept
+        .iter()
+        .map(|&i| Vector3::from(seg.segments[i].mean))
+        .collect();
+    let mut notes = Vec::new();
+    let (offset, gp) = match units {
+        RawUnits::Physical => ([0.0; 3], g),
+        RawUnits::Nominal { offset, scale } => {
+            if !(scale.is_finite() && scale > 0.0) || offset.iter().any(|v| !v.is_finite()) {
+                return Err(Error::InvalidOption {
+                    option: "raw scale".into(),
+                    reason: format!(
+                        "the nominal scale must be positive and the offset finite, got {scale} and {offset:?}"
+                    ),
+                });
+            }
+            notes.push(format!(
+                "raw units: nominal offset {offset:?}, {scale} input units per g'"
+            ));
+            (offset, scale)
+        }
+        RawUnits::Auto => {
+            let (o, s) = coarse_units(&means);
+            notes.push(format!(
+                "raw units: coarse fit offset [{:.6e}, {:.6e}, {:.6e}], {:.6e} input units per g'",
+                o[0], o[1], o[2], s
+            ));
+            (o, s)
+        }
+    };
+    let off = Vector3::from(offset);
+    let norm_dirs: Vec<Vector3<f64>> = means.iter().map(|m| (m - off).normalize()).collect();
+    match plan {
+        PlanChoice::Auto => {
+            let readings: Vec<[f64; 3]> = means
+                .iter()
+                .map(|m| {
+                    let v = m - off;
+                    [v.x, v.y, v.z]
+                })
+                .collect();
+            let dirs: Vec<[f64; 3]> = norm_dirs.iter().map(|n| [n.x, n.y, n.z]).collect();
+            let auto_plan = Plan::from_directions("auto", &dirs)?;
+            let ident = auto_plan.identifiable();
+            let missing: Vec<String> = crate::param::Param::ALL
+                .iter()
+                .filter(|p| !ident[p.index()])
+                .map(|p| p.name().to_string())
+                .collect();
+            if !missing.is_empty() {
+                return Err(Error::NotIdentifiable {
+                    parameters: missing,
+                    reason: format!(
+                        "the {} static poses of the recording do not determine them (poses all near one plane, or only near the six faces); add poses with two or three axes tilted",
+                        kept.len()
+                    ),
+                });
+            }
+            for (s, &i) in kept.iter().enumerate() {
+                seg.segments[i].position = Some(s + 1);
+            }
+            let observations = Observations::from_means(&auto_plan, &readings, gp)?;
+            Ok(Matched {
+                observations,
+                offset,
+                g: gp,
+                coverage: kept.iter().map(|&i| vec![i + 1]).collect(),
+                segmentation: seg,
+                notes,
+            })
+        }
+        PlanChoice::Plan(p) => {
+            let mut assigned: Vec<Vec<usize>> = vec![Vec::new(); p.len()];
+            let mut last_position: Option<usize> = None;
+            for (k, &i) in kept.iter().enumerate() {
+                let u = norm_dirs[k];
+                let mut angles: Vec<(f64, usize)> = p
+                    .directions()
+                    .iter()
+                    .enumerate()
+                    .map(|(s, n)| (u.dot(n).clamp(-1.0, 1.0).acos(), s))
+                    .collect();
+                angles.sort_by(|a, b| a.0.total_cmp(&b.0));
+                let (best, s) = angles[0];
+                let second = angles.get(1).map(|a| a.0).unwrap_or(std::f64::consts::PI);
+                if best > MATCH_ANGLE {
+                    seg.segments[i].status = SegmentStatus::Rejected(format!(
+                        "matches no plan position: nearest is position {} at {:.1}°",
+                        s + 1,
+                        best.to_degrees()
+                    ));
+                    notes.push(format!(
+                        "segment {} matches no plan position (nearest {} at {:.1}°)",
+                        i + 1,
+                        s + 1,
+                        best.to_degrees()
+                    ));
+                    continue;
+                }
+                if second - best < 0.5 * best.max(0.05) {
+                    return Err(Error::BadPosition {
+                        position: s + 1,
+                        message: format!(
+                            "segment {} ({:.1}–{:.1} s) is ambiguous: {:.1}° from position {} and {:.1}° from position {}; check the plan or the recording",
+                            i + 1,
+                            seg.segments[i].start_s,
+                            seg.segments[i].end_s,
+                            best.to_degrees(),
+                            s + 1,
+                            second.to_degrees(),
+                            angles[1].1 + 1
+                        ),
+                    });
+                }
+                if !assigned[s].is_empty() && last_position != Some(s) {
+                    let first = assigned[s][0];
+                    return Err(Error::BadPosition {
+                        position: s + 1,
+                        message: format!(
+                            "position {} was recorded twice: segments {first} ({:.1} s) and {} ({:.1} s); remove one dwell or use a plan that repeats the position",
+                            s + 1,
+                            seg.segments[first - 1].start_s,
+                            i + 1,
+                            seg.segments[i].start_s
+                        ),
+                    });
+                }
+                if !assigned[s].is_empty() {
+                    notes.push(format!("position {}: segments {:?} and {} averaged (one dwell split by the detector)", s + 1, assigned[s], i + 1));
+                }
+                assigned[s].push(i + 1);
+                seg.segments[i].position = Some(s + 1);
+                last_position = Some(s);
+            }
+            let missing: Vec<String> = assigned
+                .iter()
+                .enumerate()
+                .filter(|(_, a)| a.is_empty())
+                .map(|(s, _)| (s + 1).to_string())
+                .collect();
+            if !missing.is_empty() {
+                return Err(Error::BadPosition {
+                    position: missing[0].parse().unwrap_or(0),
+                    message: format!(
+                        "position(s) {} of plan `{}` not found in the recording; the detector saw: {}",
+                        missing.join(", "),
+                        p.name(),
+                        seg.summary()
+                    ),
+                });
+            }
+            // Average the segments of each position, weighted by their sample counts.
+            let readings: Vec<[f64; 3]> = assigned
+                .iter()
+                .map(|segs| {
+                    let mut sum = Vector3::zeros();
+                    let mut n = 0.0;
+                    for &i in segs {
+                        let sg = &seg.segments[i - 1];
+                        sum += Vector3::from(sg.mean) * sg.samples as f64;
+                        n += sg.samples as f64;
+                    }
+                    let v = sum / n - off;
+                    [v.x, v.y, v.z]
+                })
+                .collect();
+            let observations = Observations::from_means(p, &readings, gp)?;
+            Ok(Matched {
+                observations,
+                offset,
+                g: gp,
+                coverage: assigned,
+                segmentation: seg,
+                notes,
+            })
+        }
+    }
+}
+
+/// A calibration from a continuous recording, with every decision of the chain.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordingCalibration {
+    /// The calibration, biases in the input's units (the offset added back).
+    pub calibration: crate::model::Calibration,
+    /// The matching (segments, coverage, units, notes).
+    pub matched: Matched,
+}
+
+/// The whole chain on a recording: detect, match, bring the units into range, calibrate (with
+/// direction refinement for the `auto` plan), and report the biases in the input's units.
+pub fn calibrate_recording(
+    source: &RecordingSource<'_>,
+    plan: &PlanChoice,
+    units: RawUnits,
+    g: f64,
+    options: &SegmentOptions,
+    request: &crate::pipeline::CalibrateRequest,
+) -> Result<RecordingCalibration> {
+    let seg = detect(source, options)?;
+    // Physical units unless the data say otherwise (or the caller chose).
+    let units = match units {
+        RawUnits::Physical => {
+            let mut norms: Vec<f64> = seg
+                .kept()
+                .map(|s| Vector3::from(s.mean).norm() / g)
+                .collect();
+            norms.sort_by(|a, b| a.total_cmp(b));
+            match norms.get(norms.len() / 2) {
+                Some(&m) if (m - 1.0).abs() > crate::observe::UNIT_MISMATCH_LIMIT => RawUnits::Auto,
+                _ => RawUnits::Physical,
+            }
+        }
+        other => other,
+    };
+    let matched = match_segments(seg, plan, units, g)?;
+    let mut request = request.clone();
+    if matches!(plan, PlanChoice::Auto) {
+        request.options.refine_directions = true;
+        if request.options.estimator == crate::estimate::Estimator::Closed {
+            request.options.estimator = crate::estimate::Estimator::LeastSquares;
+        }
+    }
+    let mut cal = crate::pipeline::run(&matched.observations, &request)?;
+    let off = matched.offset;
+    let add = |b: &mut [f64; 3]| {
+        for k in 0..3 {
+            b[k] += off[k];
+        }
+    };
+    add(&mut cal.model.bias);
+    add(&mut cal.parameters.bias);
+    for r in cal.iterations.iter_mut() {
+        add(&mut r.model.bias);
+        add(&mut r.parameters.bias);
+    }
+    Ok(RecordingCalibration {
+        calibration: cal,
+        matched,
+    })
+}

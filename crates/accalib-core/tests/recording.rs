@@ -1,0 +1,472 @@
+//! Continuous recordings (issue 6): segments found and matched, the calibration as accurate as
+//! from hand-cut means, ADC counts, the `auto` plan, and every rejection with its message.
+
+mod common;
+
+use accalib_core::recording::{BinaryType, RecordingSource};
+use accalib_core::segment::{
+    PlanChoice, RawUnits, SegmentOptions, SegmentStatus, calibrate_recording, detect,
+    match_segments,
+};
+use accalib_core::simulate::{Adc, Rng, SessionOptions, SimulatedSession, simulate_session};
+use accalib_core::{
+    CalibrateRequest, Error, Noise, Observations, Plan, PriorBudget, Simulation, run,
+};
+use common::errors;
+
+fn sim(plan: Plan, seed: u64) -> Simulation {
+    Simulation {
+        noise: Noise::Gaussian { sigma: 2e-4 },
+        ..Simulation::rough_stand(plan, seed)
+    }
+}
+
+fn memory(s: &SimulatedSession) -> RecordingSource<'_> {
+    RecordingSource::Memory {
+        readings: &s.readings,
+        times: Some(&s.times),
+        rate_hz: None,
+    }
+}
+
+fn request() -> CalibrateRequest {
+    // Per position mean of ~400 samples of σ = 2e-4 g: |noise| well below 3e-5 g.
+    CalibrateRequest {
+        budget: Some(PriorBudget {
+            noise: 3e-5,
+            ..PriorBudget::default()
+        }),
+        ..CalibrateRequest::default()
+    }
+}
+
+/// Segments matched to the right positions; calibration errors against hand-cut means.
+fn check_session(plan: Plan, seeds: std::ops::Range<u64>) -> (usize, usize, f64) {
+    let mut correct = 0;
+    let mut total = 0;
+    let mut worst_excess: f64 = 0.0;
+    for seed in seeds {
+        total += 1;
+        let s = simulate_session(&sim(plan.clone(), seed), &SessionOptions::default()).unwrap();
+        let Ok(rc) = calibrate_recording(
+            &memory(&s),
+            &PlanChoice::Plan(plan.clone()),
+            RawUnits::Physical,
+            s.g_assumed,
+            &SegmentOptions::default(),
+            &request(),
+        ) else {
+            continue;
+        };
+        // Every kept segment lies inside the dwell of the position it was matched to.
+        let ok = rc.matched.segmentation.kept().all(|seg| {
+            let p = seg.position.unwrap();
+            let (_, a, b) = s.dwells[p - 1];
+            seg.start_s >= a && seg.end_s <= b
+        }) && rc.matched.coverage.iter().all(|c| !c.is_empty());
+        if !ok {
+            continue;
+        }
+        correct += 1;
+        let hand = Observations::from_means(&plan, &s.hand_cut, s.g_assumed).unwrap();
+        let reference = run(&hand, &request()).unwrap();
+        let e_rec = errors(&rc.calibration.parameters, &s.truth);
+        let e_hand = errors(&reference.parameters, &s.truth);
+        for k in 0..3 {
+            worst_excess = worst_excess.max(e_rec[k] - e_hand[k]);
+        }
+    }
+    (correct, total, worst_excess)
+}
+
+#[test]
+fn optimal18_sessions_are_segmented_and_matched() {
+    let (correct, total, excess) = check_session(Plan::optimal18(), 0..100);
+    eprintln!(
+        "optimal18: {correct}/{total} sessions matched; worst excess error over hand-cut {excess:.2e}"
+    );
+    assert!(correct as f64 >= 0.99 * total as f64);
+    assert!(
+        excess < 2e-5,
+        "recording calibration worse than hand-cut by {excess:e}"
+    );
+}
+
+#[test]
+fn six_position_sessions_are_segmented_and_matched() {
+    let (correct, total, excess) = check_session(Plan::six(), 100..200);
+    eprintln!(
+        "six: {correct}/{total} sessions matched; worst excess error over hand-cut {excess:.2e}"
+    );
+    assert!(correct as f64 >= 0.99 * total as f64);
+    assert!(excess < 2e-5, "{excess:e}");
+}
+
+#[test]
+fn adc_counts_calibrate_as_well_as_physical_units() {
+    for seed in 0..10 {
+        let s = sim(Plan::optimal18(), 300 + seed);
+        let phys = simulate_session(&s, &SessionOptions::default()).unwrap();
+        let adc = Adc {
+            offset: [20_000.0, -15_000.0, 31_000.0],
+            counts_per_g: 4096.0,
+            quantize: false,
+        };
+        let counts = simulate_session(
+            &s,
+            &SessionOptions {
+                adc: Some(adc),
+                ..SessionOptions::default()
+            },
+        )
+        .unwrap();
+        let rp = calibrate_recording(
+            &memory(&phys),
+            &PlanChoice::Plan(Plan::optimal18()),
+            RawUnits::Physical,
+            phys.g_assumed,
+            &SegmentOptions::default(),
+            &request(),
+        )
+        .unwrap();
+        let rc = calibrate_recording(
+            &memory(&counts),
+            &PlanChoice::Plan(Plan::optimal18()),
+            RawUnits::Auto,
+            phys.g_assumed,
+            &SegmentOptions::default(),
+            &request(),
+        )
+        .unwrap();
+        let cp = &rp.calibration.parameters;
+        let cc = &rc.calibration.parameters;
+        // Biases in counts: truth = offset + 4096 · bias/g; scale errors relative to the coarse
+        // common scale; skew angles are unit-free.
+        let scale = rc.matched.g;
+        for i in 0..3 {
+            let bias_truth_counts = adc.offset[i] + 4096.0 * phys.truth.bias[i] / s.g;
+            let e_counts = (cc.bias[i] - bias_truth_counts).abs() / scale;
+            let e_phys = (cp.bias[i] - phys.truth.bias[i]).abs() / phys.g_assumed;
+            assert!(
+                e_counts < e_phys + 2e-5,
+                "seed {seed} bias {i}: counts {e_counts:e} vs physical {e_phys:e}"
+            );
+            let e_skew_c = (cc.skew_rad[i].unwrap() - phys.truth.skew_rad[i]).abs();
+            let e_skew_p = (cp.skew_rad[i].unwrap() - phys.truth.skew_rad[i]).abs();
+            assert!(
+                e_skew_c < e_skew_p + 2e-5,
+                "seed {seed} skew {i}: {e_skew_c:e} vs {e_skew_p:e}"
+            );
+            // Scale factor in counts per g: 4096 (1 + k). In counts the norm itself defines the
+            // unit, so no g' error enters (the physical run carries ε_g relative to g').
+            let sf_c = scale * (1.0 + cc.scale_error[i]);
+            let sf_truth = 4096.0 * (1.0 + phys.truth.scale_error[i]);
+            let e_sf = (sf_c / sf_truth - 1.0).abs();
+            let e_k = (cp.scale_error[i] - phys.truth.scale_error_relative_to_assumed_g()[i]).abs();
+            assert!(
+                e_sf < e_k + 2e-5,
+                "seed {seed} scale {i}: {e_sf:e} vs {e_k:e}"
+            );
+        }
+    }
+}
+
+#[test]
+fn auto_plan_recovers_a_hand_held_session() {
+    for seed in 0..8u64 {
+        let mut rng = Rng::new(500 + seed);
+        let n = 20 + (seed as usize * 3) % 21;
+        let poses: Vec<[f64; 3]> = (0..n)
+            .map(|_| {
+                let v =
+                    nalgebra::Vector3::new(rng.normal(), rng.normal(), rng.normal()).normalize();
+                [v.x, v.y, v.z]
+            })
+            .collect();
+        let s = simulate_session(
+            &Simulation {
+                stand_error: 0.0,
+                ..sim(Plan::optimal18(), 600 + seed)
+            },
+            &SessionOptions {
+                poses: Some(poses),
+                ..SessionOptions::default()
+            },
+        )
+        .unwrap();
+        let rc = calibrate_recording(
+            &memory(&s),
+            &PlanChoice::Auto,
+            RawUnits::Physical,
+            s.g_assumed,
+            &SegmentOptions::default(),
+            &request(),
+        )
+        .unwrap();
+        assert_eq!(
+            rc.matched.coverage.len(),
+            n,
+            "seed {seed}: {}",
+            rc.matched.segmentation.summary()
+        );
+        let cal = &rc.calibration;
+        let g = cal.guaranteed.as_ref().unwrap();
+        for i in 0..3 {
+            let eb = (cal.parameters.bias[i] - s.truth.bias[i]).abs();
+            let ek = (cal.parameters.scale_error[i] - s.truth.scale_error[i]).abs();
+            let ep = (cal.parameters.skew_rad[i].unwrap() - s.truth.skew_rad[i]).abs();
+            assert!(
+                eb <= g.bias[i].unwrap()
+                    && ek <= g.scale_error[i].unwrap()
+                    && ep <= g.skew_rad[i].unwrap(),
+                "seed {seed}: errors outside the guaranteed intervals"
+            );
+            assert!(
+                eb / s.g_assumed < 2e-4 && ek < 3e-4 && ep < 3e-4,
+                "seed {seed}: errors {eb:e} {ek:e} {ep:e}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_recording_with_no_rest_at_all() {
+    // Continuous slow tumbling: never still.
+    let times: Vec<f64> = (0..6000).map(|i| i as f64 * 0.01).collect();
+    let readings: Vec<[f64; 3]> = times
+        .iter()
+        .map(|t| {
+            [
+                9.81 * (0.7 * t).cos(),
+                9.81 * (0.7 * t).sin() * (0.3 * t).cos(),
+                9.81 * (0.7 * t).sin() * (0.3 * t).sin(),
+            ]
+        })
+        .collect();
+    let src = RecordingSource::Memory {
+        readings: &readings,
+        times: Some(&times),
+        rate_hz: None,
+    };
+    let seg = detect(&src, &SegmentOptions::default()).unwrap();
+    let e = match_segments(
+        seg,
+        &PlanChoice::Plan(Plan::six()),
+        RawUnits::Physical,
+        9.81,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("no rest at all"), "{e}");
+}
+
+#[test]
+fn too_few_static_segments_say_what_was_seen() {
+    let mut s = simulate_session(&sim(Plan::six(), 1), &SessionOptions::default()).unwrap();
+    let cut = s.dwells[3].1;
+    let keep = s.times.iter().take_while(|t| **t < cut).count();
+    s.times.truncate(keep);
+    s.readings.truncate(keep);
+    let seg = detect(&memory(&s), &SegmentOptions::default()).unwrap();
+    let e = match_segments(
+        seg,
+        &PlanChoice::Plan(Plan::six()),
+        RawUnits::Physical,
+        s.g_assumed,
+    )
+    .unwrap_err();
+    let msg = e.to_string();
+    assert!(msg.contains("expected 6, found 3"), "{msg}");
+    assert!(
+        msg.contains("too few static segments") && msg.contains("noise floor"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn a_missing_or_doubled_position_is_named() {
+    // Position 4 skipped: the session goes 1, 2, 3, 5, 6 (directions of a six-plan).
+    let plan = Plan::six();
+    let mut poses: Vec<[f64; 3]> = plan.directions().iter().map(|n| [n.x, n.y, n.z]).collect();
+    poses.remove(3);
+    let s = simulate_session(
+        &Simulation {
+            stand_error: 0.0,
+            ..sim(plan.clone(), 2)
+        },
+        &SessionOptions {
+            poses: Some(poses.clone()),
+            ..SessionOptions::default()
+        },
+    )
+    .unwrap();
+    let seg = detect(&memory(&s), &SegmentOptions::default()).unwrap();
+    let e = match_segments(
+        seg,
+        &PlanChoice::Plan(plan.clone()),
+        RawUnits::Physical,
+        s.g_assumed,
+    );
+    let msg = e.unwrap_err().to_string();
+    // Five segments for a six-position plan is "too few"; name the plan's count.
+    assert!(msg.contains("expected 6, found 5"), "{msg}");
+    // Seven dwells with position 2 again at the end: recorded twice.
+    poses.insert(3, [0.0, -1.0, 0.0]);
+    poses.push([-1.0, 0.0, 0.0]);
+    let s = simulate_session(
+        &Simulation {
+            stand_error: 0.0,
+            ..sim(plan.clone(), 3)
+        },
+        &SessionOptions {
+            poses: Some(poses),
+            ..SessionOptions::default()
+        },
+    )
+    .unwrap();
+    let seg = detect(&memory(&s), &SegmentOptions::default()).unwrap();
+    let e = match_segments(
+        seg,
+        &PlanChoice::Plan(plan.clone()),
+        RawUnits::Physical,
+        s.g_assumed,
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string().contains("position 2 was recorded twice"),
+        "{e}"
+    );
+    // Six dwells but one of them a repeat: position 4 missing.
+    let poses: Vec<[f64; 3]> = vec![
+        [1.0, 0.0, 0.0],
+        [-1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [0.0, 0.0, -1.0],
+    ];
+    let s = simulate_session(
+        &Simulation {
+            stand_error: 0.0,
+            ..sim(plan.clone(), 4)
+        },
+        &SessionOptions {
+            poses: Some(poses),
+            ..SessionOptions::default()
+        },
+    )
+    .unwrap();
+    let seg = detect(&memory(&s), &SegmentOptions::default()).unwrap();
+    let e = match_segments(
+        seg,
+        &PlanChoice::Plan(plan),
+        RawUnits::Physical,
+        s.g_assumed,
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string().contains("position 1 was recorded twice")
+            || e.to_string().contains("position(s) 4"),
+        "{e}"
+    );
+}
+
+fn temp(name: &str, content: &[u8]) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("accalib-rec-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, content).unwrap();
+    p
+}
+
+fn csv_source(path: std::path::PathBuf) -> RecordingSource<'static> {
+    RecordingSource::Csv {
+        path,
+        time_column: None,
+        accel_columns: None,
+        rate_hz: None,
+    }
+}
+
+#[test]
+fn csv_time_column_problems() {
+    let p = temp(
+        "backwards.csv",
+        b"time,ax,ay,az,gx\n0.0,0,0,9.8,1\n0.01,0,0,9.8,1\n0.005,0,0,9.8,1\n",
+    );
+    let e = detect(&csv_source(p), &SegmentOptions::default()).unwrap_err();
+    assert!(
+        e.to_string().contains("time goes backwards") && e.to_string().contains(":4:"),
+        "{e}"
+    );
+    let p = temp(
+        "dup.csv",
+        b"t,a1,a2,a3\n0.0,0,0,9.8\n0.01,0,0,9.8\n0.01,0,0,9.8\n",
+    );
+    let e = detect(&csv_source(p), &SegmentOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("duplicated time 0.01"), "{e}");
+    let p = temp(
+        "trunc.csv",
+        b"t,a1,a2,a3\n0.0,0,0,9.8\n0.01,0,0,9.8\n0.02,0,0",
+    );
+    let e = detect(&csv_source(p), &SegmentOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("truncated mid-row"), "{e}");
+    let p = temp("nocols.csv", b"t,x,y,z\n0.0,0,0,9.8\n");
+    let e = detect(&csv_source(p), &SegmentOptions::default()).unwrap_err();
+    assert!(
+        e.to_string().contains("no accelerometer columns found"),
+        "{e}"
+    );
+    let p = temp("notime.csv", b"a1,a2,a3\n0,0,9.8\n");
+    let e = detect(&csv_source(p), &SegmentOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("no time column"), "{e}");
+}
+
+#[test]
+fn binary_recordings_stream_and_reject_truncation() {
+    let s = simulate_session(&sim(Plan::six(), 9), &SessionOptions::default()).unwrap();
+    let mut bytes = Vec::new();
+    for r in &s.readings {
+        for v in r {
+            bytes.extend_from_slice(&(*v as f32).to_le_bytes());
+        }
+    }
+    let p = temp("s.f32", &bytes);
+    let src = RecordingSource::Binary {
+        path: p,
+        dtype: BinaryType::F32,
+        channels: 3,
+        first_accel: 0,
+        rate_hz: 100.0,
+    };
+    let seg = detect(&src, &SegmentOptions::default()).unwrap();
+    assert_eq!(seg.kept().count(), 6, "{}", seg.summary());
+    assert!(
+        seg.segments
+            .iter()
+            .all(|x| x.status == SegmentStatus::Kept
+                || matches!(x.status, SegmentStatus::Rejected(_)))
+    );
+    bytes.truncate(bytes.len() - 5);
+    let p = temp("t.f32", &bytes);
+    let src = RecordingSource::Binary {
+        path: p,
+        dtype: BinaryType::F32,
+        channels: 3,
+        first_accel: 0,
+        rate_hz: 100.0,
+    };
+    let e = detect(&src, &SegmentOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("truncated mid-frame"), "{e}");
+    let e = detect(
+        &RecordingSource::Binary {
+            path: "x".into(),
+            dtype: BinaryType::F64,
+            channels: 2,
+            first_accel: 0,
+            rate_hz: 100.0,
+        },
+        &SegmentOptions::default(),
+    )
+    .unwrap_err();
+    assert!(matches!(e, Error::InvalidOption { .. }), "{e}");
+}
