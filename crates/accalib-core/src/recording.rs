@@ -136,17 +136,18 @@ impl TimeCheck {
     }
 }
 
-/// Call `f(time_s, reading)` for every sample, in order. Returns what was seen.
+/// Call `f(time_s, reading)` for every sample, in order, until it returns `Ok(false)`. Returns
+/// what was seen (up to the stop).
 pub fn for_each_sample(
     source: &RecordingSource<'_>,
-    mut f: impl FnMut(f64, [f64; 3]) -> Result<()>,
+    mut f: impl FnMut(f64, [f64; 3]) -> Result<bool>,
 ) -> Result<RecordingInfo> {
     let mut info = RecordingInfo {
         samples: 0,
         start_s: f64::NAN,
         end_s: f64::NAN,
     };
-    let mut push = |t: f64, a: [f64; 3], info: &mut RecordingInfo| -> Result<()> {
+    let mut push = |t: f64, a: [f64; 3], info: &mut RecordingInfo| -> Result<bool> {
         if info.samples == 0 {
             info.start_s = t;
         }
@@ -201,7 +202,9 @@ pub fn for_each_sample(
                     });
                 }
                 tc.check(t, label, Some(i + 1))?;
-                push(t, *a, &mut info)?;
+                if !push(t, *a, &mut info)? {
+                    break;
+                }
             }
         }
         RecordingSource::Binary {
@@ -246,7 +249,7 @@ pub fn for_each_sample(
             let mut reader = BufReader::with_capacity(1 << 20, file);
             let mut buf = vec![0u8; frame * 8192];
             let mut index = 0usize;
-            loop {
+            'frames: loop {
                 let mut filled = 0;
                 while filled < buf.len() {
                     let n = reader.read(&mut buf[filled..]).map_err(|e| Error::Io {
@@ -285,7 +288,9 @@ pub fn for_each_sample(
                                 .unwrap_or(f64::NAN),
                         });
                     }
-                    push(index as f64 * dt, a, &mut info)?;
+                    if !push(index as f64 * dt, a, &mut info)? {
+                        break 'frames;
+                    }
                     index += 1;
                 }
                 if filled < buf.len() {
@@ -444,7 +449,9 @@ pub fn for_each_sample(
                     }
                     None => index as f64 * dt,
                 };
-                push(t, a, &mut info)?;
+                if !push(t, a, &mut info)? {
+                    break;
+                }
                 index += 1;
             }
         }

@@ -236,25 +236,38 @@ impl Acc {
     }
 }
 
-/// Windows by time, handed to a callback as they close.
+/// Windows by time, handed to a callback as they close; the callback returns false to stop.
 fn windows(
     source: &RecordingSource<'_>,
     window_s: f64,
-    mut f: impl FnMut(&Acc),
+    mut f: impl FnMut(&Acc) -> bool,
 ) -> Result<crate::recording::RecordingInfo> {
     let mut cur = Acc::default();
+    let mut stopped = false;
     let info = for_each_sample(source, |t, a| {
         if cur.n > 0 && t - cur.t0 >= window_s {
-            f(&cur);
+            if !f(&cur) {
+                stopped = true;
+                return Ok(false);
+            }
             cur = Acc::default();
         }
         cur.push(t, a);
-        Ok(())
+        Ok(true)
     })?;
-    if cur.n > 0 {
+    if cur.n > 0 && !stopped {
         f(&cur);
     }
     Ok(info)
+}
+
+/// The noise floor from the initial rest's window spreads, when they are quiet and uniform
+/// (at least 3 windows, largest at most 3 × smallest).
+fn initial_rest_floor(spreads: &[f64], mean: [f64; 3]) -> Option<f64> {
+    let tiny = 1e-12 * Vector3::from(mean).norm().max(1e-300);
+    let mut s = spreads.to_vec();
+    s.sort_by(|a, b| a.total_cmp(b));
+    (s.len() >= 3 && s[s.len() - 1] <= 3.0 * s[0].max(tiny)).then(|| s[s.len() / 2])
 }
 
 const HIST_MIN: f64 = -15.0;
@@ -271,12 +284,22 @@ pub fn detect(source: &RecordingSource<'_>, options: &SegmentOptions) -> Result<
     let mut initial: Vec<f64> = Vec::new();
     let mut first_t: Option<f64> = None;
     let mut max_norm = 0.0f64;
-    let info = windows(source, options.window_s, |w| {
+    let mut rest_ok = false;
+    windows(source, options.window_s, |w| {
         count += 1;
         let s = w.spread();
         let t0 = *first_t.get_or_insert(w.t0);
-        if w.t1 - t0 <= options.initial_rest_s && w.n >= 2 {
-            initial.push(s);
+        if w.t1 - t0 <= options.initial_rest_s {
+            if w.n >= 2 {
+                initial.push(s);
+            }
+        } else if !rest_ok {
+            // Past the initial rest: if it was quiet and uniform, the floor is known and the
+            // rest of this pass is not needed.
+            rest_ok = initial_rest_floor(&initial, w.mean).is_some();
+            if rest_ok {
+                return false;
+            }
         }
         max_norm = max_norm.max(Vector3::from(w.mean).norm());
         if s > 0.0 {
@@ -287,6 +310,7 @@ pub fn detect(source: &RecordingSource<'_>, options: &SegmentOptions) -> Result<
         } else {
             zero += 1;
         }
+        true
     })?;
     // The floor never falls below rounding of the readings themselves.
     let tiny = 1e-12 * max_norm.max(1e-300);
@@ -304,15 +328,9 @@ pub fn detect(source: &RecordingSource<'_>, options: &SegmentOptions) -> Result<
         }
         tiny
     };
-    let (floor, source_name) = {
-        let mut s = initial.clone();
-        s.sort_by(|a, b| a.total_cmp(b));
-        let uniform = s.len() >= 3 && s[s.len() - 1] <= 3.0 * s[0].max(tiny);
-        if uniform {
-            (s[s.len() / 2].max(tiny), "initial rest")
-        } else {
-            (quantile().max(tiny), "quantile")
-        }
+    let (floor, source_name) = match initial_rest_floor(&initial, [max_norm, 0.0, 0.0]) {
+        Some(f) => (f.max(tiny), "initial rest"),
+        None => (quantile().max(tiny), "quantile"),
     };
     let threshold = options.threshold * floor;
     let trim_windows = (options.trim_s / options.window_s).ceil() as usize;
@@ -361,7 +379,7 @@ pub fn detect(source: &RecordingSource<'_>, options: &SegmentOptions) -> Result<
             position: None,
         });
     };
-    windows(source, options.window_s, |w| {
+    let info = windows(source, options.window_s, |w| {
         window_index += 1;
         if window_index.is_multiple_of(stride) {
             trace.push((0.5 * (w.t0 + w.t1), Vector3::from(w.mean).norm()));
@@ -392,7 +410,7 @@ pub fn detect(source: &RecordingSource<'_>, options: &SegmentOptions) -> Result<
             r.max_window_spread = r.max_window_spread.max(w.spread());
             if r.head < trim_windows {
                 r.head += 1;
-                return;
+                return true;
             }
             r.tail.push_back(*w);
             if r.tail.len() > trim_windows {
@@ -400,6 +418,7 @@ pub fn detect(source: &RecordingSource<'_>, options: &SegmentOptions) -> Result<
                 r.body.merge(&oldest);
             }
         }
+        true
     })?;
     if let Some(r) = run.take() {
         close(r, &mut segments);
@@ -409,7 +428,7 @@ pub fn detect(source: &RecordingSource<'_>, options: &SegmentOptions) -> Result<
         noise_floor: floor,
         floor_source: source_name.into(),
         threshold,
-        windows: count,
+        windows: window_index,
         samples: info.samples,
         duration_s: info.end_s - info.start_s,
         norm_trace: trace,
