@@ -249,7 +249,7 @@ def test_budget_as_dict_or_object(rough18) -> None:
     assert accalib.Budget(noise=2e-5) != default
 
 
-def test_guaranteed_intervals_when_the_core_provides_them(rough18) -> None:
+def test_guaranteed_intervals_contain_the_truth(rough18) -> None:
     obs, truth = rough18
     cal = accalib.calibrate(
         obs.readings,
@@ -257,14 +257,43 @@ def test_guaranteed_intervals_when_the_core_provides_them(rough18) -> None:
         g=obs.g,
         budget={"noise": 2e-5, "stand_error": ONE_DEGREE_RAD},
     )
-    if cal.guaranteed is None:
-        pytest.skip("the core does not attach guaranteed intervals yet (check_and_bound)")
     g = cal.guaranteed
+    assert g is not None
     for key in ("bias", "scale_error", "skew_rad"):
         assert g[key].shape == (3,) and g[key].dtype == np.float64
-    # The truth lies inside the guaranteed intervals.
+        assert (g[key] > 0).all()
+    assert g["budget"]["noise"] == 2e-5 and g["budget"]["stand_error"] == ONE_DEGREE_RAD
+    assert g["kind"] in ("a-priori", "a-posteriori") and "Guaranteed" in g["statement"]
+    assert g["per_iteration"].shape == (cal.iterations, 9)
     assert (np.abs(cal.skew_rad - truth["skew_rad"]) <= g["skew_rad"]).all()
     assert (np.abs(cal.bias - truth["bias"]) <= g["bias"]).all()
+    assert (np.abs(cal.scale_error - truth["scale_error"]) <= g["scale_error"]).all()
+    # Residual bounds come with the budget, and clean data are consistent.
+    assert np.isfinite(cal.residuals["bound"]).all()
+    assert (np.abs(cal.residuals["fit_residual"]) <= cal.residuals["bound"]).all()
+    assert cal.inconsistent_positions == []
+    # Six positions: no skew intervals (NaN), like the skew angles themselves.
+    six, _ = accalib.simulate("six", seed=3, noise=1e-5)
+    g6 = accalib.calibrate(six.readings, g=six.g, budget={"noise": 2e-5}).guaranteed
+    assert g6 is not None and np.isnan(g6["skew_rad"]).all() and np.isfinite(g6["bias"]).all()
+
+
+def test_consistency_check_names_a_glitch_and_can_drop_it() -> None:
+    obs, truth = accalib.simulate("optimal18", seed=9, stand_error=0.01, noise=1e-5)
+    readings = obs.readings.copy()
+    readings[10] *= 1 + 2e-3  # position 11: a glitch far beyond the noise budget
+    budget = {"noise": 2e-5}
+    kept = accalib.calibrate(readings, plan=obs.plan, g=obs.g, budget=budget)
+    assert [p["position"] for p in kept.inconsistent_positions] == [11]
+    entry = kept.inconsistent_positions[0]
+    assert entry["dropped"] is False and abs(entry["residual"]) > entry["bound"]
+    dropped = accalib.calibrate(readings, plan=obs.plan, g=obs.g, budget=budget, drop_inconsistent=True)
+    assert [p["dropped"] for p in dropped.inconsistent_positions] == [True]
+    assert 11 not in dropped.residuals["position"].tolist()
+    # Without the glitch the result is as accurate as on clean data.
+    err_kept = max_abs(kept.skew_rad, truth["skew_rad"])
+    err_dropped = max_abs(dropped.skew_rad, truth["skew_rad"])
+    assert err_dropped < err_kept / 10
 
 
 def test_simulate_is_reproducible_and_validates() -> None:

@@ -77,6 +77,8 @@ def test_not_numbers(data) -> None:
         accalib.calibrate([[1.0, 2.0, 3.0], [1.0, 2.0]], g=data.g)
     with raises_input("readings cannot be read as an array of numbers of shape (N, 3)"):
         accalib.calibrate([["a", "b", "c"]], g=data.g)
+    with raises_input("readings has complex values; expected real numbers of shape (N, 3)"):
+        accalib.calibrate(data.readings + 0j, g=data.g)
     with raises_input("readings is None; expected an array of shape (N, 3)"):
         accalib.calibrate(None, g=data.g)  # type: ignore[arg-type]
 
@@ -245,7 +247,7 @@ def test_bad_iterations_and_budget(data) -> None:
 def test_bad_plan_directions() -> None:
     with raises_input("direction of position 2 has norm 2.000000, not 1"):
         accalib.Plan.from_directions([[1, 0, 0], [2, 0, 0]])
-    with raises_input("the plan's list of directions is empty"):
+    with raises_input("no data in the plan's list of directions"):
         accalib.Plan.from_directions(np.empty((0, 3)))
     with raises_input("directions must have shape (N, 3)"):
         accalib.Plan.from_directions([1, 0, 0])

@@ -21,8 +21,8 @@ GOLDEN_TOLERANCE = 1e-12
 
 
 def assert_close(actual, expected, path: str = "$") -> None:
-    """Recursive comparison of parsed JSON: numbers to 1e-12 (absolute or relative), the rest
-    exactly; the writer's version is not compared."""
+    """Recursive comparison of parsed JSON: numbers to 1e-12 (absolute), the rest exactly; the
+    writer's version is not compared."""
     if isinstance(expected, dict):
         assert isinstance(actual, dict), path
         keys = set(expected) - {"version"}
@@ -37,8 +37,7 @@ def assert_close(actual, expected, path: str = "$") -> None:
         assert actual == expected, f"{path}: {actual!r} != {expected!r}"
     elif isinstance(expected, (int, float)):
         assert isinstance(actual, (int, float)) and not isinstance(actual, bool), path
-        tol = GOLDEN_TOLERANCE * max(1.0, abs(expected))
-        assert math.isclose(actual, expected, abs_tol=tol, rel_tol=0), (
+        assert math.isclose(actual, expected, abs_tol=GOLDEN_TOLERANCE, rel_tol=0), (
             f"{path}: {actual!r} != {expected!r}"
         )
     else:
@@ -191,7 +190,9 @@ def _cli() -> list[str]:
         pytest.skip("crates/accalib-cli does not exist yet: no CLI to exchange files with")
     if shutil.which("cargo") is None:
         pytest.skip("cargo is not on PATH: cannot run the CLI")
-    return ["cargo", "run", "-q", "--locked", "-p", "accalib-cli", "--"]
+    # From the root, without -p: the whole workspace's feature set, the one `cargo test --workspace`
+    # built with, so nothing is recompiled.
+    return ["cargo", "run", "-q", "--locked", "--bin", "accalib", "--"]
 
 
 def _run_cli(args: list[str]) -> subprocess.CompletedProcess[str]:

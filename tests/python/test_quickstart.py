@@ -27,8 +27,10 @@ obs, truth = accalib.simulate(accalib.Plan.optimal18(), seed=7, stand_error=0.01
 cal = accalib.calibrate(obs.readings, plan="optimal18", g=obs.g,
                         budget={"noise": 2e-5, "stand_error": 0.02})
 print(cal)
-print("skew angles (rad):", cal.skew_rad, "+-", cal.guaranteed["skew_rad"])
-assert np.all(np.abs(cal.skew_rad - truth["skew_rad"]) <= cal.guaranteed["skew_rad"])
+bounds = cal.guaranteed                          # a dict of half-widths; None without a budget
+assert bounds is not None
+print("skew angles (rad):", cal.skew_rad, "+-", bounds["skew_rad"])
+assert np.all(np.abs(cal.skew_rad - truth["skew_rad"]) <= bounds["skew_rad"])
 
 # Correct raw readings, any (M, 3) array, in Rust; keep the calibration file (the CLI's format).
 f = cal.apply(obs.readings)

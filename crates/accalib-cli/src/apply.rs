@@ -133,13 +133,38 @@ fn parse_cell(bytes: &[u8], label: &str, line: u64, column: usize, name: &str) -
     }
 }
 
+/// Where a CSV scan is: at the start of a field, in an unquoted field, in a quoted field, or
+/// just after a quote inside a quoted field (the end of the field, or the first of `""`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Quoting {
+    FieldStart,
+    Unquoted,
+    Quoted,
+    QuoteInQuoted,
+}
+
+impl Quoting {
+    fn next(self, b: u8) -> Quoting {
+        match (self, b) {
+            (Quoting::Quoted, b'"') => Quoting::QuoteInQuoted,
+            (Quoting::Quoted, _) => Quoting::Quoted,
+            (Quoting::FieldStart | Quoting::QuoteInQuoted, b'"') => Quoting::Quoted,
+            (_, b',') => Quoting::FieldStart,
+            _ => Quoting::Unquoted,
+        }
+    }
+}
+
+/// The longest record accepted (a quoted field left open would otherwise swallow the file).
+const MAX_RECORD: usize = 1 << 20;
+
 /// Read one CSV record into `buf` without its line terminator: one physical line, or several
-/// when a quoted field holds a line break (an odd number of `"` so far). Returns the number of
-/// physical lines and bytes consumed; `(0, 0)` at the end of the input.
+/// when a quoted field holds a line break. Returns the number of physical lines and bytes
+/// consumed; `(0, 0)` at the end of the input.
 fn read_record(rdr: &mut impl BufRead, buf: &mut Vec<u8>) -> std::io::Result<(u64, u64)> {
     buf.clear();
     let (mut lines, mut bytes) = (0u64, 0u64);
-    let mut quotes = 0usize;
+    let mut state = Quoting::FieldStart;
     loop {
         let start = buf.len();
         let n = rdr.read_until(b'\n', buf)?;
@@ -148,9 +173,20 @@ fn read_record(rdr: &mut impl BufRead, buf: &mut Vec<u8>) -> std::io::Result<(u6
         }
         lines += 1;
         bytes += n as u64;
-        quotes += buf[start..].iter().filter(|&&b| b == b'"').count();
-        if quotes % 2 == 0 {
+        let segment = &buf[start..];
+        if state == Quoting::Quoted || segment.contains(&b'"') {
+            state = segment.iter().fold(state, |q, &b| q.next(b));
+        } else {
+            state = Quoting::Unquoted;
+        }
+        if state != Quoting::Quoted {
             break;
+        }
+        if buf.len() > MAX_RECORD {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                "a quoted field is not closed within 1 MiB; close the quote (`\"`) of that field",
+            ));
         }
     }
     while matches!(buf.last(), Some(b'\n' | b'\r')) {
@@ -203,8 +239,9 @@ fn produce(
     label: &str,
 ) -> Result<Summary> {
     let mut rdr = BufReader::with_capacity(1 << 20, file);
-    let read_err = |e| CliError::Io {
-        context: format!("cannot read the input `{label}`"),
+    let mut line: u64 = 0;
+    let read_err = |e, line: u64| CliError::Io {
+        context: format!("cannot read the input `{label}` after line {line}"),
         source: e,
     };
     let write_err = |e| CliError::Io {
@@ -212,11 +249,10 @@ fn produce(
         source: e,
     };
     let mut record = Vec::with_capacity(256);
-    let mut line: u64 = 0;
     // The header: the first non-empty record.
     let mut consumed = 0u64;
     loop {
-        let (lines, bytes) = read_record(&mut rdr, &mut record).map_err(read_err)?;
+        let (lines, bytes) = read_record(&mut rdr, &mut record).map_err(|e| read_err(e, line))?;
         line += lines;
         consumed += bytes;
         if lines == 0 || !record.is_empty() {
@@ -242,7 +278,7 @@ fn produce(
     let mut quoted = csv::ByteRecord::new();
     let mut rows: u64 = 0;
     loop {
-        let (lines, bytes) = read_record(&mut rdr, &mut record).map_err(read_err)?;
+        let (lines, bytes) = read_record(&mut rdr, &mut record).map_err(|e| read_err(e, line))?;
         if lines == 0 {
             break;
         }
@@ -389,4 +425,39 @@ pub fn run(args: &ApplyArgs) -> Result<ExitCode> {
         args.output.display()
     );
     Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn records(text: &str) -> Vec<String> {
+        let mut rdr = text.as_bytes();
+        let mut buf = Vec::new();
+        let mut out = Vec::new();
+        while read_record(&mut rdr, &mut buf).unwrap().0 > 0 {
+            out.push(String::from_utf8(buf.clone()).unwrap());
+        }
+        out
+    }
+
+    #[test]
+    fn records_follow_quotes_across_lines() {
+        assert_eq!(records("a,b\r\n1,2\n"), ["a,b", "1,2"]);
+        assert_eq!(records("1,\"x\ny\",2\n3,4"), ["1,\"x\ny\",2", "3,4"]);
+        assert_eq!(records("1,\"x\"\"\ny\",2\n"), ["1,\"x\"\"\ny\",2"]);
+        // A quote inside an unquoted field is a literal and does not open a field.
+        assert_eq!(records("1,5\"x,2\n3,4\n"), ["1,5\"x,2", "3,4"]);
+        assert_eq!(records("\n\n"), ["", ""]);
+    }
+
+    #[test]
+    fn cells_split_plain_and_quoted_records() {
+        let mut q = csv::ByteRecord::new();
+        let (n, c) = cells(b"t,1.5,x,2,3", &[1, 3, 4], &mut q).unwrap();
+        assert_eq!((n, c), (5, [&b"1.5"[..], b"2", b"3"]));
+        let (n, c) = cells(b"\"a,b\",1,2,3", &[1, 2, 3], &mut q).unwrap();
+        assert_eq!((n, c), (4, [&b"1"[..], b"2", b"3"]));
+        assert!(near("a4", "a3") && near("a", "a3") && !near("b12", "a3"));
+    }
 }

@@ -129,11 +129,14 @@ fn draw_residuals(cal: &Calibration, area: &DrawingArea<SVGBackend, Shift>) -> R
     let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = values.iter().copied().fold(0.0f64, f64::max);
     // Headroom above for the legend; exact zeros are drawn on the bottom edge.
+    // Values beyond [1e-20, 1e3] (never met by data the core accepts) are drawn on the edge, so
+    // that a damaged file cannot ask for hundreds of decades.
     let (lo, hi) = if lo.is_finite() && hi > 0.0 {
-        (lo / 3.0, hi * 300.0)
+        ((lo / 3.0).clamp(1e-20, 1e2), (hi * 300.0).clamp(1e-18, 1e5))
     } else {
         (1e-12, 1.0)
     };
+    let (lo, hi) = if lo < hi { (lo, hi) } else { (1e-12, 1.0) };
     let x_of = |k: usize| k as f64 + 1.0;
     let labels: Vec<String> = cal
         .residuals
@@ -171,7 +174,7 @@ fn draw_residuals(cal: &Calibration, area: &DrawingArea<SVGBackend, Shift>) -> R
         cal.residuals
             .iter()
             .enumerate()
-            .map(|(k, r)| (x_of(k), f(r).abs().max(lo)))
+            .map(|(k, r)| (x_of(k), f(r).abs().clamp(lo, hi)))
             .collect()
     };
     let before = pts(&|r| r.norm_error_before);
@@ -210,7 +213,7 @@ fn draw_residuals(cal: &Calibration, area: &DrawingArea<SVGBackend, Shift>) -> R
         .residuals
         .iter()
         .enumerate()
-        .filter_map(|(k, r)| r.bound.map(|b| (x_of(k), b.max(lo))))
+        .filter_map(|(k, r)| r.bound.map(|b| (x_of(k), b.clamp(lo, hi))))
         .collect();
     if !bounds.is_empty() {
         let green = RGBColor(20, 140, 60);
@@ -271,6 +274,11 @@ fn draw_parameter(
         .filter(|h| *h > 0.0)
         .unwrap_or_else(|| (v.abs() * 0.1).max(1e-12));
     let (lo, hi) = (v - 1.6 * span, v + 1.6 * span);
+    if !(lo.is_finite() && hi.is_finite()) || lo >= hi {
+        return Err(CliError::Render(format!(
+            "{name} = {v:e} ± {span:e} cannot be drawn; the calibration file holds unusable values"
+        )));
+    }
     let mut chart = ChartBuilder::on(area)
         .caption(caption, ("sans-serif", 15))
         .margin(10)

@@ -324,6 +324,15 @@ fn apply_stops_on_a_bad_row_without_partial_output() {
     accalib_in(&dir, &["apply", "cal.json", "done.csv", "-o", "out.csv"])
         .expect_code(2)
         .expect_stderr("already has a column `f1`");
+    let mut open = String::from("t,a1,a2,a3\n0,\"9.8,0,0\n");
+    for k in 0..60_000 {
+        open.push_str(&format!("{k},9.8,0.01,-0.02\n"));
+    }
+    file(&dir, "open.csv", &open);
+    accalib_in(&dir, &["apply", "cal.json", "open.csv", "-o", "out.csv"])
+        .expect_code(2)
+        .expect_stderr("cannot read the input `open.csv` after line 1")
+        .expect_stderr("a quoted field is not closed");
     file(&dir, "empty.csv", "");
     accalib_in(&dir, &["apply", "cal.json", "empty.csv", "-o", "out.csv"])
         .expect_code(2)
@@ -338,6 +347,7 @@ fn apply_stops_on_a_bad_row_without_partial_output() {
             "cols.csv",
             "done.csv",
             "empty.csv",
+            "open.csv",
             "raw.csv",
             "short.csv",
             "text.csv"

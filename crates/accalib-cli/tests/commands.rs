@@ -253,3 +253,58 @@ fn simulate_is_reproducible_and_writes_the_truth() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("blk.json")).unwrap()).unwrap();
     assert_eq!(t["bias"], serde_json::json!([0.05, -0.02, 0.01]));
 }
+
+#[test]
+fn json_observations_give_the_same_calibration_as_csv() {
+    let dir = scratch("json-input");
+    let mut rdr = csv::Reader::from_path(example("six.csv")).unwrap();
+    let rows: Vec<serde_json::Value> = rdr
+        .records()
+        .map(|r| {
+            let r = r.unwrap();
+            let x = |i: usize| r[i].parse::<f64>().unwrap();
+            serde_json::json!({"position": r[0].parse::<usize>().unwrap(), "a1": x(1), "a2": x(2), "a3": x(3)})
+        })
+        .collect();
+    std::fs::write(dir.join("six.json"), serde_json::to_string(&rows).unwrap()).unwrap();
+    let from_json = accalib_in(&dir, &["calibrate", "six.json", "--json"]);
+    from_json.expect_code(0);
+    let from_csv = accalib(&["calibrate", s(&example("six.csv")), "--json"]);
+    assert_eq!(from_json.stdout, from_csv.stdout);
+    std::fs::write(
+        dir.join("bad.json"),
+        r#"[{"position": 1, "a1": 9.8, "a2": 0}]"#,
+    )
+    .unwrap();
+    accalib_in(&dir, &["calibrate", "bad.json"])
+        .expect_code(2)
+        .expect_stderr("bad.json:1:")
+        .expect_stderr("missing field `a3`");
+}
+
+#[test]
+fn report_survives_extreme_values_in_a_calibration_file() {
+    let dir = scratch("report-extreme");
+    accalib_in(
+        &dir,
+        &["calibrate", s(&example("rough18.csv")), "-o", "cal.json"],
+    )
+    .expect_code(0);
+    let cal: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("cal.json")).unwrap()).unwrap();
+    let mut huge_residuals = cal.clone();
+    for r in huge_residuals["residuals"].as_array_mut().unwrap() {
+        r["norm_error_before"] = serde_json::json!(1e300);
+        r["fit_residual"] = serde_json::json!(1e-300);
+    }
+    std::fs::write(dir.join("res.json"), huge_residuals.to_string()).unwrap();
+    accalib_in(&dir, &["report", "res.json", "-o", "res.svg"]).expect_code(0);
+    let mut huge_param = cal;
+    huge_param["scale_error"][0] = serde_json::json!(1e308);
+    huge_param["guaranteed"]["scale_error"][0] = serde_json::json!(1e308);
+    std::fs::write(dir.join("par.json"), huge_param.to_string()).unwrap();
+    accalib_in(&dir, &["report", "par.json", "-o", "par.svg"])
+        .expect_code(2)
+        .expect_stderr("cannot draw the report: scale_error_1");
+    assert!(!dir.join("par.svg").exists());
+}

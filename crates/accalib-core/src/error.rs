@@ -25,7 +25,7 @@ pub enum Error {
     },
 
     /// The input holds nothing to work on.
-    #[error("{what} is empty; {hint}")]
+    #[error("no data in {what}; {hint}")]
     Empty {
         /// Which input.
         what: String,

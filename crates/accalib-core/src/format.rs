@@ -456,7 +456,29 @@ pub fn read_plan(name_or_path: &str) -> Result<Plan> {
 /// six-position plan for 6, otherwise a user plan of the measured directions (averaged per
 /// position), or an error saying to name the plan.
 pub fn infer_plan(samples: &[Sample]) -> Result<Plan> {
+    if samples.is_empty() {
+        return Err(Error::Empty {
+            what: "the samples".into(),
+            hint: "give at least one sample per plan position".into(),
+        });
+    }
+    if let Some(s) = samples.iter().find(|s| s.position == 0) {
+        return Err(Error::BadPosition {
+            position: s.position,
+            message: "a sample is labelled position 0; positions are numbered from 1 in plan order"
+                .into(),
+        });
+    }
     let count = samples.iter().map(|s| s.position).max().unwrap_or(0);
+    if count > samples.len() {
+        return Err(Error::BadPosition {
+            position: count,
+            message: format!(
+                "a sample is labelled position {count}, but there are only {} samples, so some positions between 1 and {count} have none; number the positions 1, 2, ... in plan order",
+                samples.len()
+            ),
+        });
+    }
     match count {
         18 => return Ok(Plan::optimal18()),
         6 => return Ok(Plan::six()),

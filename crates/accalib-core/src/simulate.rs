@@ -301,10 +301,17 @@ pub fn simulate(sim: &Simulation) -> Result<SimulatedData> {
             reason: format!("must be positive, got {}", sim.g),
         });
     }
-    if sim.samples == 0 || sim.samples > 10_000_000 {
+    if sim.samples == 0
+        || sim.samples > 2_000_000
+        || sim.samples.saturating_mul(sim.plan.len()) > 20_000_000
+    {
         return Err(Error::InvalidOption {
             option: "samples".into(),
-            reason: format!("must be between 1 and 10 000 000, got {}", sim.samples),
+            reason: format!(
+                "must be between 1 and 2 000 000 per position and 20 000 000 in all (the samples are held in memory), got {} per position for {} positions",
+                sim.samples,
+                sim.plan.len()
+            ),
         });
     }
     match sim.noise {

@@ -8,7 +8,10 @@
 //! numeric lists as float64 arrays and `null` as NaN inside them), [`array_n3`], [`array_1d`].
 
 use crate::errors::input_error;
-use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn, ndarray::Array2};
+use numpy::{
+    AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayLikeDyn,
+    PyReadonlyArray1, PyUntypedArray, PyUntypedArrayMethods, ndarray::Array2,
+};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
@@ -46,6 +49,13 @@ fn float_array<'py>(
             "{what} is a string; expected an array of numbers of shape {expected}"
         )));
     }
+    if let Ok(arr) = obj.cast::<PyUntypedArray>()
+        && arr.dtype().kind() == b'c'
+    {
+        return Err(input_error(format!(
+            "{what} has complex values; expected real numbers of shape {expected}"
+        )));
+    }
     obj.extract::<PyArrayLikeDyn<'py, f64, AllowTypeChange>>()
         .map_err(|e| {
             input_error(format!(
@@ -74,11 +84,15 @@ pub fn rows3(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<[f64; 3]>> {
             shape_text(shape)
         )));
     }
-    Ok(view
-        .rows()
-        .into_iter()
-        .map(|r| [r[0], r[1], r[2]])
-        .collect())
+    let to_rows = |flat: &[f64]| -> Vec<[f64; 3]> {
+        flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
+    };
+    Ok(match view.as_slice() {
+        // C-contiguous: the rows are consecutive triples.
+        Some(flat) => to_rows(flat),
+        // Any other layout: numpy's logical (row-major) order.
+        None => to_rows(&view.iter().copied().collect::<Vec<_>>()),
+    })
 }
 
 /// An (N,) array-like of numbers.
@@ -97,6 +111,21 @@ pub fn vector(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
 /// 1-based position labels, one per sample: whole numbers ≥ 1 (floats holding whole numbers
 /// are accepted, as numpy often produces them).
 pub fn position_labels(obj: &Bound<'_, PyAny>) -> PyResult<Vec<usize>> {
+    // Integer arrays (the usual case) without a detour through floats.
+    if let Ok(ints) = obj.extract::<PyReadonlyArray1<'_, i64>>() {
+        return ints
+            .as_array()
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| {
+                usize::try_from(v).ok().filter(|&p| p >= 1).ok_or_else(|| {
+                    input_error(format!(
+                        "positions[{i}] = {v} is not a position number; positions are whole numbers numbered from 1 in plan order"
+                    ))
+                })
+            })
+            .collect();
+    }
     let values = vector(obj, "positions")?;
     values
         .iter()

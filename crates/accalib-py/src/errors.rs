@@ -149,6 +149,8 @@ impl From<CoreError> for PyErr {
 /// Add the exception classes to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
+    // The class-level default of the `variant` attribute every raised instance sets.
+    py.get_type::<AccalibError>().setattr("variant", "Other")?;
     m.add("AccalibError", py.get_type::<AccalibError>())?;
     m.add("InputError", input_error_type(py)?)?;
     m.add(

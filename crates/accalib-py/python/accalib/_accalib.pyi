@@ -36,6 +36,10 @@ _Path = str | os.PathLike[str]
 class AccalibError(Exception):
     """Base class of every error accalib raises."""
 
+    variant: str
+    """The core error variant (``"UnitMismatch"``, ``"CountMismatch"``, ...), ``"Conversion"``
+    for a shape or type problem found before the core was called."""
+
 class InputError(AccalibError, ValueError):
     """Bad input: a shape, a value, a unit, a name or an option is wrong."""
 
