@@ -240,11 +240,21 @@ impl Acc {
 fn windows(
     source: &RecordingSource<'_>,
     window_s: f64,
+    progress: &mut dyn FnMut(Progress),
+    pass: u8,
     mut f: impl FnMut(&Acc) -> bool,
 ) -> Result<crate::recording::RecordingInfo> {
     let mut cur = Acc::default();
     let mut stopped = false;
+    let mut seen = 0usize;
     let info = for_each_sample(source, |t, a| {
+        seen += 1;
+        if seen.is_multiple_of(1 << 16) {
+            progress(Progress {
+                pass,
+                samples: seen,
+            });
+        }
         if cur.n > 0 && t - cur.t0 >= window_s {
             if !f(&cur) {
                 stopped = true;
@@ -274,8 +284,27 @@ const HIST_MIN: f64 = -15.0;
 const HIST_BINS_PER_DECADE: f64 = 50.0;
 const HIST_BINS: usize = 1200;
 
+/// Progress of [`detect_with_progress`]: the pass (1: noise floor, 2: segments; pass 1 stops
+/// early after a quiet initial rest) and the samples read so far in it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Progress {
+    /// 1 or 2.
+    pub pass: u8,
+    /// Samples read so far in this pass.
+    pub samples: usize,
+}
+
 /// Detect the static intervals of a recording (two streaming passes).
 pub fn detect(source: &RecordingSource<'_>, options: &SegmentOptions) -> Result<Segmentation> {
+    detect_with_progress(source, options, &mut |_| {})
+}
+
+/// [`detect`], calling `progress` every 65 536 samples.
+pub fn detect_with_progress(
+    source: &RecordingSource<'_>,
+    options: &SegmentOptions,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<Segmentation> {
     options.validate()?;
     // Pass 1: the spread distribution and the initial rest.
     let mut hist = vec![0usize; HIST_BINS];
@@ -285,7 +314,7 @@ pub fn detect(source: &RecordingSource<'_>, options: &SegmentOptions) -> Result<
     let mut first_t: Option<f64> = None;
     let mut max_norm = 0.0f64;
     let mut rest_ok = false;
-    windows(source, options.window_s, |w| {
+    windows(source, options.window_s, progress, 1, |w| {
         count += 1;
         let s = w.spread();
         let t0 = *first_t.get_or_insert(w.t0);
@@ -379,7 +408,7 @@ pub fn detect(source: &RecordingSource<'_>, options: &SegmentOptions) -> Result<
             position: None,
         });
     };
-    let info = windows(source, options.window_s, |w| {
+    let info = windows(source, options.window_s, progress, 2, |w| {
         window_index += 1;
         if window_index.is_multiple_of(stride) {
             trace.push((0.5 * (w.t0 + w.t1), Vector3::from(w.mean).norm()));
@@ -766,7 +795,20 @@ pub fn calibrate_recording(
     options: &SegmentOptions,
     request: &crate::pipeline::CalibrateRequest,
 ) -> Result<RecordingCalibration> {
-    let seg = detect(source, options)?;
+    calibrate_recording_with_progress(source, plan, units, g, options, request, &mut |_| {})
+}
+
+/// [`calibrate_recording`] with a progress callback for the detection passes.
+pub fn calibrate_recording_with_progress(
+    source: &RecordingSource<'_>,
+    plan: &PlanChoice,
+    units: RawUnits,
+    g: f64,
+    options: &SegmentOptions,
+    request: &crate::pipeline::CalibrateRequest,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<RecordingCalibration> {
+    let seg = detect_with_progress(source, options, progress)?;
     // Physical units unless the data say otherwise (or the caller chose).
     let units = match units {
         RawUnits::Physical => {
