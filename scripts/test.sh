@@ -10,6 +10,9 @@ cargo test --workspace --all-targets --locked
 echo "== Rust: doctests =="
 cargo test --workspace --doc --locked
 
+echo "== README commands, exactly as written =="
+bash scripts/readme-commands.sh
+
 if [ -f pyproject.toml ] && [ -d crates/accalib-py ]; then
   bash scripts/test-python.sh
 fi

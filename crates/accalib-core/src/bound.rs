@@ -352,3 +352,25 @@ pub fn minimax_rows(plan: &Plan, directions: &[Vector3<f64>]) -> Result<DenseMat
     }
     Ok(l)
 }
+
+/// The guaranteed error of one parameter; [`Error::NotIdentifiable`] when the plan cannot
+/// determine it (for example a skew angle of the six-position plan).
+pub fn param_bound(
+    plan: &Plan,
+    directions: Option<&[Vector3<f64>]>,
+    budget: &Budget,
+    param: Param,
+) -> Result<ParamBound> {
+    if !plan.identifiable()[param.index()] {
+        return Err(Error::NotIdentifiable {
+            parameters: vec![param.name().to_string()],
+            reason: format!(
+                "plan `{}` (rank {}) cannot determine it; add positions with two axes at 45° to the vertical, as in the optimal 18-position plan",
+                plan.name(),
+                plan.rank()
+            ),
+        });
+    }
+    let all = plan_bounds(plan, directions, budget)?;
+    Ok(all.params[param.index()].clone())
+}

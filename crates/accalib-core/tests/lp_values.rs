@@ -249,3 +249,26 @@ fn bad_budgets_are_specific_errors() {
     };
     assert!(plan_bounds(&plan, None, &per).is_err());
 }
+
+#[test]
+fn a_parameter_the_plan_cannot_identify_is_an_error() {
+    use accalib_core::bound::param_bound;
+    let e = param_bound(&Plan::six(), None, &Budget::per_axis(1e-5), Param::Cross13).unwrap_err();
+    assert!(
+        matches!(&e, Error::NotIdentifiable { parameters, .. } if parameters == &["skew_13"]),
+        "{e}"
+    );
+    assert!(
+        e.to_string()
+            .contains("plan `six` (rank 6) cannot determine it"),
+        "{e}"
+    );
+    let ok = param_bound(
+        &Plan::optimal18(),
+        None,
+        &Budget::per_axis(1e-5),
+        Param::Cross13,
+    )
+    .unwrap();
+    assert!((ok.bound.unwrap() - 2.0 * 2f64.sqrt() * 1e-5).abs() < 1e-11);
+}

@@ -112,3 +112,34 @@ fn scenario_c_noise_limited() {
         "{last:?}"
     );
 }
+
+#[test]
+fn the_18_position_plan_is_insensitive_to_pendulosity() {
+    // MATH.md 7.1: χ adds χ g n_i² n_b(i) to z, odd in n; the estimates of (3.1) cancel it.
+    use accalib_core::simulate::{Block, Rng};
+    let mut worst_with = [0.0f64; 3];
+    let mut worst_without = [0.0f64; 3];
+    for seed in 0..100u64 {
+        let mut rng = Rng::new(seed);
+        let block = Block::random(&mut rng, 2e-2, 2e-2, 9.81);
+        let with = Block {
+            pendulosity: [2e-3, -2e-3, 1.5e-3],
+            ..block
+        };
+        for (b, worst) in [(with, &mut worst_with), (block, &mut worst_without)] {
+            let sim = Simulation {
+                block: Some(b),
+                ..Simulation::new(Plan::optimal18(), seed)
+            };
+            let data = simulate(&sim).unwrap();
+            let cal = calibrate(&data.observations, &CalibrationOptions::default()).unwrap();
+            *worst = max3(*worst, common::errors(&cal.parameters, &data.truth));
+        }
+    }
+    eprintln!(
+        "pendulosity 2e-3: errors {} (without: {})",
+        f3(worst_with),
+        f3(worst_without)
+    );
+    assert!(worst_with.iter().all(|&v| v < 1e-5), "{worst_with:?}");
+}
