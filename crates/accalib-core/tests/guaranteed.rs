@@ -11,15 +11,19 @@ use accalib_core::{
 };
 use nalgebra::{Rotation3, Vector3};
 
-/// Largest |error| / bound per group (bias, k, φ) and whether every truth was inside.
-fn ratios(cal: &Calibration, truth: &Truth) -> [f64; 3] {
+/// Largest |error| / bound per group (bias, k, φ, and k relative to g' against the bound
+/// without its ε̄_g part).
+fn ratios(cal: &Calibration, truth: &Truth) -> [f64; 4] {
     let g = cal.guaranteed.as_ref().expect("a budget was given");
-    let mut r = [0.0f64; 3];
+    let mut r = [0.0f64; 4];
+    let k_rel = truth.scale_error_relative_to_assumed_g();
     for i in 0..3 {
         let eb = (cal.parameters.bias[i] - truth.bias[i]).abs();
         r[0] = r[0].max(eb / g.bias[i].unwrap());
         let ek = (cal.parameters.scale_error[i] - truth.scale_error[i]).abs();
         r[1] = r[1].max(ek / g.scale_error[i].unwrap());
+        let ek_rel = (cal.parameters.scale_error[i] - k_rel[i]).abs();
+        r[3] = r[3].max(ek_rel / (g.scale_error[i].unwrap() - g.budget.g_error));
         if let (Some(phi), Some(b)) = (cal.parameters.skew_rad[i], g.skew_rad[i]) {
             r[2] = r[2].max((phi - truth.skew_rad[i]).abs() / b);
         }
@@ -47,7 +51,7 @@ fn request(noise: f64) -> CalibrateRequest {
 
 #[test]
 fn random_calibrations_across_the_budget_stay_inside() {
-    let mut worst = [0.0f64; 3];
+    let mut worst = [0.0f64; 4];
     let mut count = 0;
     for seed in 0..1500u64 {
         let noise = [0.0, 1e-5, 3e-5, 1e-4][(seed % 4) as usize];
@@ -72,7 +76,7 @@ fn random_calibrations_across_the_budget_stay_inside() {
         let data = simulate(&sim).unwrap();
         let cal = run(&data.observations, &request(noise.max(1e-7))).unwrap();
         let r = ratios(&cal, &data.truth);
-        for k in 0..3 {
+        for k in 0..4 {
             worst[k] = worst[k].max(r[k]);
         }
         assert!(
@@ -87,8 +91,8 @@ fn random_calibrations_across_the_budget_stay_inside() {
         count += 1;
     }
     eprintln!(
-        "random: {count} calibrations, tightness (max error / bound) bias {:.3} k {:.3} phi {:.3}",
-        worst[0], worst[1], worst[2]
+        "random: {count} calibrations, tightness (max error / bound) bias {:.3} k {:.3} phi {:.3}; k relative to g' against the bound without eps_g {:.3}",
+        worst[0], worst[1], worst[2], worst[3]
     );
 }
 
@@ -137,7 +141,7 @@ fn adversarial(seed: u64, plan: &Plan, noise: f64, target: usize) -> (Observatio
 
 #[test]
 fn adversarial_calibrations_stay_inside() {
-    let mut worst = [0.0f64; 3];
+    let mut worst = [0.0f64; 4];
     let mut count = 0;
     for seed in 0..600u64 {
         let noise = [1e-5, 1e-4][(seed % 2) as usize];
@@ -150,7 +154,7 @@ fn adversarial_calibrations_stay_inside() {
         let (obs, truth) = adversarial(90_000 + seed, &plan, noise, target);
         let cal = run(&obs, &request(noise)).unwrap();
         let r = ratios(&cal, &truth);
-        for k in 0..3 {
+        for k in 0..4 {
             worst[k] = worst[k].max(r[k]);
         }
         assert!(
@@ -165,7 +169,7 @@ fn adversarial_calibrations_stay_inside() {
         count += 1;
     }
     eprintln!(
-        "adversarial: {count} calibrations, tightness bias {:.3} k {:.3} phi {:.3}",
-        worst[0], worst[1], worst[2]
+        "adversarial: {count} calibrations, tightness bias {:.3} k {:.3} phi {:.3}; k relative to g' against the bound without eps_g {:.3}",
+        worst[0], worst[1], worst[2], worst[3]
     );
 }
