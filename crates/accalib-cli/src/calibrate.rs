@@ -1,23 +1,32 @@
 //! `accalib calibrate`: read observations, average the samples of each position, calibrate
 //! with [`accalib_core::run`] (the iterated procedure of MATH.md 5.2, the guaranteed intervals
 //! of MATH.md 4.5 and the consistency check), print a report a person can sign off or the
-//! calibration file as JSON, and write the calibration file.
+//! calibration file as JSON, and write the calibration file. With `--raw RECORDING` the whole
+//! chain of a continuous recording runs instead
+//! ([`accalib_core::segment::calibrate_recording_with_progress`]: detect the static intervals,
+//! match them to the plan or take their own directions, bring raw units into range), and the
+//! report adds the segment table, the coverage of the plan and the notes.
 //!
 //! Exit status 1 when the calibration was computed but a check failed: the iteration did not
 //! converge ([`Stop::MaxIterations`]) or positions are inconsistent with the budget.
 //!
 //! Entry points: [`CalibrateArgs`], [`run`].
 
-use crate::error::{Context, EXIT_CHECK_FAILED, Result};
+use crate::error::{CliError, Context, EXIT_CHECK_FAILED, Result};
+use crate::recording::{
+    DetectorArgs, ReaderArgs, UnitsArgs, detection_progress, plan_choice, plan_name,
+    render_matching, render_segments,
+};
 use crate::render::{Align, Table, sci, sci_opt, short};
 use accalib_core::format::{infer_plan, read_plan, read_samples};
 use accalib_core::model::PriorBudget;
+use accalib_core::segment::calibrate_recording_with_progress;
 use accalib_core::{
     CalibrateRequest, Calibration, CalibrationOptions, Estimator, Observations, Param,
     STANDARD_GRAVITY_MPS2, Stop,
 };
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// The linear estimator of the parameters from the norm measurements.
@@ -64,6 +73,12 @@ fn default_budget() -> PriorBudget {
 /// in plan order; or JSON, an array of objects with the same fields (file name ending in
 /// `.json`). The samples of each position are averaged.
 ///
+/// --raw RECORDING instead takes the whole log of a calibration session (CSV with a time
+/// column and three accelerometer columns, or raw binary .f32/.f64): the static intervals are
+/// found, matched to the plan (default optimal18; `auto` uses the data's own directions, for a
+/// hand-held session), readings in ADC counts or with large offsets are brought into range
+/// (--raw-auto, or --raw-offset/--raw-scale), and the report adds the segment table.
+///
 /// Prints the parameters with their guaranteed intervals, the per-position residuals against
 /// their bounds, the iteration trace and the inconsistent positions; `--json` prints the
 /// calibration file instead. Exit status 1 when a check failed (not converged, inconsistent
@@ -71,13 +86,19 @@ fn default_budget() -> PriorBudget {
 #[derive(Debug, clap::Args)]
 pub struct CalibrateArgs {
     /// Observation file (.csv, or .json).
-    #[arg(value_name = "INPUT")]
-    pub input: PathBuf,
+    #[arg(value_name = "INPUT", required_unless_present = "raw", conflicts_with_all = ["raw", "ReaderArgs", "DetectorArgs", "UnitsArgs"])]
+    pub input: Option<PathBuf>,
+
+    /// Calibrate from a continuous recording of the whole session instead of INPUT (CSV, or
+    /// binary .f32/.f64 with --rate); see the Recording, detection and raw-unit options.
+    #[arg(long, value_name = "RECORDING")]
+    pub raw: Option<PathBuf>,
 
     /// The plan that was run: optimal18, six, twelve, fourteen, or a plan file (CSV with the
     /// header `n1,n2,n3`, or JSON `{"directions": [[n1, n2, n3], ...]}`). Default: optimal18
-    /// for 18 positions, six for 6, otherwise the measured directions n1,n2,n3.
-    #[arg(long, value_name = "NAME|FILE")]
+    /// for 18 positions, six for 6, otherwise the measured directions n1,n2,n3. With --raw:
+    /// default optimal18, and `auto` takes the directions the recording shows.
+    #[arg(long, value_name = "NAME|FILE|auto")]
     pub plan: Option<String>,
 
     /// g', the local gravity in the readings' unit: 9.80665 (or your local value) for m/s², 1
@@ -132,6 +153,15 @@ pub struct CalibrateArgs {
     /// Write the calibration file here (whole or not at all).
     #[arg(short, long, value_name = "CAL.json")]
     pub output: Option<PathBuf>,
+
+    #[command(flatten)]
+    pub reader: ReaderArgs,
+
+    #[command(flatten)]
+    pub detector: DetectorArgs,
+
+    #[command(flatten)]
+    pub units: UnitsArgs,
 }
 
 impl CalibrateArgs {
@@ -158,9 +188,17 @@ impl CalibrateArgs {
 
 /// Run `accalib calibrate`.
 pub fn run(args: &CalibrateArgs) -> Result<ExitCode> {
-    let input = args.input.display().to_string();
+    if let Some(raw) = &args.raw {
+        return run_raw(args, raw);
+    }
+    let Some(input_path) = &args.input else {
+        return Err(CliError::Input(
+            "give the observation file INPUT, or a recording with --raw RECORDING".into(),
+        ));
+    };
+    let input = input_path.display().to_string();
     let samples =
-        read_samples(&args.input).context(|| "cannot read the observations".to_string())?;
+        read_samples(input_path).context(|| "cannot read the observations".to_string())?;
     let plan = match &args.plan {
         Some(p) => read_plan(p).context(|| format!("cannot use the plan `{p}`"))?,
         None => infer_plan(&samples)
@@ -176,6 +214,62 @@ pub fn run(args: &CalibrateArgs) -> Result<ExitCode> {
     let request = args.request();
     let cal =
         accalib_core::run(&obs, &request).context(|| format!("cannot calibrate from `{input}`"))?;
+    finish(args, &cal, &request, || {
+        render_report(&input, &obs, &cal, &request)
+    })
+}
+
+/// `calibrate --raw`: the whole chain on a continuous recording.
+fn run_raw(args: &CalibrateArgs, raw: &Path) -> Result<ExitCode> {
+    let input = raw.display().to_string();
+    let source = args.reader.source(raw)?;
+    let plan = plan_choice(args.plan.as_deref().unwrap_or("optimal18"))?;
+    let request = args.request();
+    let (bar, mut progress) = detection_progress("calibrating from the recording");
+    let done = calibrate_recording_with_progress(
+        &source,
+        &plan,
+        args.units.units(),
+        args.g,
+        &args.detector.options(),
+        &request,
+        &mut progress,
+    );
+    bar.finish_and_clear();
+    let rc = done.context(|| {
+        format!(
+            "cannot calibrate from the recording `{input}` with plan `{}`",
+            plan_name(&plan)
+        )
+    })?;
+    let cal = &rc.calibration;
+    finish(args, cal, &request, || {
+        let mut text = render_report(&input, &rc.matched.observations, cal, &request);
+        let _ = writeln!(
+            text,
+            "
+Segments of the recording"
+        );
+        text.push_str(&render_segments(&rc.matched.segmentation));
+        let _ = writeln!(
+            text,
+            "
+Coverage of plan {}",
+            plan_name(&plan)
+        );
+        text.push_str(&render_matching(&rc.matched));
+        text
+    })
+}
+
+/// Write the calibration file, print the report (or the JSON), and turn the checks into the
+/// exit status.
+fn finish(
+    args: &CalibrateArgs,
+    cal: &Calibration,
+    request: &CalibrateRequest,
+    report: impl FnOnce() -> String,
+) -> Result<ExitCode> {
     if let Some(path) = &args.output {
         cal.save(path)
             .context(|| "cannot write the calibration file".into())?;
@@ -185,13 +279,13 @@ pub fn run(args: &CalibrateArgs) -> Result<ExitCode> {
         text.push('\n');
         crate::io::print(&text)?;
     } else {
-        let mut text = render_report(&input, &obs, &cal, &request);
+        let mut text = report();
         if let Some(path) = &args.output {
             let _ = writeln!(text, "\nCalibration file written to {}", path.display());
         }
         crate::io::print(&text)?;
     }
-    let failures = check_failures(&cal, request.options.tolerance);
+    let failures = check_failures(cal, request.options.tolerance);
     if failures.is_empty() {
         Ok(ExitCode::SUCCESS)
     } else {

@@ -29,6 +29,7 @@ pub enum Command {
     Plan(crate::plan::PlanArgs),
     Bound(crate::bound::BoundArgs),
     Simulate(crate::simulate::SimulateArgs),
+    Segments(crate::segments::SegmentsArgs),
     Apply(crate::apply::ApplyArgs),
     Report(crate::report::ReportArgs),
 }
@@ -42,6 +43,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Simulate(a) => crate::simulate::run(&a),
         Command::Apply(a) => crate::apply::run(&a),
         Command::Report(a) => crate::report::run(&a),
+        Command::Segments(a) => crate::segments::run(&a),
     }
 }
 

@@ -11,8 +11,10 @@ mod cli;
 mod error;
 mod io;
 mod plan;
+mod recording;
 mod render;
 mod report;
+mod segments;
 mod simulate;
 
 use clap::Parser;

@@ -1,13 +1,18 @@
 //! `accalib simulate`: a realistic calibration data set from an explicit seed, so a newcomer
 //! can try the whole loop without a stand ([`accalib_core::simulate`], the recipe of MATH.md
 //! 6.1 on a rough stand by default), written as observation CSV with its exact truth as JSON.
+//! With `--continuous`, a whole session as one recording instead
+//! ([`accalib_core::simulate::simulate_session`]: dwells, moves between the positions, settling
+//! transients, noise, an optional ADC), written as `time,a1,a2,a3` CSV for `accalib segments`
+//! and `accalib calibrate --raw`.
 //!
 //! Entry points: [`SimulateArgs`], [`run`].
 
 use crate::error::{CliError, Context, Result};
 use crate::render::{Align, Table, sci};
 use accalib_core::format::{read_plan, write_samples_csv};
-use accalib_core::{Block, Noise, STANDARD_GRAVITY_MPS2, Simulation, simulate};
+use accalib_core::simulate::{Adc, SessionOptions, simulate_session};
+use accalib_core::{Block, Noise, STANDARD_GRAVITY_MPS2, Simulation, Truth, simulate};
 use indicatif::ProgressBar;
 use std::fmt::Write as _;
 use std::io::Write;
@@ -27,6 +32,10 @@ fn rough() -> Simulation {
     Simulation::rough_stand(accalib_core::Plan::six(), 0)
 }
 
+fn session() -> SessionOptions {
+    SessionOptions::default()
+}
+
 /// Simulate a calibration run on a stand: observation CSV and its exact truth.
 ///
 /// Defaults are the core's rough stand (MATH.md 6.1): a random block with scale errors,
@@ -34,6 +43,11 @@ fn rough() -> Simulation {
 /// error of g' up to 1e-4. The true gravity is 9.80665 (m/s²), the default g' of `calibrate`;
 /// the summary prints the g' the simulated engineer believes (`--g` for `calibrate`). The same
 /// seed gives the same data on every machine.
+///
+/// --continuous writes the whole session as one recording (`time,a1,a2,a3`, one row per
+/// sample at --rate): an initial rest, a dwell in each position, moves between them with
+/// dynamic acceleration and settling transients, and the noise of --noise; --adc-scale turns
+/// the readings into whole ADC counts.
 #[derive(Debug, clap::Args)]
 pub struct SimulateArgs {
     /// The plan run on the stand: optimal18, six, twelve, fourteen, or a plan file.
@@ -66,8 +80,35 @@ pub struct SimulateArgs {
     pub noise_kind: NoiseKind,
 
     /// Samples per position.
-    #[arg(long, value_name = "N", default_value_t = rough().samples)]
+    #[arg(long, value_name = "N", default_value_t = rough().samples, conflicts_with = "continuous")]
     pub samples: usize,
+
+    /// Write a continuous recording of the whole session (`time,a1,a2,a3`) instead of
+    /// observations per position. Needs --noise: the detector finds the rests against the
+    /// sensor's noise (1e-4 is a typical MEMS value).
+    #[arg(long, requires = "noise")]
+    pub continuous: bool,
+
+    /// Continuous: the sample rate (Hz).
+    #[arg(long, value_name = "HZ", requires = "continuous", default_value_t = session().rate_hz, value_parser = crate::cli::positive)]
+    pub rate: f64,
+
+    /// Continuous: the dwell in each position (s), plus a random extra of up to
+    /// --dwell-jitter.
+    #[arg(long, value_name = "S", requires = "continuous", default_value_t = session().dwell_s, value_parser = crate::cli::positive)]
+    pub dwell: f64,
+
+    /// Continuous: the largest random extra dwell per position (s).
+    #[arg(long, value_name = "S", requires = "continuous", default_value_t = session().dwell_jitter_s, value_parser = crate::cli::non_negative)]
+    pub dwell_jitter: f64,
+
+    /// Continuous: the ADC's zero (counts per axis); needs --adc-scale.
+    #[arg(long, value_name = "X,Y,Z", requires = "adc_scale", value_parser = crate::recording::three_numbers, allow_hyphen_values = true)]
+    pub adc_offset: Option<[f64; 3]>,
+
+    /// Continuous: record in whole ADC counts, counts = offset + COUNTS_PER_G · reading / g.
+    #[arg(long, value_name = "COUNTS_PER_G", requires = "continuous", value_parser = crate::cli::positive)]
+    pub adc_scale: Option<f64>,
 
     /// The block: `random` (drawn from the seed) or a JSON file
     /// `{"x": [[..3], [..3], [..3]], "bias": [..3], "pendulosity": [..3]}` (x: scale errors on
@@ -164,6 +205,9 @@ pub fn run(args: &SimulateArgs) -> Result<ExitCode> {
         (Some(bound), NoiseKind::Uniform) => Noise::Uniform { bound },
         (Some(sigma), NoiseKind::Gaussian) => Noise::Gaussian { sigma },
     };
+    if args.continuous {
+        return run_continuous(args, &sim);
+    }
     let data = simulate(&sim).context(|| "cannot simulate".into())?;
 
     let bar = crate::io::progress_bar(data.samples.len() as u64, "writing samples", false);
@@ -179,14 +223,9 @@ pub fn run(args: &SimulateArgs) -> Result<ExitCode> {
     })?;
     bar.finish_and_clear();
     if let Some(path) = &args.truth {
-        let mut text = serde_json::to_string_pretty(&data.truth)
-            .map_err(|e| CliError::Input(e.to_string()))?;
-        text.push('\n');
-        accalib_core::format::write_atomic(path, text.as_bytes())
-            .context(|| "cannot write the truth file".into())?;
+        write_truth(path, &data.truth, None)?;
     }
 
-    let t = &data.truth;
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -201,6 +240,113 @@ pub fn run(args: &SimulateArgs) -> Result<ExitCode> {
     if let Some(path) = &args.truth {
         let _ = writeln!(s, "Truth written to {}", path.display());
     }
+    s.push_str(&truth_table(&data.truth));
+    let _ = writeln!(
+        s,
+        "Calibrate with: accalib calibrate {} --plan {} --g {}",
+        args.output.display(),
+        args.plan,
+        data.truth.g_assumed
+    );
+    crate::io::print(&s)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn write_truth(path: &std::path::Path, truth: &Truth, adc: Option<&Adc>) -> Result<()> {
+    let mut value = serde_json::to_value(truth).map_err(|e| CliError::Input(e.to_string()))?;
+    if let (Some(adc), Some(map)) = (adc, value.as_object_mut()) {
+        map.insert(
+            "adc".into(),
+            serde_json::to_value(adc).map_err(|e| CliError::Input(e.to_string()))?,
+        );
+    }
+    let mut text =
+        serde_json::to_string_pretty(&value).map_err(|e| CliError::Input(e.to_string()))?;
+    text.push('\n');
+    accalib_core::format::write_atomic(path, text.as_bytes())
+        .context(|| "cannot write the truth file".into())
+}
+
+/// `simulate --continuous`: one recording of the whole session.
+fn run_continuous(args: &SimulateArgs, sim: &Simulation) -> Result<ExitCode> {
+    let adc = args.adc_scale.map(|counts_per_g| Adc {
+        offset: args.adc_offset.unwrap_or([0.0; 3]),
+        counts_per_g,
+        quantize: true,
+    });
+    let opts = SessionOptions {
+        rate_hz: args.rate,
+        dwell_s: args.dwell,
+        dwell_jitter_s: args.dwell_jitter,
+        adc,
+        ..SessionOptions::default()
+    };
+    let data = simulate_session(sim, &opts).context(|| "cannot simulate the session".into())?;
+    let bar = crate::io::progress_bar(data.times.len() as u64, "writing the recording", false);
+    crate::io::write_file_atomically(&args.output, |file| {
+        let mut w = CountingWriter {
+            inner: std::io::BufWriter::with_capacity(1 << 20, file),
+            bar: &bar,
+            pending: 0,
+        };
+        let mut write = || -> std::io::Result<()> {
+            writeln!(w, "time,a1,a2,a3")?;
+            for (t, a) in data.times.iter().zip(&data.readings) {
+                writeln!(w, "{t},{},{},{}", a[0], a[1], a[2])?;
+            }
+            w.flush()
+        };
+        write().context(|| format!("cannot write `{}`", args.output.display()))
+    })?;
+    bar.finish_and_clear();
+    if let Some(path) = &args.truth {
+        write_truth(path, &data.truth, adc.as_ref())?;
+    }
+    let duration = data.times.last().copied().unwrap_or(0.0);
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "Simulated a continuous session of plan {} with seed {}: {} dwells, {} samples at {} Hz over {duration:.1} s written to {}",
+        sim.plan.name(),
+        sim.seed,
+        data.dwells.len(),
+        data.times.len(),
+        args.rate,
+        args.output.display()
+    );
+    if let Some(a) = &adc {
+        let _ = writeln!(
+            s,
+            "Readings in whole ADC counts: counts = [{}, {}, {}] + {} · reading / g",
+            a.offset[0], a.offset[1], a.offset[2], a.counts_per_g
+        );
+    }
+    if let Some(path) = &args.truth {
+        let _ = writeln!(s, "Truth written to {}", path.display());
+    }
+    s.push_str(&truth_table(&data.truth));
+    let _ = writeln!(
+        s,
+        "Inspect with:   accalib segments {} --plan {}{}",
+        args.output.display(),
+        args.plan,
+        if adc.is_some() { " --raw-auto" } else { "" }
+    );
+    let _ = writeln!(
+        s,
+        "Calibrate with: accalib calibrate --raw {} --plan {} --g {}{}",
+        args.output.display(),
+        args.plan,
+        data.g_assumed,
+        if adc.is_some() { " --raw-auto" } else { "" }
+    );
+    crate::io::print(&s)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The truth and g' as a small table.
+fn truth_table(t: &Truth) -> String {
+    let mut s = String::new();
     let _ = writeln!(
         s,
         "True gravity g = {}; the g' given with the data is {} (relative error {:.3e})",
@@ -223,13 +369,5 @@ pub fn run(args: &SimulateArgs) -> Result<ExitCode> {
     tab.row(row("scale_error", &t.scale_error));
     tab.row(row("skew_rad (12, 13, 23)", &t.skew_rad));
     s.push_str(&tab.render(2));
-    let _ = writeln!(
-        s,
-        "Calibrate with: accalib calibrate {} --plan {} --g {}",
-        args.output.display(),
-        args.plan,
-        t.g_assumed
-    );
-    crate::io::print(&s)?;
-    Ok(ExitCode::SUCCESS)
+    s
 }

@@ -7,7 +7,15 @@ mod common;
 use common::*;
 use std::path::Path;
 
-const SUBCOMMANDS: [&str; 6] = ["calibrate", "plan", "bound", "simulate", "apply", "report"];
+const SUBCOMMANDS: [&str; 7] = [
+    "calibrate",
+    "plan",
+    "bound",
+    "simulate",
+    "segments",
+    "apply",
+    "report",
+];
 
 fn check(name: &str, args: &[&str]) {
     let run = accalib(args);

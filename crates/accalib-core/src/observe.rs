@@ -274,6 +274,23 @@ impl Observations {
         Ok(self)
     }
 
+    /// Record how many samples each position mean was averaged from (plan order), for means
+    /// computed elsewhere (a segmented recording).
+    pub fn with_sample_counts(mut self, counts: &[usize]) -> Result<Observations> {
+        if counts.len() != self.positions.len() {
+            return Err(Error::CountMismatch {
+                what: "number of sample counts".into(),
+                expected: self.positions.len(),
+                found: counts.len(),
+                hint: "give one count per position, in plan order".into(),
+            });
+        }
+        for (p, &c) in self.positions.iter_mut().zip(counts) {
+            p.samples = c.max(1);
+        }
+        Ok(self)
+    }
+
     fn check_units(&self) -> Result<()> {
         let mut ratios: Vec<f64> = self
             .positions

@@ -481,6 +481,30 @@ pub enum RawUnits {
     Auto,
 }
 
+impl RawUnits {
+    /// The units to use for a segmentation: `Physical` becomes `Auto` when the median norm of
+    /// the kept segments is not within [`crate::observe::UNIT_MISMATCH_LIMIT`] of g' (ADC
+    /// counts, a large offset, another unit); an explicit choice is kept.
+    pub fn resolve(self, seg: &Segmentation, g: f64) -> RawUnits {
+        match self {
+            RawUnits::Physical => {
+                let mut norms: Vec<f64> = seg
+                    .kept()
+                    .map(|s| Vector3::from(s.mean).norm() / g)
+                    .collect();
+                norms.sort_by(|a, b| a.total_cmp(b));
+                match norms.get(norms.len() / 2) {
+                    Some(&m) if (m - 1.0).abs() > crate::observe::UNIT_MISMATCH_LIMIT => {
+                        RawUnits::Auto
+                    }
+                    _ => RawUnits::Physical,
+                }
+            }
+            other => other,
+        }
+    }
+}
+
 /// The plan to match segments to.
 #[derive(Debug, Clone, PartialEq)]
 pub enum PlanChoice {
@@ -658,7 +682,9 @@ pub fn match_segments(
             for (s, &i) in kept.iter().enumerate() {
                 seg.segments[i].position = Some(s + 1);
             }
-            let observations = Observations::from_means(&auto_plan, &readings, gp)?;
+            let counts: Vec<usize> = kept.iter().map(|&i| seg.segments[i].samples).collect();
+            let observations =
+                Observations::from_means(&auto_plan, &readings, gp)?.with_sample_counts(&counts)?;
             Ok(Matched {
                 observations,
                 offset,
@@ -763,7 +789,12 @@ pub fn match_segments(
                     [v.x, v.y, v.z]
                 })
                 .collect();
-            let observations = Observations::from_means(p, &readings, gp)?;
+            let counts: Vec<usize> = assigned
+                .iter()
+                .map(|segs| segs.iter().map(|&i| seg.segments[i - 1].samples).sum())
+                .collect();
+            let observations =
+                Observations::from_means(p, &readings, gp)?.with_sample_counts(&counts)?;
             Ok(Matched {
                 observations,
                 offset,
@@ -809,21 +840,7 @@ pub fn calibrate_recording_with_progress(
     progress: &mut dyn FnMut(Progress),
 ) -> Result<RecordingCalibration> {
     let seg = detect_with_progress(source, options, progress)?;
-    // Physical units unless the data say otherwise (or the caller chose).
-    let units = match units {
-        RawUnits::Physical => {
-            let mut norms: Vec<f64> = seg
-                .kept()
-                .map(|s| Vector3::from(s.mean).norm() / g)
-                .collect();
-            norms.sort_by(|a, b| a.total_cmp(b));
-            match norms.get(norms.len() / 2) {
-                Some(&m) if (m - 1.0).abs() > crate::observe::UNIT_MISMATCH_LIMIT => RawUnits::Auto,
-                _ => RawUnits::Physical,
-            }
-        }
-        other => other,
-    };
+    let units = units.resolve(&seg, g);
     let matched = match_segments(seg, plan, units, g)?;
     let mut request = request.clone();
     if matches!(plan, PlanChoice::Auto) {
