@@ -128,3 +128,134 @@ def test_odd_files(tmp_path) -> None:
         outcome(lambda: accalib.Plan.read(p))  # noqa: B023
     outcome(lambda: accalib.Calibration.load(tmp_path))
     outcome(lambda: accalib.read_samples(tmp_path / "missing.csv"))
+
+
+@pytest.fixture(scope="module")
+def recording() -> tuple[np.ndarray, np.ndarray]:
+    times, raw, _ = accalib.simulate_session("six", seed=5, noise=2e-4, noise_kind="gaussian")
+    return times, raw
+
+
+def test_odd_recordings(recording) -> None:
+    times, raw = recording
+    for value in ODD_ARRAYS:
+        outcome(lambda: accalib.segment(value, rate_hz=100.0))  # noqa: B023
+        outcome(lambda: accalib.segment(value, times=np.arange(len(value)) * 0.01 if hasattr(value, "__len__") else value))  # noqa: B023
+        outcome(lambda: accalib.segment(raw, times=value))  # noqa: B023
+        for plan in ("six", "auto", "optimal18"):
+            outcome(lambda: accalib.calibrate(raw=value, rate_hz=100.0, plan=plan))  # noqa: B023
+            outcome(lambda: accalib.calibrate(raw=value, rate_hz=100.0, plan=plan, raw_units="auto"))  # noqa: B023
+    for t in [times[::-1], np.zeros_like(times), times * 1e300, times * 1e-300, times + 1e300,
+              times.astype(np.float32), np.full_like(times, np.inf), -times]:
+        outcome(lambda: accalib.segment(raw, times=t))  # noqa: B023
+        outcome(lambda: accalib.calibrate(raw=raw, times=t, plan="six"))  # noqa: B023
+    # Readings that are huge, tiny, constant or saturated, with and without raw units.
+    for scale in (1e300, 1e-300, 5e-324, 0.0, -1.0):
+        for units in (None, "auto", ([0.0, 0.0, 0.0], 1.0)):
+            outcome(lambda: accalib.calibrate(raw=raw * scale, times=times, plan="six", raw_units=units))  # noqa: B023
+            outcome(lambda: accalib.segment(raw * scale, times=times, plan="auto", raw_units=units))  # noqa: B023
+    outcome(lambda: accalib.calibrate(raw=np.clip(raw, -5, 5), times=times, plan="six"))
+
+
+def test_odd_recording_options(recording) -> None:
+    times, raw = recording
+    seen = set()
+    values = [0.0, -1.0, 5e-324, 1e-300, 1e300, float("inf"), float("nan"), 0.5, 30.0]
+    for name in ("window_s", "threshold", "min_dwell_s", "trim_s", "initial_rest_s",
+                 "floor_quantile", "drift_factor"):
+        for v in values:
+            seen.add(outcome(lambda: accalib.segment(raw, times=times, **{name: v})))  # noqa: B023
+            outcome(lambda: accalib.calibrate(raw=raw, times=times, plan="six", **{name: v}))  # noqa: B023
+    assert seen == {"ok", "InputError"}
+    for rate in values + [10**400, 2**70]:
+        outcome(lambda: accalib.segment(raw, rate_hz=rate))  # noqa: B023
+    for units in ["", "AUTO", "counts", (1, 2), ([np.nan] * 3, 1.0), ([0, 0, 0], np.nan),
+                  ([0, 0, 0], 0.0), ([1e308] * 3, 1e-308), 3, [[0, 0, 0], 1.0, 2], {"a": 1},
+                  ([0, 0, 0], [1.0]), (np.zeros((2, 3)), 1.0), ("abc", 1.0)]:
+        outcome(lambda: accalib.segment(raw, times=times, plan="six", raw_units=units))  # noqa: B023
+        outcome(lambda: accalib.calibrate(raw=raw, times=times, plan="six", raw_units=units))  # noqa: B023
+    for plan in ["auto", " Auto ", "", "x" * 1000, 3, None, accalib.Plan.from_directions([[1, 0, 0]]),
+                 accalib.Plan.optimal18(), accalib.Plan.fourteen()]:
+        outcome(lambda: accalib.segment(raw, times=times, plan=plan))  # noqa: B023
+        outcome(lambda: accalib.calibrate(raw=raw, times=times, plan=plan, estimator="minimax"))  # noqa: B023
+    for g in [0.0, -1.0, float("nan"), float("inf"), 1e-300, 1e300]:
+        outcome(lambda: accalib.segment(raw, times=times, plan="six", g=g))  # noqa: B023
+        outcome(lambda: accalib.calibrate(raw=raw, times=times, plan="auto", g=g))  # noqa: B023
+    for budget in [{"noise": 0.0}, {"stand_error": 1e300}, {"noise": -1}]:
+        outcome(lambda: accalib.calibrate(raw=raw, times=times, plan="auto", budget=budget))  # noqa: B023
+
+
+def test_odd_recording_files(tmp_path, recording) -> None:
+    times, raw = recording
+    p = tmp_path / "r.csv"
+    contents = [
+        b"",
+        b"\n\n\n",
+        b"t,ax,ay,az\n",
+        b"\xff\xfe\x00\x01",
+        b"t,ax,ay,az\n0,1,2\n",
+        b"t,ax,ay,az\n0,a,b,c\n",
+        b"t,ax,ay,az\n0,1e999,0,0\n",
+        b"t,ax,ay,az\nnan,0,0,9.8\n",
+        b"x" * 10000,
+        b"ax,ay,az\n" + b"0,0,9.8\n" * 10,
+        b"t,ax,ay,az,ax\n0,0,0,0,0\n",
+        b'"unterminated\n1,2',
+        b"t,ax,ay,az\n" + b"0,0,0,9.8\n" * 3,
+        b"\xef\xbb\xbft,ax,ay,az\n0,0,0,9.8\n0.01,0,0,9.8\n",
+        raw.astype("<f4").tobytes()[:1000],
+    ]
+    for content in contents:
+        p.write_bytes(content)
+        outcome(lambda: accalib.segment(path=p))  # noqa: B023
+        outcome(lambda: accalib.segment(path=p, rate_hz=100.0))  # noqa: B023
+        outcome(lambda: accalib.calibrate(path=p, plan="six"))  # noqa: B023
+        for dtype in ("f32", "f64"):
+            for channels, first in [(3, 0), (0, 0), (2, 0), (4, 2), (3, 1), (10**6, 0),
+                                    (2**62, 0), (2**64 - 1, 2**64 - 1), (3, 2**64 - 1)]:
+                outcome(lambda: accalib.segment(path=p, binary=dtype, channels=channels,  # noqa: B023
+                                                first_accel=first, rate_hz=100.0))  # noqa: B023
+    for path in [tmp_path, tmp_path / "missing.csv", "a\0b", ""]:
+        outcome(lambda: accalib.segment(path=path))  # noqa: B023
+        outcome(lambda: accalib.segment(path=path, binary="f32", rate_hz=1.0))  # noqa: B023
+    for columns in [("t", "t", "t"), ("ax",) * 3, [], None, [1, 2, 3], "abc"]:
+        p.write_bytes(b"t,ax,ay,az\n0,0,0,9.8\n")
+        outcome(lambda: accalib.segment(path=p, accel_columns=columns))  # noqa: B023
+        outcome(lambda: accalib.segment(path=p, time_column="ax", accel_columns=columns))  # noqa: B023
+
+
+def test_odd_sessions() -> None:
+    for kwargs in [
+        {"rate_hz": 1e-300},
+        {"rate_hz": 1e300},
+        {"rate_hz": float("nan")},
+        {"dwell_s": 1e300},
+        {"dwell_s": -1.0},
+        {"move_s": 5e-324},
+        {"dwell_jitter_s": float("nan")},
+        {"initial_rest_s": -5.0},
+        {"settle_s": 0.0},
+        {"settle_s": 5e-324},
+        {"settle_amplitude": 1e300},
+        {"motion_amplitude": float("inf")},
+        {"poses": np.zeros((0, 3))},
+        {"poses": [[0, 0, 0]]},
+        {"poses": [[np.nan, 0, 0]]},
+        {"poses": [[1e308, 1e308, 1e308]]},
+        {"poses": np.ones((10**4, 3))},
+        {"poses": [1, 2, 3]},
+        {"adc": {"offset": [0, 0, 0], "counts_per_g": float("nan"), "quantize": True}},
+        {"adc": {"offset": [1e308] * 3, "counts_per_g": 1e308, "quantize": True}},
+        {"adc": {"offset": [0, 0], "counts_per_g": 1.0, "quantize": False}},
+        {"adc": "counts"},
+        {"noise": 0.5},
+        {"noise_kind": "pink"},
+        {"seed": -1},
+        {"g": 0.0},
+    ]:
+        kwargs = {"seed": 1, **kwargs}
+        result = outcome(lambda: accalib.simulate_session("six", **kwargs))  # noqa: B023
+        if result == "ok":
+            times, raw, _ = accalib.simulate_session("six", **kwargs)
+            outcome(lambda: accalib.segment(raw, times=times, plan="six"))  # noqa: B023
+            outcome(lambda: accalib.calibrate(raw=raw, times=times, plan="auto", raw_units="auto"))  # noqa: B023

@@ -1,5 +1,7 @@
 //! `accalib.calibrate`, `accalib.Calibration` and `accalib.Budget`: the calibration entry
-//! point over [`accalib_core::run`] and its result.
+//! point over [`accalib_core::run`] (means or labelled samples) and
+//! [`accalib_core::segment::calibrate_recording`] (a continuous recording, through
+//! [`crate::recording`]), and its result.
 
 use crate::convert::{
     array_1d, array_3x3, check_keys, from_value, position_labels, py_to_json, rows3, to_columns,
@@ -7,8 +9,10 @@ use crate::convert::{
 };
 use crate::errors::{CoreError, input_error};
 use crate::plan::PlanArg;
+use crate::recording::{self, ChoiceArg, PySegmentation, RecordingArgs, SegmentArgs, units_arg};
 use accalib_core::format::infer_plan;
 use accalib_core::model::PriorBudget;
+use accalib_core::segment::RawUnits;
 use accalib_core::{
     CalibrateRequest, Calibration, CalibrationOptions, Estimator, Observations, Plan, Sample,
 };
@@ -190,11 +194,35 @@ impl PyBudget {
 /// plan : str
 ///     The plan's name.
 /// g : float
-///     g', the local gravity in the reading unit.
+///     g', the local gravity in the reading unit (for a recording in raw units, the input
+///     units per g').
+/// segmentation : Segmentation or None
+///     For a calibration from a recording (``calibrate(raw=...)`` or ``calibrate(path=...)``):
+///     the static intervals found and their plan positions. None otherwise. It is not part of
+///     the calibration file: ``save``, ``to_json``, pickling and ``==`` concern the calibration
+///     only.
 #[pyclass(frozen, eq, module = "accalib", name = "Calibration")]
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug)]
 pub struct PyCalibration {
     inner: Calibration,
+    segmentation: Option<Py<PySegmentation>>,
+}
+
+impl PyCalibration {
+    fn new(inner: Calibration) -> Self {
+        PyCalibration {
+            inner,
+            segmentation: None,
+        }
+    }
+}
+
+/// Two calibrations are equal when their calibration files are (the segmentation of a
+/// recording is how the calibration was obtained, not part of it).
+impl PartialEq for PyCalibration {
+    fn eq(&self, other: &Self) -> bool {
+        self.inner == other.inner
+    }
 }
 
 fn fmt3(v: &[f64]) -> String {
@@ -309,6 +337,12 @@ impl PyCalibration {
         self.inner.g
     }
 
+    /// The segmentation of the recording this calibration came from, or None.
+    #[getter]
+    fn segmentation(&self, py: Python<'_>) -> Option<Py<PySegmentation>> {
+        self.segmentation.as_ref().map(|s| s.clone_ref(py))
+    }
+
     /// Correct raw readings: ``f = inv(matrix) @ (a - bias)`` for every row, computed in Rust
     /// with the GIL released.
     ///
@@ -370,7 +404,7 @@ impl PyCalibration {
         let inner = py
             .detach(|| Calibration::from_json(&text, "<string>"))
             .map_err(CoreError)?;
-        Ok(PyCalibration { inner })
+        Ok(PyCalibration::new(inner))
     }
 
     /// Write the calibration file (whole or not at all).
@@ -395,7 +429,7 @@ impl PyCalibration {
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<PyCalibration> {
         let inner = py.detach(|| Calibration::load(&path)).map_err(CoreError)?;
-        Ok(PyCalibration { inner })
+        Ok(PyCalibration::new(inner))
     }
 
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
@@ -493,60 +527,98 @@ fn observations(
 }
 
 /// Calibrate an accelerometer triad (the iterated procedure, optionally with guaranteed
-/// intervals and the consistency check).
+/// intervals and the consistency check), from per-position means, from labelled samples, or
+/// from a whole continuous recording of the session.
+///
+/// Give either ``readings`` (means or labelled samples) or a recording: ``raw`` (an array,
+/// with ``times`` or ``rate_hz``) or ``path`` (a CSV or raw binary file). A recording is
+/// segmented into its static intervals, matched to ``plan``, brought into the method's range
+/// when it is in raw units, and calibrated; the result's ``segmentation`` shows every decision,
+/// and its biases are in the recording's own unit.
 ///
 /// Parameters
 /// ----------
-/// readings : array_like, shape (N, 3) or (M, 3)
+/// readings : array_like, shape (N, 3) or (M, 3), optional
 ///     Without ``positions``: one mean reading per plan position, in plan order. With
 ///     ``positions``: raw samples, one row each. Any unit, as long as ``g`` is in the same
 ///     unit.
 /// plan : Plan or str, optional
-///     The plan run on the stand (a ``Plan`` or a built-in name). None infers it from the
-///     number of positions (18: optimal18, 6: six) or, with ``directions``, builds a user plan
-///     of the measured directions.
+///     The plan run on the stand (a ``Plan`` or a built-in name). With ``readings``, None
+///     infers it from the number of positions (18: optimal18, 6: six) or, with
+///     ``directions``, builds a user plan of the measured directions. With a recording, None
+///     is ``"optimal18"`` (as ``accalib calibrate --raw``), and ``"auto"`` takes the kept
+///     segments' own directions as the plan (a hand-held session of arbitrary poses, at least
+///     9, directions refined at every iteration).
 /// directions : array_like, shape (N, 3) or (M, 3), optional
 ///     Measured unit directions of the specific force (stand coordinates, pointing up): one
 ///     per position, or with ``positions`` one per sample. None uses the plan's nominal ones.
+///     Not with a recording.
 /// positions : array_like of int, shape (M,), optional
-///     The 1-based plan position of every sample row of ``readings``.
+///     The 1-based plan position of every sample row of ``readings``. Not with a recording.
 /// g : float, optional
 ///     g', the local gravity in the readings' unit (default 9.80665, standard gravity in
-///     m/s²; pass 1 for readings in g).
+///     m/s²; pass 1 for readings in g). For a recording in raw units it only serves to notice
+///     that the readings are not near g.
 /// iterations : int, optional
 ///     None iterates to convergence (at least 3, at most 10 iterations); an int runs exactly
 ///     that many (2 is the paper's procedure).
 /// estimator : str, optional
-///     ``"closed"`` (default; falls back to least squares for plans without a closed form),
-///     ``"least-squares"`` or ``"minimax"``.
+///     ``"closed"`` (default; falls back to least squares for plans without a closed form,
+///     and for ``plan="auto"``), ``"least-squares"`` or ``"minimax"``.
 /// budget : dict or Budget, optional
 ///     The a-priori error budget (keys ``prior_bound``, ``bias_bound``, ``stand_error``,
 ///     ``noise``, ``g_error``; omitted keys take the defaults of ``Budget``). With it the
 ///     result carries guaranteed intervals and the consistency check.
 /// drop_inconsistent : bool, optional
 ///     Re-calibrate without the positions the consistency check rejects (needs a budget).
+/// raw : array_like, shape (M, 3), optional
+///     A continuous recording, one row per sample (any unit, dtype or layout).
+/// times : array_like, shape (M,), optional
+///     The recording's sample times, s, strictly increasing (else ``rate_hz``).
+/// rate_hz : float, optional
+///     The recording's sample rate, Hz (``raw`` without ``times``, a CSV without a time
+///     column, a binary file).
+/// path : str or os.PathLike, optional
+///     A recording file: CSV (header with a time column and three accelerometer columns, as
+///     for ``segment``) or raw binary with ``binary``.
+/// binary, channels, first_accel, time_column, accel_columns : optional
+///     How to read ``path``, as for ``segment``.
+/// raw_units : str or tuple, optional
+///     The recording's units: ``"physical"`` [default] (near nominal in the unit of ``g``;
+///     switched to ``"auto"`` when the static means are far from ``g``), ``"auto"`` (ADC
+///     counts or large offsets: a coarse offset and scale fitted to the segment means), or
+///     ``(offset, scale)`` (offset per axis, shape (3,), input unit; input units per g').
+///     The calibration is reported in the input's units (``g`` becomes the input units per
+///     g', the biases include the offset).
+/// window_s, threshold, min_dwell_s, trim_s, initial_rest_s, floor_quantile, drift_factor : float, optional
+///     The static-interval detector's options, as for ``segment``.
 ///
 /// Returns
 /// -------
 /// Calibration
+///     From a recording, with ``segmentation`` set.
 ///
 /// Raises
 /// ------
 /// InputError
 ///     For a wrong shape, NaN, mismatched lengths, an unknown plan or estimator name, a unit
-///     mix-up between the readings and ``g``, or another invalid option.
+///     mix-up between the readings and ``g``, or another invalid option; for a recording also
+///     bad times, a truncated or malformed file, no rest at all, too few static segments
+///     (saying how many were found and what the detector saw), or a plan position missing,
+///     recorded twice or ambiguous.
 /// IdentifiabilityError
-///     When the plan or the directions cannot determine a parameter.
+///     When the plan or the directions (``plan="auto"``: the poses) cannot determine a
+///     parameter.
 /// ConvergenceError
 ///     When the iteration diverges.
 /// SolverError
 ///     When a linear program (minimax estimator, bounds) is not solved.
 #[pyfunction]
-#[pyo3(signature = (readings, *, plan = None, directions = None, positions = None, g = accalib_core::STANDARD_GRAVITY_MPS2, iterations = None, estimator = "closed", budget = None, drop_inconsistent = false))]
+#[pyo3(signature = (readings = None, *, plan = None, directions = None, positions = None, g = accalib_core::STANDARD_GRAVITY_MPS2, iterations = None, estimator = "closed", budget = None, drop_inconsistent = false, raw = None, times = None, rate_hz = None, path = None, binary = None, channels = None, first_accel = None, time_column = None, accel_columns = None, raw_units = None, window_s = None, threshold = None, min_dwell_s = None, trim_s = None, initial_rest_s = None, floor_quantile = None, drift_factor = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn calibrate(
     py: Python<'_>,
-    readings: &Bound<'_, PyAny>,
+    readings: Option<&Bound<'_, PyAny>>,
     plan: Option<&Bound<'_, PyAny>>,
     directions: Option<&Bound<'_, PyAny>>,
     positions: Option<&Bound<'_, PyAny>>,
@@ -555,7 +627,98 @@ pub fn calibrate(
     estimator: &str,
     budget: Option<&Bound<'_, PyAny>>,
     drop_inconsistent: bool,
+    raw: Option<&Bound<'_, PyAny>>,
+    times: Option<&Bound<'_, PyAny>>,
+    rate_hz: Option<f64>,
+    path: Option<PathBuf>,
+    binary: Option<&str>,
+    channels: Option<usize>,
+    first_accel: Option<usize>,
+    time_column: Option<String>,
+    accel_columns: Option<&Bound<'_, PyAny>>,
+    raw_units: Option<&Bound<'_, PyAny>>,
+    window_s: Option<f64>,
+    threshold: Option<f64>,
+    min_dwell_s: Option<f64>,
+    trim_s: Option<f64>,
+    initial_rest_s: Option<f64>,
+    floor_quantile: Option<f64>,
+    drift_factor: Option<f64>,
 ) -> PyResult<PyCalibration> {
+    let recording = RecordingArgs {
+        raw,
+        times,
+        rate_hz,
+        path,
+        binary,
+        channels,
+        first_accel,
+        time_column,
+        accel_columns,
+    };
+    let detector = SegmentArgs {
+        window_s,
+        threshold,
+        min_dwell_s,
+        trim_s,
+        initial_rest_s,
+        floor_quantile,
+        drift_factor,
+    };
+    if recording.given() {
+        if readings.is_some() {
+            return Err(input_error(
+                "give either readings (per-position means, or samples with positions=) or a recording (raw= or path=), not both",
+            ));
+        }
+        if let Some(name) = [("directions", directions), ("positions", positions)]
+            .iter()
+            .find_map(|(n, v)| v.is_some().then_some(*n))
+        {
+            return Err(input_error(format!(
+                "`{name}` goes with readings (per-position means or labelled samples); in a recording the positions come from its segmentation, matched to plan="
+            )));
+        }
+        // The optimal 18-position plan unless told otherwise, as `accalib calibrate --raw`.
+        let choice = match plan {
+            Some(p) => ChoiceArg::extract(p)?,
+            None => ChoiceArg::Plan(PlanArg::Plan(Plan::optimal18())),
+        };
+        let units = raw_units
+            .map(units_arg)
+            .transpose()?
+            .unwrap_or(RawUnits::Physical);
+        let source = recording.source()?;
+        let request = request(iterations, estimator, budget, drop_inconsistent)?;
+        let (inner, seg) = recording::calibrate_recording(
+            py,
+            &source,
+            choice,
+            units,
+            g,
+            &detector.options(),
+            &request,
+        )?;
+        return Ok(PyCalibration {
+            inner,
+            segmentation: Some(Py::new(py, seg)?),
+        });
+    }
+    let Some(readings) = readings else {
+        return Err(input_error(
+            "readings is None; expected an array of shape (N, 3) (one mean per plan position, or samples with positions=), or a recording given as raw= (an (M, 3) array with times= or rate_hz=) or path= (a CSV or binary file)",
+        ));
+    };
+    let mut recording_only = recording.detail_names();
+    recording_only.extend(detector.given_names());
+    if raw_units.is_some() {
+        recording_only.push("raw_units");
+    }
+    if let Some(name) = recording_only.first() {
+        return Err(input_error(format!(
+            "`{name}` describes a recording; give the recording as raw= (an (M, 3) array) or path= (a file) instead of readings"
+        )));
+    }
     let readings = rows3(readings, "readings")?;
     if readings.is_empty() {
         return Err(input_error(
@@ -604,6 +767,24 @@ pub fn calibrate(
             }
         }
     }
+    let request = request(iterations, estimator, budget, drop_inconsistent)?;
+    let inner = py
+        .detach(|| -> accalib_core::Result<Calibration> {
+            let plan = plan.map(PlanArg::resolve).transpose()?;
+            let obs = observations(plan, &readings, labels.as_deref(), directions.as_deref(), g)?;
+            accalib_core::run(&obs, &request)
+        })
+        .map_err(CoreError)?;
+    Ok(PyCalibration::new(inner))
+}
+
+/// The estimator, iteration and budget options of a calibration.
+fn request(
+    iterations: Option<i64>,
+    estimator: &str,
+    budget: Option<&Bound<'_, PyAny>>,
+    drop_inconsistent: bool,
+) -> PyResult<CalibrateRequest> {
     let mut options = match iterations {
         None => CalibrationOptions::default(),
         Some(n) if n < 0 => {
@@ -614,17 +795,9 @@ pub fn calibrate(
         Some(n) => CalibrationOptions::fixed_iterations(n as usize),
     };
     options.estimator = Estimator::from_str(estimator).map_err(CoreError)?;
-    let request = CalibrateRequest {
+    Ok(CalibrateRequest {
         options,
         budget: budget_arg(budget)?,
         drop_inconsistent,
-    };
-    let inner = py
-        .detach(|| -> accalib_core::Result<Calibration> {
-            let plan = plan.map(PlanArg::resolve).transpose()?;
-            let obs = observations(plan, &readings, labels.as_deref(), directions.as_deref(), g)?;
-            accalib_core::run(&obs, &request)
-        })
-        .map_err(CoreError)?;
-    Ok(PyCalibration { inner })
+    })
 }

@@ -5,7 +5,8 @@
 //!
 //! Entry points: [`rows3`] ((N, 3) array-likes), [`vector`] ((N,) array-likes),
 //! [`position_labels`], [`to_value`] / [`from_value`] (serde structs ↔ Python objects, with
-//! numeric lists as float64 arrays and `null` as NaN inside them), [`array_n3`], [`array_1d`].
+//! numeric lists as float64 arrays and `null` as NaN inside them), [`array_n3`],
+//! [`array_rows`], [`array_1d`].
 
 use crate::errors::input_error;
 use numpy::{
@@ -144,9 +145,17 @@ pub fn position_labels(obj: &Bound<'_, PyAny>) -> PyResult<Vec<usize>> {
 
 /// Rows as an (N, 3) float64 array.
 pub fn array_n3<'py>(py: Python<'py>, rows: &[[f64; 3]]) -> Bound<'py, PyArray2<f64>> {
+    array_rows(py, rows)
+}
+
+/// Rows of W values as an (N, W) float64 array.
+pub fn array_rows<'py, const W: usize>(
+    py: Python<'py>,
+    rows: &[[f64; W]],
+) -> Bound<'py, PyArray2<f64>> {
     let flat: Vec<f64> = rows.iter().flatten().copied().collect();
-    Array2::from_shape_vec((rows.len(), 3), flat)
-        .expect("N × 3 elements for shape (N, 3) (invariant)")
+    Array2::from_shape_vec((rows.len(), W), flat)
+        .expect("N × W elements for shape (N, W) (invariant)")
         .into_pyarray(py)
 }
 

@@ -11,6 +11,7 @@ mod convert;
 mod errors;
 mod files;
 mod plan;
+mod recording;
 mod simulate;
 
 /// Calibration of accelerometer triads with guaranteed accuracy (Rust extension module).
@@ -25,7 +26,10 @@ mod _accalib {
     use crate::calibration::{PyBudget, PyCalibration, calibrate};
 
     #[pymodule_export]
-    use crate::simulate::{PyObservations, simulate};
+    use crate::simulate::{PyObservations, simulate, simulate_session};
+
+    #[pymodule_export]
+    use crate::recording::{PySegment, PySegmentation, segment};
 
     #[pymodule_export]
     use crate::bound::bound;

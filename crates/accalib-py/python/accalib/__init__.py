@@ -12,6 +12,12 @@ Quickstart::
     obs, truth = accalib.simulate(accalib.Plan.optimal18(), seed=1, stand_error=0.01745)
     cal = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g)
     corrected = cal.apply(obs.readings)      # (N, 3) specific force, same unit as readings
+
+A whole recording of the session (static intervals found, matched to the plan, calibrated)::
+
+    times, raw, truth = accalib.simulate_session("optimal18", seed=1, noise=2e-4)
+    cal = accalib.calibrate(raw=raw, times=times, plan="optimal18", g=truth["g_assumed"])
+    print(cal.segmentation.summary())        # what the detector saw, kept and rejected
 """
 
 from ._accalib import (
@@ -23,12 +29,16 @@ from ._accalib import (
     InputError,
     Observations,
     Plan,
+    Segment,
+    Segmentation,
     SolverError,
     __version__,
     bound,
     calibrate,
     read_samples,
+    segment,
     simulate,
+    simulate_session,
     write_samples,
 )
 
@@ -41,11 +51,15 @@ __all__ = [
     "InputError",
     "Observations",
     "Plan",
+    "Segment",
+    "Segmentation",
     "SolverError",
     "__version__",
     "bound",
     "calibrate",
     "read_samples",
+    "segment",
     "simulate",
+    "simulate_session",
     "write_samples",
 ]

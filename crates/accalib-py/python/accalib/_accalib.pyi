@@ -2,6 +2,7 @@
 # `python -m mypy.stubtest accalib._accalib` (scripts/test-python.sh).
 
 import os
+from collections.abc import Sequence
 from typing import Any, ClassVar, final
 
 import numpy as np
@@ -14,6 +15,10 @@ __all__ = [
     "calibrate",
     "Observations",
     "simulate",
+    "simulate_session",
+    "Segment",
+    "Segmentation",
+    "segment",
     "bound",
     "read_samples",
     "write_samples",
@@ -32,6 +37,7 @@ _F64_1D = np.ndarray[tuple[int], np.dtype[np.float64]]
 _F64_2D = np.ndarray[tuple[int, int], np.dtype[np.float64]]
 _I64_1D = np.ndarray[tuple[int], np.dtype[np.int64]]
 _Path = str | os.PathLike[str]
+_RawUnits = str | tuple[_ArrayLike, float]
 
 class AccalibError(Exception):
     """Base class of every error accalib raises."""
@@ -155,6 +161,10 @@ class Calibration:
     def plan(self) -> str: ...
     @property
     def g(self) -> float: ...
+    @property
+    def segmentation(self) -> Segmentation | None:
+        """For a calibration from a recording: its static intervals and their plan positions
+        (not part of the calibration file, nor of ``==`` and pickling). None otherwise."""
     def apply(self, raw: _ArrayLike) -> _F64_2D:
         """Correct raw readings (M, 3) -> specific force (M, 3)."""
     def to_json(self) -> str: ...
@@ -196,7 +206,7 @@ class Observations:
     def __len__(self) -> int: ...
 
 def calibrate(
-    readings: _ArrayLike,
+    readings: _ArrayLike | None = None,
     *,
     plan: Plan | str | None = None,
     directions: _ArrayLike | None = None,
@@ -206,8 +216,29 @@ def calibrate(
     estimator: str = "closed",
     budget: Budget | dict[str, float] | None = None,
     drop_inconsistent: bool = False,
+    raw: _ArrayLike | None = None,
+    times: _ArrayLike | None = None,
+    rate_hz: float | None = None,
+    path: _Path | None = None,
+    binary: str | None = None,
+    channels: int | None = None,
+    first_accel: int | None = None,
+    time_column: str | None = None,
+    accel_columns: Sequence[str] | None = None,
+    raw_units: _RawUnits | None = None,
+    window_s: float | None = None,
+    threshold: float | None = None,
+    min_dwell_s: float | None = None,
+    trim_s: float | None = None,
+    initial_rest_s: float | None = None,
+    floor_quantile: float | None = None,
+    drift_factor: float | None = None,
 ) -> Calibration:
-    """Calibrate an accelerometer triad; ``g`` defaults to 9.80665 (standard gravity, m/s²)."""
+    """Calibrate an accelerometer triad from per-position means or labelled samples
+    (``readings``), or from a whole recording (``raw`` (M, 3) with ``times`` or ``rate_hz``, or
+    ``path``; ``plan`` a name, a Plan or ``"auto"``, None being ``"optimal18"``; the result's
+    ``segmentation`` is set). ``g`` defaults to 9.80665 (standard gravity, m/s²); ``raw_units`` None is
+    ``"physical"``."""
 
 def simulate(
     plan: Plan | str,
@@ -227,6 +258,137 @@ def simulate(
     g_relative_error_bound: float | None = None,
 ) -> tuple[Observations, dict[str, Any]]:
     """Simulate a calibration run from an explicit seed."""
+
+def simulate_session(
+    plan: Plan | str,
+    *,
+    seed: int,
+    stand_error: float | None = None,
+    noise: float | None = None,
+    noise_kind: str = "uniform",
+    rate_hz: float | None = None,
+    dwell_s: float | None = None,
+    dwell_jitter_s: float | None = None,
+    move_s: float | None = None,
+    initial_rest_s: float | None = None,
+    settle_s: float | None = None,
+    settle_amplitude: float | None = None,
+    motion_amplitude: float | None = None,
+    adc: dict[str, Any] | None = None,
+    poses: _ArrayLike | None = None,
+    block: dict[str, Any] | None = None,
+    g: float | None = None,
+    mount_error: float | None = None,
+    block_bound: float | None = None,
+    bias_bound: float | None = None,
+    g_relative_error: float | None = None,
+    g_relative_error_bound: float | None = None,
+) -> tuple[_F64_1D, _F64_2D, dict[str, Any]]:
+    """Simulate a continuous session: times (M,) s, readings (M, 3), truth (with ``dwells``
+    (P, 2), ``directions`` (P, 3), ``hand_cut`` (P, 3))."""
+
+@final
+class Segment:
+    """One candidate static interval of a recording."""
+
+    __hash__: ClassVar[None]  # type: ignore[assignment]
+    @property
+    def index(self) -> int:
+        """1-based candidate number, time order."""
+    @property
+    def start_s(self) -> float: ...
+    @property
+    def end_s(self) -> float: ...
+    @property
+    def samples(self) -> int: ...
+    @property
+    def mean(self) -> _F64_1D:
+        """Mean reading, shape (3,), input unit."""
+    @property
+    def spread(self) -> _F64_1D:
+        """Standard deviation per axis, shape (3,), input unit."""
+    @property
+    def kept(self) -> bool: ...
+    @property
+    def reason(self) -> str | None:
+        """Why it was rejected; None when kept."""
+    @property
+    def position(self) -> int | None:
+        """The matched 1-based plan position; None before matching or when rejected."""
+    def __eq__(self, value: object, /) -> bool: ...
+    def __ne__(self, value: object, /) -> bool: ...
+
+@final
+class Segmentation:
+    """The static intervals of a recording, what the detector saw, and the plan matching."""
+
+    __hash__: ClassVar[None]  # type: ignore[assignment]
+    @property
+    def segments(self) -> list[Segment]: ...
+    @property
+    def kept(self) -> list[Segment]: ...
+    @property
+    def noise_floor(self) -> float: ...
+    @property
+    def floor_source(self) -> str: ...
+    @property
+    def threshold(self) -> float: ...
+    @property
+    def windows(self) -> int: ...
+    @property
+    def samples(self) -> int: ...
+    @property
+    def duration_s(self) -> float: ...
+    @property
+    def norm_trace(self) -> _F64_2D:
+        """Time (s) and norm of the window mean (input unit), shape (K, 2)."""
+    @property
+    def matched(self) -> bool: ...
+    @property
+    def plan(self) -> Plan | None: ...
+    @property
+    def coverage(self) -> list[list[int]] | None: ...
+    @property
+    def offset(self) -> _F64_1D | None: ...
+    @property
+    def g(self) -> float | None: ...
+    @property
+    def notes(self) -> list[str]: ...
+    @property
+    def observations(self) -> Observations | None: ...
+    def summary(self) -> str: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    def kept_means(self) -> _F64_2D:
+        """Means of the kept segments, shape (K, 3), input unit."""
+    def __len__(self) -> int: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __ne__(self, value: object, /) -> bool: ...
+
+def segment(
+    raw: _ArrayLike | None = None,
+    *,
+    times: _ArrayLike | None = None,
+    rate_hz: float | None = None,
+    path: _Path | None = None,
+    binary: str | None = None,
+    channels: int | None = None,
+    first_accel: int | None = None,
+    time_column: str | None = None,
+    accel_columns: Sequence[str] | None = None,
+    plan: Plan | str | None = None,
+    raw_units: _RawUnits | None = None,
+    g: float | None = None,
+    window_s: float | None = None,
+    threshold: float | None = None,
+    min_dwell_s: float | None = None,
+    trim_s: float | None = None,
+    initial_rest_s: float | None = None,
+    floor_quantile: float | None = None,
+    drift_factor: float | None = None,
+) -> Segmentation:
+    """Find the static intervals of a continuous recording (``raw`` (M, 3) with ``times`` (M,)
+    s or ``rate_hz``, or ``path``: CSV, or raw binary with ``binary="f32"|"f64"``); with
+    ``plan`` (a name, a Plan or ``"auto"``) match them to its positions."""
 
 def bound(
     plan: Plan | str,
