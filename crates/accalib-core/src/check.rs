@@ -82,7 +82,10 @@ fn bound_calibration(
         budget,
         update,
         m + 1,
-        &ChainStart::a_priori(budget),
+        &ChainStart {
+            directions_from_data: request.options.refine_directions,
+            ..ChainStart::a_priori(budget)
+        },
     );
     // A-posteriori: the estimate plus its bound in place of the prior bounds.
     let p = cal.model.matrix3();
@@ -94,6 +97,7 @@ fn bound_calibration(
         bias: (d.abs() + prior.remaining_bias)
             .zip_map(&Vector3::from_element(budget.bias_bound), f64::min),
         z_size: a_post.amax().min(ChainStart::a_priori(budget).z_size),
+        directions_from_data: request.options.refine_directions,
     };
     let post = guaranteed_chain(&dirs, est, budget, update, m + 1, &start);
     let last_prior = prior.per_iteration[m - 1];
@@ -196,8 +200,8 @@ fn calibrate_and_check(
     let est = LinearEstimator::build(obs.plan(), &obs.directions(), request.options.estimator)?;
     let cal = calibrate_with(&obs, &est, &request.options)?;
     let (obs, est, budget) = if request.options.refine_directions {
-        // Directions from the data: bound on the final refined directions, with the direction
-        // error of iteration 1 (|Z n| + |Δ̃|, MATH.md 3.5) as the "stand" error.
+        // Directions from the data: bound on the final refined directions; the chain takes the
+        // direction error from the remaining calibration error (MATH.md 3.5).
         let a = obs.normalised_readings();
         let dirs = crate::iterate::refined_directions(
             &a,
@@ -206,9 +210,7 @@ fn calibrate_and_check(
         );
         let obs = obs.with_directions(&dirs.iter().map(|n| [n.x, n.y, n.z]).collect::<Vec<_>>())?;
         let est = LinearEstimator::build(obs.plan(), &obs.directions(), request.options.estimator)?;
-        let mut b = *budget;
-        b.stand_error = b.stand_error.max(2.0 * b.prior_bound + b.bias_bound);
-        (obs, est, b)
+        (obs, est, *budget)
     } else {
         (obs, est, *budget)
     };

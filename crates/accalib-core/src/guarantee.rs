@@ -49,6 +49,10 @@ pub struct ChainStart {
     pub bias: Vector3<f64>,
     /// Bound on the size of the block's symmetric matrix |Z| (for the frame-mapping factors).
     pub z_size: f64,
+    /// The directions are taken from the corrected readings themselves (MATH.md 3.5, the
+    /// `auto` plan): their error at each iteration is that of the remaining calibration error,
+    /// |Z′n| + |b| per component, instead of a stand error.
+    pub directions_from_data: bool,
 }
 
 impl ChainStart {
@@ -60,6 +64,7 @@ impl ChainStart {
             matrix: Matrix3::from_element(az),
             bias: Vector3::from_element(budget.bias_bound),
             z_size: az,
+            directions_from_data: false,
         }
     }
 }
@@ -107,8 +112,14 @@ pub fn guaranteed_chain(
         let u = if m == 1 { 0.0 } else { az * (1.0 + 2.0 * az) };
         let amax = a.amax();
         let bmax = b.amax();
-        // The extra rotation of the corrected frame is of order |Z||Z′| (MATH.md 5.4).
-        let nu = nu_theta + if m == 1 { 0.0 } else { 3.0 * az * amax };
+        // The extra rotation of the corrected frame is of order |Z||Z′| (MATH.md 5.4). With
+        // directions from the data, the direction error is what the remaining error does to
+        // the corrected reading: |(Z′n + b)_k| ≤ √3 max|Z′| + max|b| per component.
+        let nu = if start.directions_from_data {
+            3f64.sqrt() * amax + bmax
+        } else {
+            nu_theta + if m == 1 { 0.0 } else { 3.0 * az * amax }
+        };
         for (s, n) in directions.iter().enumerate() {
             let n1 = n.abs().sum();
             let rho = nu * cross_residual_factor(n, &a, &b);

@@ -311,16 +311,30 @@ pub fn regressor_matrix(directions: &[Vector3<f64>]) -> DenseMatrix {
 
 /// Which parameters the directions identify (e_j in the row space of H(n)), and rank H(n).
 pub fn identifiable_parameters(directions: &[Vector3<f64>]) -> ([bool; PARAM_COUNT], usize) {
+    identifiable_parameters_with(directions, RANK_TOLERANCE)
+}
+
+/// Relative singular-value threshold for directions taken from the data (MATH.md 3.5): poses
+/// that only just leave the six faces determine the cross terms too weakly to iterate on.
+pub const DATA_RANK_TOLERANCE: f64 = 5e-2;
+
+/// [`identifiable_parameters`] with a chosen relative singular-value threshold.
+pub fn identifiable_parameters_with(
+    directions: &[Vector3<f64>],
+    tolerance: f64,
+) -> ([bool; PARAM_COUNT], usize) {
     let h = regressor_matrix(directions);
     let Some((_, s, v)) = h.thin_svd() else {
         return ([false; PARAM_COUNT], 0);
     };
     let smax = s.first().copied().unwrap_or(0.0);
-    let rank = s.iter().filter(|&&x| x > RANK_TOLERANCE * smax).count();
+    let rank = s.iter().filter(|&&x| x > tolerance * smax).count();
     let mut out = [false; PARAM_COUNT];
     for (j, o) in out.iter_mut().enumerate() {
         let proj: f64 = (0..rank).map(|k| v.get(j, k).powi(2)).sum();
-        *o = proj > 1.0 - 1e-9;
+        // A parameter is identified when its unit vector lies in the kept singular subspace;
+        // with a coarse threshold the weak directions mix slightly into the others.
+        *o = proj > 1.0 - (tolerance / 5.0).max(1e-9);
     }
     (out, rank)
 }

@@ -216,11 +216,14 @@ pub fn for_each_sample(
         } => {
             let label = path.display().to_string();
             let dt = 1.0 / check_rate(*rate_hz)?;
-            if *channels < 3 || first_accel + 3 > *channels {
+            if *channels < 3
+                || *channels > 4096
+                || first_accel.checked_add(3).is_none_or(|end| end > *channels)
+            {
                 return Err(Error::InvalidOption {
                     option: "channels".into(),
                     reason: format!(
-                        "a frame of {channels} values cannot hold three accelerometer channels from index {first_accel}"
+                        "a frame of {channels} values (3 to 4096) cannot hold three accelerometer channels from index {first_accel}"
                     ),
                 });
             }
@@ -247,7 +250,8 @@ pub fn for_each_sample(
                 ));
             }
             let mut reader = BufReader::with_capacity(1 << 20, file);
-            let mut buf = vec![0u8; frame * 8192];
+            // About 4 MiB of whole frames per read.
+            let mut buf = vec![0u8; frame * (4usize << 20).div_ceil(frame)];
             let mut index = 0usize;
             'frames: loop {
                 let mut filled = 0;

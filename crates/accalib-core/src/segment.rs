@@ -180,20 +180,45 @@ impl Segmentation {
 }
 
 /// Running mean and M2 per axis (Welford), combinable.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy)]
 struct Acc {
     n: usize,
     mean: [f64; 3],
     m2: [f64; 3],
     t0: f64,
     t1: f64,
+    /// The smallest positive step between consecutive samples of the window (any axis).
+    step: f64,
+    last: [f64; 3],
+}
+
+impl Default for Acc {
+    fn default() -> Self {
+        Acc {
+            n: 0,
+            mean: [0.0; 3],
+            m2: [0.0; 3],
+            t0: 0.0,
+            t1: 0.0,
+            step: f64::INFINITY,
+            last: [0.0; 3],
+        }
+    }
 }
 
 impl Acc {
     fn push(&mut self, t: f64, a: [f64; 3]) {
         if self.n == 0 {
             self.t0 = t;
+        } else {
+            for k in 0..3 {
+                let d = (a[k] - self.last[k]).abs();
+                if d > 0.0 && d < self.step {
+                    self.step = d;
+                }
+            }
         }
+        self.last = a;
         self.t1 = t;
         self.n += 1;
         let n = self.n as f64;
@@ -314,8 +339,12 @@ pub fn detect_with_progress(
     let mut first_t: Option<f64> = None;
     let mut max_norm = 0.0f64;
     let mut rest_ok = false;
+    // The resolution of the readings (the smallest step between consecutive samples, `step`):
+    // the floor of quantised data (ADC counts) is at least half a step.
+    let mut step = f64::INFINITY;
     windows(source, options.window_s, progress, 1, |w| {
         count += 1;
+        step = step.min(w.step);
         let s = w.spread();
         let t0 = *first_t.get_or_insert(w.t0);
         if w.t1 - t0 <= options.initial_rest_s {
@@ -325,8 +354,10 @@ pub fn detect_with_progress(
         } else if !rest_ok {
             // Past the initial rest: if it was quiet and uniform, the floor is known and the
             // rest of this pass is not needed.
+            // (Quantised readings that never changed during the rest have not shown their
+            // step yet: read on until they do.)
             rest_ok = initial_rest_floor(&initial, w.mean).is_some();
-            if rest_ok {
+            if rest_ok && step.is_finite() {
                 return false;
             }
         }
@@ -357,9 +388,10 @@ pub fn detect_with_progress(
         }
         tiny
     };
+    let resolution = if step.is_finite() { 0.5 * step } else { 0.0 };
     let (floor, source_name) = match initial_rest_floor(&initial, [max_norm, 0.0, 0.0]) {
-        Some(f) => (f.max(tiny), "initial rest"),
-        None => (quantile().max(tiny), "quantile"),
+        Some(f) => (f.max(tiny).max(resolution), "initial rest"),
+        None => (quantile().max(tiny).max(resolution), "quantile"),
     };
     let threshold = options.threshold * floor;
     let trim_windows = (options.trim_s / options.window_s).ceil() as usize;
@@ -664,7 +696,10 @@ pub fn match_segments(
                 .collect();
             let dirs: Vec<[f64; 3]> = norm_dirs.iter().map(|n| [n.x, n.y, n.z]).collect();
             let auto_plan = Plan::from_directions("auto", &dirs)?;
-            let ident = auto_plan.identifiable();
+            let (ident, _) = crate::plan::identifiable_parameters_with(
+                auto_plan.directions(),
+                crate::plan::DATA_RANK_TOLERANCE,
+            );
             let missing: Vec<String> = crate::param::Param::ALL
                 .iter()
                 .filter(|p| !ident[p.index()])

@@ -521,6 +521,69 @@ pub fn simulate_session(sim: &Simulation, opts: &SessionOptions) -> Result<Simul
             });
         }
     }
+    let non_negative = [
+        ("dwell_jitter_s", opts.dwell_jitter_s, 1e6),
+        ("initial_rest_s", opts.initial_rest_s, 1e6),
+        ("settle_amplitude", opts.settle_amplitude, 10.0),
+        ("motion_amplitude", opts.motion_amplitude, 10.0),
+    ];
+    for (name, v, max) in non_negative {
+        if !(v.is_finite() && (0.0..=max).contains(&v)) {
+            return Err(Error::InvalidOption {
+                option: name.into(),
+                reason: format!("must be a number between 0 and {max}, got {v}"),
+            });
+        }
+    }
+    if !(opts.settle_s.is_finite() && opts.settle_s > 0.0) {
+        return Err(Error::InvalidOption {
+            option: "settle_s".into(),
+            reason: format!(
+                "the settling time constant must be positive, got {}",
+                opts.settle_s
+            ),
+        });
+    }
+    if let Some(adc) = opts.adc
+        && (!(adc.counts_per_g.is_finite() && adc.counts_per_g > 0.0)
+            || adc.offset.iter().any(|v| !v.is_finite()))
+    {
+        return Err(Error::InvalidOption {
+            option: "adc".into(),
+            reason: format!(
+                "counts per g must be positive and the offsets finite, got {} and {:?}",
+                adc.counts_per_g, adc.offset
+            ),
+        });
+    }
+    if let Some(poses) = &opts.poses {
+        if poses.is_empty() {
+            return Err(Error::Empty {
+                what: "the poses".into(),
+                hint: "give at least one direction, or none to use the plan".into(),
+            });
+        }
+        if let Some((i, _)) = poses.iter().enumerate().find(|(_, p)| {
+            p.iter().any(|v| !v.is_finite()) || Vector3::new(p[0], p[1], p[2]).norm() < 1e-9
+        }) {
+            return Err(Error::InvalidOption {
+                option: "poses".into(),
+                reason: format!("pose {} is not a finite nonzero direction", i + 1),
+            });
+        }
+    }
+    let n_poses = opts.poses.as_ref().map_or(sim.plan.len(), Vec::len) as f64;
+    let samples = (n_poses * (opts.dwell_s + opts.dwell_jitter_s + opts.move_s)
+        + opts.initial_rest_s)
+        * opts.rate_hz;
+    if !(samples <= 2e7) {
+        return Err(Error::InvalidOption {
+            option: "dwell_s".into(),
+            reason: format!(
+                "the session would hold about {samples:.3e} samples in memory; at most 2e7 (shorten the dwells or lower the rate)"
+            ),
+        });
+    }
     let mut rng = Rng::new(sim.seed ^ 0x5E55_1011);
     let g = sim.g;
     let block = match sim.block {

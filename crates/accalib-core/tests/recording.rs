@@ -230,6 +230,111 @@ fn auto_plan_recovers_a_hand_held_session() {
 }
 
 #[test]
+fn auto_plan_near_the_six_faces_is_not_identifiable() {
+    // Poses within 2° of the six faces: the cross terms are determined far too weakly.
+    let mut rng = Rng::new(77);
+    let mut poses = Vec::new();
+    for n in Plan::six().directions() {
+        for _ in 0..4 {
+            let v = nalgebra::Rotation3::new(rng.vector(0.03)) * n;
+            poses.push([v.x, v.y, v.z]);
+        }
+    }
+    let s = simulate_session(
+        &Simulation {
+            stand_error: 0.0,
+            ..sim(Plan::six(), 78)
+        },
+        &SessionOptions {
+            poses: Some(poses),
+            ..SessionOptions::default()
+        },
+    )
+    .unwrap();
+    let seg = detect(&memory(&s), &SegmentOptions::default()).unwrap();
+    let e = match match_segments(seg, &PlanChoice::Auto, RawUnits::Physical, s.g_assumed) {
+        Ok(m) => panic!(
+            "identified with poses near the faces: {:?}",
+            m.observations.plan().identifiable()
+        ),
+        Err(e) => e,
+    };
+    match &e {
+        Error::NotIdentifiable { parameters, reason } => {
+            assert_eq!(parameters, &["skew_12", "skew_13", "skew_23"]);
+            assert!(reason.contains("only near the six faces"), "{reason}");
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn quantised_counts_without_noise_are_still_segmented() {
+    let adc = Adc {
+        offset: [2000.0, -1500.0, 800.0],
+        counts_per_g: 4096.0,
+        quantize: true,
+    };
+    let s = simulate_session(
+        &Simulation {
+            noise: Noise::None,
+            ..sim(Plan::six(), 5)
+        },
+        &SessionOptions {
+            adc: Some(adc),
+            ..SessionOptions::default()
+        },
+    )
+    .unwrap();
+    let seg = detect(&memory(&s), &SegmentOptions::default()).unwrap();
+    assert_eq!(seg.kept().count(), 6, "{}", seg.summary());
+    assert!(
+        seg.noise_floor >= 0.5,
+        "floor {} below half a count",
+        seg.noise_floor
+    );
+}
+
+#[test]
+fn session_options_are_validated() {
+    let base = sim(Plan::six(), 1);
+    for bad in [
+        SessionOptions {
+            settle_s: 0.0,
+            ..SessionOptions::default()
+        },
+        SessionOptions {
+            dwell_jitter_s: f64::NAN,
+            ..SessionOptions::default()
+        },
+        SessionOptions {
+            dwell_s: 1e300,
+            ..SessionOptions::default()
+        },
+        SessionOptions {
+            poses: Some(vec![[0.0, 0.0, 0.0]]),
+            ..SessionOptions::default()
+        },
+        SessionOptions {
+            adc: Some(Adc {
+                offset: [0.0; 3],
+                counts_per_g: -1.0,
+                quantize: false,
+            }),
+            ..SessionOptions::default()
+        },
+    ] {
+        assert!(
+            matches!(
+                simulate_session(&base, &bad),
+                Err(Error::InvalidOption { .. })
+            ),
+            "{bad:?}"
+        );
+    }
+}
+
+#[test]
 fn a_recording_with_no_rest_at_all() {
     // Continuous slow tumbling: never still.
     let times: Vec<f64> = (0..6000).map(|i| i as f64 * 0.01).collect();
