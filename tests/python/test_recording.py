@@ -272,11 +272,6 @@ def test_auto_plan_needs_enough_varied_poses() -> None:
 
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="core: the auto plan's identifiability check is exact-rank, so poses only near the "
-    "six faces pass it and the iteration then diverges (ConvergenceError, update inf)",
-)
 def test_auto_plan_of_only_the_six_faces_is_not_identifiable() -> None:
     faces = np.repeat(accalib.Plan.six().directions, 2, axis=0)
     times, raw, truth = session("six", 14, poses=faces, stand_error=0.0)

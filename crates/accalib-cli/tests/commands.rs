@@ -123,7 +123,66 @@ fn report_draws_an_svg() {
 #[test]
 fn failed_consistency_check_exits_1_with_the_calibration() {
     let dir = scratch("inconsistent");
-    // Noise a hundred times the budget's δ̄.
+    accalib_in(
+        &dir,
+        &[
+            "simulate",
+            "--plan",
+            "optimal18",
+            "--seed",
+            "5",
+            "--noise",
+            "1e-5",
+            "--samples",
+            "5",
+            "-o",
+            "clean.csv",
+        ],
+    )
+    .expect_code(0);
+    // Position 6's readings off by 0.5 % in norm (a glitch, a saturated sample, a wrong row).
+    let text = std::fs::read_to_string(dir.join("clean.csv")).unwrap();
+    let mut out = String::new();
+    for (i, line) in text.lines().enumerate() {
+        let cells: Vec<&str> = line.split(',').collect();
+        if i > 0 && cells[0] == "6" {
+            let scaled: Vec<String> = cells[1..4]
+                .iter()
+                .map(|c| (c.parse::<f64>().unwrap() * 1.005).to_string())
+                .collect();
+            out.push_str(&format!("6,{}\n", scaled.join(",")));
+        } else {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    std::fs::write(dir.join("glitch.csv"), out).unwrap();
+    let run = accalib_in(&dir, &["calibrate", "glitch.csv", "-o", "cal.json"]);
+    run.expect_code(1)
+        .expect_stderr("check failed: position(s) 6 are inconsistent with the error budget");
+    assert!(
+        run.stdout.contains("Inconsistent positions\n  position"),
+        "{}",
+        run.stdout
+    );
+    let cal: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("cal.json")).unwrap()).unwrap();
+    assert_eq!(cal["inconsistent_positions"].as_array().unwrap().len(), 1);
+    let json = accalib_in(
+        &dir,
+        &["calibrate", "glitch.csv", "--json", "--drop-inconsistent"],
+    );
+    json.expect_code(1).expect_stderr("redone without them");
+    let v: serde_json::Value = serde_json::from_str(&json.stdout).unwrap();
+    assert!(
+        v["inconsistent_positions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|p| p["dropped"] == true)
+    );
+    // The clean data pass; noise far above the budget fails as a whole.
+    accalib_in(&dir, &["calibrate", "clean.csv"]).expect_code(0);
     accalib_in(
         &dir,
         &[
@@ -141,30 +200,9 @@ fn failed_consistency_check_exits_1_with_the_calibration() {
         ],
     )
     .expect_code(0);
-    let run = accalib_in(&dir, &["calibrate", "noisy.csv", "-o", "cal.json"]);
-    run.expect_code(1)
-        .expect_stderr("check failed: position(s) 6, 7 are inconsistent with the error budget");
-    assert!(
-        run.stdout.contains("Inconsistent positions\n  position"),
-        "{}",
-        run.stdout
-    );
-    let cal: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("cal.json")).unwrap()).unwrap();
-    assert_eq!(cal["inconsistent_positions"].as_array().unwrap().len(), 2);
-    let json = accalib_in(
-        &dir,
-        &["calibrate", "noisy.csv", "--json", "--drop-inconsistent"],
-    );
-    json.expect_code(1).expect_stderr("redone without them");
-    let v: serde_json::Value = serde_json::from_str(&json.stdout).unwrap();
-    assert!(
-        v["inconsistent_positions"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .all(|p| p["dropped"] == true)
-    );
+    accalib_in(&dir, &["calibrate", "noisy.csv"])
+        .expect_code(1)
+        .expect_stderr("are inconsistent with the error budget");
     // With a budget that admits the noise, the same data pass.
     accalib_in(&dir, &["calibrate", "noisy.csv", "--noise", "1e-3"]).expect_code(0);
 }

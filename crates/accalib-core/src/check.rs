@@ -21,7 +21,7 @@ use crate::guarantee::{ChainStart, guaranteed_chain};
 use crate::iterate::calibrate_with;
 use crate::linalg::DenseMatrix;
 use crate::lp::LinearProgram;
-use crate::model::{Calibration, Guaranteed, InconsistentPosition, PriorBudget};
+use crate::model::{Calibration, Guaranteed, InconsistentPosition, PriorBudget, Stop};
 use crate::observe::Observations;
 use crate::param::{PARAM_COUNT, norm_measurement};
 use crate::pipeline::CalibrateRequest;
@@ -59,6 +59,26 @@ fn validate_budget(b: &PriorBudget) -> Result<()> {
 
 /// The statement attached to every guaranteed interval.
 pub const GUARANTEE_STATEMENT: &str = "Guaranteed to second order: if |x_ij| <= prior_bound for every entry of the block's error matrix, |bias_i|/g' <= bias_bound, every component of each position's unknown orientation error <= stand_error (rad), each accelerometer's error on each position mean <= noise (in g') and |g'-g|/g' <= g_error, then every true parameter lies within the reported value +- its half-width (scale errors against the physical scale, so g_error is included). Products of three small quantities (about prior_bound^3) are not bounded.";
+
+/// Iterations of the bound chain used for its limit (it contracts by a factor well below 1
+/// within the budget's range; convergence of the chain itself is checked).
+const LIMIT_ITERATIONS: usize = 80;
+
+/// For a converged calibration, how far the reported estimate can be from the iteration's
+/// fixed point, in normalised parameter units: 2 · update · c/(1 − c) with c the largest ratio
+/// of successive updates over the last three iterations (the factor 2 covers the skew angle,
+/// φ ≈ −2 Z_ij). `None` when the run did not converge or showed no contraction.
+fn fixed_point_slack(cal: &Calibration) -> Option<f64> {
+    if cal.stop != Stop::Converged || cal.iterations.len() < 3 {
+        return None;
+    }
+    let u: Vec<f64> = cal.iterations.iter().map(|r| r.update).collect();
+    let n = u.len();
+    let c = (n - 3..n - 1)
+        .map(|i| u[i + 1] / u[i])
+        .fold(0.0f64, f64::max);
+    (c < 0.9).then(|| 2.0 * u[n - 1] * c / (1.0 - c))
+}
 
 struct Bounded {
     guaranteed: Guaranteed,
@@ -102,17 +122,40 @@ fn bound_calibration(
     let post = guaranteed_chain(&dirs, est, budget, update, m + 1, &start);
     let last_prior = prior.per_iteration[m - 1];
     let last_post = post.per_iteration[m - 1];
-    let best: [Option<f64>; PARAM_COUNT] =
+    let mut best: [Option<f64>; PARAM_COUNT] =
         std::array::from_fn(|j| match (last_prior[j], last_post[j]) {
             (Some(a), Some(b)) => Some(a.min(b)),
             (a, b) => a.or(b),
         });
-    let position_bounds: Vec<f64> = prior
+    let mut position_bounds: Vec<f64> = prior
         .position_bounds
         .iter()
         .zip(&post.position_bounds)
         .map(|(a, b)| a.min(*b))
         .collect();
+    // A converged calibration sits at the fixed point of the iteration. The chain bounds the
+    // error after every number of iterations, so the fixed point's error is bounded by the
+    // chain's limit; the reported estimate is within (update · c/(1 − c)) of the fixed point,
+    // c the contraction the iteration itself showed.
+    if let Some(slack) = fixed_point_slack(cal) {
+        let long = guaranteed_chain(&dirs, est, budget, update, LIMIT_ITERATIONS, &start);
+        let n = long.per_iteration.len();
+        let (last, prev) = (long.per_iteration[n - 1], long.per_iteration[n - 2]);
+        let settled = (0..PARAM_COUNT).all(|j| match (last[j], prev[j]) {
+            (Some(a), Some(b)) => (a - b).abs() <= 1e-9 * a.abs().max(1e-300),
+            _ => true,
+        });
+        if settled {
+            for j in 0..PARAM_COUNT {
+                if let (Some(b), Some(l)) = (best[j], last[j]) {
+                    best[j] = Some(b.min(l + slack));
+                }
+            }
+            for (b, l) in position_bounds.iter_mut().zip(&long.position_bounds) {
+                *b = b.min(*l);
+            }
+        }
+    }
     let g = cal.g;
     let guaranteed = Guaranteed {
         bias: [0, 1, 2].map(|i| best[i].map(|v| v * g)),

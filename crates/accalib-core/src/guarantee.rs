@@ -173,8 +173,9 @@ pub fn guaranteed_chain(
         let mut out = [None; PARAM_COUNT];
         for j in 0..PARAM_COUNT {
             if est.identified[j] {
+                // k̂ = (1 + k) g/g' − 1, so |k̂ − k| ≤ (1 + |k|) ε̄_g / (1 − ε̄_g), |k| ≤ |Z| + 1.5|Z|².
                 let g_part = if (3..6).contains(&j) {
-                    eps_g * l_sums[j].abs()
+                    eps_g / (1.0 - eps_g) * (1.0 + az + 1.5 * az * az) * l_sums[j].abs()
                 } else {
                     0.0
                 };
