@@ -464,7 +464,7 @@ def test_argument_combinations_that_mean_nothing(tmp_path) -> None:
         accalib.segment(path=p, channels=4)
     with raises_input("a binary recording has no time stamps: give its sample rate, rate_hz= (Hz)"):
         accalib.segment(path=p, binary="f32")
-    with raises_input("unknown binary type `int16`; choose \"f32\""):
+    with raises_input("unknown binary type `int16`; choose f32 (little-endian float32) or f64"):
         accalib.segment(path=p, binary="int16", rate_hz=100.0)
     with raises_input("`time_column` names CSV columns"):
         accalib.segment(path=p, binary="f64", rate_hz=100.0, time_column="t")

@@ -223,7 +223,11 @@ pub fn run(args: &CalibrateArgs) -> Result<ExitCode> {
 fn run_raw(args: &CalibrateArgs, raw: &Path) -> Result<ExitCode> {
     let input = raw.display().to_string();
     let source = args.reader.source(raw)?;
-    let plan = plan_choice(args.plan.as_deref().unwrap_or("optimal18"))?;
+    let plan = plan_choice(
+        args.plan
+            .as_deref()
+            .unwrap_or(accalib_core::segment::DEFAULT_RECORDING_PLAN),
+    )?;
     let request = args.request();
     let (bar, mut progress) = detection_progress("calibrating from the recording");
     let done = calibrate_recording_with_progress(

@@ -9,7 +9,6 @@
 
 use crate::error::{CliError, Context, Result};
 use crate::render::{Align, Table, sci};
-use accalib_core::format::read_plan;
 use accalib_core::recording::{BinaryType, RecordingSource};
 use accalib_core::segment::{
     Matched, PlanChoice, Progress, RawUnits, SegmentOptions, SegmentStatus, Segmentation,
@@ -103,17 +102,20 @@ impl ReaderArgs {
         let ext = path
             .extension()
             .map(|e| e.to_string_lossy().to_ascii_lowercase());
-        let dtype = match (self.binary, ext.as_deref()) {
-            (Some(b), _) => Some(b.into()),
-            (None, Some("f32")) => Some(BinaryType::F32),
-            (None, Some("f64")) => Some(BinaryType::F64),
-            (None, Some("bin")) => {
+        let dtype = match (
+            self.binary,
+            BinaryType::from_extension(path),
+            ext.as_deref(),
+        ) {
+            (Some(b), _, _) => Some(b.into()),
+            (None, Some(t), _) => Some(t),
+            (None, None, Some("bin")) => {
                 return Err(CliError::Input(format!(
                     "`{}` is a binary recording (.bin) of unknown element type; give --binary f32 or --binary f64, with --rate HZ and --channels N",
                     path.display()
                 )));
             }
-            (None, _) => None,
+            (None, _, _) => None,
         };
         let Some(dtype) = dtype else {
             return Ok(RecordingSource::Csv {
@@ -234,20 +236,12 @@ impl UnitsArgs {
 
 /// `auto` (the data's own directions) or a plan name or file.
 pub fn plan_choice(name: &str) -> Result<PlanChoice> {
-    if name.trim().eq_ignore_ascii_case("auto") {
-        return Ok(PlanChoice::Auto);
-    }
-    read_plan(name)
-        .map(PlanChoice::Plan)
-        .context(|| format!("cannot use the plan `{name}`"))
+    PlanChoice::parse(name).context(|| format!("cannot use the plan `{name}`"))
 }
 
 /// The name of a plan choice.
 pub fn plan_name(plan: &PlanChoice) -> String {
-    match plan {
-        PlanChoice::Plan(p) => p.name().to_string(),
-        PlanChoice::Auto => "auto".into(),
-    }
+    plan.name().to_string()
 }
 
 /// A spinner on stderr for the two detection passes (hidden unless stderr is a terminal) and

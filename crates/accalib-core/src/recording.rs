@@ -24,6 +24,39 @@ pub enum BinaryType {
     F64,
 }
 
+impl std::str::FromStr for BinaryType {
+    type Err = Error;
+    /// `f32` or `f64` (any case).
+    fn from_str(s: &str) -> Result<BinaryType> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "f32" => Ok(BinaryType::F32),
+            "f64" => Ok(BinaryType::F64),
+            other => Err(Error::InvalidOption {
+                option: "binary".into(),
+                reason: format!(
+                    "unknown binary type `{other}`; choose f32 (little-endian float32) or f64 (little-endian float64)"
+                ),
+            }),
+        }
+    }
+}
+
+impl BinaryType {
+    /// The type a file's extension names: `.f32` or `.f64` (any case); `None` otherwise.
+    pub fn from_extension(path: &std::path::Path) -> Option<BinaryType> {
+        match path
+            .extension()?
+            .to_string_lossy()
+            .to_ascii_lowercase()
+            .as_str()
+        {
+            "f32" => Some(BinaryType::F32),
+            "f64" => Some(BinaryType::F64),
+            _ => None,
+        }
+    }
+}
+
 /// Where a recording comes from.
 #[derive(Debug, Clone, PartialEq)]
 pub enum RecordingSource<'a> {

@@ -537,6 +537,9 @@ impl RawUnits {
     }
 }
 
+/// The plan a recording is matched to when none is named.
+pub const DEFAULT_RECORDING_PLAN: &str = "optimal18";
+
 /// The plan to match segments to.
 #[derive(Debug, Clone, PartialEq)]
 pub enum PlanChoice {
@@ -545,6 +548,24 @@ pub enum PlanChoice {
     /// No angle information: the kept segments are the positions and their own directions
     /// are the plan (MATH.md 3.5), refined at every iteration.
     Auto,
+}
+
+impl PlanChoice {
+    /// `auto` (any case), a built-in plan name, or a plan file ([`crate::format::read_plan`]).
+    pub fn parse(name_or_path: &str) -> Result<PlanChoice> {
+        if name_or_path.trim().eq_ignore_ascii_case("auto") {
+            return Ok(PlanChoice::Auto);
+        }
+        crate::format::read_plan(name_or_path).map(PlanChoice::Plan)
+    }
+
+    /// The plan's name, `auto` for the data's own directions.
+    pub fn name(&self) -> &str {
+        match self {
+            PlanChoice::Plan(p) => p.name(),
+            PlanChoice::Auto => "auto",
+        }
+    }
 }
 
 /// The outcome of matching.

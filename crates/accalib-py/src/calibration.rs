@@ -682,7 +682,9 @@ pub fn calibrate(
         // The optimal 18-position plan unless told otherwise, as `accalib calibrate --raw`.
         let choice = match plan {
             Some(p) => ChoiceArg::extract(p)?,
-            None => ChoiceArg::Plan(PlanArg::Plan(Plan::optimal18())),
+            None => ChoiceArg::Plan(PlanArg::Name(
+                accalib_core::segment::DEFAULT_RECORDING_PLAN.to_string(),
+            )),
         };
         let units = raw_units
             .map(units_arg)

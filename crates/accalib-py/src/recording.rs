@@ -66,13 +66,8 @@ impl Source {
 }
 
 fn binary_type(name: &str) -> PyResult<BinaryType> {
-    match name.trim().to_ascii_lowercase().as_str() {
-        "f32" => Ok(BinaryType::F32),
-        "f64" => Ok(BinaryType::F64),
-        other => Err(input_error(format!(
-            "unknown binary type `{other}`; choose \"f32\" (little-endian float32) or \"f64\" (little-endian float64)"
-        ))),
-    }
+    name.parse::<BinaryType>()
+        .map_err(|e| input_error(format!("{e}; pass binary=\"f32\" or binary=\"f64\"")))
 }
 
 impl RecordingArgs<'_, '_> {
