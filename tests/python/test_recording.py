@@ -260,8 +260,13 @@ def test_auto_plan_recovers_a_hand_held_session(seed: int) -> None:
     )
     assert e[0].max() < 2e-4 and e[1].max() < 3e-4 and e[2].max() < 3e-4
     assert_inside_guaranteed(cal, truth)
-    # segment(plan="auto") gives the same matching.
-    assert accalib.segment(raw, times=times, plan="auto", g=g) == seg
+    # The auto plan's guaranteed noise factors, on the refined directions: all nine identified.
+    assert seg.factors is not None and len(seg.factors) == 9
+    assert all(np.isfinite(v) and 0.0 < v < 100.0 for v in seg.factors.values()), seg.factors
+    # segment(plan="auto") gives the same matching (its factors are on the unrefined directions).
+    other = accalib.segment(raw, times=times, plan="auto", g=g)
+    assert other.segments == seg.segments and other.coverage == seg.coverage
+    assert other.factors is not None and abs(other.factors["skew_12"] / seg.factors["skew_12"] - 1) < 0.2
 
 
 def test_auto_plan_needs_enough_varied_poses() -> None:

@@ -346,6 +346,16 @@ pub fn render_matching(m: &Matched) -> String {
             let _ = writeln!(s, "  note: {n}");
         }
     }
+    if let Some(f) = m.plan_factors.as_ref().and_then(|b| b.factors()) {
+        let _ = writeln!(
+            s,
+            "  guaranteed noise factors of the auto plan (per-axis noise 1; multiply by δ̄):"
+        );
+        for (p, v) in accalib_core::Param::ALL.iter().zip(f) {
+            let text = v.map_or("not identified".to_string(), |x| format!("{x:.3}"));
+            let _ = writeln!(s, "    {:<14} {text}", p.name());
+        }
+    }
     s
 }
 

@@ -390,7 +390,10 @@ fn auto_plan_on_a_hand_held_session() {
     );
     run.expect_code(0);
     assert!(
-        run.stdout.contains("Coverage of plan auto"),
+        run.stdout.contains("Coverage of plan auto")
+            && run
+                .stdout
+                .contains("guaranteed noise factors of the auto plan"),
         "{}",
         run.stdout
     );

@@ -583,6 +583,9 @@ pub struct Matched {
     pub segmentation: Segmentation,
     /// Notes for the report (units, averaged segments, unmatched segments).
     pub notes: Vec<String>,
+    /// For the `auto` plan, its guaranteed noise factors (the LP of MATH.md 4.1 with per-axis
+    /// noise 1 on the data's own directions; after calibration, on the refined directions).
+    pub plan_factors: Option<crate::bound::PlanBounds>,
 }
 
 /// Largest angle (rad) between a segment's direction and its plan position.
@@ -741,6 +744,11 @@ pub fn match_segments(
             let counts: Vec<usize> = kept.iter().map(|&i| seg.segments[i].samples).collect();
             let observations =
                 Observations::from_means(&auto_plan, &readings, gp)?.with_sample_counts(&counts)?;
+            let plan_factors = Some(crate::bound::plan_bounds(
+                &auto_plan,
+                None,
+                &crate::bound::Budget::per_axis(1.0),
+            )?);
             Ok(Matched {
                 observations,
                 offset,
@@ -748,6 +756,7 @@ pub fn match_segments(
                 coverage: kept.iter().map(|&i| vec![i + 1]).collect(),
                 segmentation: seg,
                 notes,
+                plan_factors,
             })
         }
         PlanChoice::Plan(p) => {
@@ -858,6 +867,7 @@ pub fn match_segments(
                 coverage: assigned,
                 segmentation: seg,
                 notes,
+                plan_factors: None,
             })
         }
     }
@@ -906,6 +916,21 @@ pub fn calibrate_recording_with_progress(
         }
     }
     let mut cal = crate::pipeline::run(&matched.observations, &request)?;
+    let mut matched = matched;
+    if matches!(plan, PlanChoice::Auto) {
+        // The factors of the plan the calibration ended on: the refined directions.
+        let a = matched.observations.normalised_readings();
+        let dirs = crate::iterate::refined_directions(
+            &a,
+            &cal.model.matrix3(),
+            &(Vector3::from(cal.model.bias) / cal.g),
+        );
+        matched.plan_factors = Some(crate::bound::plan_bounds(
+            matched.observations.plan(),
+            Some(&dirs),
+            &crate::bound::Budget::per_axis(1.0),
+        )?);
+    }
     let off = matched.offset;
     let add = |b: &mut [f64; 3]| {
         for k in 0..3 {

@@ -209,6 +209,18 @@ fn auto_plan_recovers_a_hand_held_session() {
             "seed {seed}: {}",
             rc.matched.segmentation.summary()
         );
+        let factors = rc
+            .matched
+            .plan_factors
+            .as_ref()
+            .and_then(|b| b.factors())
+            .expect("auto plan factors");
+        assert!(
+            factors
+                .iter()
+                .all(|f| f.is_some_and(|v| v > 0.0 && v < 100.0)),
+            "seed {seed}: {factors:?}"
+        );
         let cal = &rc.calibration;
         let g = cal.guaranteed.as_ref().unwrap();
         for i in 0..3 {

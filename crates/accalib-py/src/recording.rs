@@ -433,6 +433,7 @@ struct MatchInfo {
     g: f64,
     notes: Vec<String>,
     observations: Observations,
+    factors: Option<[Option<f64>; 9]>,
 }
 
 /// The static intervals of a recording: every candidate with why it was kept or rejected, what
@@ -480,6 +481,9 @@ struct MatchInfo {
 /// observations : Observations or None
 ///     The per-position means the calibration uses, in the method's units (input minus
 ///     ``offset``; ``g`` input units per g'), with no samples attached.
+/// factors : dict of str to float, or None
+///     For ``plan="auto"``: the plan's guaranteed noise factors (the LP bound per unit of
+///     per-axis noise) by parameter name, NaN where not identified; None for a named plan.
 #[pyclass(frozen, eq, module = "accalib", name = "Segmentation")]
 #[derive(Debug, Clone, PartialEq)]
 pub struct PySegmentation {
@@ -501,6 +505,7 @@ impl PySegmentation {
                 g: m.g,
                 notes: m.notes,
                 observations: m.observations,
+                factors: m.plan_factors.as_ref().and_then(|b| b.factors()),
             }),
         }
     }
@@ -614,6 +619,20 @@ impl PySegmentation {
             .as_ref()
             .map(|m| m.notes.clone())
             .unwrap_or_default()
+    }
+
+    /// For the ``auto`` plan, its guaranteed noise factors (bound per unit per-axis noise) by
+    /// parameter name, NaN where not identified; None for a named plan.
+    #[getter]
+    fn factors(&self) -> Option<std::collections::BTreeMap<String, f64>> {
+        let f = self.matched.as_ref()?.factors?;
+        Some(
+            accalib_core::Param::ALL
+                .iter()
+                .zip(f)
+                .map(|(p, v)| (p.name().to_string(), v.unwrap_or(f64::NAN)))
+                .collect(),
+        )
     }
 
     /// The per-position means in the method's units, or None.
