@@ -78,6 +78,30 @@ impl Rng {
     }
 }
 
+impl Noise {
+    /// One draw for one axis, in g.
+    pub fn draw(self, rng: &mut Rng) -> f64 {
+        match self {
+            Noise::None => 0.0,
+            Noise::Uniform { bound } => rng.symmetric(bound),
+            Noise::Gaussian { sigma } => sigma * rng.normal(),
+        }
+    }
+}
+
+/// The drawn part of a recipe shared by [`simulate`] and [`simulate_session`]: the block, the
+/// g' given with the data and the constant mounting rotation, drawn in that order.
+fn draw_setup(sim: &Simulation, rng: &mut Rng) -> (Block, f64, Vector3<f64>) {
+    let block = match sim.block {
+        Some(b) => b,
+        None => Block::random(rng, sim.block_bound, sim.bias_bound, sim.g),
+    };
+    let eps = sim.g_relative_error + rng.symmetric(sim.g_relative_error_bound);
+    let g_assumed = sim.g * (1.0 + eps);
+    let mount = rng.vector(sim.mount_error);
+    (block, g_assumed, mount)
+}
+
 /// An accelerometer block: A' = (I + X) f + Δ0 + χ-term (MATH.md 1.1, 1.2).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Block {
@@ -322,13 +346,7 @@ pub fn simulate(sim: &Simulation) -> Result<SimulatedData> {
     }
     let mut rng = Rng::new(sim.seed);
     let g = sim.g;
-    let block = match sim.block {
-        Some(b) => b,
-        None => Block::random(&mut rng, sim.block_bound, sim.bias_bound, g),
-    };
-    let eps = sim.g_relative_error + rng.symmetric(sim.g_relative_error_bound);
-    let g_assumed = g * (1.0 + eps);
-    let mount = rng.vector(sim.mount_error);
+    let (block, g_assumed, mount) = draw_setup(sim, &mut rng);
     let mut samples = Vec::with_capacity(sim.plan.len() * sim.samples);
     let mut measured = Vec::with_capacity(sim.plan.len());
     for (s, n0) in sim.plan.directions().iter().enumerate() {
@@ -344,11 +362,7 @@ pub fn simulate(sim: &Simulation) -> Result<SimulatedData> {
         for _ in 0..sim.samples {
             let mut r = clean;
             for k in 0..3 {
-                r[k] += g * match sim.noise {
-                    Noise::None => 0.0,
-                    Noise::Uniform { bound } => rng.symmetric(bound),
-                    Noise::Gaussian { sigma } => sigma * rng.normal(),
-                };
+                r[k] += g * sim.noise.draw(&mut rng);
             }
             samples.push(Sample {
                 position: s + 1,
@@ -586,13 +600,7 @@ pub fn simulate_session(sim: &Simulation, opts: &SessionOptions) -> Result<Simul
     }
     let mut rng = Rng::new(sim.seed ^ 0x5E55_1011);
     let g = sim.g;
-    let block = match sim.block {
-        Some(b) => b,
-        None => Block::random(&mut rng, sim.block_bound, sim.bias_bound, g),
-    };
-    let eps = sim.g_relative_error + rng.symmetric(sim.g_relative_error_bound);
-    let g_assumed = g * (1.0 + eps);
-    let mount = rng.vector(sim.mount_error);
+    let (block, g_assumed, mount) = draw_setup(sim, &mut rng);
     let nominal: Vec<Vector3<f64>> = match &opts.poses {
         Some(p) => p
             .iter()
@@ -623,12 +631,10 @@ pub fn simulate_session(sim: &Simulation, opts: &SessionOptions) -> Result<Simul
         }
     };
     let noise = |rng: &mut Rng| -> Vector3<f64> {
-        let one = |rng: &mut Rng| match sim.noise {
-            Noise::None => 0.0,
-            Noise::Uniform { bound } => rng.symmetric(bound),
-            Noise::Gaussian { sigma } => sigma * rng.normal(),
-        };
-        Vector3::new(one(rng), one(rng), one(rng)) * g
+        let x = sim.noise.draw(rng);
+        let y = sim.noise.draw(rng);
+        let z = sim.noise.draw(rng);
+        Vector3::new(x, y, z) * g
     };
     for (s, e) in truths.iter().enumerate() {
         let dwell = opts.dwell_s
