@@ -61,8 +61,11 @@
 //!
 //! [`Plan`] → [`Observations`] → [`run`] (estimate, iterate, bound, check) → [`Calibration`] →
 //! [`TriadModel::corrector`] at run time. [`plan_bounds`] evaluates any plan's guaranteed
-//! accuracy; [`simulate`] makes synthetic data from an explicit seed; [`format`] reads and
-//! writes the files the CLI and the Python package share.
+//! accuracy; [`simulate()`] makes synthetic data from an explicit seed; [`format`](mod@format) reads and
+//! writes the files the CLI and the Python package share. A whole session recorded as one log
+//! goes through [`recording`] (streaming readers) and [`segment`] (static intervals, matching to
+//! the plan or to the data's own directions, raw units) to
+//! [`segment::calibrate_recording`].
 
 pub mod bound;
 pub mod check;
