@@ -1,7 +1,9 @@
 //! Guaranteed intervals and the consistency check tied to the budget (set-membership).
 //!
 //! After a calibration, [`check_and_bound`] attaches the guaranteed intervals of
-//! [`crate::guarantee`] (a-priori and a-posteriori, the tighter one reported) and tests whether
+//! [`crate::guarantee`] (a-priori and a-posteriori, the tighter one reported; for a converged
+//! calibration the limit of the chain, i.e. the error of the iteration's fixed point, plus the
+//! estimate's distance from it) and tests whether
 //! some parameter vector explains every position's norm measurement within its guaranteed
 //! bound (noise plus the position's second-order residual bound): the LP
 //! min t s.t. |z_s − H_s q| ≤ t β_s, consistent when t ≤ 1. When it is not, positions are
