@@ -45,6 +45,14 @@ fn benches(c: &mut Criterion) {
     });
 
     let data = simulate(&sim).unwrap();
+    let samples = simulate(&sim100).unwrap().samples;
+    let plan18 = Plan::optimal18();
+    c.bench_function("observe/from_samples_18x100", |b| {
+        b.iter(|| {
+            accalib_core::Observations::from_samples(black_box(&plan18), black_box(&samples), 9.81)
+                .unwrap()
+        })
+    });
     let opts = CalibrationOptions::default();
     let iterations = calibrate(&data.observations, &opts)
         .unwrap()
