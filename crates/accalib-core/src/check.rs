@@ -232,7 +232,6 @@ pub fn consistency(
 struct Checked {
     cal: Calibration,
     est: LinearEstimator,
-    obs: Observations,
     bounded: Bounded,
     t: f64,
 }
@@ -282,7 +281,6 @@ fn calibrate_and_check(
     Ok(Checked {
         cal,
         est,
-        obs,
         bounded,
         t,
     })
@@ -302,7 +300,6 @@ fn finish(mut c: Checked) -> Calibration {
         r.bound = Some(bound);
     }
     c.cal.guaranteed = Some(c.bounded.guaranteed);
-    let _ = &c.obs;
     c.cal
 }
 

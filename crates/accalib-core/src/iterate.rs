@@ -110,7 +110,6 @@ fn max_abs_entry(m: &Matrix3<f64>) -> f64 {
 struct Step {
     p: Matrix3<f64>,
     d: Vector3<f64>,
-    q: [f64; 9],
     z: Vec<f64>,
 }
 
@@ -158,7 +157,6 @@ fn step(
     Ok(Step {
         p: p_new,
         d: d_new,
-        q,
         z,
     })
 }
@@ -242,7 +240,6 @@ pub fn calibrate_with(
         p = s.p;
         d = s.d;
         z = s.z;
-        let _ = s.q;
         if m >= options.min_iterations
             && update < options.tolerance
             && options.min_iterations != options.max_iterations

@@ -406,7 +406,6 @@ pub fn detect_with_progress(
         body: Acc,
         tail: std::collections::VecDeque<Acc>,
         last_mean: [f64; 3],
-        max_window_spread: f64,
     }
     let mut run: Option<Run> = None;
     let close = |r: Run, segments: &mut Vec<Segment>| {
@@ -427,8 +426,6 @@ pub fn detect_with_progress(
         } else {
             SegmentStatus::Kept
         };
-        let _ = r.max_window_spread;
-        let _ = r.head;
         segments.push(Segment {
             index,
             start_s: body.t0,
@@ -465,10 +462,8 @@ pub fn detect_with_progress(
                 body: Acc::default(),
                 tail: std::collections::VecDeque::new(),
                 last_mean: w.mean,
-                max_window_spread: 0.0,
             });
             r.last_mean = w.mean;
-            r.max_window_spread = r.max_window_spread.max(w.spread());
             if r.head < trim_windows {
                 r.head += 1;
                 return true;
