@@ -369,10 +369,21 @@ fn draw_parameter(
             .map_err(draw_err)?;
         return Ok(());
     };
-    let caption = match half_width {
-        Some(h) => format!("{name} = {} ± {}{unit}", sci(v, 4), sci(h, 2)),
-        None if refused => format!("{name} = {}{unit} (NO GUARANTEE)", sci(v, 4)),
-        None => format!("{name} = {}{unit} (no guaranteed interval)", sci(v, 4)),
+    // An interval whose drawing range would overflow (a half-width near f64::MAX, from an
+    // edited file) is stated in the caption and not drawn.
+    let (half_width, too_wide) = match half_width {
+        Some(h) if !(v.abs() + 1.6 * h.abs()).is_finite() || h.abs() > 1e100 => (None, Some(h)),
+        other => (other, None),
+    };
+    let caption = match (half_width, too_wide) {
+        (_, Some(h)) => format!(
+            "{name} = {}{unit} ± {} (interval too wide to draw)",
+            sci(v, 4),
+            sci(h, 2)
+        ),
+        (Some(h), None) => format!("{name} = {} ± {}{unit}", sci(v, 4), sci(h, 2)),
+        (None, None) if refused => format!("{name} = {}{unit} (NO GUARANTEE)", sci(v, 4)),
+        (None, None) => format!("{name} = {}{unit} (no guaranteed interval)", sci(v, 4)),
     };
     let span = half_width
         .filter(|h| *h > 0.0)

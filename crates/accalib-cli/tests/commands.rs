@@ -355,6 +355,20 @@ fn report_survives_extreme_values_in_a_calibration_file() {
         .expect_code(2)
         .expect_stderr("field `scale_error`");
     assert!(!dir.join("edited.svg").exists());
+    // A guaranteed half-width too wide for any axis (finite, but its interval overflows):
+    // drawn as a value without interval, quickly, instead of hanging in the axis ticks.
+    let mut wide = cal.clone();
+    wide["guaranteed"]["scale_error"][0] = serde_json::json!(1e308);
+    std::fs::write(dir.join("wide.json"), wide.to_string()).unwrap();
+    let started = std::time::Instant::now();
+    accalib_in(&dir, &["report", "wide.json", "-o", "wide.svg"]).expect_code(0);
+    assert!(started.elapsed() < std::time::Duration::from_secs(30));
+    let svg = std::fs::read_to_string(dir.join("wide.svg")).unwrap();
+    assert!(
+        svg.contains("interval too wide to draw"),
+        "{}",
+        &svg[..svg.len().min(400)]
+    );
 }
 
 /// Issue 9, as a new user would try it: simulated noise of 3e-4 g per sample, 50 samples,

@@ -7,7 +7,9 @@
 
 use crate::error::{Error, Result};
 use crate::method::param::{PARAM_COUNT, Param};
-use crate::method::plan::{Plan, RANK_TOLERANCE, identifiable_parameters, regressor_matrix};
+use crate::method::plan::{
+    CachedEstimator, Plan, RANK_TOLERANCE, identifiable_parameters, regressor_matrix,
+};
 use crate::numerics::linalg::DenseMatrix;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -112,6 +114,29 @@ impl LinearEstimator {
         kind: Estimator,
         axes: [f64; 3],
     ) -> Result<LinearEstimator> {
+        if kind == Estimator::Closed && directions == plan.unit_vectors() {
+            // The nominal directions: the estimator does not depend on the data, so the plan
+            // builds it once (docs/method.md 8).
+            let c = plan.nominal_estimator(|| {
+                let e = Self::with_rows(plan, directions, plan.closed_form(), kind)?;
+                Ok(CachedEstimator {
+                    closed: e.kind == Estimator::Closed,
+                    matrix: e.matrix,
+                    regressor: e.regressor,
+                })
+            })?;
+            return Ok(LinearEstimator {
+                kind: if c.closed {
+                    Estimator::Closed
+                } else {
+                    Estimator::LeastSquares
+                },
+                identified: plan.identifiable(),
+                matrix: c.matrix.clone(),
+                regressor: c.regressor.clone(),
+                axes,
+            });
+        }
         let l = match kind {
             Estimator::Closed => plan.closed_form(),
             Estimator::LeastSquares => None,
@@ -297,6 +322,28 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn the_nominal_estimator_is_cached_and_equals_a_fresh_build() {
+        for plan in [Plan::optimal18(), Plan::six(), Plan::twelve()] {
+            let dirs = plan.unit_vectors().to_vec();
+            let fresh =
+                LinearEstimator::with_rows(&plan, &dirs, plan.closed_form(), Estimator::Closed)
+                    .unwrap();
+            let first = LinearEstimator::build_v(&plan, &dirs, Estimator::Closed).unwrap();
+            assert!(plan.nominal.is_built(), "{}: cache filled", plan.name());
+            let again = LinearEstimator::build_v(&plan.clone(), &dirs, Estimator::Closed).unwrap();
+            assert_eq!(first, fresh, "{}", plan.name());
+            assert_eq!(again, fresh, "{}", plan.name());
+        }
+        // A failed build fails the same way from the cache.
+        let plan = Plan::from_directions("two", &[[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]]).unwrap();
+        let dirs = plan.unit_vectors().to_vec();
+        let a = LinearEstimator::build_v(&plan, &dirs, Estimator::Closed).unwrap_err();
+        let b = LinearEstimator::build_v(&plan, &dirs, Estimator::Closed).unwrap_err();
+        assert_eq!(a, b);
+        assert!(matches!(a, Error::NotIdentifiable { .. }));
     }
 
     #[test]

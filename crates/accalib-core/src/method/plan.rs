@@ -11,6 +11,7 @@ use crate::numerics::linalg::DenseMatrix;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_1_SQRT_2;
+use std::sync::{Arc, OnceLock};
 
 /// Accepted deviation of a direction's norm from 1; within it directions are renormalised.
 pub const DIRECTION_NORM_TOLERANCE: f64 = 1e-3;
@@ -36,13 +37,63 @@ pub enum PlanKind {
 
 /// A calibration plan: the nominal direction of the specific force (pointing up, stand
 /// coordinates) in each position, numbered from 1 in the order given.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Plan {
     name: String,
     kind: PlanKind,
     directions: Vec<Vector3<f64>>,
     identifiable: [bool; PARAM_COUNT],
     rank: usize,
+    /// The estimator for the nominal directions, built once (docs/method.md 8): it does not
+    /// depend on the data. Shared by the plan's clones (a plan never changes).
+    pub(crate) nominal: NominalCache,
+}
+
+impl PartialEq for Plan {
+    /// Two plans are equal when their names, kinds and directions are; the cache is not
+    /// compared.
+    fn eq(&self, other: &Plan) -> bool {
+        self.name == other.name
+            && self.kind == other.kind
+            && self.directions == other.directions
+            && self.identifiable == other.identifiable
+            && self.rank == other.rank
+    }
+}
+
+/// A linear estimator's matrices for one set of directions, as the plan caches them for its
+/// nominal directions (the estimator module builds and reads them).
+#[derive(Debug, Clone)]
+pub(crate) struct CachedEstimator {
+    /// Whether the closed form applied (otherwise least squares was used).
+    pub(crate) closed: bool,
+    /// E, 9 × N.
+    pub(crate) matrix: DenseMatrix,
+    /// H(n), N × 9.
+    pub(crate) regressor: DenseMatrix,
+}
+
+/// The per-plan cache of the nominal closed-form estimator (`Err` keeps the message of a
+/// failed build, so a plan that cannot be estimated fails the same way every time).
+#[derive(Clone, Default)]
+pub(crate) struct NominalCache(Arc<OnceLock<std::result::Result<CachedEstimator, Error>>>);
+
+impl NominalCache {
+    /// Whether the estimator has been built.
+    #[cfg(test)]
+    pub(crate) fn is_built(&self) -> bool {
+        self.0.get().is_some()
+    }
+}
+
+impl std::fmt::Debug for NominalCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0.get().is_some() {
+            "NominalCache(built)"
+        } else {
+            "NominalCache(empty)"
+        })
+    }
 }
 
 /// The 18 directions of docs/method.md 3.1 in their fixed order.
@@ -158,7 +209,21 @@ impl Plan {
             directions,
             identifiable,
             rank,
+            nominal: NominalCache::default(),
         }
+    }
+
+    /// The cached closed-form estimator for the nominal directions, built by `build` on first
+    /// use (docs/method.md 8).
+    pub(crate) fn nominal_estimator(
+        &self,
+        build: impl FnOnce() -> Result<CachedEstimator>,
+    ) -> Result<&CachedEstimator> {
+        self.nominal
+            .0
+            .get_or_init(build)
+            .as_ref()
+            .map_err(Clone::clone)
     }
 
     /// The plan's name.
