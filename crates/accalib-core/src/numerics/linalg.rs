@@ -15,6 +15,39 @@ pub fn symmetrize(a: &Matrix3<f64>) -> Matrix3<f64> {
 /// The SPD square root of a symmetric positive definite matrix, by eigen-decomposition
 /// (docs/method.md 8: use `eigh` for square roots). Returns `None` if an eigenvalue is not positive.
 pub fn spd_sqrt(a: &Matrix3<f64>) -> Option<Matrix3<f64>> {
+    near_identity_sqrt(a).or_else(|| spd_sqrt_eigen(a))
+}
+
+/// The square root of a symmetric A = I + E with ‖E‖∞ < ¼ (every matrix the iteration takes
+/// the root of, docs/method.md 5.3): the Taylor start I + E/2 − E²/8 (error below ‖E‖³/16),
+/// then Newton steps R ← ½(R + R⁻¹A), which converge quadratically because every iterate is a
+/// polynomial in A and commutes with it. `None` (use the eigen-decomposition) when A is
+/// farther from I or the steps do not settle to rounding within four steps.
+fn near_identity_sqrt(a: &Matrix3<f64>) -> Option<Matrix3<f64>> {
+    let a = symmetrize(a);
+    let e = a - Matrix3::identity();
+    let size = e
+        .row_iter()
+        .map(|r| r.iter().map(|x| x.abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    if !(size < 0.25) {
+        return None;
+    }
+    let mut r = Matrix3::identity() + e * 0.5 - e * e * 0.125;
+    let scale = a.amax();
+    for _ in 0..4 {
+        let next = symmetrize(&((r + r.try_inverse()? * a) * 0.5));
+        let change = (next - r).amax();
+        r = next;
+        if change <= 4.0 * f64::EPSILON * scale {
+            return Some(r);
+        }
+    }
+    ((r * r - a).amax() <= 8.0 * f64::EPSILON * scale).then_some(r)
+}
+
+/// [`spd_sqrt`] by the symmetric eigen-decomposition, for any SPD matrix.
+fn spd_sqrt_eigen(a: &Matrix3<f64>) -> Option<Matrix3<f64>> {
     let e = SymmetricEigen::new(symmetrize(a));
     if e.eigenvalues.iter().any(|&l| !(l > 0.0) || !l.is_finite()) {
         return None;
@@ -223,9 +256,41 @@ impl DenseMatrix {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Vector3;
 
     fn sample_spd() -> Matrix3<f64> {
         Matrix3::new(1.02, 0.01, -0.005, 0.01, 0.97, 0.008, -0.005, 0.008, 1.01)
+    }
+
+    #[test]
+    fn near_identity_root_agrees_with_the_eigen_decomposition() {
+        // Near I (every root the iteration takes), far from it, and at the edge of the fast path.
+        for (k, scale) in [1e-12, 1e-6, 1e-3, 2e-2, 0.08, 0.2, 0.6].iter().enumerate() {
+            let t = k as f64 + 1.0;
+            let e = Matrix3::new(
+                0.9 * t.sin(),
+                0.3 * (2.0 * t).cos(),
+                -0.2,
+                0.3 * (2.0 * t).cos(),
+                -0.7,
+                0.4 * t.cos(),
+                -0.2,
+                0.4 * t.cos(),
+                0.5,
+            ) * *scale;
+            let a = Matrix3::identity() + e;
+            let fast = spd_sqrt(&a).unwrap();
+            let slow = spd_sqrt_eigen(&a).unwrap();
+            assert!(
+                (fast - slow).amax() < 4e-16,
+                "scale {scale}: {:e}",
+                (fast - slow).amax()
+            );
+            assert!((fast * fast - a).amax() < 1e-15, "scale {scale}");
+            assert_eq!(fast, fast.transpose());
+        }
+        // Not positive definite, even near I in the fast path's norm: refused.
+        assert!(spd_sqrt(&Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, -1.0))).is_none());
     }
 
     #[test]
