@@ -7,7 +7,7 @@
 use crate::error::{CliError, Context, Result};
 use crate::render::{Align, Format, Table, csv_line, sci, sci_opt, short};
 use accalib_core::io::read_plan;
-use accalib_core::{NoiseBound, Param, PlanBounds, PlanBudget, plan_bounds};
+use accalib_core::{Param, PlanBounds, PlanBudget, plan_bounds};
 use std::fmt::Write as _;
 use std::process::ExitCode;
 
@@ -65,12 +65,12 @@ fn status_text(b: &accalib_core::guarantee::plan_bounds::ParamBound) -> String {
         .map_or_else(|| "-".to_string(), |s| format!("{s:?}"))
 }
 
-fn noise_value(budget: &PlanBudget, args: &BoundArgs) -> f64 {
-    match &budget.noise {
-        NoiseBound::Scalar(d) | NoiseBound::PerAxis(d) => *d,
-        // Per-axis bounds that differ: factors relative to the largest.
-        NoiseBound::PerPosition(_) => args.noise.max(),
-    }
+/// The guaranteed noise factors: bound / δ̄, relative to the largest of differing per-axis
+/// bounds (the core's [`PlanBounds::factors_relative_to`]).
+fn factors(bounds: &PlanBounds, args: &BoundArgs) -> [Option<f64>; 9] {
+    bounds
+        .factors()
+        .unwrap_or_else(|| bounds.factors_relative_to(args.noise.max()))
 }
 
 /// Run `accalib bound`.
@@ -79,15 +79,8 @@ pub fn run(args: &BoundArgs) -> Result<ExitCode> {
     let d = args.noise.0;
     let equal = d.iter().all(|v| *v == d[0]);
     let mut budget = match (args.noise_model, equal) {
-        (NoiseModel::PerAxis, true) => PlanBudget::per_axis(d[0]),
+        (NoiseModel::PerAxis, _) => PlanBudget::per_axis_values(&plan, d),
         (NoiseModel::Scalar, true) => PlanBudget::scalar(d[0]),
-        // Per-axis bounds that differ: position s gets Σ_k |n_sk| δ̄_k (docs/method.md 4.1).
-        (NoiseModel::PerAxis, false) => PlanBudget::new(NoiseBound::PerPosition(
-            plan.directions()
-                .iter()
-                .map(|n| (0..3).map(|k| n[k].abs() * d[k]).sum())
-                .collect(),
-        )),
         (NoiseModel::Scalar, false) => {
             return Err(CliError::Input(
                 "a scalar noise bound applies to the norm measurement of every position: give one value, or use --noise-model per-axis for three".into(),
@@ -112,7 +105,7 @@ pub fn run(args: &BoundArgs) -> Result<ExitCode> {
 }
 
 fn render_csv(bounds: &PlanBounds, args: &BoundArgs) -> String {
-    let d = noise_value(&bounds.budget, args);
+    let f = factors(bounds, args);
     let n = bounds.params.first().map_or(0, |p| p.weights.len());
     let mut header = vec![
         "parameter".to_string(),
@@ -131,7 +124,7 @@ fn render_csv(bounds: &PlanBounds, args: &BoundArgs) -> String {
         let mut row = vec![
             b.param.name().to_string(),
             sci_opt(b.bound, 9, ""),
-            sci_opt(b.bound.map(|v| v / d), 9, ""),
+            sci_opt(f[b.param.index()], 9, ""),
         ];
         if let Some(g) = args.g {
             row.push(if b.param.index() < 3 {
@@ -150,11 +143,11 @@ fn render_csv(bounds: &PlanBounds, args: &BoundArgs) -> String {
 }
 
 fn render_table(bounds: &PlanBounds, args: &BoundArgs, positions: usize) -> String {
-    let d = noise_value(&bounds.budget, args);
+    let f = factors(bounds, args);
     let mut s = String::new();
     let n = args.noise.0;
     let noise_text = if n.iter().all(|v| *v == n[0]) {
-        short(d)
+        short(n[0])
     } else {
         format!(
             "{}, {}, {} (axes 1, 2, 3; factors relative to the largest)",
@@ -194,7 +187,7 @@ fn render_table(bounds: &PlanBounds, args: &BoundArgs, positions: usize) -> Stri
             b.param.name().to_string(),
             sci_opt(b.bound, 4, "not identified"),
             unit.into(),
-            sci_opt(b.bound.map(|v| v / d), 4, "-"),
+            sci_opt(f[b.param.index()], 4, "-"),
         ];
         if let Some(g) = args.g {
             row.push(if b.param.index() < 3 {

@@ -258,3 +258,31 @@ fn a_parameter_the_plan_cannot_identify_is_an_error() {
     .unwrap();
     assert!((ok.bound.unwrap() - 2.0 * 2f64.sqrt() * 1e-5).abs() < 1e-11);
 }
+
+/// Differing per-axis bounds: position s gets Σ_k |n_sk| δ̄_k (docs/method.md 4.1); equal ones
+/// are the per-axis budget itself. The factors relative to a reference level are the bounds
+/// divided by it.
+#[test]
+fn per_axis_values_make_per_position_bounds() {
+    let plan = Plan::optimal18();
+    assert_eq!(
+        PlanBudget::per_axis_values(&plan, [2e-5; 3]),
+        PlanBudget::per_axis(2e-5)
+    );
+    let b = PlanBudget::per_axis_values(&plan, [1e-5, 2e-5, 4e-5]);
+    let accalib_core::NoiseBound::PerPosition(d) = &b.noise else {
+        panic!("expected per-position bounds, got {:?}", b.noise);
+    };
+    assert_eq!(d.len(), 18);
+    assert!((d[0] - 1e-5).abs() < 1e-20 && (d[5] - 4e-5).abs() < 1e-20);
+    // Position 7 is (1, 1, 0)/√2.
+    assert!((d[6] - 3e-5 * std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-18);
+    let bounds = plan_bounds(&plan, None, &b).unwrap();
+    assert!(bounds.factors().is_none());
+    let f = bounds.factors_relative_to(4e-5);
+    for (j, p) in bounds.params.iter().enumerate() {
+        assert_eq!(f[j], p.bound.map(|v| v / 4e-5));
+    }
+    // Bias 3 is measured on axis 3, the noisiest: its factor is exactly 1 (the LP value).
+    assert!((f[2].unwrap() - 1.0).abs() < 1e-6, "{:?}", f[2]);
+}

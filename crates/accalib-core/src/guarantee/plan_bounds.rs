@@ -72,6 +72,21 @@ impl PlanBudget {
         }
     }
 
+    /// Per-axis noise bounds δ̄_1, δ̄_2, δ̄_3 for a plan: [`PlanBudget::per_axis`] when they are
+    /// equal; otherwise position s gets Σ_k |n_sk| δ̄_k on its norm measurement
+    /// (docs/method.md 4.1, per-axis budgets), with the plan's nominal directions.
+    pub fn per_axis_values(plan: &Plan, noise: [f64; 3]) -> PlanBudget {
+        if noise.iter().all(|v| *v == noise[0]) {
+            return PlanBudget::per_axis(noise[0]);
+        }
+        PlanBudget::new(NoiseBound::PerPosition(
+            plan.unit_vectors()
+                .iter()
+                .map(|n| (0..3).map(|k| n[k].abs() * noise[k]).sum())
+                .collect(),
+        ))
+    }
+
     /// One noise bound δ̄ on z in every position.
     pub fn scalar(noise: f64) -> PlanBudget {
         PlanBudget {
@@ -221,7 +236,13 @@ impl PlanBounds {
             NoiseBound::Scalar(d) | NoiseBound::PerAxis(d) => d,
             NoiseBound::PerPosition(_) => return None,
         };
-        Some(std::array::from_fn(|j| self.params[j].bound.map(|b| b / d)))
+        Some(self.factors_relative_to(d))
+    }
+
+    /// The bounds divided by a reference noise level (for per-position budgets, say the
+    /// largest of the per-axis bounds they were made from).
+    pub fn factors_relative_to(&self, noise: f64) -> [Option<f64>; PARAM_COUNT] {
+        std::array::from_fn(|j| self.params[j].bound.map(|b| b / noise))
     }
 }
 
