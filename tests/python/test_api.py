@@ -61,10 +61,10 @@ def test_exact_stand_recovers_the_truth(exact18) -> None:
     cal = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g)
     assert cal.converged and cal.stop == "converged"
     assert cal.estimator == "closed" and cal.plan == "optimal18" and cal.g == obs.g
-    assert max_abs(cal.bias, truth["bias"]) < 1e-9
-    assert max_abs(cal.scale_error, truth["scale_error_relative_to_assumed_g"]) < 1e-10
-    assert max_abs(cal.skew_rad, truth["skew_rad"]) < 1e-10
-    assert max_abs(cal.matrix, truth["matrix"]) < 1e-10
+    assert max_abs(cal.bias, truth.bias) < 1e-9
+    assert max_abs(cal.scale_error, truth.scale_error_relative_to_assumed_g) < 1e-10
+    assert max_abs(cal.skew_rad, truth.skew_rad) < 1e-10
+    assert max_abs(cal.matrix, truth.matrix) < 1e-10
     for name in ("bias", "scale_error", "skew_rad"):
         a = getattr(cal, name)
         assert a.shape == (3,) and a.dtype == np.float64
@@ -76,8 +76,8 @@ def test_rough_stand_is_still_accurate(rough18) -> None:
     obs, truth = rough18
     cal = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g)
     # 1° of unknown stand error is a second-order effect for the norm measurement.
-    assert max_abs(cal.skew_rad, truth["skew_rad"]) < 1e-3 * ONE_DEGREE_RAD
-    assert max_abs(cal.scale_error, truth["scale_error_relative_to_assumed_g"]) < 1e-4
+    assert max_abs(cal.skew_rad, truth.skew_rad) < 1e-3 * ONE_DEGREE_RAD
+    assert max_abs(cal.scale_error, truth.scale_error_relative_to_assumed_g) < 1e-4
 
 
 def test_inputs_of_every_kind_give_identical_results(exact18) -> None:
@@ -148,8 +148,8 @@ def test_measured_directions_are_used() -> None:
     assert obs.sample_directions is not None
     with_dirs = accalib.calibrate(obs.readings, plan=obs.plan, directions=obs.directions, g=obs.g)
     nominal = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g)
-    err_with = max_abs(with_dirs.skew_rad, truth["skew_rad"])
-    err_nominal = max_abs(nominal.skew_rad, truth["skew_rad"])
+    err_with = max_abs(with_dirs.skew_rad, truth.skew_rad)
+    err_nominal = max_abs(nominal.skew_rad, truth.skew_rad)
     # The norm measurement makes the result nearly insensitive to the directions (the point
     # of the method), yet the measured ones still remove what is left.
     assert err_with < 1e-11 and err_with < err_nominal / 10
@@ -172,14 +172,20 @@ def test_iterations_and_estimators(rough18) -> None:
     two = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g, iterations=2)
     assert two.iterations == 2 and two.stop == "fixed-count" and two.converged
     assert len(two.trace) == 2
-    assert set(two.trace[0]) >= {"iteration", "update", "z_rms", "parameters", "model"}
-    assert two.trace[1]["model"]["matrix"].shape == (3, 3)
+    first = two.trace[0]
+    assert isinstance(first, accalib.IterationRecord)
+    assert first.iteration == 1 and first.update > 0 and first.z_rms > 0
+    assert two.trace[1].matrix.shape == (3, 3) and two.trace[1].bias.shape == (3,)
+    np.testing.assert_array_equal(two.trace[-1].bias, two.bias)
+    assert set(first.to_dict()) >= {"iteration", "update", "z_rms", "parameters", "model"}
+    assert two.trace[0] == two.trace[0] and two.trace[0] != two.trace[1]
+    assert repr(first).startswith("IterationRecord(iteration=1, update=")
     free = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g)
     assert 3 <= free.iterations <= 10
     for name in ("closed", "least-squares", "minimax"):
         cal = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g, estimator=name)
         assert cal.estimator == name
-        assert max_abs(cal.skew_rad, truth["skew_rad"]) < 1e-4
+        assert max_abs(cal.skew_rad, truth.skew_rad) < 1e-4
     # Spelling variants are the core's.
     assert accalib.calibrate(obs.readings, g=obs.g, estimator="least_squares").estimator == (
         "least-squares"
@@ -257,25 +263,33 @@ def test_budget_as_dict_or_object(rough18) -> None:
     assert axes.noise == (1e-5, 3e-5, 1e-4)
     c = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g, budget={"noise": [1e-5, 3e-5, 1e-4]})
     assert c == accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g, budget=axes)
-    assert list(c.budget["noise"]["value"]) == [1e-5, 3e-5, 1e-4]
-    assert c.budget["noise"]["source"] == "given"
+    assert list(c.budget.noise) == [1e-5, 3e-5, 1e-4]
+    assert c.budget.noise_source == "given"
+    assert list(c.budget.to_dict()["noise"]["value"]) == [1e-5, 3e-5, 1e-4]
 
 
 def test_budget_sources_and_the_verdict(rough18) -> None:
     obs, truth = rough18
     cal = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g, budget={})
     b = cal.budget
-    assert b["noise"]["source"] == "from-data"
-    assert b["stand_error"]["source"] == "assumed" and b["stand_error"]["value"] == 0.02
-    assert b["g_error"]["source"] == "assumed"
-    assert b["bias_bound"]["source"] == "from-data" and b["bias_bound"]["method"] == "estimate"
+    assert isinstance(b, accalib.BudgetUsed)
+    assert b.noise_source == "from-data"
+    assert b.stand_error.source == "assumed" and b.stand_error.value == 0.02
+    assert b.g_error.source == "assumed"
+    assert b.bias_bound.source == "from-data" and b.bias_bound.to_dict()["method"] == "estimate"
+    assert repr(b).startswith("BudgetUsed(noise from the data")
+    assert b.describe() in cal.verdict
     assert cal.verdict.startswith("guaranteed under: noise from the data")
     assert cal.no_guarantee is None and cal.guaranteed is not None
     # A given prior the estimate contradicts: no guarantee, and the reason.
     refused = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g, budget={"bias_bound": 1e-4})
     assert refused.guaranteed is None
-    assert refused.no_guarantee["reason"] == "estimate-beyond-prior"
-    assert refused.no_guarantee["entry"] == "bias_bound"
+    ng = refused.no_guarantee
+    assert isinstance(ng, accalib.NoGuarantee)
+    assert ng.reason == "estimate-beyond-prior"
+    assert ng.details["entry"] == "bias_bound" and "reason" not in ng.details
+    assert ng.to_dict()["reason"] == "estimate-beyond-prior" and ng.message in refused.verdict
+    assert repr(ng).startswith("NoGuarantee(estimate-beyond-prior: ")
     assert refused.verdict.startswith("no guarantee: the bias_")
     assert json.loads(refused.to_json())["guaranteed"] is None
     assert json.loads(refused.to_json())["no_guarantee"]["reason"] == "estimate-beyond-prior"
@@ -293,16 +307,22 @@ def test_guaranteed_intervals_contain_the_truth(rough18) -> None:
     )
     g = cal.guaranteed
     assert g is not None
+    assert isinstance(g, accalib.Guaranteed)
     for key in ("bias", "scale_error", "skew_rad"):
-        assert g[key].shape == (3,) and g[key].dtype == np.float64
-        assert (g[key] > 0).all()
-    assert list(cal.budget["noise"]["value"]) == [2e-5, 2e-5, 2e-5]
-    assert cal.budget["stand_error"] == {"value": ONE_DEGREE_RAD, "source": "given"}
-    assert g["kind"] == "a-posteriori" and "Guaranteed" in g["statement"]
-    assert g["per_iteration"].shape == (cal.iterations, 9)
-    assert (np.abs(cal.skew_rad - truth["skew_rad"]) <= g["skew_rad"]).all()
-    assert (np.abs(cal.bias - truth["bias"]) <= g["bias"]).all()
-    assert (np.abs(cal.scale_error - truth["scale_error"]) <= g["scale_error"]).all()
+        v = getattr(g, key)
+        assert v.shape == (3,) and v.dtype == np.float64
+        assert (v > 0).all()
+        np.testing.assert_array_equal(g.to_dict()[key], v)
+    assert list(cal.budget.noise) == [2e-5, 2e-5, 2e-5]
+    assert cal.budget.stand_error.to_dict() == {"value": ONE_DEGREE_RAD, "source": "given"}
+    assert g.kind == "a-posteriori" and "Guaranteed" in g.statement
+    assert 0 <= g.contraction < 1
+    assert g.per_iteration.shape == (cal.iterations, 9)
+    assert g.by_name()["skew_12"] == g.skew_rad[0] and g.by_name()["bias_3"] == g.bias[2]
+    assert g == cal.guaranteed and repr(g).startswith("Guaranteed(a-posteriori, bias=±[")
+    assert (np.abs(cal.skew_rad - truth.skew_rad) <= g.skew_rad).all()
+    assert (np.abs(cal.bias - truth.bias) <= g.bias).all()
+    assert (np.abs(cal.scale_error - truth.scale_error) <= g.scale_error).all()
     # Residual bounds come with the budget, and clean data are consistent.
     assert np.isfinite(cal.residuals["bound"]).all()
     assert (np.abs(cal.residuals["fit_residual"]) <= cal.residuals["bound"]).all()
@@ -310,7 +330,7 @@ def test_guaranteed_intervals_contain_the_truth(rough18) -> None:
     # Six positions: no skew intervals (NaN), like the skew angles themselves.
     six, _ = accalib.simulate("six", seed=3, noise=1e-5)
     g6 = accalib.calibrate(six.readings, g=six.g, budget={"noise": 2e-5}).guaranteed
-    assert g6 is not None and np.isnan(g6["skew_rad"]).all() and np.isfinite(g6["bias"]).all()
+    assert g6 is not None and np.isnan(g6.skew_rad).all() and np.isfinite(g6.bias).all()
 
 
 def test_consistency_check_names_a_glitch_and_can_drop_it() -> None:
@@ -326,8 +346,8 @@ def test_consistency_check_names_a_glitch_and_can_drop_it() -> None:
     assert [p["dropped"] for p in dropped.inconsistent_positions] == [True]
     assert 11 not in dropped.residuals["position"].tolist()
     # Without the glitch the result is as accurate as on clean data.
-    err_kept = max_abs(kept.skew_rad, truth["skew_rad"])
-    err_dropped = max_abs(dropped.skew_rad, truth["skew_rad"])
+    err_kept = max_abs(kept.skew_rad, truth.skew_rad)
+    err_dropped = max_abs(dropped.skew_rad, truth.skew_rad)
     assert err_dropped < err_kept / 10
 
 
@@ -356,7 +376,7 @@ def test_simulate_is_reproducible_and_validates() -> None:
     # A given block is used as is.
     block = {"x": np.diag([1e-3, -2e-3, 3e-3]), "bias": [0.01, -0.02, 0.03]}
     obs, truth = accalib.simulate("six", seed=1, block=block, g=1.0)
-    np.testing.assert_allclose(truth["bias"], [0.01, -0.02, 0.03])
+    np.testing.assert_allclose(truth.bias, [0.01, -0.02, 0.03])
     cal = accalib.calibrate(obs.readings, plan="six", g=1.0)
     assert max_abs(cal.scale_error, [1e-3, -2e-3, 3e-3]) < 1e-12
     # Gaussian noise and the stand's other options.
@@ -366,39 +386,53 @@ def test_simulate_is_reproducible_and_validates() -> None:
 
 def test_bound_of_the_optimal_plan() -> None:
     b = accalib.bound("optimal18", noise=1e-5)
-    assert b["plan"] == "optimal18"
-    assert b["parameters"][0] == "bias_1" and len(b["parameters"]) == 9
-    assert b["bound"].shape == (9,) and np.isfinite(b["bound"]).all()
-    np.testing.assert_allclose(b["bound"], b["factor"] * 1e-5, rtol=1e-12)
-    assert b["weights"].shape == (9, 18) and b["certificate"].shape == (9, 9)
-    assert all(s in ("solved", "almost solved") or s.startswith("solved") for s in b["status"])
+    assert isinstance(b, accalib.PlanBounds)
+    assert b == accalib.bound("optimal18", noise=1e-5)
+    assert repr(b).startswith('PlanBounds(plan="optimal18", bound=[')
+    d = b.to_dict()
+    np.testing.assert_array_equal(d["bound"], b.bound)
+    assert d["plan"] == "optimal18" and d["status"] == b.status
+    assert b.plan == "optimal18"
+    assert b.parameters[0] == "bias_1" and len(b.parameters) == 9
+    assert b.bound.shape == (9,) and np.isfinite(b.bound).all()
+    np.testing.assert_allclose(b.bound, b.factor * 1e-5, rtol=1e-12)
+    assert b.weights.shape == (9, 18) and b.certificate.shape == (9, 9)
+    assert all(s in ("solved", "almost solved") or s.startswith("solved") for s in b.status)
     six = accalib.bound(accalib.Plan.six(), noise=1e-5)
-    assert np.isnan(six["skew_rad"]).all() and np.isfinite(six["bias_g"]).all()
-    assert six["status"][6] is None
+    assert np.isnan(six.skew_rad).all() and np.isfinite(six.bias_g).all()
+    assert six.status[6] is None
     # More noise, proportionally larger bounds; g_error only adds.
     b2 = accalib.bound("optimal18", noise=2e-5)
-    np.testing.assert_allclose(b2["bound"], 2 * b["bound"], rtol=1e-6)
+    np.testing.assert_allclose(b2.bound, 2 * b.bound, rtol=1e-6)
     bg = accalib.bound("optimal18", noise=1e-5, g_error=1e-4)
-    assert (bg["bound"] >= b["bound"] - 1e-12).all()
+    assert (bg.bound >= b.bound - 1e-12).all()
     # Per-position noise and actual directions.
     pp = accalib.bound("optimal18", noise=np.full(18, 1e-5), per_axis=False)
-    assert pp["factor"] is None
+    assert pp.factor is None
     scalar = accalib.bound("optimal18", noise=1e-5, per_axis=False)
-    np.testing.assert_allclose(pp["bound"], scalar["bound"], rtol=1e-6)
+    np.testing.assert_allclose(pp.bound, scalar.bound, rtol=1e-6)
     actual = accalib.bound(
         "optimal18", noise=1e-5, directions=accalib.Plan.optimal18().directions
     )
-    np.testing.assert_allclose(actual["bound"], b["bound"], rtol=1e-9)
+    np.testing.assert_allclose(actual.bound, b.bound, rtol=1e-9)
 
 
 def test_repr_pickle_and_equality(rough18) -> None:
     obs, _ = rough18
     cal = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g)
     text = repr(cal)
-    assert text.startswith('Calibration(plan="optimal18", estimator="closed", g=9.81')
-    assert "bias=[" in text and "skew_rad=[" in text
+    assert "\n" not in text
+    assert text == (
+        f'<Calibration plan="optimal18" estimator="closed" iterations={cal.iterations}: '
+        f"{cal.verdict}>"
+    )
+    html = cal._repr_html_()
+    assert html.startswith("<div>") and html.count("<tr>") == 10  # header and 9 parameters
+    assert "skew_12" in html and "guaranteed" in html
+    guaranteed = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g, budget={"noise": 2e-5})
+    assert f"± {guaranteed.guaranteed.bias[0]:.3e}" in guaranteed._repr_html_()
     six, _ = accalib.simulate("six", seed=2)
-    assert "nan" in repr(accalib.calibrate(six.readings, plan="six", g=six.g))
+    assert "not identified" in accalib.calibrate(six.readings, plan="six", g=six.g)._repr_html_()
     again = pickle.loads(pickle.dumps(cal))
     assert again == cal
     assert cal != accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g, iterations=2)

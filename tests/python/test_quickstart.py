@@ -30,7 +30,7 @@ print(cal)
 bounds = cal.guaranteed                          # a dict of half-widths; None without a budget
 assert bounds is not None
 print("skew angles (rad):", cal.skew_rad, "+-", bounds["skew_rad"])
-assert np.all(np.abs(cal.skew_rad - truth["skew_rad"]) <= bounds["skew_rad"])
+assert np.all(np.abs(cal.skew_rad - truth.skew_rad) <= bounds["skew_rad"])
 
 # Correct raw readings, any (M, 3) array, in Rust; keep the calibration file (the CLI's format).
 f = cal.apply(obs.readings)

@@ -89,8 +89,8 @@ def test_a_dataframe_is_a_recording(session) -> None:
     seg = accalib.segment(raw=df, plan="six")
     ref = accalib.segment(raw=raw, times=times, plan="six")
     assert seg.kept_means() == pytest.approx(ref.kept_means())
-    cal = accalib.calibrate(raw=df, plan="six", g=truth["g_assumed"])
-    ref_cal = accalib.calibrate(raw=raw, times=times, plan="six", g=truth["g_assumed"])
+    cal = accalib.calibrate(raw=df, plan="six", g=truth.g_assumed)
+    ref_cal = accalib.calibrate(raw=raw, times=times, plan="six", g=truth.g_assumed)
     assert cal.bias == pytest.approx(ref_cal.bias)
     # Named columns, and a sample index with the rate.
     df2 = pd.DataFrame({"n_samples": np.arange(len(times)), "x": raw[:, 0], "y": raw[:, 1], "z": raw[:, 2]})

@@ -38,9 +38,9 @@ def errors(cal: accalib.Calibration, truth: dict) -> np.ndarray:
     """Absolute errors (3, 3): bias / g', scale error (relative to g'), skew angle (rad)."""
     return np.array(
         [
-            np.abs(cal.bias - truth["bias"]) / truth["g_assumed"],
-            np.abs(cal.scale_error - truth["scale_error_relative_to_assumed_g"]),
-            np.abs(cal.skew_rad - truth["skew_rad"]),
+            np.abs(cal.bias - truth.bias) / truth.g_assumed,
+            np.abs(cal.scale_error - truth.scale_error_relative_to_assumed_g),
+            np.abs(cal.skew_rad - truth.skew_rad),
         ]
     )
 
@@ -49,9 +49,9 @@ def assert_inside_guaranteed(cal: accalib.Calibration, truth: dict) -> None:
     g = cal.guaranteed
     assert g is not None
     for name, err in [
-        ("bias", np.abs(cal.bias - truth["bias"])),
-        ("scale_error", np.abs(cal.scale_error - truth["scale_error_relative_to_assumed_g"])),
-        ("skew_rad", np.abs(cal.skew_rad - truth["skew_rad"])),
+        ("bias", np.abs(cal.bias - truth.bias)),
+        ("scale_error", np.abs(cal.scale_error - truth.scale_error_relative_to_assumed_g)),
+        ("skew_rad", np.abs(cal.skew_rad - truth.skew_rad)),
     ]:
         half = np.asarray(g[name])
         identified = np.isfinite(half)
@@ -70,9 +70,9 @@ def raises_input(message: str):
 @pytest.mark.parametrize("seed", range(6))
 def test_stand_sessions_are_segmented_matched_and_calibrated(plan: str, seed: int) -> None:
     times, raw, truth = session(plan, 40 + seed)
-    g = truth["g_assumed"]
+    g = truth.g_assumed
     n = len(accalib.Plan.by_name(plan))
-    assert raw.shape == (times.shape[0], 3) and truth["dwells"].shape == (n, 2)
+    assert raw.shape == (times.shape[0], 3) and truth.dwells.shape == (n, 2)
 
     seg = accalib.segment(raw, times=times, plan=plan, g=g)
     assert seg.matched and seg.plan == accalib.Plan.by_name(plan)
@@ -82,7 +82,7 @@ def test_stand_sessions_are_segmented_matched_and_calibrated(plan: str, seed: in
     kept = seg.kept
     assert sorted({s.position for s in kept}) == list(range(1, n + 1)), seg.summary()
     for s in kept:
-        start, end = truth["dwells"][s.position - 1]
+        start, end = truth.dwells[s.position - 1]
         assert start <= s.start_s < s.end_s <= end, (s, start, end)
         assert s.reason is None and s.samples > 100
     for s in seg.segments:
@@ -96,7 +96,7 @@ def test_stand_sessions_are_segmented_matched_and_calibrated(plan: str, seed: in
     assert cal.plan == plan and cal.g == g and cal.converged
     if plan == "optimal18":  # the plan of a recording unless told otherwise
         assert accalib.calibrate(raw=raw, times=times, g=g, budget=BUDGET) == cal
-    hand = accalib.calibrate(truth["hand_cut"], plan=plan, g=g, budget=BUDGET)
+    hand = accalib.calibrate(truth.hand_cut, plan=plan, g=g, budget=BUDGET)
     e_rec, e_hand = errors(cal, truth), errors(hand, truth)
     identified = np.isfinite(e_rec)
     excess = np.max((e_rec - e_hand)[identified])
@@ -129,27 +129,27 @@ def test_segmentation_objects() -> None:
     assert d["samples"] == len(times) and len(d["segments"]) == len(seg)
     assert d["segments"][0]["status"] == {"status": "kept"}
 
-    matched = accalib.segment(raw, times=times, plan=accalib.Plan.six(), g=truth["g_assumed"])
+    matched = accalib.segment(raw, times=times, plan=accalib.Plan.six(), g=truth.g_assumed)
     assert matched != seg and "matched to plan" in repr(matched)
     obs = matched.observations
-    assert obs is not None and len(obs) == 6 and obs.g == matched.g == truth["g_assumed"]
+    assert obs is not None and len(obs) == 6 and obs.g == matched.g == truth.g_assumed
     by_index = {s.index: s.samples for s in matched.segments}
     expected_counts = [sum(by_index[i] for i in c) for c in matched.coverage]
     assert obs.counts.tolist() == expected_counts
     np.testing.assert_array_equal(matched.offset, np.zeros(3))
     # The observations reproduce the calibration from the recording.
-    cal = accalib.calibrate(raw=raw, times=times, plan="six", g=truth["g_assumed"])
+    cal = accalib.calibrate(raw=raw, times=times, plan="six", g=truth.g_assumed)
     again = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g)
     assert again == cal
     # The attached segmentation is not part of the calibration file.
     assert accalib.Calibration.from_json(cal.to_json()) == cal
     assert accalib.Calibration.from_json(cal.to_json()).segmentation is None
-    assert accalib.calibrate(truth["hand_cut"], plan="six", g=truth["g_assumed"]).segmentation is None
+    assert accalib.calibrate(truth.hand_cut, plan="six", g=truth.g_assumed).segmentation is None
 
 
 def test_rate_instead_of_times_and_detector_options() -> None:
     times, raw, truth = session("six", 8)
-    by_rate = accalib.segment(raw, rate_hz=100.0, plan="six", g=truth["g_assumed"])
+    by_rate = accalib.segment(raw, rate_hz=100.0, plan="six", g=truth.g_assumed)
     assert len(by_rate.coverage) == 6
     # A minimum dwell longer than every dwell rejects everything, and says so.
     strict = accalib.segment(raw, times=times, min_dwell_s=60.0)
@@ -174,8 +174,8 @@ def test_adc_counts_calibrate_as_well_as_physical_units(seed: int) -> None:
     times, phys, truth = session("optimal18", 300 + seed)
     times_c, counts, truth_c = session("optimal18", 300 + seed, adc=ADC)
     np.testing.assert_array_equal(times, times_c)
-    assert truth_c["bias"].tolist() == truth["bias"].tolist()
-    g, g_true = truth["g_assumed"], truth["g_true"]
+    assert truth_c["bias"].tolist() == truth.bias.tolist()
+    g, g_true = truth.g_assumed, truth.g_true
     rp = accalib.calibrate(raw=phys, times=times, plan="optimal18", g=g, budget=BUDGET)
     rc = accalib.calibrate(raw=counts, times=times, plan="optimal18", raw_units="auto", budget=BUDGET)
     seg = rc.segmentation
@@ -186,15 +186,15 @@ def test_adc_counts_calibrate_as_well_as_physical_units(seed: int) -> None:
     assert np.all(np.abs(seg.offset - ADC["offset"]) < 0.05 * 4096.0)
     # Biases in counts: truth = offset + 4096 bias / g; scale factors in counts per g:
     # 4096 (1 + k); skew angles are unit-free.
-    bias_counts = np.asarray(ADC["offset"]) + 4096.0 * truth["bias"] / g_true
+    bias_counts = np.asarray(ADC["offset"]) + 4096.0 * truth.bias / g_true
     e_bias_c = np.abs(rc.bias - bias_counts) / scale
-    e_bias_p = np.abs(rp.bias - truth["bias"]) / g
+    e_bias_p = np.abs(rp.bias - truth.bias) / g
     assert np.all(e_bias_c < e_bias_p + 2e-5), (e_bias_c, e_bias_p)
-    e_skew_c = np.abs(rc.skew_rad - truth["skew_rad"])
-    e_skew_p = np.abs(rp.skew_rad - truth["skew_rad"])
+    e_skew_c = np.abs(rc.skew_rad - truth.skew_rad)
+    e_skew_p = np.abs(rp.skew_rad - truth.skew_rad)
     assert np.all(e_skew_c < e_skew_p + 2e-5), (e_skew_c, e_skew_p)
-    e_sf = np.abs(scale * (1 + rc.scale_error) / (4096.0 * (1 + truth["scale_error"])) - 1)
-    e_k = np.abs(rp.scale_error - truth["scale_error_relative_to_assumed_g"])
+    e_sf = np.abs(scale * (1 + rc.scale_error) / (4096.0 * (1 + truth.scale_error)) - 1)
+    e_k = np.abs(rp.scale_error - truth.scale_error_relative_to_assumed_g)
     assert np.all(e_sf < e_k + 2e-5), (e_sf, e_k)
     print(f"seed {seed}: counts bias {e_bias_c.max():.1e}, physical {e_bias_p.max():.1e} (of g)")
 
@@ -214,7 +214,7 @@ def test_quantized_adc_counts() -> None:
     times, counts, truth = session("six", 11, adc={**ADC, "quantize": True})
     assert np.all(counts == np.round(counts))
     cal = accalib.calibrate(raw=counts.astype(np.int32), times=times, plan="six", raw_units="auto")
-    bias_counts = np.asarray(ADC["offset"]) + 4096.0 * truth["bias"] / truth["g_true"]
+    bias_counts = np.asarray(ADC["offset"]) + 4096.0 * truth.bias / truth.g_true
     assert np.all(np.abs(cal.bias - bias_counts) < 2.0), (cal.bias, bias_counts)
 
 
@@ -243,9 +243,9 @@ def test_auto_plan_recovers_a_hand_held_session(seed: int) -> None:
     poses = rng.normal(size=(n, 3))
     times, raw, truth = session("optimal18", 600 + seed, poses=poses, stand_error=0.0)
     np.testing.assert_allclose(
-        truth["directions"], poses / np.linalg.norm(poses, axis=1)[:, None], atol=1e-15
+        truth.directions, poses / np.linalg.norm(poses, axis=1)[:, None], atol=1e-15
     )
-    g = truth["g_assumed"]
+    g = truth.g_assumed
     cal = accalib.calibrate(raw=raw, times=times, plan="auto", g=g, budget=BUDGET)
     seg = cal.segmentation
     assert seg is not None and seg.plan is not None and seg.plan.name == "auto"
@@ -274,7 +274,7 @@ def test_auto_plan_needs_enough_varied_poses() -> None:
     # Only the six faces: the skew angles are not identified from the data's own directions.
     times, raw, truth = session("six", 13)
     with pytest.raises(accalib.InputError, match=r"expected 9, found 6"):
-        accalib.calibrate(raw=raw, times=times, plan="auto", g=truth["g_assumed"])
+        accalib.calibrate(raw=raw, times=times, plan="auto", g=truth.g_assumed)
 
 
 
@@ -282,7 +282,7 @@ def test_auto_plan_of_only_the_six_faces_is_not_identifiable() -> None:
     faces = np.repeat(accalib.Plan.six().directions, 2, axis=0)
     times, raw, truth = session("six", 14, poses=faces, stand_error=0.0)
     with pytest.raises(accalib.IdentifiabilityError, match="do not determine them"):
-        accalib.calibrate(raw=raw, times=times, plan="auto", g=truth["g_assumed"])
+        accalib.calibrate(raw=raw, times=times, plan="auto", g=truth.g_assumed)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -297,7 +297,7 @@ def write_csv(path, times, raw, header="t,ax,ay,az,gx") -> None:
 
 def test_csv_and_binary_files_give_the_arrays_segmentation(tmp_path) -> None:
     times, raw, truth = session("optimal18", 21)
-    g = truth["g_assumed"]
+    g = truth.g_assumed
     memory = accalib.segment(raw, times=times, plan="optimal18", g=g)
     p = tmp_path / "session.csv"
     write_csv(p, times, raw)
@@ -363,9 +363,9 @@ def test_a_recording_with_no_rest_at_all() -> None:
 
 def test_too_few_static_segments_say_what_was_found_and_seen() -> None:
     times, raw, truth = session("six", 1)
-    keep = times < truth["dwells"][3][0]
+    keep = times < truth.dwells[3][0]
     with raises_input("static segments found in the recording: expected 6, found 3; too few static segments for the plan; the detector saw: ") as info:
-        accalib.calibrate(raw=raw[keep], times=times[keep], plan="six", g=truth["g_assumed"])
+        accalib.calibrate(raw=raw[keep], times=times[keep], plan="six", g=truth.g_assumed)
     assert info.value.variant == "CountMismatch"
     message = str(info.value)
     assert f"{keep.sum()} samples over " in message
@@ -373,7 +373,7 @@ def test_too_few_static_segments_say_what_was_found_and_seen() -> None:
     # The 18-position plan asks for 18.
     times, raw, truth = session("six", 2)
     with raises_input("expected 18, found 6"):
-        accalib.segment(raw, times=times, plan="optimal18", g=truth["g_assumed"])
+        accalib.segment(raw, times=times, plan="optimal18", g=truth.g_assumed)
 
 
 def test_a_missing_position_is_named() -> None:
@@ -384,7 +384,7 @@ def test_a_missing_position_is_named() -> None:
     seg = accalib.segment(raw, times=times)
     assert len(seg.kept) == 6
     with raises_input("position(s) 4 of plan `six` not found in the recording; the detector saw: ") as info:
-        accalib.calibrate(raw=raw, times=times, plan="six", g=truth["g_assumed"])
+        accalib.calibrate(raw=raw, times=times, plan="six", g=truth.g_assumed)
     assert info.value.variant == "BadPosition"
 
 
@@ -392,11 +392,11 @@ def test_a_doubled_position_is_named() -> None:
     poses = np.vstack([accalib.Plan.six().directions, [[-1.0, 0.0, 0.0]]])
     times, raw, truth = session("six", 4, poses=poses, stand_error=0.0)
     with raises_input("position 2 was recorded twice: segments 2 (") as info:
-        accalib.segment(raw, times=times, plan="six", g=truth["g_assumed"])
+        accalib.segment(raw, times=times, plan="six", g=truth.g_assumed)
     assert info.value.variant == "BadPosition"
     assert "remove one dwell or use a plan that repeats the position" in str(info.value)
     with raises_input("position 2 was recorded twice"):
-        accalib.calibrate(raw=raw, times=times, plan="six", g=truth["g_assumed"])
+        accalib.calibrate(raw=raw, times=times, plan="six", g=truth.g_assumed)
 
 
 def test_non_monotonic_duplicated_or_mismatched_times() -> None:
@@ -522,7 +522,7 @@ def test_simulate_session_options() -> None:
     np.testing.assert_array_equal(raw, again[1])
     assert not np.array_equal(raw, accalib.simulate_session("six", seed=2)[1])
     assert np.all(np.diff(times) > 0) and raw.dtype == np.float64
-    assert truth["directions"].shape == (6, 3) and truth["hand_cut"].shape == (6, 3)
+    assert truth.directions.shape == (6, 3) and truth.hand_cut.shape == (6, 3)
     # A slower rate and longer dwells give fewer, longer samples.
     t2, _, truth2 = accalib.simulate_session("six", seed=1, rate_hz=50.0, dwell_s=8.0,
                                              dwell_jitter_s=0.0, move_s=1.0, initial_rest_s=0.0)

@@ -9,9 +9,9 @@ use crate::convert::{
 };
 use crate::errors::{CoreError, input_error};
 use crate::plan::PlanArg;
-use crate::recording::{self, ChoiceArg, PySegmentation, RecordingArgs, SegmentArgs, units_arg};
+use crate::recording::PySegmentation;
+use crate::results::{PyBudgetUsed, PyGuaranteed, PyIterationRecord, PyNoGuarantee};
 use accalib_core::io::infer_plan;
-use accalib_core::recording::RawUnits;
 use accalib_core::{BudgetSpec, PerAxis, PriorBudget};
 use accalib_core::{
     CalibrateRequest, Calibration, Estimator, IterationOptions, Observations, Plan, Sample,
@@ -285,6 +285,18 @@ impl PyCalibration {
             segmentation: None,
         }
     }
+
+    /// A calibration from a recording, with its segmentation.
+    pub(crate) fn with_segmentation(
+        py: Python<'_>,
+        inner: Calibration,
+        seg: PySegmentation,
+    ) -> PyResult<Self> {
+        Ok(PyCalibration {
+            inner,
+            segmentation: Some(Py::new(py, seg)?),
+        })
+    }
 }
 
 /// Two calibrations are equal when their calibration files are (the segmentation of a
@@ -293,20 +305,6 @@ impl PartialEq for PyCalibration {
     fn eq(&self, other: &Self) -> bool {
         self.inner == other.inner
     }
-}
-
-fn fmt3(v: &[f64]) -> String {
-    let parts: Vec<String> = v
-        .iter()
-        .map(|x| {
-            if x.is_nan() {
-                "nan".to_string()
-            } else {
-                format!("{x:.6e}")
-            }
-        })
-        .collect();
-    format!("[{}]", parts.join(", "))
 }
 
 #[pymethods]
@@ -349,21 +347,27 @@ impl PyCalibration {
 
     /// Guaranteed half-widths when the budget supports them, else None.
     #[getter]
-    fn guaranteed<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_value(py, &self.inner.guaranteed)
+    fn guaranteed(&self) -> Option<PyGuaranteed> {
+        self.inner
+            .guaranteed
+            .clone()
+            .map(|inner| PyGuaranteed { inner })
     }
 
     /// The budget used, every entry with its value and source; None without a budget.
     #[getter]
-    fn budget<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_value(py, &self.inner.budget)
+    fn budget(&self) -> Option<PyBudgetUsed> {
+        self.inner.budget.clone().map(|inner| PyBudgetUsed { inner })
     }
 
     /// Why there is no guarantee (reason and message); None when there is one or no budget
     /// was asked for.
     #[getter]
-    fn no_guarantee<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_value(py, &self.inner.no_guarantee)
+    fn no_guarantee(&self) -> Option<PyNoGuarantee> {
+        self.inner
+            .no_guarantee
+            .clone()
+            .map(|inner| PyNoGuarantee { inner })
     }
 
     /// The one-line verdict: guaranteed under which budget, or why not.
@@ -384,10 +388,14 @@ impl PyCalibration {
         self.inner.iterations.len()
     }
 
-    /// The iteration trace, one dict per iteration.
+    /// The iteration trace, one record per iteration.
     #[getter]
-    fn trace<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_value(py, &self.inner.iterations)
+    fn trace(&self) -> Vec<PyIterationRecord> {
+        self.inner
+            .iterations
+            .iter()
+            .map(|r| PyIterationRecord { inner: r.clone() })
+            .collect()
     }
 
     /// Why the iteration stopped.
@@ -437,29 +445,48 @@ impl PyCalibration {
     ///
     /// Parameters
     /// ----------
-    /// raw : array_like, shape (M, 3)
-    ///     Raw readings in the unit of ``bias``; any M (including 0), any float or int dtype,
-    ///     any memory layout. NaN propagates to its row.
+    /// raw : array_like, shape (3,) or (M, 3)
+    ///     One reading, or M readings, in the unit of ``bias``; any M (including 0), any float
+    ///     or int dtype, any memory layout. NaN propagates to its row.
     ///
     /// Returns
     /// -------
-    /// numpy.ndarray, shape (M, 3), float64
-    ///     The specific force in the same unit, in the block frame closest to the sensitive
-    ///     axes.
-    fn apply<'py>(
-        &self,
-        py: Python<'py>,
-        raw: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let mut rows = rows3(raw, "raw")?;
+    /// numpy.ndarray, shape (3,) or (M, 3), float64
+    ///     The specific force in the same unit and the same shape, in the block frame closest
+    ///     to the sensitive axes.
+    fn apply<'py>(&self, py: Python<'py>, raw: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         let model = self.inner.model;
+        let ndim = numpy::PyUntypedArrayMethods::ndim;
+        let one = match raw.cast::<numpy::PyUntypedArray>() {
+            Ok(a) => ndim(a) == 1,
+            Err(_) => {
+                // A plain sequence: one reading when its first item is a number.
+                !raw.is_instance_of::<pyo3::types::PyString>()
+                    && raw
+                        .get_item(0)
+                        .is_ok_and(|x| x.extract::<f64>().is_ok())
+            }
+        };
+        if one {
+            let v = crate::convert::vector(raw, "raw")?;
+            let r: [f64; 3] = v.as_slice().try_into().map_err(|_| {
+                input_error(format!(
+                    "raw must have shape (3,) (one reading) or (M, 3) (M readings); got shape ({},)",
+                    v.len()
+                ))
+            })?;
+            let mut rows = [r];
+            model.correct_in_place(&mut rows);
+            return Ok(rows[0].to_vec().into_pyarray(py).into_any());
+        }
+        let mut rows = rows3(raw, "raw")?;
         let m = rows.len();
         let flat = py.detach(move || {
             model.correct_in_place(&mut rows);
             rows.into_flattened()
         });
         let arr = Array2::from_shape_vec((m, 3), flat).expect("M × 3 elements (invariant)");
-        Ok(arr.into_pyarray(py))
+        Ok(arr.into_pyarray(py).into_any())
     }
 
     /// The calibration exported to a format where calibrations are used, as text (the file
@@ -585,32 +612,77 @@ impl PyCalibration {
         )
     }
 
+    /// One line: plan, estimator, iterations and the verdict.
     fn __repr__(&self) -> String {
         let c = &self.inner;
-        let skew: Vec<f64> = c
-            .parameters
-            .skew_rad
-            .iter()
-            .map(|s| s.unwrap_or(f64::NAN))
-            .collect();
         format!(
-            "Calibration(plan={:?}, estimator={:?}, g={}, iterations={}, converged={},\n    bias={},\n    scale_error={},\n    skew_rad={},\n    guaranteed={}, inconsistent_positions={})",
+            "<Calibration plan={:?} estimator={:?} iterations={}{}: {}>",
             c.plan,
             c.estimator.as_str(),
-            c.g,
             c.iterations.len(),
-            if c.converged() { "True" } else { "False" },
-            fmt3(&c.parameters.bias),
-            fmt3(&c.parameters.scale_error),
-            fmt3(&skew),
-            if c.guaranteed.is_some() {
-                "{...}"
-            } else {
-                "None"
-            },
-            c.inconsistent_positions.len(),
+            if c.converged() { "" } else { " (not converged)" },
+            c.verdict()
         )
     }
+
+    /// An HTML table for notebooks: every parameter with its estimate and, with a guarantee,
+    /// its guaranteed half-width; the verdict beneath. (The core has no picture renderer, so
+    /// there is no plot.)
+    fn _repr_html_(&self) -> String {
+        let c = &self.inner;
+        let p = &c.parameters;
+        let values: Vec<Option<f64>> = p
+            .bias
+            .iter()
+            .map(|v| Some(*v))
+            .chain(p.scale_error.iter().map(|v| Some(*v)))
+            .chain(p.skew_rad.iter().copied())
+            .collect();
+        let half: Vec<Option<f64>> = match &c.guaranteed {
+            Some(g) => g
+                .bias
+                .iter()
+                .chain(&g.scale_error)
+                .chain(&g.skew_rad)
+                .copied()
+                .collect(),
+            None => vec![None; 9],
+        };
+        let units = ["reading unit", "reading unit", "reading unit", "", "", "", "rad", "rad", "rad"];
+        let mut rows = String::new();
+        for (i, param) in accalib_core::Param::ALL.iter().enumerate() {
+            let v = values[i].map_or("not identified".to_string(), |v| format!("{v:.6e}"));
+            let h = half[i].map_or("—".to_string(), |h| format!("± {h:.3e}"));
+            rows.push_str(&format!(
+                "<tr><td>{}</td><td style=\"text-align:right\">{v}</td><td style=\"text-align:right\">{h}</td><td>{}</td></tr>",
+                param.name(),
+                units[i]
+            ));
+        }
+        format!(
+            "<div><p><b>Calibration</b> plan <code>{}</code>, estimator <code>{}</code>, {} iterations ({}), g' = {}</p><table><thead><tr><th>parameter</th><th>estimate</th><th>guaranteed</th><th>unit</th></tr></thead><tbody>{rows}</tbody></table><p>{}</p></div>",
+            html_escape(&c.plan),
+            c.estimator.as_str(),
+            c.iterations.len(),
+            html_escape(&stop_name(c.stop)),
+            c.g,
+            html_escape(&c.verdict())
+        )
+    }
+}
+
+fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+fn stop_name(stop: accalib_core::Stop) -> String {
+    serde_json::to_value(stop)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default()
 }
 
 /// Samples from per-position means: position s + 1 for row s.
@@ -672,44 +744,33 @@ fn observations(
 }
 
 /// Calibrate an accelerometer triad (the iterated procedure, optionally with guaranteed
-/// intervals and the consistency check), from per-position means, from labelled samples, or
-/// from a whole continuous recording of the session.
-///
-/// Give either ``readings`` (means or labelled samples) or a recording: ``raw`` (an array,
-/// with ``times`` or ``rate_hz``) or ``path`` (a CSV or raw binary file). A recording is
-/// segmented into its static intervals, matched to ``plan``, brought into the method's range
-/// when it is in raw units, and calibrated; the result's ``segmentation`` shows every decision,
-/// and its biases are in the recording's own unit.
+/// intervals and the consistency check) from per-position means or labelled samples. For a
+/// whole continuous recording use ``calibrate_recording``.
 ///
 /// Parameters
 /// ----------
-/// readings : array_like, shape (N, 3) or (M, 3), optional
+/// readings : array_like, shape (N, 3) or (M, 3)
 ///     Without ``positions``: one mean reading per plan position, in plan order. With
 ///     ``positions``: raw samples, one row each. Any unit, as long as ``g`` is in the same
 ///     unit.
 /// plan : Plan or str, optional
-///     The plan run on the stand (a ``Plan`` or a built-in name). With ``readings``, None
-///     infers it from the number of positions (18: optimal18, 6: six) or, with
-///     ``directions``, builds a user plan of the measured directions. With a recording, None
-///     is ``"optimal18"`` (as ``accalib calibrate --raw``), and ``"auto"`` takes the kept
-///     segments' own directions as the plan (a hand-held session of arbitrary poses, at least
-///     9, directions refined at every iteration).
+///     The plan run on the stand (a ``Plan`` or a built-in name). None infers it from the
+///     number of positions (18: optimal18, 6: six) or, with ``directions``, builds a user plan
+///     of the measured directions.
 /// directions : array_like, shape (N, 3) or (M, 3), optional
 ///     Measured unit directions of the specific force (stand coordinates, pointing up): one
 ///     per position, or with ``positions`` one per sample. None uses the plan's nominal ones.
-///     Not with a recording.
 /// positions : array_like of int, shape (M,), optional
-///     The 1-based plan position of every sample row of ``readings``. Not with a recording.
+///     The 1-based plan position of every sample row of ``readings``.
 /// g : float, optional
 ///     g', the local gravity in the readings' unit (default 9.80665, standard gravity in
-///     m/s²; pass 1 for readings in g). For a recording in raw units it only serves to notice
-///     that the readings are not near g.
+///     m/s²; pass 1 for readings in g).
 /// iterations : int, optional
 ///     None iterates to convergence (at least 3, at most 100 iterations); an int runs exactly
 ///     that many (2 is the paper's procedure).
 /// estimator : str, optional
-///     ``"closed"`` (default; falls back to least squares for plans without a closed form,
-///     and for ``plan="auto"``), ``"least-squares"`` or ``"minimax"``.
+///     ``"closed"`` (default; falls back to least squares for plans without a closed form),
+///     ``"least-squares"`` or ``"minimax"``.
 /// budget : dict or Budget, optional
 ///     The error budget (keys ``prior_bound``, ``bias_bound``, ``stand_error``, ``noise`` (a
 ///     number or three, per axis), ``g_error``). Omitted keys are taken from the data or
@@ -718,54 +779,30 @@ fn observations(
 ///     there are none, and the consistency check.
 /// drop_inconsistent : bool, optional
 ///     Re-calibrate without the positions the consistency check rejects (needs a budget).
-/// raw : array_like, shape (M, 3), optional
-///     A continuous recording, one row per sample (any unit, dtype or layout).
-/// times : array_like, shape (M,), optional
-///     The recording's sample times, s, strictly increasing (else ``rate_hz``).
-/// rate_hz : float, optional
-///     The recording's sample rate, Hz (``raw`` without ``times``, a CSV without a time
-///     column, a binary file).
-/// path : str or os.PathLike, optional
-///     A recording file: CSV (header with a time column and three accelerometer columns, as
-///     for ``segment``) or raw binary with ``binary``.
-/// binary, channels, first_accel, time_column, accel_columns : optional
-///     How to read ``path``, as for ``segment``.
-/// raw_units : str or tuple, optional
-///     The recording's units: ``"physical"`` [default] (near nominal in the unit of ``g``;
-///     switched to ``"auto"`` when the static means are far from ``g``), ``"auto"`` (ADC
-///     counts or large offsets: a coarse offset and scale fitted to the segment means), or
-///     ``(offset, scale)`` (offset per axis, shape (3,), input unit; input units per g').
-///     The calibration is reported in the input's units (``g`` becomes the input units per
-///     g', the biases include the offset).
-/// window_s, threshold, min_dwell_s, trim_s, initial_rest_s, floor_quantile, drift_factor : float, optional
-///     The static-interval detector's options, as for ``segment``.
 ///
 /// Returns
 /// -------
 /// Calibration
-///     From a recording, with ``segmentation`` set.
 ///
 /// Raises
 /// ------
 /// InputError
 ///     For a wrong shape, NaN, mismatched lengths, an unknown plan or estimator name, a unit
-///     mix-up between the readings and ``g``, or another invalid option; for a recording also
-///     bad times, a truncated or malformed file, no rest at all, too few static segments
-///     (saying how many were found and what the detector saw), or a plan position missing,
-///     recorded twice or ambiguous.
+///     mix-up between the readings and ``g``, a recording given here, or another invalid
+///     option.
 /// IdentifiabilityError
-///     When the plan or the directions (``plan="auto"``: the poses) cannot determine a
-///     parameter.
+///     When the plan or the directions cannot determine a parameter.
 /// ConvergenceError
 ///     When the iteration diverges.
 /// SolverError
 ///     When a linear program (minimax estimator, bounds) is not solved.
 #[pyfunction]
-#[pyo3(signature = (readings = None, *, plan = None, directions = None, positions = None, g = crate::convert::GravityArg::STANDARD, iterations = None, estimator = "closed", budget = None, drop_inconsistent = false, raw = None, times = None, rate_hz = None, path = None, binary = None, channels = None, first_accel = None, time_column = None, accel_columns = None, raw_units = None, window_s = None, threshold = None, min_dwell_s = None, trim_s = None, initial_rest_s = None, floor_quantile = None, drift_factor = None, sections = None, segments = None))]
+#[pyo3(signature = (readings, *, plan = None, directions = None, positions = None, g = crate::convert::GravityArg::STANDARD, iterations = None, estimator = "closed", budget = None, drop_inconsistent = false))]
+#[pyo3(text_signature = "(readings, *, plan=None, directions=None, positions=None, g=9.80665, iterations=None, estimator='closed', budget=None, drop_inconsistent=False)")]
 #[allow(clippy::too_many_arguments)]
 pub fn calibrate(
     py: Python<'_>,
-    readings: Option<&Bound<'_, PyAny>>,
+    readings: &Bound<'_, PyAny>,
     plan: Option<&Bound<'_, PyAny>>,
     directions: Option<&Bound<'_, PyAny>>,
     positions: Option<&Bound<'_, PyAny>>,
@@ -774,98 +811,17 @@ pub fn calibrate(
     estimator: &str,
     budget: Option<&Bound<'_, PyAny>>,
     drop_inconsistent: bool,
-    raw: Option<&Bound<'_, PyAny>>,
-    times: Option<&Bound<'_, PyAny>>,
-    rate_hz: Option<f64>,
-    path: Option<PathBuf>,
-    binary: Option<&str>,
-    channels: Option<usize>,
-    first_accel: Option<usize>,
-    time_column: Option<String>,
-    accel_columns: Option<&Bound<'_, PyAny>>,
-    raw_units: Option<&Bound<'_, PyAny>>,
-    window_s: Option<f64>,
-    threshold: Option<f64>,
-    min_dwell_s: Option<f64>,
-    trim_s: Option<f64>,
-    initial_rest_s: Option<f64>,
-    floor_quantile: Option<f64>,
-    drift_factor: Option<f64>,
-    sections: Option<PathBuf>,
-    segments: Option<PathBuf>,
 ) -> PyResult<PyCalibration> {
     let g = g.0;
-    let recording = RecordingArgs {
-        raw,
-        times,
-        rate_hz,
-        path,
-        binary,
-        channels,
-        first_accel,
-        time_column,
-        accel_columns,
-        sections,
-        segments,
-    };
-    let detector = SegmentArgs {
-        window_s,
-        threshold,
-        min_dwell_s,
-        trim_s,
-        initial_rest_s,
-        floor_quantile,
-        drift_factor,
-    };
-    if recording.given() {
-        if readings.is_some() {
-            return Err(input_error(
-                "give either readings (per-position means, or samples with positions=) or a recording (raw= or path=), not both",
-            ));
-        }
-        if let Some(name) = [("directions", directions), ("positions", positions)]
-            .iter()
-            .find_map(|(n, v)| v.is_some().then_some(*n))
-        {
-            return Err(input_error(format!(
-                "`{name}` goes with readings (per-position means or labelled samples); in a recording the positions come from its segmentation, matched to plan="
-            )));
-        }
-        // The optimal 18-position plan unless told otherwise, as `accalib calibrate --raw`.
-        let choice = match plan {
-            Some(p) => ChoiceArg::extract(p)?,
-            None => ChoiceArg::Plan(PlanArg::Name(
-                accalib_core::recording::DEFAULT_RECORDING_PLAN.to_string(),
-            )),
-        };
-        let units = raw_units
-            .map(units_arg)
-            .transpose()?
-            .unwrap_or(RawUnits::Physical);
-        let source = recording.source()?;
-        let request = request(iterations, estimator, budget, drop_inconsistent)?;
-        let intervals = recording::source_args_intervals(&recording, detector)?;
-        let (inner, seg) =
-            recording::calibrate_recording(py, &source, choice, units, g, &intervals, &request)?;
-        return Ok(PyCalibration {
-            inner,
-            segmentation: Some(Py::new(py, seg)?),
-        });
-    }
-    let Some(readings) = readings else {
+    if readings.is_instance_of::<crate::read::PyRecording>() {
         return Err(input_error(
-            "readings is None; expected an array of shape (N, 3) (one mean per plan position, or samples with positions=), or a recording given as raw= (an (M, 3) array with times= or rate_hz=) or path= (a CSV or binary file)",
+            "readings is a Recording; calibrate a whole recording with accalib.calibrate_recording(recording, plan=...)",
         ));
-    };
-    let mut recording_only = recording.detail_names();
-    recording_only.extend(detector.given_names());
-    if raw_units.is_some() {
-        recording_only.push("raw_units");
     }
-    if let Some(name) = recording_only.first() {
-        return Err(input_error(format!(
-            "`{name}` describes a recording; give the recording as raw= (an (M, 3) array) or path= (a file) instead of readings"
-        )));
+    if readings.is_none() {
+        return Err(input_error(
+            "readings is None; expected an array of shape (N, 3) (one mean per plan position, or samples with positions=); for a whole recording use accalib.calibrate_recording",
+        ));
     }
     let readings = rows3(readings, "readings")?;
     if readings.is_empty() {
@@ -927,7 +883,7 @@ pub fn calibrate(
 }
 
 /// The estimator, iteration and budget options of a calibration.
-fn request(
+pub(crate) fn request(
     iterations: Option<i64>,
     estimator: &str,
     budget: Option<&Bound<'_, PyAny>>,

@@ -14,6 +14,7 @@ mod files;
 mod plan;
 mod read;
 mod recording;
+mod results;
 mod simulate;
 
 /// Calibration of accelerometer triads with guaranteed accuracy (Rust extension module).
@@ -28,10 +29,19 @@ mod _accalib {
     use crate::calibration::{PyBudget, PyCalibration, calibrate};
 
     #[pymodule_export]
+    use crate::results::{
+        PyBudgetEntry, PyBudgetUsed, PyGuaranteed, PyIterationRecord, PyNoGuarantee, PyPlanBounds,
+        PyTruth,
+    };
+
+    #[pymodule_export]
     use crate::simulate::{PyObservations, simulate, simulate_session};
 
     #[pymodule_export]
-    use crate::recording::{PySegment, PySegmentation, segment};
+    use crate::recording::{
+        PyDetection, PyMatching, PySegment, PySegmentOptions, PySegmentation, calibrate_recording,
+        segment,
+    };
 
     #[pymodule_export]
     use crate::bound::bound;
@@ -43,7 +53,7 @@ mod _accalib {
     use crate::export::import_calibration;
 
     #[pymodule_export]
-    use crate::read::read_recording;
+    use crate::read::{PyRecording, read_recording};
 
     /// The accalib version.
     #[allow(non_upper_case_globals)]

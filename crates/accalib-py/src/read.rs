@@ -1,18 +1,20 @@
-//! `accalib.read_recording`: a recording file read whole into numpy arrays with what the
-//! core's reader inferred (delimiter, header, metadata lines, stated rate and start, where the
-//! times come from), through the same readers as `segment`, `calibrate` and the CLI
-//! ([`accalib_core::recording::for_each_record`], [`accalib_core::recording::inspect`]); and
-//! the pandas DataFrame form of a recording (named columns) that `segment` and `calibrate`
-//! accept as `raw=`.
+//! `accalib.Recording` and `accalib.read_recording` (docs/method.md 8): a recording in memory,
+//! from arrays, a pandas DataFrame (named columns) or a file read whole through the core's
+//! own path-to-source decision ([`source_for_path`]) and readers
+//! ([`accalib_core::recording::for_each_record`], [`accalib_core::recording::inspect`]), with
+//! what the reader inferred (delimiter, header, metadata lines, stated rate and start, where
+//! the times come from). Every triad is kept: the accelerometers and, when read, the gyro.
 //!
-//! Entry points: [`read_recording`], [`dataframe_columns`], [`is_dataframe`].
+//! Entry points: [`PyRecording`], [`read_recording`], [`dataframe_columns`], [`is_dataframe`].
 
-use crate::convert::{array_n3, vector};
+use crate::convert::{array_n3, rows3, vector};
+use crate::recording::UnitsArg;
 use crate::errors::{CoreError, input_error};
 use accalib_core::io::columns::{ACCEL_NAMES, INDEX_NAMES, TIME_NAMES, normalise_name, quote};
+use accalib_core::recording::source::source_for_path;
 use accalib_core::recording::{
-    BinaryType, Column, Delimiter, RecordingSource, SensorKind, TextFormat, TextSource, TimeUnit,
-    Triad, for_each_record, inspect,
+    BinaryType, Column, Delimiter, RawUnits, RecordingSource, SensorKind, TextFormat, TextLayout,
+    TimeUnit, Triad, for_each_record, inspect,
 };
 use numpy::IntoPyArray;
 use pyo3::prelude::*;
@@ -112,161 +114,547 @@ fn parse<T: std::str::FromStr<Err = accalib_core::Error>>(s: Option<&str>) -> Py
         .transpose()
 }
 
-/// Read a recording file whole: numpy arrays and what the reader inferred.
+/// A recording of a calibration session, in memory: the sample times (or a rate), every
+/// triad read (accelerometers first, and the gyro when the file has one), the units of the
+/// readings and, for a file, what the reader inferred (docs/method.md 8).
 ///
-/// The same readers as ``segment``, ``calibrate`` and the CLI: delimited text (comma,
-/// semicolon, tab or spaces, found from the header line; metadata lines before the header
-/// skipped, a rate or start time they state used when ``rate_hz`` is not given; header-less
-/// files by column index), or raw little-endian binary with ``binary``.
+/// Make one with ``Recording.read(path, ...)`` (a text or raw binary file, through the same
+/// readers as the CLI), ``Recording.from_arrays(raw, times=... or rate_hz=...)`` or
+/// ``Recording.from_dataframe(df)``; give it to ``segment`` or ``calibrate_recording``.
 ///
-/// Parameters
+/// Attributes
 /// ----------
-/// path : str or os.PathLike
-/// time_column : str or int, optional
-///     The time column by name or index from 0 (default: a conventional name, ``t``, ``time``,
-///     ``timestamp``, ...).
-/// time_unit : str, optional
-///     ``"s"``, ``"ms"``, ``"us"`` or ``"ns"`` (default: the unit the column name states, else s).
-/// index_column : str or int, optional
-///     A sample-index column (times are index / rate_hz), such as imucal's ``n_samples``.
-/// accel_columns : sequence of 3 str or int, or a list of such, optional
-///     The accelerometer columns (names or indices); a list of triples for several
-///     accelerometers (named ``accel1``, ``accel2``, ...).
-/// sensors : dict of str to sequence of 3, optional
-///     Named accelerometers and their columns, instead of ``accel_columns``.
-/// gyro_columns : sequence of 3 str or int, optional
-///     Gyro columns read alongside (in ``gyro_path`` when given; default (1, 2, 3) there).
-/// gyro_path : str or os.PathLike, optional
-///     A second file of the same session with the same time stamps (imu_tk's gyro log).
-/// delimiter : str, optional
-///     ``"comma"``, ``"semicolon"``, ``"tab"`` or ``"whitespace"``.
-/// skip_rows : int, optional
-///     Lines before the header (or the data) to skip (default: found).
-/// header : bool, optional
-///     Whether there is a header line (default: found).
-/// rate_hz : float, optional
-///     The sample rate, Hz (text without a time column; binary).
-/// binary : str, optional
-///     ``"f32"`` or ``"f64"``: read raw binary frames of ``channels`` values.
-/// channels : int, optional
-///     Values per binary frame [3].
-///
-/// Returns
-/// -------
-/// dict
-///     ``times`` (M,) float64 s; ``accel`` (M, 3) the first accelerometer; ``sensors`` a dict
-///     of every triad by name, each (M, 3) (gyros too); ``kinds`` a dict name →
-///     ``"accelerometer"`` or ``"gyro"``; ``layout`` a list (one per text file) of dicts with
-///     ``delimiter``, ``header`` (list of names or None), ``skipped_lines``,
-///     ``first_data_line``, ``metadata`` (list of (key, value)), ``stated_rate_hz``,
-///     ``stated_start_s``, ``time_source``, ``rate_hz``.
-///
-/// Raises
-/// ------
-/// FileMissingError, FilePermissionError, FileIsDirectoryError
-///     When the file cannot be opened (also ``FileNotFoundError``, ... and ``OSError``).
-/// InputError
-///     When its content cannot be read (the message names the line and column).
-#[pyfunction]
-#[pyo3(signature = (path, *, time_column = None, time_unit = None, index_column = None, accel_columns = None, sensors = None, gyro_columns = None, gyro_path = None, delimiter = None, skip_rows = None, header = None, rate_hz = None, binary = None, channels = None))]
-#[allow(clippy::too_many_arguments)]
-pub fn read_recording<'py>(
-    py: Python<'py>,
-    path: PathBuf,
-    time_column: Option<&Bound<'py, PyAny>>,
-    time_unit: Option<&str>,
-    index_column: Option<&Bound<'py, PyAny>>,
-    accel_columns: Option<&Bound<'py, PyAny>>,
-    sensors: Option<&Bound<'py, PyDict>>,
-    gyro_columns: Option<&Bound<'py, PyAny>>,
-    gyro_path: Option<PathBuf>,
-    delimiter: Option<&str>,
-    skip_rows: Option<usize>,
-    header: Option<bool>,
+/// times : numpy.ndarray, shape (M,), float64, or None
+///     The sample times, s (None for arrays given with a rate only).
+/// rate_hz : float or None
+///     The sample rate given instead of times, Hz.
+/// accel : numpy.ndarray, shape (M, 3), float64
+///     The (first) accelerometer triad.
+/// gyro : numpy.ndarray, shape (M, 3), float64, or None
+///     The (first) gyro triad, when read.
+/// sensors : dict of str to numpy.ndarray
+///     Every triad by name, each (M, 3).
+/// kinds : dict of str to str
+///     Each triad's kind: ``"accelerometer"`` or ``"gyro"``.
+/// raw_units : str or tuple
+///     ``"physical"``, ``"auto"`` or ``(offset (3,), scale)`` (see ``from_arrays``).
+/// layout : list of dict
+///     For a text file, one dict per file: ``delimiter``, ``header``, ``skipped_lines``,
+///     ``first_data_line``, ``metadata``, ``stated_rate_hz``, ``stated_start_s``,
+///     ``time_source``, ``rate_hz``; empty otherwise.
+/// path : str or None
+///     The file read, or None.
+#[pyclass(frozen, module = "accalib", name = "Recording")]
+#[derive(Debug, Clone)]
+pub struct PyRecording {
+    times: Option<Vec<f64>>,
     rate_hz: Option<f64>,
-    binary: Option<&str>,
-    channels: Option<usize>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let mut triads = triads_arg(accel_columns, sensors)?;
-    let gyro = gyro_columns
-        .map(|g| columns_arg(g, "gyro_columns"))
-        .transpose()?;
-    let source = match binary {
-        Some(b) => {
-            let dtype: BinaryType = b.parse().map_err(CoreError)?;
-            let rate = rate_hz.ok_or_else(|| {
-                input_error("a binary recording has no time stamps: give rate_hz= (Hz)")
-            })?;
-            if triads.is_empty() {
-                triads.push(Triad::accel(
-                    "accel",
-                    [Column::Index(0), Column::Index(1), Column::Index(2)],
-                ));
-            }
-            if let Some(g) = gyro {
-                triads.push(Triad::gyro("gyro", g));
-            }
-            RecordingSource::Frames {
-                path,
-                dtype,
-                channels: channels.unwrap_or(3),
-                triads,
-                rate_hz: rate,
-            }
+    sensors: Vec<(String, SensorKind, Vec<[f64; 3]>)>,
+    pub(crate) raw_units: RawUnits,
+    layouts: Vec<TextLayout>,
+    path: Option<PathBuf>,
+}
+
+impl PyRecording {
+    /// The index of the accelerometer `sensor` (None: the first).
+    fn accel_index(&self, sensor: Option<&str>) -> PyResult<usize> {
+        let accels = || {
+            self.sensors
+                .iter()
+                .filter(|s| s.1 == SensorKind::Accelerometer)
+                .map(|s| s.0.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        match sensor {
+            None => self
+                .sensors
+                .iter()
+                .position(|s| s.1 == SensorKind::Accelerometer)
+                .ok_or_else(|| input_error("the recording has no accelerometer triad")),
+            Some(name) => self
+                .sensors
+                .iter()
+                .position(|s| s.0 == name && s.1 == SensorKind::Accelerometer)
+                .ok_or_else(|| {
+                    input_error(format!(
+                        "the recording has no accelerometer `{}`; its accelerometers are {}",
+                        quote(name),
+                        accels()
+                    ))
+                }),
         }
-        None => {
-            if channels.is_some() {
-                return Err(input_error(
-                    "`channels` describes a binary file: give binary=\"f32\" or \"f64\" too",
-                ));
+    }
+
+    /// The core's source for the accelerometer `sensor` (borrowed, in memory).
+    pub(crate) fn source(&self, sensor: Option<&str>) -> PyResult<RecordingSource<'_>> {
+        let k = self.accel_index(sensor)?;
+        Ok(RecordingSource::Memory {
+            readings: &self.sensors[k].2,
+            times: self.times.as_deref(),
+            rate_hz: self.rate_hz,
+        })
+    }
+
+    fn memory(
+        readings: Vec<[f64; 3]>,
+        times: Option<Vec<f64>>,
+        rate_hz: Option<f64>,
+        gyro: Option<Vec<[f64; 3]>>,
+        raw_units: RawUnits,
+    ) -> PyResult<PyRecording> {
+        let mut sensors = vec![("accel".to_string(), SensorKind::Accelerometer, readings)];
+        if let Some(g) = gyro {
+            if g.len() != sensors[0].2.len() {
+                return Err(input_error(format!(
+                    "gyro has {} rows but raw has {}; give one gyro reading per accelerometer reading",
+                    g.len(),
+                    sensors[0].2.len()
+                )));
             }
-            let format = TextFormat::default()
-                .delimiter(parse::<Delimiter>(delimiter)?)
-                .skip_rows(skip_rows)
-                .header(header)
-                .time_column(
-                    time_column
-                        .map(|c| column_arg(c, "time_column"))
-                        .transpose()?,
-                )
-                .time_unit(parse::<TimeUnit>(time_unit)?)
-                .index_column(
-                    index_column
-                        .map(|c| column_arg(c, "index_column"))
-                        .transpose()?,
-                )
-                .rate_hz(rate_hz);
-            let companions = match &gyro_path {
-                Some(p) => vec![(
-                    p.clone(),
-                    format.clone().triads(vec![Triad::gyro(
-                        "gyro",
-                        gyro.clone().unwrap_or([
-                            Column::Index(1),
-                            Column::Index(2),
-                            Column::Index(3),
-                        ]),
-                    )]),
-                )],
-                None => Vec::new(),
-            };
-            if let (Some(g), None) = (&gyro, &gyro_path) {
-                if triads.is_empty() {
+            sensors.push(("gyro".to_string(), SensorKind::Gyro, g));
+        }
+        let rec = PyRecording {
+            times,
+            rate_hz,
+            sensors,
+            raw_units,
+            layouts: Vec::new(),
+            path: None,
+        };
+        // The core's checks of times and rate, before anything is detected.
+        let src = rec.source(None)?;
+        for_each_record(&src, |_, _| Ok(true)).map_err(CoreError)?;
+        Ok(rec)
+    }
+}
+
+impl PyRecording {
+    /// A simulated session's recording (times and accelerometer readings, physical units).
+    pub(crate) fn from_session(times: Vec<f64>, readings: Vec<[f64; 3]>) -> PyResult<PyRecording> {
+        PyRecording::memory(readings, Some(times), None, None, RawUnits::Physical)
+    }
+
+    /// A file read with every reader option at its default.
+    pub(crate) fn read_path(py: Python<'_>, path: PathBuf) -> PyResult<PyRecording> {
+        read_source(
+            py,
+            &path,
+            None,
+            TextFormat::default(),
+            Vec::new(),
+            3,
+            0,
+            RawUnits::Physical,
+        )
+    }
+}
+
+fn kind_name(k: SensorKind) -> &'static str {
+    match k {
+        SensorKind::Accelerometer => "accelerometer",
+        SensorKind::Gyro => "gyro",
+    }
+}
+
+#[pymethods]
+impl PyRecording {
+    /// A recording from arrays in memory.
+    ///
+    /// Parameters
+    /// ----------
+    /// raw : array_like, shape (M, 3)
+    ///     The accelerometer readings, one row per sample (any unit, float or int dtype).
+    /// times : array_like, shape (M,), optional
+    ///     The sample times, s, strictly increasing. Else ``rate_hz``.
+    /// rate_hz : float, optional
+    ///     The sample rate, Hz, when there are no times.
+    /// gyro : array_like, shape (M, 3), optional
+    ///     The gyro readings of the same samples, carried along.
+    /// raw_units : str or tuple, optional
+    ///     ``"physical"`` [default] (near nominal in the unit of ``g``; switched to ``"auto"``
+    ///     when the static means are far from ``g``), ``"auto"`` (ADC counts or large
+    ///     offsets: a coarse offset and scale fitted to the segment means) or
+    ///     ``(offset, scale)`` (offset per axis, shape (3,), input unit; input units per g').
+    ///
+    /// Returns
+    /// -------
+    /// Recording
+    ///
+    /// Raises
+    /// ------
+    /// InputError
+    ///     For a wrong shape, NaN, times that do not increase strictly or do not match the
+    ///     readings, a missing or invalid rate, or invalid units.
+    #[staticmethod]
+    #[pyo3(signature = (raw, *, times = None, rate_hz = None, gyro = None, raw_units = UnitsArg(RawUnits::Physical)))]
+    #[pyo3(text_signature = "(raw, *, times=None, rate_hz=None, gyro=None, raw_units='physical')")]
+    fn from_arrays(
+        raw: &Bound<'_, PyAny>,
+        times: Option<&Bound<'_, PyAny>>,
+        rate_hz: Option<f64>,
+        gyro: Option<&Bound<'_, PyAny>>,
+        raw_units: UnitsArg,
+    ) -> PyResult<PyRecording> {
+        if is_dataframe(raw) {
+            return Err(input_error(
+                "raw is a pandas DataFrame; use Recording.from_dataframe(df, time_column=..., accel_columns=...) to pick its columns by name",
+            ));
+        }
+        let readings = rows3(raw, "raw")?;
+        let times = times
+            .filter(|t| !t.is_none())
+            .map(|t| vector(t, "times"))
+            .transpose()?;
+        let gyro = gyro
+            .filter(|g| !g.is_none())
+            .map(|g| rows3(g, "gyro"))
+            .transpose()?;
+        let units = raw_units.0;
+        PyRecording::memory(readings, times, rate_hz, gyro, units)
+    }
+
+    /// A recording from a pandas DataFrame with named columns.
+    ///
+    /// Parameters
+    /// ----------
+    /// df : pandas.DataFrame
+    /// time_column : str, optional
+    ///     The time column (s); None looks for a conventional name (``t``, ``time``, ...), then
+    ///     a sample-index column (``n_samples``) with ``rate_hz``, else the row number with
+    ///     ``rate_hz``.
+    /// accel_columns : sequence of 3 str, optional
+    ///     The accelerometer columns of axes 1, 2, 3; None looks for a conventional triple.
+    /// rate_hz : float, optional
+    ///     The sample rate, Hz, when there is no time column.
+    /// raw_units : str or tuple, optional
+    ///     As for ``from_arrays``.
+    ///
+    /// Returns
+    /// -------
+    /// Recording
+    #[staticmethod]
+    #[pyo3(signature = (df, *, time_column = None, accel_columns = None, rate_hz = None, raw_units = UnitsArg(RawUnits::Physical)))]
+    #[pyo3(text_signature = "(df, *, time_column=None, accel_columns=None, rate_hz=None, raw_units='physical')")]
+    fn from_dataframe(
+        df: &Bound<'_, PyAny>,
+        time_column: Option<String>,
+        accel_columns: Option<&Bound<'_, PyAny>>,
+        rate_hz: Option<f64>,
+        raw_units: UnitsArg,
+    ) -> PyResult<PyRecording> {
+        if !is_dataframe(df) {
+            return Err(input_error(format!(
+                "df must be a pandas DataFrame with named columns; got a value of type {} (for arrays use Recording.from_arrays)",
+                df.get_type().name()?
+            )));
+        }
+        let accel = accel_columns
+            .filter(|c| !c.is_none())
+            .map(|c| crate::recording::accel_names(c))
+            .transpose()?;
+        let (readings, times) =
+            dataframe_columns(df, time_column.as_deref(), accel.as_ref(), rate_hz)?;
+        let rate = if times.is_some() { None } else { rate_hz };
+        let units = raw_units.0;
+        PyRecording::memory(readings, times, rate, None, units)
+    }
+
+    /// Read a recording file whole (``read_recording`` is the same function).
+    ///
+    /// The same readers as the CLI: delimited text (comma, semicolon, tab or spaces, found
+    /// from the header line; metadata lines before the header skipped, a rate or start time
+    /// they state used when ``rate_hz`` is not given; header-less files by column index), or
+    /// raw little-endian binary, chosen by ``binary`` or the extension ``.f32`` / ``.f64``
+    /// (a ``.bin`` file needs ``binary``).
+    ///
+    /// Parameters
+    /// ----------
+    /// path : str or os.PathLike
+    /// time_column : str or int, optional
+    ///     The time column by name or index from 0 (default: a conventional name, ``t``,
+    ///     ``time``, ``timestamp``, ...).
+    /// time_unit : str, optional
+    ///     ``"s"``, ``"ms"``, ``"us"`` or ``"ns"`` (default: the unit the column name states,
+    ///     else s).
+    /// index_column : str or int, optional
+    ///     A sample-index column (times are index / rate_hz), such as imucal's ``n_samples``.
+    /// accel_columns : sequence of 3 str or int, or a list of such, optional
+    ///     The accelerometer columns (names or indices; for binary, channel indices); a list of
+    ///     triples for several accelerometers (named ``accel1``, ``accel2``, ...).
+    /// sensors : dict of str to sequence of 3, optional
+    ///     Named accelerometers and their columns, instead of ``accel_columns``.
+    /// gyro_columns : sequence of 3 str or int, optional
+    ///     Gyro columns read alongside (in ``gyro_path`` when given; default (1, 2, 3) there).
+    /// gyro_path : str or os.PathLike, optional
+    ///     A second text file of the same session with the same time stamps (imu_tk's gyro log).
+    /// delimiter : str, optional
+    ///     ``"comma"``, ``"semicolon"``, ``"tab"`` or ``"whitespace"``.
+    /// skip_rows : int, optional
+    ///     Lines before the header (or the data) to skip (default: found).
+    /// header : bool, optional
+    ///     Whether there is a header line (default: found).
+    /// rate_hz : float, optional
+    ///     The sample rate, Hz (text without a time column; binary, where it is required).
+    /// binary : str, optional
+    ///     ``"f32"`` or ``"f64"``: raw binary frames of ``channels`` values.
+    /// channels : int, optional
+    ///     Values per binary frame (3 to 4096) [3].
+    /// first_accel : int, optional
+    ///     Binary: index of the first of the three accelerometer channels [0].
+    /// raw_units : str or tuple, optional
+    ///     As for ``from_arrays``.
+    ///
+    /// Returns
+    /// -------
+    /// Recording
+    ///
+    /// Raises
+    /// ------
+    /// FileMissingError, FilePermissionError, FileIsDirectoryError
+    ///     When the file cannot be opened (also ``FileNotFoundError``, ... and ``OSError``).
+    /// InputError
+    ///     When its content cannot be read (the message names the line and column) or an
+    ///     option does not fit the file.
+    #[staticmethod]
+    #[pyo3(signature = (path, *, time_column = None, time_unit = None, index_column = None, accel_columns = None, sensors = None, gyro_columns = None, gyro_path = None, delimiter = None, skip_rows = None, header = None, rate_hz = None, binary = None, channels = 3, first_accel = 0, raw_units = UnitsArg(RawUnits::Physical)))]
+    #[pyo3(text_signature = "(path, *, time_column=None, time_unit=None, index_column=None, accel_columns=None, sensors=None, gyro_columns=None, gyro_path=None, delimiter=None, skip_rows=None, header=None, rate_hz=None, binary=None, channels=3, first_accel=0, raw_units='physical')")]
+    #[allow(clippy::too_many_arguments)]
+    fn read(
+        py: Python<'_>,
+        path: PathBuf,
+        time_column: Option<&Bound<'_, PyAny>>,
+        time_unit: Option<&str>,
+        index_column: Option<&Bound<'_, PyAny>>,
+        accel_columns: Option<&Bound<'_, PyAny>>,
+        sensors: Option<&Bound<'_, PyDict>>,
+        gyro_columns: Option<&Bound<'_, PyAny>>,
+        gyro_path: Option<PathBuf>,
+        delimiter: Option<&str>,
+        skip_rows: Option<usize>,
+        header: Option<bool>,
+        rate_hz: Option<f64>,
+        binary: Option<&str>,
+        channels: usize,
+        first_accel: usize,
+        raw_units: UnitsArg,
+    ) -> PyResult<PyRecording> {
+        let units = raw_units.0;
+        let mut triads = triads_arg(accel_columns, sensors)?;
+        let gyro = gyro_columns
+            .map(|g| columns_arg(g, "gyro_columns"))
+            .transpose()?;
+        let dtype = parse::<BinaryType>(binary)?;
+        let format = TextFormat::default()
+            .delimiter(parse::<Delimiter>(delimiter)?)
+            .skip_rows(skip_rows)
+            .header(header)
+            .time_column(
+                time_column
+                    .map(|c| column_arg(c, "time_column"))
+                    .transpose()?,
+            )
+            .time_unit(parse::<TimeUnit>(time_unit)?)
+            .index_column(
+                index_column
+                    .map(|c| column_arg(c, "index_column"))
+                    .transpose()?,
+            )
+            .rate_hz(rate_hz);
+        let companions = match &gyro_path {
+            Some(p) => vec![(
+                p.clone(),
+                format.clone().triads(vec![Triad::gyro(
+                    "gyro",
+                    gyro.clone().unwrap_or([
+                        Column::Index(1),
+                        Column::Index(2),
+                        Column::Index(3),
+                    ]),
+                )]),
+            )],
+            None => Vec::new(),
+        };
+        if let (Some(g), None) = (&gyro, &gyro_path) {
+            if triads.is_empty() {
+                let binary_file = dtype.is_some() || BinaryType::from_extension(&path).is_some();
+                if !binary_file {
                     return Err(input_error(
                         "gyro_columns needs the accelerometer columns too (accel_columns= or sensors=)",
                     ));
                 }
-                triads.push(Triad::gyro("gyro", g.clone()));
+                let k = first_accel;
+                triads.push(Triad::accel(
+                    "accel",
+                    [
+                        Column::Index(k),
+                        Column::Index(k.saturating_add(1)),
+                        Column::Index(k.saturating_add(2)),
+                    ],
+                ));
+                if k != 0 {
+                    // The triad now carries the channels; the core takes one or the other.
+                    return read_source(py, &path, dtype, format.triads(with_gyro(triads, g)), companions, channels, 0, units);
+                }
             }
-            RecordingSource::Text(TextSource {
-                path,
-                format: format.triads(triads),
-                companions,
-            })
+            triads.push(Triad::gyro("gyro", g.clone()));
         }
-    };
+        read_source(py, &path, dtype, format.triads(triads), companions, channels, first_accel, units)
+    }
+
+    /// The same recording with other units.
+    ///
+    /// Parameters
+    /// ----------
+    /// raw_units : str or tuple
+    ///     As for ``from_arrays``.
+    ///
+    /// Returns
+    /// -------
+    /// Recording
+    fn with_raw_units(&self, raw_units: UnitsArg) -> PyRecording {
+        PyRecording {
+            raw_units: raw_units.0,
+            ..self.clone()
+        }
+    }
+
+    /// The sample times, s, or None.
+    #[getter]
+    fn times<'py>(&self, py: Python<'py>) -> Option<Bound<'py, numpy::PyArray1<f64>>> {
+        self.times.as_ref().map(|t| t.clone().into_pyarray(py))
+    }
+
+    /// The sample rate given instead of times, or None.
+    #[getter]
+    fn rate_hz(&self) -> Option<f64> {
+        self.rate_hz
+    }
+
+    /// The first accelerometer, shape (M, 3).
+    #[getter]
+    fn accel<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+        let k = self.accel_index(None)?;
+        Ok(array_n3(py, &self.sensors[k].2))
+    }
+
+    /// The first gyro, shape (M, 3), or None.
+    #[getter]
+    fn gyro<'py>(&self, py: Python<'py>) -> Option<Bound<'py, numpy::PyArray2<f64>>> {
+        self.sensors
+            .iter()
+            .find(|s| s.1 == SensorKind::Gyro)
+            .map(|s| array_n3(py, &s.2))
+    }
+
+    /// Every triad by name.
+    #[getter]
+    fn sensors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (name, _, data) in &self.sensors {
+            d.set_item(name, array_n3(py, data))?;
+        }
+        Ok(d)
+    }
+
+    /// Each triad's kind.
+    #[getter]
+    fn kinds<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (name, kind, _) in &self.sensors {
+            d.set_item(name, kind_name(*kind))?;
+        }
+        Ok(d)
+    }
+
+    /// The units of the readings.
+    #[getter]
+    fn raw_units<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(match self.raw_units {
+            RawUnits::Physical => PyString::new(py, "physical").into_any(),
+            RawUnits::Auto => PyString::new(py, "auto").into_any(),
+            RawUnits::Nominal { offset, scale } => {
+                PyTuple::new(py, [offset.to_vec().into_pyarray(py).into_any(), scale.into_pyobject(py)?.into_any()])?.into_any()
+            }
+        })
+    }
+
+    /// What the text reader inferred, one dict per file.
+    #[getter]
+    fn layout<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let layouts = PyList::empty(py);
+        for l in &self.layouts {
+            let d = PyDict::new(py);
+            d.set_item("delimiter", l.delimiter.name())?;
+            d.set_item("header", l.header.clone())?;
+            d.set_item("skipped_lines", l.skipped_lines)?;
+            d.set_item("first_data_line", l.first_data_line)?;
+            let pairs: Vec<Bound<'_, PyTuple>> = l
+                .metadata
+                .iter()
+                .map(|(k, v)| PyTuple::new(py, [k.as_str(), v.as_str()]))
+                .collect::<PyResult<_>>()?;
+            d.set_item("metadata", pairs)?;
+            d.set_item("stated_rate_hz", l.stated_rate_hz)?;
+            d.set_item("stated_start_s", l.stated_start_s)?;
+            d.set_item("time_source", &l.time_source)?;
+            d.set_item("rate_hz", l.rate_hz)?;
+            layouts.append(d)?;
+        }
+        Ok(layouts)
+    }
+
+    /// The file read, or None.
+    #[getter]
+    fn path(&self) -> Option<String> {
+        self.path.as_ref().map(|p| p.display().to_string())
+    }
+
+    /// Number of samples.
+    fn __len__(&self) -> usize {
+        self.sensors.first().map_or(0, |s| s.2.len())
+    }
+
+    fn __repr__(&self) -> String {
+        let n = self.__len__();
+        let span = match (&self.times, self.rate_hz) {
+            (Some(t), _) if !t.is_empty() => format!(", {:.3} s", t[t.len() - 1] - t[0]),
+            (_, Some(r)) => format!(", {r} Hz"),
+            _ => String::new(),
+        };
+        let names: Vec<String> = self
+            .sensors
+            .iter()
+            .map(|(n, k, _)| format!("{n} ({})", kind_name(*k)))
+            .collect();
+        let from = self
+            .path
+            .as_ref()
+            .map_or(String::new(), |p| format!(", from {:?}", p.display().to_string()));
+        format!("Recording({n} samples{span}, {}{from})", names.join(", "))
+    }
+}
+
+fn with_gyro(mut triads: Vec<Triad>, g: &[Column; 3]) -> Vec<Triad> {
+    triads.push(Triad::gyro("gyro", g.clone()));
+    triads
+}
+
+/// Read the file through the core's path-to-source decision, whole, with the GIL released.
+#[allow(clippy::too_many_arguments)]
+fn read_source(
+    py: Python<'_>,
+    path: &std::path::Path,
+    dtype: Option<BinaryType>,
+    format: TextFormat,
+    companions: Vec<(PathBuf, TextFormat)>,
+    channels: usize,
+    first_accel: usize,
+    raw_units: RawUnits,
+) -> PyResult<PyRecording> {
     let (info, times, data) = py
         .detach(|| -> accalib_core::Result<_> {
+            let source = source_for_path(path, dtype, format, companions, channels, first_accel)?;
             let info = inspect(&source)?;
             let mut times = Vec::new();
             let mut data: Vec<Vec<[f64; 3]>> = vec![Vec::new(); info.triads.len()];
@@ -280,49 +668,54 @@ pub fn read_recording<'py>(
             Ok((info, times, data))
         })
         .map_err(CoreError)?;
-    let out = PyDict::new(py);
-    out.set_item("times", times.into_pyarray(py))?;
-    let by_name = PyDict::new(py);
-    let kinds = PyDict::new(py);
-    for (t, d) in info.triads.iter().zip(&data) {
-        by_name.set_item(&t.name, array_n3(py, d))?;
-        kinds.set_item(
-            &t.name,
-            match t.kind {
-                SensorKind::Accelerometer => "accelerometer",
-                SensorKind::Gyro => "gyro",
-            },
-        )?;
-    }
-    let first = info
+    let sensors = info
         .triads
         .iter()
-        .position(|t| t.kind == SensorKind::Accelerometer)
-        .unwrap_or(0);
-    out.set_item("accel", array_n3(py, &data[first]))?;
-    out.set_item("sensors", by_name)?;
-    out.set_item("kinds", kinds)?;
-    let layouts = PyList::empty(py);
-    for l in &info.layouts {
-        let d = PyDict::new(py);
-        d.set_item("delimiter", l.delimiter.name())?;
-        d.set_item("header", l.header.clone())?;
-        d.set_item("skipped_lines", l.skipped_lines)?;
-        d.set_item("first_data_line", l.first_data_line)?;
-        let pairs: Vec<Bound<'_, PyTuple>> = l
-            .metadata
-            .iter()
-            .map(|(k, v)| PyTuple::new(py, [k.as_str(), v.as_str()]))
-            .collect::<PyResult<_>>()?;
-        d.set_item("metadata", pairs)?;
-        d.set_item("stated_rate_hz", l.stated_rate_hz)?;
-        d.set_item("stated_start_s", l.stated_start_s)?;
-        d.set_item("time_source", &l.time_source)?;
-        d.set_item("rate_hz", l.rate_hz)?;
-        layouts.append(d)?;
-    }
-    out.set_item("layout", layouts)?;
-    Ok(out)
+        .zip(data)
+        .map(|(t, d)| (t.name.clone(), t.kind, d))
+        .collect();
+    Ok(PyRecording {
+        times: Some(times),
+        rate_hz: None,
+        sensors,
+        raw_units,
+        layouts: info.layouts,
+        path: Some(path.to_path_buf()),
+    })
+}
+
+/// Read a recording file whole: the same as ``Recording.read`` (every argument alike).
+///
+/// Returns
+/// -------
+/// Recording
+#[pyfunction]
+#[pyo3(signature = (path, *, time_column = None, time_unit = None, index_column = None, accel_columns = None, sensors = None, gyro_columns = None, gyro_path = None, delimiter = None, skip_rows = None, header = None, rate_hz = None, binary = None, channels = 3, first_accel = 0, raw_units = UnitsArg(RawUnits::Physical)))]
+#[pyo3(text_signature = "(path, *, time_column=None, time_unit=None, index_column=None, accel_columns=None, sensors=None, gyro_columns=None, gyro_path=None, delimiter=None, skip_rows=None, header=None, rate_hz=None, binary=None, channels=3, first_accel=0, raw_units='physical')")]
+#[allow(clippy::too_many_arguments)]
+pub fn read_recording(
+    py: Python<'_>,
+    path: PathBuf,
+    time_column: Option<&Bound<'_, PyAny>>,
+    time_unit: Option<&str>,
+    index_column: Option<&Bound<'_, PyAny>>,
+    accel_columns: Option<&Bound<'_, PyAny>>,
+    sensors: Option<&Bound<'_, PyDict>>,
+    gyro_columns: Option<&Bound<'_, PyAny>>,
+    gyro_path: Option<PathBuf>,
+    delimiter: Option<&str>,
+    skip_rows: Option<usize>,
+    header: Option<bool>,
+    rate_hz: Option<f64>,
+    binary: Option<&str>,
+    channels: usize,
+    first_accel: usize,
+    raw_units: UnitsArg,
+) -> PyResult<PyRecording> {
+    PyRecording::read(
+        py, path, time_column, time_unit, index_column, accel_columns, sensors, gyro_columns,
+        gyro_path, delimiter, skip_rows, header, rate_hz, binary, channels, first_accel, raw_units,
+    )
 }
 
 /// Readings, and their times when the DataFrame gives them.

@@ -1,257 +1,31 @@
-//! `accalib.segment`, `accalib.Segmentation`, `accalib.Segment` and the recording half of
-//! `accalib.calibrate` (issue 6): a whole calibration session, given as an (M, 3) array with
-//! times or a rate, a CSV file or a raw binary file, handed to the core's static-interval
-//! detection ([`detect`]), plan matching ([`match_segments`]) and
-//! [`accalib_core::recording::calibrate_recording`]. Every threshold, default and decision is the core's; this
-//! file only reads the arguments, rejects combinations that cannot mean anything, and wraps the
-//! results.
+//! `accalib.segment`, `accalib.calibrate_recording`, `accalib.SegmentOptions` and the
+//! segmentation results `accalib.Segmentation` (its `Detection` and `Matching`) and
+//! `accalib.Segment` (docs/method.md 8): a whole calibration session, given as an
+//! `accalib.Recording` (crate::read), handed to the core's static-interval detection,
+//! plan matching ([`match_segments`]) and [`calibrate_segmentation`]. Every threshold, default
+//! and decision is the core's; this file only reads the arguments and wraps the results.
 //!
-//! Entry points: [`RecordingArgs`] (where the recording comes from), [`SegmentArgs`] (the
-//! detector options), [`units_arg`], [`ChoiceArg`], [`segment`] (the pyfunction),
-//! [`calibrate_recording`] (called by `accalib.calibrate`), [`PySegmentation`], [`PySegment`].
+//! Entry points: [`PySegmentOptions`], [`units_arg`], [`ChoiceArg`], [`segment`],
+//! [`calibrate_recording`], [`PySegmentation`], [`PyDetection`], [`PyMatching`], [`PySegment`].
 
-use crate::convert::{array_1d, array_n3, array_rows, rows3, to_value, vector};
+use crate::calibration::{PyCalibration, request};
+use crate::convert::{GravityArg, array_1d, array_n3, array_rows, to_value, vector};
 use crate::errors::{CoreError, input_error};
 use crate::plan::{PlanArg, PyPlan};
+use crate::read::PyRecording;
 use crate::simulate::PyObservations;
 use accalib_core::PlanChoice;
-use accalib_core::recording::{BinaryType, RecordingSource};
 use accalib_core::recording::{
     Intervals, Matched, RawUnits, Segment, SegmentOptions, SegmentStatus, Segmentation,
     calibrate_segmentation, match_segments, read_sections, read_segments, segmentations,
 };
-use accalib_core::{CalibrateRequest, Calibration, Observations};
+use accalib_core::{CalibrateRequest, Observations};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyList, PyString, PyTuple};
 use std::path::PathBuf;
 
-/// Where a recording comes from, as given to `segment` or `calibrate` (not yet checked).
-pub(crate) struct RecordingArgs<'a, 'py> {
-    pub raw: Option<&'a Bound<'py, PyAny>>,
-    pub times: Option<&'a Bound<'py, PyAny>>,
-    pub rate_hz: Option<f64>,
-    pub path: Option<PathBuf>,
-    pub binary: Option<&'a str>,
-    pub channels: Option<usize>,
-    pub first_accel: Option<usize>,
-    pub time_column: Option<String>,
-    pub accel_columns: Option<&'a Bound<'py, PyAny>>,
-    /// imucal's section list, the static intervals instead of detection.
-    pub sections: Option<PathBuf>,
-    /// An (edited) `segments --json` file, the static intervals instead of detection.
-    pub segments: Option<PathBuf>,
-}
-
-/// A recording read into owned data (arrays) or named (files), ready to lend to the core.
-pub(crate) enum Source {
-    Memory {
-        readings: Vec<[f64; 3]>,
-        times: Option<Vec<f64>>,
-        rate_hz: Option<f64>,
-    },
-    File(RecordingSource<'static>),
-}
-
-impl Source {
-    fn as_core(&self) -> RecordingSource<'_> {
-        match self {
-            Source::Memory {
-                readings,
-                times,
-                rate_hz,
-            } => RecordingSource::Memory {
-                readings,
-                times: times.as_deref(),
-                rate_hz: *rate_hz,
-            },
-            Source::File(f) => f.clone(),
-        }
-    }
-}
-
-fn binary_type(name: &str) -> PyResult<BinaryType> {
-    name.parse::<BinaryType>()
-        .map_err(|e| input_error(format!("{e}; pass binary=\"f32\" or binary=\"f64\"")))
-}
-
-impl RecordingArgs<'_, '_> {
-    /// Whether a recording (raw= or path=) was given at all.
-    pub fn given(&self) -> bool {
-        self.raw.is_some() || self.path.is_some()
-    }
-
-    /// The names of the recording's detail arguments that were given (all but raw and path).
-    pub fn detail_names(&self) -> Vec<&'static str> {
-        [
-            ("times", self.times.is_some()),
-            ("rate_hz", self.rate_hz.is_some()),
-            ("binary", self.binary.is_some()),
-            ("channels", self.channels.is_some()),
-            ("first_accel", self.first_accel.is_some()),
-            ("time_column", self.time_column.is_some()),
-            ("accel_columns", self.accel_columns.is_some()),
-            ("sections", self.sections.is_some()),
-            ("segments", self.segments.is_some()),
-        ]
-        .into_iter()
-        .filter_map(|(n, given)| given.then_some(n))
-        .collect()
-    }
-
-    /// Where the static intervals come from: an annotation file (small, read here), else
-    /// detection with `options`.
-    pub fn intervals(&self, options: SegmentOptions) -> PyResult<Intervals> {
-        match (&self.sections, &self.segments) {
-            (Some(_), Some(_)) => Err(input_error(
-                "give the static intervals either as sections= (imucal's section list) or as segments= (an edited `accalib segments --json`), not both",
-            )),
-            (Some(p), None) => Ok(Intervals::Given(read_sections(p).map_err(CoreError)?)),
-            (None, Some(p)) => Ok(Intervals::Given(read_segments(p).map_err(CoreError)?)),
-            (None, None) => Ok(Intervals::Detect(options)),
-        }
-    }
-
-    /// The recording, with its shape and argument combinations checked (the values themselves,
-    /// such as times or the rate, are checked by the core).
-    pub fn source(&self) -> PyResult<Source> {
-        let reject = |names: &[(&str, bool)], why: &str| -> PyResult<()> {
-            match names.iter().find(|(_, given)| *given) {
-                Some((name, _)) => Err(input_error(format!("`{name}` {why}"))),
-                None => Ok(()),
-            }
-        };
-        match (self.raw, &self.path) {
-            (Some(_), Some(_)) => Err(input_error(
-                "give the recording either as raw= (an (M, 3) array of readings) or as path= (a CSV or raw binary file), not both",
-            )),
-            (None, None) => Err(input_error(
-                "no recording: give raw= (an (M, 3) array of readings, with times= or rate_hz=) or path= (a CSV file, or a raw binary file with binary=)",
-            )),
-            (Some(raw), None) if crate::read::is_dataframe(raw) => {
-                // A pandas DataFrame with named columns: the columns picked by name.
-                reject(
-                    &[
-                        ("binary", self.binary.is_some()),
-                        ("channels", self.channels.is_some()),
-                        ("first_accel", self.first_accel.is_some()),
-                        ("times", self.times.is_some()),
-                    ],
-                    "describes a file given by path= or an array; a DataFrame's times come from its time column (time_column=) or rate_hz",
-                )?;
-                let accel_columns = match self.accel_columns {
-                    None => None,
-                    Some(obj) => Some(accel_columns(obj)?),
-                };
-                let (readings, times) = crate::read::dataframe_columns(
-                    raw,
-                    self.time_column.as_deref(),
-                    accel_columns.as_ref(),
-                    self.rate_hz,
-                )?;
-                Ok(Source::Memory {
-                    readings,
-                    times,
-                    rate_hz: self.rate_hz,
-                })
-            }
-            (Some(raw), None) => {
-                reject(
-                    &[
-                        ("binary", self.binary.is_some()),
-                        ("channels", self.channels.is_some()),
-                        ("first_accel", self.first_accel.is_some()),
-                        ("time_column", self.time_column.is_some()),
-                        ("accel_columns", self.accel_columns.is_some()),
-                    ],
-                    "describes a file given by path= (or a DataFrame's columns); with raw= as an array the readings are already (M, 3)",
-                )?;
-                let readings = rows3(raw, "raw")?;
-                let times = self.times.map(|t| vector(t, "times")).transpose()?;
-                Ok(Source::Memory {
-                    readings,
-                    times,
-                    rate_hz: self.rate_hz,
-                })
-            }
-            (None, Some(path)) => {
-                reject(
-                    &[("times", self.times.is_some())],
-                    "goes with raw=; a file's times come from its time column (CSV) or from rate_hz",
-                )?;
-                match self.binary {
-                    Some(name) => {
-                        let dtype = binary_type(name)?;
-                        reject(
-                            &[
-                                ("time_column", self.time_column.is_some()),
-                                ("accel_columns", self.accel_columns.is_some()),
-                            ],
-                            "names CSV columns; a binary recording is described by channels= and first_accel=",
-                        )?;
-                        let rate_hz = self.rate_hz.ok_or_else(|| {
-                            input_error(
-                                "a binary recording has no time stamps: give its sample rate, rate_hz= (Hz)",
-                            )
-                        })?;
-                        let channels = self.channels.unwrap_or(3);
-                        let first_accel = self.first_accel.unwrap_or(0);
-                        check_frame(channels, first_accel)?;
-                        Ok(Source::File(RecordingSource::Binary {
-                            path: path.clone(),
-                            dtype,
-                            channels,
-                            first_accel,
-                            rate_hz,
-                        }))
-                    }
-                    None => {
-                        reject(
-                            &[
-                                ("channels", self.channels.is_some()),
-                                ("first_accel", self.first_accel.is_some()),
-                            ],
-                            "describes a raw binary file: give binary=\"f32\" or \"f64\" too (without it path= is read as CSV)",
-                        )?;
-                        let accel_columns = match self.accel_columns {
-                            None => None,
-                            Some(obj) => Some(accel_columns(obj)?),
-                        };
-                        Ok(Source::File(RecordingSource::Csv {
-                            path: path.clone(),
-                            time_column: self.time_column.clone(),
-                            accel_columns,
-                            rate_hz: self.rate_hz,
-                        }))
-                    }
-                }
-            }
-        }
-    }
-}
-
-/// The most values per binary frame accepted.
-const MAX_CHANNELS: usize = 1024;
-
-/// Guard for the core's binary reader, which sizes its buffer as 8192 frames and computes the
-/// frame size and the last accelerometer index without overflow checks (reported to its
-/// owner): a huge channel count or index would abort the process (allocation failure) or
-/// panic. The core's own check (three channels from `first_accel` fit in a frame) follows.
-fn check_frame(channels: usize, first_accel: usize) -> PyResult<()> {
-    if channels > MAX_CHANNELS || first_accel > MAX_CHANNELS {
-        let (name, value) = if channels > MAX_CHANNELS {
-            ("channels", channels)
-        } else {
-            ("first_accel", first_accel)
-        };
-        return Err(input_error(format!(
-            "`{name}` = {value} is beyond the {MAX_CHANNELS} values per frame a binary recording may have; give the number of values per frame (channels) and the index of the first accelerometer channel (first_accel)"
-        )));
-    }
-    Ok(())
-}
-
-fn accel_columns(obj: &Bound<'_, PyAny>) -> PyResult<[String; 3]> {
+pub(crate) fn accel_names(obj: &Bound<'_, PyAny>) -> PyResult<[String; 3]> {
     // Names, or indices from 0 (ints, or strings of digits) for a header-less file.
     let names: Option<Vec<String>> = if obj.is_instance_of::<PyString>() {
         None
@@ -275,51 +49,167 @@ fn accel_columns(obj: &Bound<'_, PyAny>) -> PyResult<[String; 3]> {
     }
 }
 
-/// The detector options a caller may set; the rest take the core's defaults.
-#[derive(Debug, Clone, Copy, Default)]
-pub(crate) struct SegmentArgs {
-    pub window_s: Option<f64>,
-    pub threshold: Option<f64>,
-    pub min_dwell_s: Option<f64>,
-    pub trim_s: Option<f64>,
-    pub initial_rest_s: Option<f64>,
-    pub floor_quantile: Option<f64>,
-    pub drift_factor: Option<f64>,
+/// The static-interval detector's options (docs/method.md 8), every one with the core's
+/// default. A window of ``window_s`` is static when its spread is at most ``threshold`` noise
+/// floors; the floor comes from a quiet initial rest of ``initial_rest_s``, else from the
+/// ``floor_quantile`` of all window spreads. Runs of static windows trimmed by ``trim_s`` at
+/// both ends are the candidates; those shorter than ``min_dwell_s`` or drifting (total spread
+/// beyond ``drift_factor`` thresholds) are rejected with the reason.
+///
+/// Parameters
+/// ----------
+/// window_s : float
+///     Window length, s.
+/// threshold : float
+///     A window is static at most this many noise floors.
+/// min_dwell_s : float
+///     The shortest static interval kept, s.
+/// trim_s : float
+///     Trimmed from both ends of each static interval, s.
+/// initial_rest_s : float
+///     The initial rest the noise floor is taken from, s.
+/// floor_quantile : float
+///     The quantile of window spreads used as the floor without a quiet initial rest.
+/// drift_factor : float
+///     A kept interval's total spread may be at most this many thresholds.
+///
+/// Raises
+/// ------
+/// InputError
+///     For an option out of its range (the message names it).
+#[pyclass(frozen, eq, module = "accalib", name = "SegmentOptions")]
+#[derive(Debug, Clone, PartialEq)]
+pub struct PySegmentOptions {
+    pub(crate) inner: SegmentOptions,
 }
 
-impl SegmentArgs {
-    fn fields(&self) -> [(&'static str, Option<f64>); 7] {
-        [
-            ("window_s", self.window_s),
-            ("threshold", self.threshold),
-            ("min_dwell_s", self.min_dwell_s),
-            ("trim_s", self.trim_s),
-            ("initial_rest_s", self.initial_rest_s),
-            ("floor_quantile", self.floor_quantile),
-            ("drift_factor", self.drift_factor),
-        ]
+#[pymethods]
+impl PySegmentOptions {
+    #[new]
+    #[pyo3(signature = (*, window_s = 0.25, threshold = 4.0, min_dwell_s = 2.0, trim_s = 0.25, initial_rest_s = 2.0, floor_quantile = 0.1, drift_factor = 2.0))]
+    #[allow(clippy::too_many_arguments)]
+    fn py_new(
+        window_s: f64,
+        threshold: f64,
+        min_dwell_s: f64,
+        trim_s: f64,
+        initial_rest_s: f64,
+        floor_quantile: f64,
+        drift_factor: f64,
+    ) -> PyResult<PySegmentOptions> {
+        let inner = SegmentOptions::default()
+            .window_s(window_s)
+            .threshold(threshold)
+            .min_dwell_s(min_dwell_s)
+            .trim_s(trim_s)
+            .initial_rest_s(initial_rest_s)
+            .floor_quantile(floor_quantile)
+            .drift_factor(drift_factor);
+        inner.validate().map_err(CoreError)?;
+        Ok(PySegmentOptions { inner })
     }
 
-    /// The names of the options that were given.
-    pub fn given_names(&self) -> Vec<&'static str> {
-        self.fields()
-            .into_iter()
-            .filter_map(|(n, v)| v.is_some().then_some(n))
-            .collect()
+    /// Window length, s.
+    #[getter]
+    fn window_s(&self) -> f64 {
+        self.inner.window_s
     }
+    /// A window is static at most this many noise floors.
+    #[getter]
+    fn threshold(&self) -> f64 {
+        self.inner.threshold
+    }
+    /// The shortest static interval kept, s.
+    #[getter]
+    fn min_dwell_s(&self) -> f64 {
+        self.inner.min_dwell_s
+    }
+    /// Trimmed from both ends of each static interval, s.
+    #[getter]
+    fn trim_s(&self) -> f64 {
+        self.inner.trim_s
+    }
+    /// The initial rest the noise floor is taken from, s.
+    #[getter]
+    fn initial_rest_s(&self) -> f64 {
+        self.inner.initial_rest_s
+    }
+    /// The quantile of window spreads used as the floor without a quiet initial rest.
+    #[getter]
+    fn floor_quantile(&self) -> f64 {
+        self.inner.floor_quantile
+    }
+    /// A kept interval's total spread may be at most this many thresholds.
+    #[getter]
+    fn drift_factor(&self) -> f64 {
+        self.inner.drift_factor
+    }
+    /// The options as a dict (the keyword arguments of ``SegmentOptions``).
+    ///
+    /// Returns
+    /// -------
+    /// dict of str to float
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_value(py, &self.inner)
+    }
+    fn __repr__(&self) -> String {
+        let o = &self.inner;
+        format!(
+            "SegmentOptions(window_s={}, threshold={}, min_dwell_s={}, trim_s={}, initial_rest_s={}, floor_quantile={}, drift_factor={})",
+            o.window_s,
+            o.threshold,
+            o.min_dwell_s,
+            o.trim_s,
+            o.initial_rest_s,
+            o.floor_quantile,
+            o.drift_factor
+        )
+    }
+}
 
-    /// The core's options with the given ones replaced (validated by the core).
-    pub fn options(&self) -> SegmentOptions {
-        let d = SegmentOptions::default();
-        SegmentOptions::default()
-            .window_s(self.window_s.unwrap_or(d.window_s))
-            .threshold(self.threshold.unwrap_or(d.threshold))
-            .min_dwell_s(self.min_dwell_s.unwrap_or(d.min_dwell_s))
-            .trim_s(self.trim_s.unwrap_or(d.trim_s))
-            .initial_rest_s(self.initial_rest_s.unwrap_or(d.initial_rest_s))
-            .floor_quantile(self.floor_quantile.unwrap_or(d.floor_quantile))
-            .drift_factor(self.drift_factor.unwrap_or(d.drift_factor))
+/// The `raw_units` argument as a keyword default (`"physical"`) can carry.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct UnitsArg(pub RawUnits);
+
+impl<'py> FromPyObject<'_, 'py> for UnitsArg {
+    type Error = PyErr;
+    fn extract(obj: pyo3::Borrowed<'_, 'py, PyAny>) -> PyResult<Self> {
+        units_arg(&obj).map(UnitsArg)
     }
+}
+
+/// Where the static intervals come from: an annotation file (small, read here), else
+/// detection with `options`.
+fn intervals(
+    options: Option<&PySegmentOptions>,
+    sections: Option<PathBuf>,
+    segments: Option<PathBuf>,
+) -> PyResult<Intervals> {
+    let options = options.map_or_else(SegmentOptions::default, |o| o.inner);
+    match (sections, segments) {
+        (Some(_), Some(_)) => Err(input_error(
+            "give the static intervals either as sections= (imucal's section list) or as segments= (an edited `accalib segments --json`), not both",
+        )),
+        (Some(p), None) => Ok(Intervals::Given(read_sections(&p).map_err(CoreError)?)),
+        (None, Some(p)) => Ok(Intervals::Given(read_segments(&p).map_err(CoreError)?)),
+        (None, None) => Ok(Intervals::Detect(options)),
+    }
+}
+
+/// A recording argument: a `Recording`, or a path read with the default reader options.
+fn recording_arg(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<Py<PyRecording>> {
+    if let Ok(r) = obj.cast::<PyRecording>() {
+        return Ok(r.clone().unbind());
+    }
+    if obj.is_instance_of::<PyString>() || obj.hasattr("__fspath__").unwrap_or(false) {
+        let path: PathBuf = obj.extract()?;
+        let r = PyRecording::read_path(py, path)?;
+        return Py::new(py, r);
+    }
+    Err(input_error(format!(
+        "recording must be an accalib.Recording (Recording.read(path, ...), Recording.from_arrays(raw, times=... or rate_hz=...), Recording.from_dataframe(df)) or a path; got a value of type {}",
+        obj.get_type().name()?
+    )))
 }
 
 const UNITS_HELP: &str = "raw_units must be \"physical\" (readings in the unit of g, near nominal), \"auto\" (a coarse offset and scale fitted to the segment means, for ADC counts or large offsets) or a pair (offset, scale): the offset per axis, shape (3,), in the input unit, and the input units per g'";
@@ -480,7 +370,7 @@ impl PySegment {
     }
 }
 
-/// What matching to a plan decided (present when a plan was given).
+/// What matching to a plan decided.
 #[derive(Debug, Clone, PartialEq)]
 struct MatchInfo {
     coverage: Vec<Vec<usize>>,
@@ -491,11 +381,8 @@ struct MatchInfo {
     factors: Option<[Option<f64>; 9]>,
 }
 
-/// The static intervals of a recording: every candidate with why it was kept or rejected, what
-/// the detector saw, and (after matching to a plan) the position of every kept segment.
-///
-/// Returned by ``accalib.segment`` and attached to a calibration from a recording as
-/// ``Calibration.segmentation``.
+/// What the static-interval detector saw in a recording: every candidate with why it was kept
+/// or rejected (after matching, each kept one's plan position).
 ///
 /// Attributes
 /// ----------
@@ -518,67 +405,26 @@ struct MatchInfo {
 /// duration_s : float
 ///     Time from the first sample to the last, s.
 /// norm_trace : numpy.ndarray, shape (K, 2), float64
-///     A decimated trace for plots: time (s) and the norm of the window mean (input unit), at
-///     most a few thousand rows.
-/// matched : bool
-///     Whether the segments were matched to a plan (the attributes below are None or empty
-///     otherwise).
-/// plan : Plan or None
-///     The plan matched to; for ``plan="auto"`` the plan of the kept segments' own directions.
-/// coverage : list of list of int or None
-///     For each plan position, the candidate numbers (``Segment.index``) averaged into it.
-/// offset : numpy.ndarray, shape (3,), float64, or None
-///     The offset subtracted before matching (zero for physical units), input unit.
-/// g : float or None
-///     g' in input units (the given g, or the scale of raw counts per g').
-/// notes : list of str
-///     What matching decided: units, averaged or unmatched segments.
-/// observations : Observations or None
-///     The per-position means the calibration uses, in the method's units (input minus
-///     ``offset``; ``g`` input units per g'), with no samples attached.
-/// factors : dict of str to float, or None
-///     For ``plan="auto"``: the plan's guaranteed noise factors (the LP bound per unit of
-///     per-axis noise) by parameter name, NaN where not identified; None for a named plan.
-#[pyclass(frozen, eq, module = "accalib", name = "Segmentation")]
+///     A decimated trace for plots: time (s) and the norm of the window mean (input unit).
+#[pyclass(frozen, eq, module = "accalib", name = "Detection")]
 #[derive(Debug, Clone, PartialEq)]
-pub struct PySegmentation {
+pub struct PyDetection {
     seg: Segmentation,
-    matched: Option<MatchInfo>,
 }
 
-impl PySegmentation {
-    fn detected(seg: Segmentation) -> Self {
-        PySegmentation { seg, matched: None }
-    }
-
-    fn from_matched(m: Matched) -> Self {
-        PySegmentation {
-            seg: m.segmentation,
-            matched: Some(MatchInfo {
-                coverage: m.coverage,
-                offset: m.offset,
-                g: m.g,
-                notes: m.notes,
-                observations: m.observations,
-                factors: m.plan_factors.as_ref().and_then(|b| b.factors()),
-            }),
-        }
-    }
-
-    fn wrap(segments: &[Segment]) -> Vec<PySegment> {
-        segments
-            .iter()
-            .map(|s| PySegment { inner: s.clone() })
-            .collect()
-    }
+fn wrap(segments: &[Segment]) -> Vec<PySegment> {
+    segments
+        .iter()
+        .map(|s| PySegment { inner: s.clone() })
+        .collect()
 }
 
 #[pymethods]
-impl PySegmentation {
+impl PyDetection {
     /// Every candidate interval, in time order.
     #[getter]
     fn segments(&self) -> Vec<PySegment> {
-        Self::wrap(&self.seg.segments)
+        wrap(&self.seg.segments)
     }
 
     /// The kept segments.
@@ -633,71 +479,6 @@ impl PySegmentation {
         array_rows(py, &rows)
     }
 
-    /// Whether the segments were matched to a plan.
-    #[getter]
-    fn matched(&self) -> bool {
-        self.matched.is_some()
-    }
-
-    /// The plan matched to, or None.
-    #[getter]
-    fn plan(&self) -> Option<PyPlan> {
-        self.matched
-            .as_ref()
-            .map(|m| PyPlan::new(m.observations.plan().clone()))
-    }
-
-    /// For each plan position, the candidate numbers averaged into it, or None.
-    #[getter]
-    fn coverage(&self) -> Option<Vec<Vec<usize>>> {
-        self.matched.as_ref().map(|m| m.coverage.clone())
-    }
-
-    /// The offset subtracted before matching, shape (3,), input unit, or None.
-    #[getter]
-    fn offset<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
-        self.matched
-            .as_ref()
-            .map(|m| array_1d(py, &m.offset.map(Some)))
-    }
-
-    /// g' in input units, or None.
-    #[getter]
-    fn g(&self) -> Option<f64> {
-        self.matched.as_ref().map(|m| m.g)
-    }
-
-    /// What matching decided.
-    #[getter]
-    fn notes(&self) -> Vec<String> {
-        self.matched
-            .as_ref()
-            .map(|m| m.notes.clone())
-            .unwrap_or_default()
-    }
-
-    /// For the ``auto`` plan, its guaranteed noise factors (bound per unit per-axis noise) by
-    /// parameter name, NaN where not identified; None for a named plan.
-    #[getter]
-    fn factors(&self) -> Option<std::collections::BTreeMap<String, f64>> {
-        let f = self.matched.as_ref()?.factors?;
-        Some(
-            accalib_core::Param::ALL
-                .iter()
-                .zip(f)
-                .map(|(p, v)| (p.name().to_string(), v.unwrap_or(f64::NAN)))
-                .collect(),
-        )
-    }
-
-    /// The per-position means in the method's units, or None.
-    #[getter]
-    fn observations(&self) -> Option<PyObservations> {
-        self.matched
-            .as_ref()
-            .map(|m| PyObservations::new(m.observations.clone(), Vec::new()))
-    }
-
     /// A one-line account of what the detector saw: samples, duration, windows, noise floor and
     /// threshold, candidates kept and rejected (with the reasons).
     ///
@@ -708,7 +489,7 @@ impl PySegmentation {
         self.seg.summary()
     }
 
-    /// The segmentation as plain Python data (the core's serialised form: ``segments`` as a list
+    /// The detection as plain Python data (the core's serialised form: ``segments`` as a list
     /// of dicts, numbers as floats and arrays).
     ///
     /// Returns
@@ -733,91 +514,245 @@ impl PySegmentation {
     }
 
     fn __repr__(&self) -> String {
-        let matched = match &self.matched {
-            Some(m) => format!(
-                ", matched to plan {:?} ({} positions)",
-                m.observations.plan().name(),
-                m.coverage.len()
-            ),
-            None => String::new(),
-        };
-        format!("Segmentation({}{matched})", self.seg.summary())
+        format!("Detection({})", self.seg.summary())
     }
 }
 
-/// Find the static intervals of a continuous recording (a whole calibration session) and,
-/// with ``plan``, match them to the plan's positions.
+/// What matching the kept segments to a plan decided.
 ///
-/// Give the recording either as ``raw`` (an array, with ``times`` or ``rate_hz``) or as
-/// ``path`` (a CSV file, or a raw binary file with ``binary``). Detection works on windows of
-/// ``window_s``: a window is static when its spread is at most ``threshold`` noise floors; the
-/// floor comes from a quiet initial rest, or else from a low quantile of all window spreads.
-/// Runs of static windows trimmed by ``trim_s`` at both ends are the candidates; those shorter
-/// than ``min_dwell_s`` or drifting are rejected with the reason. Files are streamed (bounded
-/// memory whatever their length). Every option left at None takes the core's default (in
-/// brackets).
+/// Attributes
+/// ----------
+/// plan : Plan
+///     The plan matched to; for ``plan="auto"`` the plan of the kept segments' own directions.
+/// coverage : list of list of int
+///     For each plan position, the candidate numbers (``Segment.index``) averaged into it.
+/// offset : numpy.ndarray, shape (3,), float64
+///     The offset subtracted before matching (zero for physical units), input unit.
+/// g : float
+///     g' in input units (the given g, or the scale of raw counts per g').
+/// notes : list of str
+///     What matching decided: units, averaged or unmatched segments.
+/// observations : Observations
+///     The per-position means the calibration uses, in the method's units (input minus
+///     ``offset``; ``g`` input units per g'), with no samples attached.
+/// factors : dict of str to float, or None
+///     For ``plan="auto"``: the plan's guaranteed noise factors (the LP bound per unit of
+///     per-axis noise) by parameter name, NaN where not identified; None for a named plan.
+#[pyclass(frozen, eq, module = "accalib", name = "Matching")]
+#[derive(Debug, Clone, PartialEq)]
+pub struct PyMatching {
+    info: MatchInfo,
+}
+
+#[pymethods]
+impl PyMatching {
+    /// The plan matched to.
+    #[getter]
+    fn plan(&self) -> PyPlan {
+        PyPlan::new(self.info.observations.plan().clone())
+    }
+
+    /// For each plan position, the candidate numbers averaged into it.
+    #[getter]
+    fn coverage(&self) -> Vec<Vec<usize>> {
+        self.info.coverage.clone()
+    }
+
+    /// The offset subtracted before matching, shape (3,), input unit.
+    #[getter]
+    fn offset<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array_1d(py, &self.info.offset.map(Some))
+    }
+
+    /// g' in input units.
+    #[getter]
+    fn g(&self) -> f64 {
+        self.info.g
+    }
+
+    /// What matching decided.
+    #[getter]
+    fn notes(&self) -> Vec<String> {
+        self.info.notes.clone()
+    }
+
+    /// For the ``auto`` plan, its guaranteed noise factors by parameter name; None otherwise.
+    #[getter]
+    fn factors(&self) -> Option<std::collections::BTreeMap<String, f64>> {
+        let f = self.info.factors?;
+        Some(
+            accalib_core::Param::ALL
+                .iter()
+                .zip(f)
+                .map(|(p, v)| (p.name().to_string(), v.unwrap_or(f64::NAN)))
+                .collect(),
+        )
+    }
+
+    /// The per-position means in the method's units.
+    #[getter]
+    fn observations(&self) -> PyObservations {
+        PyObservations::new(self.info.observations.clone(), Vec::new())
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Matching(plan={:?}, {} positions, g={})",
+            self.info.observations.plan().name(),
+            self.info.coverage.len(),
+            self.info.g
+        )
+    }
+}
+
+/// The static intervals of a recording: what the detector saw (``detection``) and, after
+/// matching to a plan, what matching decided (``matching``).
+///
+/// Returned by ``accalib.segment`` and attached to a calibration from a recording as
+/// ``Calibration.segmentation``.
+///
+/// Attributes
+/// ----------
+/// detection : Detection
+///     Every candidate, kept or rejected, and what the detector saw (after matching, every
+///     kept segment carries its plan position).
+/// matching : Matching or None
+///     The plan matching; None when no plan was given.
+#[pyclass(frozen, module = "accalib", name = "Segmentation")]
+#[derive(Debug)]
+pub struct PySegmentation {
+    detection: Py<PyDetection>,
+    matching: Option<Py<PyMatching>>,
+}
+
+impl PySegmentation {
+    fn detected(py: Python<'_>, seg: Segmentation) -> PyResult<Self> {
+        Ok(PySegmentation {
+            detection: Py::new(py, PyDetection { seg })?,
+            matching: None,
+        })
+    }
+
+    fn from_matched(py: Python<'_>, m: Matched) -> PyResult<Self> {
+        let factors = m.plan_factors.as_ref().and_then(|b| b.factors());
+        Ok(PySegmentation {
+            detection: Py::new(py, PyDetection { seg: m.segmentation })?,
+            matching: Some(Py::new(
+                py,
+                PyMatching {
+                    info: MatchInfo {
+                        coverage: m.coverage,
+                        offset: m.offset,
+                        g: m.g,
+                        notes: m.notes,
+                        observations: m.observations,
+                        factors,
+                    },
+                },
+            )?),
+        })
+    }
+}
+
+#[pymethods]
+impl PySegmentation {
+    /// What the detector saw.
+    #[getter]
+    fn detection(&self, py: Python<'_>) -> Py<PyDetection> {
+        self.detection.clone_ref(py)
+    }
+
+    /// What matching decided, or None.
+    #[getter]
+    fn matching(&self, py: Python<'_>) -> Option<Py<PyMatching>> {
+        self.matching.as_ref().map(|m| m.clone_ref(py))
+    }
+
+    /// The detector's one-line account (``detection.summary()``).
+    ///
+    /// Returns
+    /// -------
+    /// str
+    fn summary(&self) -> String {
+        self.detection.get().seg.summary()
+    }
+
+    /// ``{"detection": ..., "matching": ...}`` as plain Python data (matching: ``plan``,
+    /// ``coverage``, ``offset``, ``g``, ``notes``; None without a plan).
+    ///
+    /// Returns
+    /// -------
+    /// dict
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+        let d = pyo3::types::PyDict::new(py);
+        d.set_item("detection", to_value(py, &self.detection.get().seg)?)?;
+        match &self.matching {
+            None => d.set_item("matching", py.None())?,
+            Some(m) => {
+                let i = &m.get().info;
+                let md = pyo3::types::PyDict::new(py);
+                md.set_item("plan", i.observations.plan().name())?;
+                md.set_item("coverage", i.coverage.clone())?;
+                md.set_item("offset", array_1d(py, &i.offset.map(Some)))?;
+                md.set_item("g", i.g)?;
+                md.set_item("notes", i.notes.clone())?;
+                d.set_item("matching", md)?;
+            }
+        }
+        Ok(d)
+    }
+
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        let Ok(o) = other.cast::<PySegmentation>() else {
+            return false;
+        };
+        let o = o.get();
+        self.detection.get() == o.detection.get()
+            && match (&self.matching, &o.matching) {
+                (None, None) => true,
+                (Some(a), Some(b)) => a.get() == b.get(),
+                _ => false,
+            }
+    }
+
+    fn __repr__(&self) -> String {
+        let matched = match &self.matching {
+            Some(m) => format!(
+                ", matched to plan {:?} ({} positions)",
+                m.get().info.observations.plan().name(),
+                m.get().info.coverage.len()
+            ),
+            None => String::new(),
+        };
+        format!("Segmentation({}{matched})", self.summary())
+    }
+}
+
+/// Find the static intervals of a recording (a whole calibration session) and, with ``plan``,
+/// match them to the plan's positions.
 ///
 /// Parameters
 /// ----------
-/// raw : array_like, shape (M, 3), or pandas.DataFrame, optional
-///     The readings, one row per sample (any unit, any float or int dtype, any layout); or a
-///     DataFrame with named columns: the accelerometer columns by ``accel_columns`` or a
-///     conventional triple, the times from ``time_column`` or a conventional time column (s),
-///     a sample-index column (``n_samples``) with ``rate_hz``, or ``rate_hz`` alone.
-/// times : array_like, shape (M,), optional
-///     The sample times, s, strictly increasing. Without them ``rate_hz`` gives the times.
-/// rate_hz : float, optional
-///     The sample rate, Hz: for ``raw`` without ``times``, a CSV without a time column, and
-///     (required) a binary file.
-/// path : str or os.PathLike, optional
-///     A recording file. CSV (the default): a header with a time column (``t``, ``time``,
-///     ``time_s``, ``timestamp``, ``t_s``, ``seconds``) and three accelerometer columns
-///     (``a1,a2,a3``, ``ax,ay,az``, ``acc_x,acc_y,acc_z``, ``accel_x,accel_y,accel_z``,
-///     ``acc_1,acc_2,acc_3``), other columns ignored; or raw binary with ``binary``.
-/// binary : str, optional
-///     ``"f32"`` or ``"f64"``: ``path`` is raw little-endian binary of interleaved frames.
-/// channels : int, optional
-///     Values per binary frame [3].
-/// first_accel : int, optional
-///     Index in a binary frame of the first of the three accelerometer channels [0].
-/// time_column : str, optional
-///     The text file's time column: a name, or an index from 0 as digits (``"0"``); None looks
-///     for a conventional name.
-/// accel_columns : sequence of 3 str or int, optional
-///     The accelerometer columns of axes 1, 2, 3 (names, or indices from 0 for a header-less
-///     file); for a DataFrame, names. None looks for a conventional triple.
+/// recording : Recording or str or os.PathLike
+///     The session (``Recording.read``, ``Recording.from_arrays``, ``Recording.from_dataframe``;
+///     a path is read with ``Recording.read``'s defaults). Its ``raw_units`` are used for
+///     matching.
 /// plan : Plan or str, optional
 ///     Match the kept segments to this plan (a ``Plan``, a built-in name, or ``"auto"``: the
 ///     kept segments are the positions, with their own directions) and fill in ``position``.
 ///     Matching raises when a position is missing, recorded twice or ambiguous.
-/// raw_units : str or tuple, optional
-///     With ``plan``: ``"physical"`` [default] (readings near nominal in the unit of ``g``;
-///     switched to ``"auto"`` when the kept segments' median norm is far from ``g``, exactly
-///     as ``calibrate`` does), ``"auto"`` (ADC counts or large offsets: a coarse offset and
-///     scale fitted to the segment means) or ``(offset, scale)`` (offset per axis, shape (3,),
-///     input unit; input units per g').
 /// g : float, optional
-///     With ``plan``: g', the local gravity in the readings' unit [9.80665, m/s²].
-/// window_s : float, optional
-///     Window length, s [0.25].
-/// threshold : float, optional
-///     A window is static at most this many noise floors [4].
-/// min_dwell_s : float, optional
-///     The shortest static interval kept, s [2].
-/// trim_s : float, optional
-///     Trimmed from both ends of each static interval, s [0.25].
-/// initial_rest_s : float, optional
-///     The initial rest the noise floor is taken from, s [2].
-/// floor_quantile : float, optional
-///     The quantile of window spreads used as the floor without a quiet initial rest [0.1].
-/// drift_factor : float, optional
-///     A kept interval's total spread may be at most this many thresholds [2].
+///     With ``plan``: g', the local gravity in the readings' unit (standard gravity, m/s²).
+/// options : SegmentOptions, optional
+///     The detector's options (None: the defaults of ``SegmentOptions()``).
 /// sections : str or os.PathLike, optional
 ///     imucal's section list (``*_session_list.json`` or its CSV form): its static faces are
 ///     the intervals instead of detection (sample rows from 0, end excluded).
 /// segments : str or os.PathLike, optional
 ///     The output of ``accalib segments --json``, edited by hand: its ``start_s``/``end_s``
 ///     are the intervals instead of detection (means recomputed from the recording).
+/// sensor : str, optional
+///     Which accelerometer of the recording (by name; None: the first).
 ///
 /// Returns
 /// -------
@@ -826,133 +761,131 @@ impl PySegmentation {
 /// Raises
 /// ------
 /// InputError
-///     For a wrong shape, NaN, times that do not increase strictly or do not match the
-///     readings, a missing rate, a missing, truncated or malformed file, an invalid option, or
-///     (with ``plan``) no rest at all, too few static segments (saying what the detector
-///     saw), or a position missing, recorded twice or ambiguous.
+///     For an invalid option, an unknown sensor, a malformed annotation file, or (with
+///     ``plan``) no rest at all, too few static segments (saying what the detector saw), or a
+///     position missing, recorded twice or ambiguous.
 /// IdentifiabilityError
 ///     With ``plan="auto"``, when the poses cannot determine every parameter.
 #[pyfunction]
-#[pyo3(signature = (raw = None, *, times = None, rate_hz = None, path = None, binary = None, channels = None, first_accel = None, time_column = None, accel_columns = None, plan = None, raw_units = None, g = None, window_s = None, threshold = None, min_dwell_s = None, trim_s = None, initial_rest_s = None, floor_quantile = None, drift_factor = None, sections = None, segments = None))]
+#[pyo3(signature = (recording, *, plan = None, g = GravityArg::STANDARD, options = None, sections = None, segments = None, sensor = None))]
+#[pyo3(text_signature = "(recording, *, plan=None, g=9.80665, options=None, sections=None, segments=None, sensor=None)")]
 #[allow(clippy::too_many_arguments)]
 pub fn segment(
     py: Python<'_>,
-    raw: Option<&Bound<'_, PyAny>>,
-    times: Option<&Bound<'_, PyAny>>,
-    rate_hz: Option<f64>,
-    path: Option<PathBuf>,
-    binary: Option<&str>,
-    channels: Option<usize>,
-    first_accel: Option<usize>,
-    time_column: Option<String>,
-    accel_columns: Option<&Bound<'_, PyAny>>,
+    recording: &Bound<'_, PyAny>,
     plan: Option<&Bound<'_, PyAny>>,
-    raw_units: Option<&Bound<'_, PyAny>>,
-    g: Option<crate::convert::GravityArg>,
-    window_s: Option<f64>,
-    threshold: Option<f64>,
-    min_dwell_s: Option<f64>,
-    trim_s: Option<f64>,
-    initial_rest_s: Option<f64>,
-    floor_quantile: Option<f64>,
-    drift_factor: Option<f64>,
+    g: GravityArg,
+    options: Option<PyRef<'_, PySegmentOptions>>,
     sections: Option<PathBuf>,
     segments: Option<PathBuf>,
+    sensor: Option<String>,
 ) -> PyResult<PySegmentation> {
-    let g = g.map(|g| g.0);
-    let source = RecordingArgs {
-        raw,
-        times,
-        rate_hz,
-        path,
-        binary,
-        channels,
-        first_accel,
-        time_column,
-        accel_columns,
-        sections,
-        segments,
-    };
-    let intervals = source_args_intervals(
-        &source,
-        SegmentArgs {
-            window_s,
-            threshold,
-            min_dwell_s,
-            trim_s,
-            initial_rest_s,
-            floor_quantile,
-            drift_factor,
-        },
-    )?;
-    let source = source.source()?;
-    let matching = match plan {
-        None => {
-            if raw_units.is_some() || g.is_some() {
-                let name = if raw_units.is_some() {
-                    "raw_units"
-                } else {
-                    "g"
-                };
-                return Err(input_error(format!(
-                    "`{name}` is used to match the segments to a plan; give plan= too (a Plan, a built-in name or \"auto\")"
-                )));
-            }
-            None
-        }
-        Some(p) => {
-            let units = raw_units
-                .map(units_arg)
-                .transpose()?
-                .unwrap_or(RawUnits::Physical);
-            let g = g.unwrap_or(accalib_core::STANDARD_GRAVITY_MPS2);
-            Some((ChoiceArg::extract(p)?, units, g))
-        }
-    };
-    let result = py
-        .detach(|| -> accalib_core::Result<PySegmentation> {
-            let (_, segs) = segmentations(&source.as_core(), &intervals, &mut |_| {})?;
+    let rec = recording_arg(py, recording)?;
+    let rec = rec.get();
+    let intervals = intervals(options.as_deref(), sections, segments)?;
+    let choice = plan
+        .filter(|p| !p.is_none())
+        .map(ChoiceArg::extract)
+        .transpose()?;
+    let source = rec.source(sensor.as_deref())?;
+    let units = rec.raw_units;
+    let g = g.0;
+    enum Out {
+        Detected(Segmentation),
+        Matched(Box<Matched>),
+    }
+    let out = py
+        .detach(|| -> accalib_core::Result<Out> {
+            let (_, segs) = segmentations(&source, &intervals, &mut |_| {})?;
             let seg = segs.into_iter().next().expect("one segmentation per triad");
-            match matching {
-                None => Ok(PySegmentation::detected(seg)),
-                Some((choice, units, g)) => {
-                    // The same units as `calibrate` would use for this segmentation.
+            match choice {
+                None => Ok(Out::Detected(seg)),
+                Some(choice) => {
+                    // The same units as `calibrate_recording` would use for this segmentation.
                     let units = units.resolve(&seg, g);
                     let m = match_segments(seg, &choice.resolve()?, units, g)?;
-                    Ok(PySegmentation::from_matched(m))
+                    Ok(Out::Matched(Box::new(m)))
                 }
             }
         })
         .map_err(CoreError)?;
-    Ok(result)
+    match out {
+        Out::Detected(seg) => PySegmentation::detected(py, seg),
+        Out::Matched(m) => PySegmentation::from_matched(py, *m),
+    }
 }
 
-/// The static intervals of `segment` and `calibrate`: annotated, or detected with the options.
-pub(crate) fn source_args_intervals(
-    args: &RecordingArgs<'_, '_>,
-    detector: SegmentArgs,
-) -> PyResult<Intervals> {
-    args.intervals(detector.options())
-}
-
-/// The recording half of `accalib.calibrate`: the static intervals (detected or annotated),
-/// matching, the units brought into range and the calibration
-/// ([`accalib_core::recording::calibrate_segmentation`]), with the GIL released.
-pub(crate) fn calibrate_recording(
+/// Calibrate an accelerometer triad from a whole recording of the session: its static
+/// intervals are found (or given), matched to ``plan``, brought into the method's range when
+/// the recording is in raw units, and calibrated; the result's ``segmentation`` shows every
+/// decision, and its biases are in the recording's own unit.
+///
+/// Parameters
+/// ----------
+/// recording : Recording or str or os.PathLike
+///     The session (a path is read with ``Recording.read``'s defaults).
+/// plan : Plan or str, optional
+///     The plan run (a ``Plan`` or a built-in name), or ``"auto"``: the kept segments' own
+///     directions are the plan (a hand-held session of arbitrary poses, at least 9, directions
+///     refined at every iteration). Default ``"optimal18"``, as ``accalib calibrate --raw``.
+/// g : float, optional
+///     g', the local gravity in the readings' unit (standard gravity, m/s²). For a recording
+///     in raw units it only serves to notice that the readings are not near g.
+/// iterations, estimator, budget, drop_inconsistent : optional
+///     As for ``calibrate``.
+/// options, sections, segments, sensor : optional
+///     As for ``segment``.
+///
+/// Returns
+/// -------
+/// Calibration
+///     With ``segmentation`` set.
+///
+/// Raises
+/// ------
+/// InputError
+///     As for ``segment``, and for an invalid calibration option.
+/// IdentifiabilityError, ConvergenceError, SolverError
+///     As for ``calibrate``.
+#[pyfunction]
+#[pyo3(signature = (recording, *, plan = None, g = GravityArg::STANDARD, iterations = None, estimator = "closed", budget = None, drop_inconsistent = false, options = None, sections = None, segments = None, sensor = None))]
+#[pyo3(text_signature = "(recording, *, plan='optimal18', g=9.80665, iterations=None, estimator='closed', budget=None, drop_inconsistent=False, options=None, sections=None, segments=None, sensor=None)")]
+#[allow(clippy::too_many_arguments)]
+pub fn calibrate_recording(
     py: Python<'_>,
-    source: &Source,
-    choice: ChoiceArg,
-    units: RawUnits,
-    g: f64,
-    intervals: &Intervals,
-    request: &CalibrateRequest,
-) -> PyResult<(Calibration, PySegmentation)> {
+    recording: &Bound<'_, PyAny>,
+    plan: Option<&Bound<'_, PyAny>>,
+    g: GravityArg,
+    iterations: Option<i64>,
+    estimator: &str,
+    budget: Option<&Bound<'_, PyAny>>,
+    drop_inconsistent: bool,
+    options: Option<PyRef<'_, PySegmentOptions>>,
+    sections: Option<PathBuf>,
+    segments: Option<PathBuf>,
+    sensor: Option<String>,
+) -> PyResult<PyCalibration> {
+    let rec = recording_arg(py, recording)?;
+    let rec = rec.get();
+    let intervals = intervals(options.as_deref(), sections, segments)?;
+    // The optimal 18-position plan unless told otherwise, as `accalib calibrate --raw`.
+    let choice = match plan.filter(|p| !p.is_none()) {
+        Some(p) => ChoiceArg::extract(p)?,
+        None => ChoiceArg::Plan(PlanArg::Name(
+            accalib_core::recording::DEFAULT_RECORDING_PLAN.to_string(),
+        )),
+    };
+    let request: CalibrateRequest = request(iterations, estimator, budget, drop_inconsistent)?;
+    let source = rec.source(sensor.as_deref())?;
+    let units = rec.raw_units;
+    let g = g.0;
     let rc = py
         .detach(|| {
-            let (_, segs) = segmentations(&source.as_core(), intervals, &mut |_| {})?;
+            let (_, segs) = segmentations(&source, &intervals, &mut |_| {})?;
             let seg = segs.into_iter().next().expect("one segmentation per triad");
-            calibrate_segmentation(seg, &choice.resolve()?, units, g, request)
+            calibrate_segmentation(seg, &choice.resolve()?, units, g, &request)
         })
         .map_err(CoreError)?;
-    Ok((rc.calibration, PySegmentation::from_matched(rc.matched)))
+    let seg = PySegmentation::from_matched(py, rc.matched)?;
+    PyCalibration::with_segmentation(py, rc.calibration, seg)
 }

@@ -2,14 +2,15 @@
 //! calibration runs from [`accalib_core::simulate`] and continuous sessions from
 //! [`accalib_core::simulate::simulate_session`], always from an explicit seed.
 
-use crate::convert::{array_n3, array_rows, from_value, py_to_json, rows3, to_value};
+use crate::convert::{array_n3, from_value, py_to_json, rows3};
+use crate::read::PyRecording;
+use crate::results::{PyTruth, SessionExtras};
 use crate::errors::{CoreError, input_error};
 use crate::plan::{PlanArg, PyPlan};
 use accalib_core::simulate::{Adc, SessionOptions, simulate_session as core_session};
 use accalib_core::{Block, Noise, Observations, Sample, Simulation};
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 
 /// Simulated observations: per-position means and the raw samples behind them.
 ///
@@ -224,25 +225,6 @@ fn block_arg(block: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Block>> {
     }
 }
 
-/// The truth dict of a simulation: the core's truth, the scale errors relative to g' and (when
-/// known) the block.
-fn truth_dict<'py>(
-    py: Python<'py>,
-    truth: &accalib_core::Truth,
-    block: Option<&Block>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let d = to_value(py, truth)?.cast_into::<PyDict>()?;
-    let relative = truth.scale_error_relative_to_assumed_g();
-    d.set_item(
-        "scale_error_relative_to_assumed_g",
-        relative.to_vec().into_pyarray(py),
-    )?;
-    if let Some(b) = block {
-        d.set_item("block", to_value(py, b)?)?;
-    }
-    Ok(d)
-}
-
 /// Simulate a calibration run on a stand: a block (random or given), stand errors, noise, an
 /// error of g', all from an explicit seed (reproducible on every platform).
 ///
@@ -287,7 +269,7 @@ fn truth_dict<'py>(
 /// Returns
 /// -------
 /// observations : Observations
-/// truth : dict
+/// truth : Truth
 ///     The exact parameters: ``bias`` (3,), ``scale_error`` (3,) (relative to the true g),
 ///     ``scale_error_relative_to_assumed_g`` (3,) (what a calibration with g' determines),
 ///     ``skew_rad`` (3,), ``matrix`` (3, 3), ``g_true``, ``g_assumed`` and ``block``.
@@ -315,7 +297,7 @@ pub fn simulate<'py>(
     bias_bound: Option<f64>,
     g_relative_error: Option<f64>,
     g_relative_error_bound: Option<f64>,
-) -> PyResult<(PyObservations, Bound<'py, PyDict>)> {
+) -> PyResult<(PyObservations, PyTruth)> {
     let recipe = Recipe {
         plan: PlanArg::extract(plan)?,
         seed,
@@ -339,7 +321,11 @@ pub fn simulate<'py>(
             accalib_core::simulate(&sim)
         })
         .map_err(CoreError)?;
-    let truth = truth_dict(py, &data.truth, Some(&data.block))?;
+    let truth = PyTruth {
+        inner: data.truth.clone(),
+        block: Some(data.block.clone()),
+        session: None,
+    };
     Ok((
         PyObservations {
             obs: data.observations,
@@ -412,11 +398,7 @@ fn check_session(opts: &SessionOptions, positions: usize) -> accalib_core::Resul
 }
 
 /// What `simulate_session` returns: times (M,), readings (M, 3) and the truth.
-type Session<'py> = (
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray2<f64>>,
-    Bound<'py, PyDict>,
-);
+type Session = (PyRecording, PyTruth);
 
 /// Simulate a continuous calibration session: a rest, then a dwell in every position of the
 /// plan (or every given pose) with moves between them (dynamic acceleration), settling
@@ -470,11 +452,11 @@ type Session<'py> = (
 ///
 /// Returns
 /// -------
-/// times : numpy.ndarray, shape (M,), float64
-///     Sample times, s.
-/// readings : numpy.ndarray, shape (M, 3), float64
-///     The readings (reading unit, or counts with ``adc``).
-/// truth : dict
+/// recording : Recording
+///     The session: ``times`` (M,) s and ``accel`` (M, 3), the readings (reading unit, or
+///     counts with ``adc``; units ``"physical"``, which the chain switches to ``"auto"`` for
+///     counts far from g).
+/// truth : Truth
 ///     The exact parameters in the reading unit before any ADC: ``bias`` (3,),
 ///     ``scale_error`` (3,) (relative to the true g), ``scale_error_relative_to_assumed_g``
 ///     (3,), ``skew_rad`` (3,), ``matrix`` (3, 3), ``g_true``, ``g_assumed``; and the
@@ -513,7 +495,7 @@ pub fn simulate_session<'py>(
     bias_bound: Option<f64>,
     g_relative_error: Option<f64>,
     g_relative_error_bound: Option<f64>,
-) -> PyResult<Session<'py>> {
+) -> PyResult<Session> {
     let recipe = Recipe {
         plan: PlanArg::extract(plan)?,
         seed,
@@ -553,14 +535,16 @@ pub fn simulate_session<'py>(
             },
         )
         .map_err(CoreError)?;
-    let truth = truth_dict(py, &session.truth, None)?;
     let dwells: Vec<[f64; 2]> = session.dwells.iter().map(|&(_, a, b)| [a, b]).collect();
-    truth.set_item("dwells", array_rows(py, &dwells))?;
-    truth.set_item("directions", array_n3(py, &session.directions))?;
-    truth.set_item("hand_cut", array_n3(py, &session.hand_cut))?;
-    Ok((
-        session.times.into_pyarray(py),
-        array_n3(py, &session.readings),
-        truth,
-    ))
+    let truth = PyTruth {
+        inner: session.truth.clone(),
+        block: None,
+        session: Some(SessionExtras {
+            dwells,
+            directions: session.directions.clone(),
+            hand_cut: session.hand_cut.clone(),
+        }),
+    };
+    let recording = PyRecording::from_session(session.times, session.readings)?;
+    Ok((recording, truth))
 }

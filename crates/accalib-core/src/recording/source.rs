@@ -274,3 +274,152 @@ pub fn for_each_record(
     }
     Ok(info)
 }
+
+/// The source for the recording file at `path`, the one place that decides how a path is read
+/// (used by the Python package; the CLI's reader options map onto the same arguments).
+///
+/// Raw little-endian binary when `binary` is given or the extension is `.f32` or `.f64` (any
+/// case); a `.bin` file needs `binary`. Otherwise delimited text read with `format`, with
+/// `companions` (other files of the same session, read row by row with it).
+///
+/// For binary, `format` may carry only the triads (by channel index, [`Column::Index`]) and
+/// the sample rate, which is required; without triads the one accelerometer is the three
+/// channels from `first_accel`. Frame sizes and channel indices are checked by the reader
+/// (3 to 4096 values per frame).
+///
+/// # Errors
+/// [`Error::InvalidOption`] for a `.bin` file without `binary`, a binary file without a rate,
+/// a text option (a column, time unit, delimiter, skipped rows, header or companion file)
+/// given for a binary file, or `first_accel` together with triads.
+pub fn source_for_path(
+    path: &std::path::Path,
+    binary: Option<BinaryType>,
+    format: TextFormat,
+    companions: Vec<(PathBuf, TextFormat)>,
+    channels: usize,
+    first_accel: usize,
+) -> Result<RecordingSource<'static>> {
+    let invalid = |option: &str, reason: String| Error::InvalidOption {
+        option: option.into(),
+        reason,
+    };
+    let shown = path.display();
+    let is_bin = path
+        .extension()
+        .is_some_and(|e| e.to_string_lossy().eq_ignore_ascii_case("bin"));
+    let dtype = match binary.or_else(|| BinaryType::from_extension(path)) {
+        Some(t) => t,
+        None if is_bin => {
+            return Err(invalid(
+                "binary",
+                format!(
+                    "`{shown}` is a binary recording (.bin) of unknown element type; give the binary type (f32 or f64), the sample rate and the values per frame"
+                ),
+            ));
+        }
+        None => {
+            return Ok(RecordingSource::Text(TextSource {
+                path: path.to_path_buf(),
+                format,
+                companions,
+            }));
+        }
+    };
+    let text_only = [
+        ("time_column", format.time_column.is_some()),
+        ("time_unit", format.time_unit.is_some()),
+        ("index_column", format.index_column.is_some()),
+        ("delimiter", format.delimiter.is_some()),
+        ("skip_rows", format.skip_rows.is_some()),
+        ("header", format.header.is_some()),
+        ("gyro_path", !companions.is_empty()),
+    ];
+    if let Some((option, _)) = text_only.iter().find(|(_, given)| *given) {
+        return Err(invalid(
+            option,
+            format!(
+                "`{shown}` is read as raw binary, which has no columns or lines; `{option}` is for text recordings (a binary frame is described by its channels, the first accelerometer channel or the triads' channel indices)"
+            ),
+        ));
+    }
+    let Some(rate_hz) = format.rate_hz else {
+        return Err(invalid(
+            "rate_hz",
+            format!(
+                "`{shown}` is a raw binary recording, which has no time stamps; give its sample rate (Hz)"
+            ),
+        ));
+    };
+    if format.triads.is_empty() {
+        return Ok(RecordingSource::Binary {
+            path: path.to_path_buf(),
+            dtype,
+            channels,
+            first_accel,
+            rate_hz,
+        });
+    }
+    if first_accel != 0 {
+        return Err(invalid(
+            "first_accel",
+            "give the accelerometer either by its first channel or by the triads' channel indices, not both".into(),
+        ));
+    }
+    Ok(RecordingSource::Frames {
+        path: path.to_path_buf(),
+        dtype,
+        channels,
+        triads: format.triads,
+        rate_hz,
+    })
+}
+
+#[cfg(test)]
+mod path_tests {
+    use super::*;
+    use std::path::Path;
+
+    fn src(p: &str, binary: Option<BinaryType>, f: TextFormat) -> Result<RecordingSource<'static>> {
+        source_for_path(Path::new(p), binary, f, Vec::new(), 3, 0)
+    }
+
+    #[test]
+    fn extension_or_type_picks_binary() {
+        let f = TextFormat::default().rate_hz(Some(100.0));
+        assert!(matches!(
+            src("x.f32", None, f.clone()),
+            Ok(RecordingSource::Binary { dtype: BinaryType::F32, .. })
+        ));
+        assert!(matches!(
+            src("x.F64", None, f.clone()),
+            Ok(RecordingSource::Binary { dtype: BinaryType::F64, .. })
+        ));
+        assert!(matches!(
+            src("x.dat", Some(BinaryType::F64), f.clone()),
+            Ok(RecordingSource::Binary { .. })
+        ));
+        assert!(matches!(src("x.csv", None, f), Ok(RecordingSource::Text(_))));
+    }
+
+    #[test]
+    fn refusals_say_what_to_give() {
+        let f = TextFormat::default().rate_hz(Some(100.0));
+        let e = src("x.bin", None, f.clone()).unwrap_err().to_string();
+        assert!(e.contains("unknown element type") && e.contains("f32 or f64"), "{e}");
+        let e = src("x.f32", None, TextFormat::default()).unwrap_err().to_string();
+        assert!(e.contains("give its sample rate"), "{e}");
+        let e = src("x.f32", None, f.clone().delimiter(Some(crate::recording::Delimiter::Tab)))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`delimiter` is for text recordings"), "{e}");
+        let t = f.triads(vec![Triad::accel(
+            "accel",
+            [Column::Index(3), Column::Index(4), Column::Index(5)],
+        )]);
+        assert!(matches!(src("x.f32", None, t.clone()), Ok(RecordingSource::Frames { .. })));
+        let e = source_for_path(Path::new("x.f32"), None, t, Vec::new(), 6, 1)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not both"), "{e}");
+    }
+}

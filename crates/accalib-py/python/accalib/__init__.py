@@ -15,30 +15,44 @@ Quickstart::
 
 A whole recording of the session (static intervals found, matched to the plan, calibrated)::
 
-    times, raw, truth = accalib.simulate_session("optimal18", seed=1, noise=2e-4)
-    cal = accalib.calibrate(raw=raw, times=times, plan="optimal18", g=truth["g_assumed"])
+    recording, truth = accalib.simulate_session("optimal18", seed=1, noise=2e-4)
+    cal = accalib.calibrate_recording(recording, plan="optimal18", g=truth.g_assumed)
     print(cal.segmentation.summary())        # what the detector saw, kept and rejected
+
+A file: ``accalib.calibrate_recording(accalib.Recording.read("session.csv"))``.
 """
 
 from ._accalib import (
     AccalibError,
     Budget,
+    BudgetEntry,
+    BudgetUsed,
     Calibration,
     ConvergenceError,
+    Detection,
     FileError,
     FileIsDirectoryError,
     FileMissingError,
     FilePermissionError,
+    Guaranteed,
     IdentifiabilityError,
     InputError,
+    IterationRecord,
+    Matching,
+    NoGuarantee,
     Observations,
     Plan,
+    PlanBounds,
+    Recording,
     Segment,
+    SegmentOptions,
     Segmentation,
     SolverError,
+    Truth,
     __version__,
     bound,
     calibrate,
+    calibrate_recording,
     import_calibration,
     read_recording,
     read_samples,
@@ -51,22 +65,34 @@ from ._accalib import (
 __all__ = [
     "AccalibError",
     "Budget",
+    "BudgetEntry",
+    "BudgetUsed",
     "Calibration",
     "ConvergenceError",
+    "Detection",
     "FileError",
     "FileIsDirectoryError",
     "FileMissingError",
     "FilePermissionError",
+    "Guaranteed",
     "IdentifiabilityError",
     "InputError",
+    "IterationRecord",
+    "Matching",
+    "NoGuarantee",
     "Observations",
     "Plan",
+    "PlanBounds",
+    "Recording",
     "Segment",
+    "SegmentOptions",
     "Segmentation",
     "SolverError",
+    "Truth",
     "__version__",
     "bound",
     "calibrate",
+    "calibrate_recording",
     "import_calibration",
     "read_recording",
     "read_samples",

@@ -3,7 +3,7 @@
 
 import os
 from collections.abc import Sequence
-from typing import Any, ClassVar, final
+from typing import Any, ClassVar, Literal, final
 
 import numpy as np
 import numpy.typing as npt
@@ -12,11 +12,23 @@ __all__ = [
     "Plan",
     "Budget",
     "Calibration",
+    "Guaranteed",
+    "IterationRecord",
+    "NoGuarantee",
+    "BudgetEntry",
+    "BudgetUsed",
+    "PlanBounds",
+    "Truth",
     "calibrate",
+    "calibrate_recording",
     "Observations",
     "simulate",
     "simulate_session",
+    "Recording",
+    "SegmentOptions",
     "Segment",
+    "Detection",
+    "Matching",
     "Segmentation",
     "segment",
     "bound",
@@ -43,7 +55,12 @@ _F64_1D = np.ndarray[tuple[int], np.dtype[np.float64]]
 _F64_2D = np.ndarray[tuple[int, int], np.dtype[np.float64]]
 _I64_1D = np.ndarray[tuple[int], np.dtype[np.int64]]
 _Path = str | os.PathLike[str]
-_RawUnits = str | tuple[_ArrayLike, float]
+_RawUnits = Literal["physical", "auto"] | tuple[_ArrayLike, float]
+_Estimator = Literal["closed", "least-squares", "minimax"]
+_NoiseKind = Literal["uniform", "gaussian"]
+_BinaryType = Literal["f32", "f64"]
+_StopReason = Literal["converged", "fixed-count", "max-iterations"]
+_GuaranteeKind = Literal["a-priori", "a-posteriori"]
 
 class AccalibError(Exception):
     """Base class of every error accalib raises."""
@@ -165,11 +182,11 @@ class Calibration:
     @property
     def identified(self) -> list[str]: ...
     @property
-    def guaranteed(self) -> dict[str, Any] | None: ...
+    def guaranteed(self) -> Guaranteed | None: ...
     @property
-    def budget(self) -> dict[str, Any] | None: ...
+    def budget(self) -> BudgetUsed | None: ...
     @property
-    def no_guarantee(self) -> dict[str, Any] | None: ...
+    def no_guarantee(self) -> NoGuarantee | None: ...
     @property
     def verdict(self) -> str: ...
     @property
@@ -177,15 +194,15 @@ class Calibration:
     @property
     def iterations(self) -> int: ...
     @property
-    def trace(self) -> list[dict[str, Any]]: ...
+    def trace(self) -> list[IterationRecord]: ...
     @property
-    def stop(self) -> str: ...
+    def stop(self) -> _StopReason: ...
     @property
     def converged(self) -> bool: ...
     @property
     def inconsistent_positions(self) -> list[dict[str, Any]]: ...
     @property
-    def estimator(self) -> str: ...
+    def estimator(self) -> _Estimator: ...
     @property
     def plan(self) -> str: ...
     @property
@@ -194,8 +211,9 @@ class Calibration:
     def segmentation(self) -> Segmentation | None:
         """For a calibration from a recording: its static intervals and their plan positions
         (not part of the calibration file, nor of ``==`` and pickling). None otherwise."""
-    def apply(self, raw: _ArrayLike) -> _F64_2D:
-        """Correct raw readings (M, 3) -> specific force (M, 3)."""
+    def apply(self, raw: _ArrayLike) -> npt.NDArray[np.float64]:
+        """Correct one raw reading (3,) -> (3,), or M readings (M, 3) -> (M, 3)."""
+    def _repr_html_(self) -> str: ...
     def export(
         self,
         format: str,
@@ -215,6 +233,168 @@ class Calibration:
     @staticmethod
     def load(path: _Path) -> Calibration: ...
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __ne__(self, value: object, /) -> bool: ...
+
+@final
+class Guaranteed:
+    """Guaranteed half-widths of the intervals around the reported parameters."""
+
+    __hash__: ClassVar[None]  # type: ignore[assignment]
+    @property
+    def bias(self) -> _F64_1D: ...
+    @property
+    def scale_error(self) -> _F64_1D: ...
+    @property
+    def skew_rad(self) -> _F64_1D: ...
+    @property
+    def kind(self) -> _GuaranteeKind: ...
+    @property
+    def statement(self) -> str: ...
+    @property
+    def contraction(self) -> float: ...
+    @property
+    def per_iteration(self) -> _F64_2D:
+        """Half-widths per iteration, shape (K, 9), parameter order (bias in g')."""
+    def by_name(self) -> dict[str, float]: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __ne__(self, value: object, /) -> bool: ...
+
+@final
+class IterationRecord:
+    """One iteration of the procedure."""
+
+    __hash__: ClassVar[None]  # type: ignore[assignment]
+    @property
+    def iteration(self) -> int: ...
+    @property
+    def update(self) -> float: ...
+    @property
+    def z_rms(self) -> float: ...
+    @property
+    def bias(self) -> _F64_1D: ...
+    @property
+    def scale_error(self) -> _F64_1D: ...
+    @property
+    def skew_rad(self) -> _F64_1D: ...
+    @property
+    def matrix(self) -> _F64_2D: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __ne__(self, value: object, /) -> bool: ...
+
+@final
+class NoGuarantee:
+    """Why a calibration carries no guarantee."""
+
+    __hash__: ClassVar[None]  # type: ignore[assignment]
+    @property
+    def reason(self) -> str: ...
+    @property
+    def message(self) -> str: ...
+    @property
+    def details(self) -> dict[str, Any]: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __ne__(self, value: object, /) -> bool: ...
+
+@final
+class BudgetEntry:
+    """One entry of the budget a calibration used, with its source."""
+
+    __hash__: ClassVar[None]  # type: ignore[assignment]
+    @property
+    def value(self) -> float: ...
+    @property
+    def source(self) -> Literal["given", "from-data", "assumed", "raised", "not-used"]: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __ne__(self, value: object, /) -> bool: ...
+
+@final
+class BudgetUsed:
+    """The budget a calibration used: every entry with its value and source."""
+
+    __hash__: ClassVar[None]  # type: ignore[assignment]
+    @property
+    def prior_bound(self) -> BudgetEntry: ...
+    @property
+    def bias_bound(self) -> BudgetEntry: ...
+    @property
+    def stand_error(self) -> BudgetEntry: ...
+    @property
+    def g_error(self) -> BudgetEntry: ...
+    @property
+    def noise(self) -> _F64_1D: ...
+    @property
+    def noise_source(self) -> str: ...
+    def describe(self) -> str: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __ne__(self, value: object, /) -> bool: ...
+
+@final
+class PlanBounds:
+    """Guaranteed errors of a plan under a noise budget (``accalib.bound``)."""
+
+    __hash__: ClassVar[None]  # type: ignore[assignment]
+    @property
+    def plan(self) -> str: ...
+    @property
+    def parameters(self) -> list[str]: ...
+    @property
+    def bound(self) -> _F64_1D: ...
+    @property
+    def factor(self) -> _F64_1D | None: ...
+    @property
+    def bias_g(self) -> _F64_1D: ...
+    @property
+    def scale_error(self) -> _F64_1D: ...
+    @property
+    def skew_rad(self) -> _F64_1D: ...
+    @property
+    def weights(self) -> _F64_2D: ...
+    @property
+    def certificate(self) -> _F64_2D: ...
+    @property
+    def status(self) -> list[str | None]: ...
+    @property
+    def lp_iterations(self) -> list[int]: ...
+    @property
+    def budget(self) -> dict[str, Any]: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __ne__(self, value: object, /) -> bool: ...
+
+@final
+class Truth:
+    """The exact parameters of a simulated block."""
+
+    __hash__: ClassVar[None]  # type: ignore[assignment]
+    @property
+    def bias(self) -> _F64_1D: ...
+    @property
+    def scale_error(self) -> _F64_1D: ...
+    @property
+    def scale_error_relative_to_assumed_g(self) -> _F64_1D: ...
+    @property
+    def skew_rad(self) -> _F64_1D: ...
+    @property
+    def matrix(self) -> _F64_2D: ...
+    @property
+    def g_true(self) -> float: ...
+    @property
+    def g_assumed(self) -> float: ...
+    @property
+    def block(self) -> dict[str, Any] | None: ...
+    @property
+    def dwells(self) -> _F64_2D | None: ...
+    @property
+    def directions(self) -> _F64_2D | None: ...
+    @property
+    def hand_cut(self) -> _F64_2D | None: ...
+    def to_dict(self) -> dict[str, Any]: ...
     def __eq__(self, value: object, /) -> bool: ...
     def __ne__(self, value: object, /) -> bool: ...
 
@@ -247,41 +427,38 @@ class Observations:
     def __len__(self) -> int: ...
 
 def calibrate(
-    readings: _ArrayLike | None = None,
+    readings: _ArrayLike,
     *,
     plan: Plan | str | None = None,
     directions: _ArrayLike | None = None,
     positions: _ArrayLike | None = None,
-    g: float = ...,
+    g: float = 9.80665,
     iterations: int | None = None,
-    estimator: str = "closed",
+    estimator: _Estimator = "closed",
     budget: Budget | dict[str, Any] | None = None,
     drop_inconsistent: bool = False,
-    raw: _ArrayLike | None = None,
-    times: _ArrayLike | None = None,
-    rate_hz: float | None = None,
-    path: _Path | None = None,
-    binary: str | None = None,
-    channels: int | None = None,
-    first_accel: int | None = None,
-    time_column: str | None = None,
-    accel_columns: Sequence[str | int] | None = None,
-    raw_units: _RawUnits | None = None,
-    window_s: float | None = None,
-    threshold: float | None = None,
-    min_dwell_s: float | None = None,
-    trim_s: float | None = None,
-    initial_rest_s: float | None = None,
-    floor_quantile: float | None = None,
-    drift_factor: float | None = None,
-    sections: _Path | None = None,
-    segments: _Path | None = None,
 ) -> Calibration:
     """Calibrate an accelerometer triad from per-position means or labelled samples
-    (``readings``), or from a whole recording (``raw`` (M, 3) with ``times`` or ``rate_hz``, or
-    ``path``; ``plan`` a name, a Plan or ``"auto"``, None being ``"optimal18"``; the result's
-    ``segmentation`` is set). ``g`` defaults to 9.80665 (standard gravity, m/s²); ``raw_units`` None is
-    ``"physical"``."""
+    (``readings``; with ``positions`` one row per sample). ``g`` defaults to 9.80665 (standard
+    gravity, m/s²)."""
+
+def calibrate_recording(
+    recording: Recording | _Path,
+    *,
+    plan: Plan | str = "optimal18",
+    g: float = 9.80665,
+    iterations: int | None = None,
+    estimator: _Estimator = "closed",
+    budget: Budget | dict[str, Any] | None = None,
+    drop_inconsistent: bool = False,
+    options: SegmentOptions | None = None,
+    sections: _Path | None = None,
+    segments: _Path | None = None,
+    sensor: str | None = None,
+) -> Calibration:
+    """Calibrate from a whole recording: static intervals found (or given), matched to
+    ``plan`` (``"auto"``: the data's own directions) and calibrated;
+    the result's ``segmentation`` is set."""
 
 def simulate(
     plan: Plan | str,
@@ -289,7 +466,7 @@ def simulate(
     seed: int,
     stand_error: float | None = None,
     noise: float | None = None,
-    noise_kind: str = "uniform",
+    noise_kind: _NoiseKind = "uniform",
     samples: int | None = None,
     block: dict[str, Any] | None = None,
     off_plan: float | None = None,
@@ -299,7 +476,7 @@ def simulate(
     bias_bound: float | None = None,
     g_relative_error: float | None = None,
     g_relative_error_bound: float | None = None,
-) -> tuple[Observations, dict[str, Any]]:
+) -> tuple[Observations, Truth]:
     """Simulate a calibration run from an explicit seed."""
 
 def simulate_session(
@@ -308,7 +485,7 @@ def simulate_session(
     seed: int,
     stand_error: float | None = None,
     noise: float | None = None,
-    noise_kind: str = "uniform",
+    noise_kind: _NoiseKind = "uniform",
     rate_hz: float | None = None,
     dwell_s: float | None = None,
     dwell_jitter_s: float | None = None,
@@ -326,9 +503,9 @@ def simulate_session(
     bias_bound: float | None = None,
     g_relative_error: float | None = None,
     g_relative_error_bound: float | None = None,
-) -> tuple[_F64_1D, _F64_2D, dict[str, Any]]:
-    """Simulate a continuous session: times (M,) s, readings (M, 3), truth (with ``dwells``
-    (P, 2), ``directions`` (P, 3), ``hand_cut`` (P, 3))."""
+) -> tuple[Recording, Truth]:
+    """Simulate a continuous session: the recording (``times`` (M,) s, ``accel`` (M, 3)) and
+    the truth (with ``dwells`` (P, 2), ``directions`` (P, 3), ``hand_cut`` (P, 3))."""
 
 @final
 class Segment:
@@ -362,8 +539,8 @@ class Segment:
     def __ne__(self, value: object, /) -> bool: ...
 
 @final
-class Segmentation:
-    """The static intervals of a recording, what the detector saw, and the plan matching."""
+class Detection:
+    """What the static-interval detector saw in a recording."""
 
     __hash__: ClassVar[None]  # type: ignore[assignment]
     @property
@@ -373,7 +550,7 @@ class Segmentation:
     @property
     def noise_floor(self) -> float: ...
     @property
-    def floor_source(self) -> str: ...
+    def floor_source(self) -> Literal["initial rest", "quantile"]: ...
     @property
     def threshold(self) -> float: ...
     @property
@@ -385,22 +562,6 @@ class Segmentation:
     @property
     def norm_trace(self) -> _F64_2D:
         """Time (s) and norm of the window mean (input unit), shape (K, 2)."""
-    @property
-    def matched(self) -> bool: ...
-    @property
-    def plan(self) -> Plan | None: ...
-    @property
-    def coverage(self) -> list[list[int]] | None: ...
-    @property
-    def offset(self) -> _F64_1D | None: ...
-    @property
-    def g(self) -> float | None: ...
-    @property
-    def notes(self) -> list[str]: ...
-    @property
-    def observations(self) -> Observations | None: ...
-    @property
-    def factors(self) -> dict[str, float] | None: ...
     def summary(self) -> str: ...
     def to_dict(self) -> dict[str, Any]: ...
     def kept_means(self) -> _F64_2D:
@@ -409,33 +570,154 @@ class Segmentation:
     def __eq__(self, value: object, /) -> bool: ...
     def __ne__(self, value: object, /) -> bool: ...
 
+@final
+class Matching:
+    """What matching the kept segments to a plan decided."""
+
+    __hash__: ClassVar[None]  # type: ignore[assignment]
+    @property
+    def plan(self) -> Plan: ...
+    @property
+    def coverage(self) -> list[list[int]]: ...
+    @property
+    def offset(self) -> _F64_1D: ...
+    @property
+    def g(self) -> float: ...
+    @property
+    def notes(self) -> list[str]: ...
+    @property
+    def observations(self) -> Observations: ...
+    @property
+    def factors(self) -> dict[str, float] | None: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __ne__(self, value: object, /) -> bool: ...
+
+@final
+class Segmentation:
+    """The static intervals of a recording: ``detection`` and (with a plan) ``matching``."""
+
+    __hash__: ClassVar[None]  # type: ignore[assignment]
+    @property
+    def detection(self) -> Detection: ...
+    @property
+    def matching(self) -> Matching | None: ...
+    def summary(self) -> str: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    def __eq__(self, value: object, /) -> bool: ...  # type: ignore[override]
+
+@final
+class SegmentOptions:
+    """The static-interval detector's options, with the core's defaults."""
+
+    __hash__: ClassVar[None]  # type: ignore[assignment]
+    def __new__(
+        cls,
+        *,
+        window_s: float = 0.25,
+        threshold: float = 4.0,
+        min_dwell_s: float = 2.0,
+        trim_s: float = 0.25,
+        initial_rest_s: float = 2.0,
+        floor_quantile: float = 0.1,
+        drift_factor: float = 2.0,
+    ) -> SegmentOptions: ...
+    @property
+    def window_s(self) -> float: ...
+    @property
+    def threshold(self) -> float: ...
+    @property
+    def min_dwell_s(self) -> float: ...
+    @property
+    def trim_s(self) -> float: ...
+    @property
+    def initial_rest_s(self) -> float: ...
+    @property
+    def floor_quantile(self) -> float: ...
+    @property
+    def drift_factor(self) -> float: ...
+    def to_dict(self) -> dict[str, float]: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __ne__(self, value: object, /) -> bool: ...
+
+_Column = str | int
+_Columns = Sequence[_Column] | str
+
+@final
+class Recording:
+    """A recording of a calibration session in memory: times (or a rate), every triad read
+    (accelerometers, the gyro when read) and the readings' units."""
+
+    @staticmethod
+    def from_arrays(
+        raw: _ArrayLike,
+        *,
+        times: _ArrayLike | None = None,
+        rate_hz: float | None = None,
+        gyro: _ArrayLike | None = None,
+        raw_units: _RawUnits = "physical",
+    ) -> Recording: ...
+    @staticmethod
+    def from_dataframe(
+        df: Any,
+        *,
+        time_column: str | None = None,
+        accel_columns: Sequence[str] | None = None,
+        rate_hz: float | None = None,
+        raw_units: _RawUnits = "physical",
+    ) -> Recording: ...
+    @staticmethod
+    def read(
+        path: _Path,
+        *,
+        time_column: _Column | None = None,
+        time_unit: Literal["s", "ms", "us", "ns"] | None = None,
+        index_column: _Column | None = None,
+        accel_columns: _Columns | Sequence[_Columns] | None = None,
+        sensors: dict[str, _Columns] | None = None,
+        gyro_columns: _Columns | None = None,
+        gyro_path: _Path | None = None,
+        delimiter: Literal["comma", "semicolon", "tab", "whitespace"] | None = None,
+        skip_rows: int | None = None,
+        header: bool | None = None,
+        rate_hz: float | None = None,
+        binary: _BinaryType | None = None,
+        channels: int = 3,
+        first_accel: int = 0,
+        raw_units: _RawUnits = "physical",
+    ) -> Recording: ...
+    def with_raw_units(self, raw_units: _RawUnits) -> Recording: ...
+    @property
+    def times(self) -> _F64_1D | None: ...
+    @property
+    def rate_hz(self) -> float | None: ...
+    @property
+    def accel(self) -> _F64_2D: ...
+    @property
+    def gyro(self) -> _F64_2D | None: ...
+    @property
+    def sensors(self) -> dict[str, _F64_2D]: ...
+    @property
+    def kinds(self) -> dict[str, Literal["accelerometer", "gyro"]]: ...
+    @property
+    def raw_units(self) -> str | tuple[_F64_1D, float]: ...
+    @property
+    def layout(self) -> list[dict[str, Any]]: ...
+    @property
+    def path(self) -> str | None: ...
+    def __len__(self) -> int: ...
+
 def segment(
-    raw: _ArrayLike | None = None,
+    recording: Recording | _Path,
     *,
-    times: _ArrayLike | None = None,
-    rate_hz: float | None = None,
-    path: _Path | None = None,
-    binary: str | None = None,
-    channels: int | None = None,
-    first_accel: int | None = None,
-    time_column: str | None = None,
-    accel_columns: Sequence[str | int] | None = None,
     plan: Plan | str | None = None,
-    raw_units: _RawUnits | None = None,
-    g: float | None = None,
-    window_s: float | None = None,
-    threshold: float | None = None,
-    min_dwell_s: float | None = None,
-    trim_s: float | None = None,
-    initial_rest_s: float | None = None,
-    floor_quantile: float | None = None,
-    drift_factor: float | None = None,
+    g: float = 9.80665,
+    options: SegmentOptions | None = None,
     sections: _Path | None = None,
     segments: _Path | None = None,
+    sensor: str | None = None,
 ) -> Segmentation:
-    """Find the static intervals of a continuous recording (``raw`` (M, 3) with ``times`` (M,)
-    s or ``rate_hz``, or ``path``: CSV, or raw binary with ``binary="f32"|"f64"``); with
-    ``plan`` (a name, a Plan or ``"auto"``) match them to its positions."""
+    """Find the static intervals of a recording and, with ``plan`` (a name, a Plan or
+    ``"auto"``), match them to its positions."""
 
 def bound(
     plan: Plan | str,
@@ -444,34 +726,32 @@ def bound(
     per_axis: bool = True,
     g_error: float = 0.0,
     directions: _ArrayLike | None = None,
-) -> dict[str, Any]:
+) -> PlanBounds:
     """Guaranteed errors of a plan under a noise budget."""
 
 def read_samples(path: _Path) -> tuple[_F64_2D, _I64_1D, _F64_2D | None]:
     """Read an observation file: readings (M, 3), positions (M,), directions (M, 3) or None."""
 
-_Column = str | int
-_Columns = Sequence[_Column] | str
-
 def read_recording(
     path: _Path,
     *,
     time_column: _Column | None = None,
-    time_unit: str | None = None,
+    time_unit: Literal["s", "ms", "us", "ns"] | None = None,
     index_column: _Column | None = None,
     accel_columns: _Columns | Sequence[_Columns] | None = None,
     sensors: dict[str, _Columns] | None = None,
     gyro_columns: _Columns | None = None,
     gyro_path: _Path | None = None,
-    delimiter: str | None = None,
+    delimiter: Literal["comma", "semicolon", "tab", "whitespace"] | None = None,
     skip_rows: int | None = None,
     header: bool | None = None,
     rate_hz: float | None = None,
-    binary: str | None = None,
-    channels: int | None = None,
-) -> dict[str, Any]:
-    """Read a recording file whole: ``times`` (M,), ``accel`` (M, 3), ``sensors`` (name to
-    (M, 3)), ``kinds`` and ``layout`` (what the reader inferred)."""
+    binary: _BinaryType | None = None,
+    channels: int = 3,
+    first_accel: int = 0,
+    raw_units: _RawUnits = "physical",
+) -> Recording:
+    """Read a recording file whole: the same as ``Recording.read``."""
 
 def write_samples(
     path: _Path,
