@@ -108,9 +108,9 @@ def errors(p: Params, truth: dict) -> dict[str, float]:
         return float(np.nan) if np.isnan(d).all() else float(np.nanmax(d))
 
     return {
-        "bias": worst(p.bias, truth["bias"]),
-        "scale_error": worst(p.scale_error, truth["scale_error_relative_to_assumed_g"]),
-        "skew_rad": worst(p.skew_rad, truth["skew_rad"]),
+        "bias": worst(p.bias, truth.bias),
+        "scale_error": worst(p.scale_error, truth.scale_error_relative_to_assumed_g),
+        "skew_rad": worst(p.skew_rad, truth.skew_rad),
     }
 
 
@@ -119,7 +119,7 @@ def simulate_pair(seed: int, stand_error: float):
     six, truth = accalib.simulate(
         "six", seed=seed, stand_error=stand_error, noise=NOISE_G, samples=SAMPLES, g=G
     )
-    block = truth["block"]
+    block = truth.block
     opt, truth18 = accalib.simulate(
         "optimal18",
         seed=seed + 10_000,
@@ -129,7 +129,7 @@ def simulate_pair(seed: int, stand_error: float):
         g=G,
         block={"x": block["x"], "bias": block["bias"], "pendulosity": block["pendulosity"]},
     )
-    assert np.allclose(truth18["skew_rad"], truth["skew_rad"], rtol=0, atol=0)
+    assert np.allclose(truth18.skew_rad, truth.skew_rad, rtol=0, atol=0)
     return six, opt, truth
 
 

@@ -356,12 +356,14 @@ def test_simulate_is_reproducible_and_validates() -> None:
     b, tb = accalib.simulate(accalib.Plan.optimal18(), seed=42, stand_error=0.01, noise=1e-5)
     c, _ = accalib.simulate("optimal18", seed=43, stand_error=0.01, noise=1e-5)
     assert (a.readings == b.readings).all() and not (a.readings == c.readings).all()
-    assert ta["skew_rad"].tolist() == tb["skew_rad"].tolist()
+    assert ta.skew_rad.tolist() == tb.skew_rad.tolist()
     assert a.readings.shape == (18, 3) and a.directions.shape == (18, 3)
     assert a.positions.tolist() == list(range(1, 19))
     assert a.g == 9.81 and len(a) == 18 and not a.measured_directions
     assert a.sample_directions is None
-    assert set(ta) >= {
+    assert isinstance(ta, accalib.Truth) and ta == tb and ta.dwells is None
+    assert repr(ta).startswith("Truth(bias=[")
+    assert set(ta.to_dict()) >= {
         "bias",
         "scale_error",
         "scale_error_relative_to_assumed_g",
@@ -371,7 +373,7 @@ def test_simulate_is_reproducible_and_validates() -> None:
         "g_assumed",
         "block",
     }
-    assert ta["matrix"].shape == (3, 3) and ta["block"]["x"].shape == (3, 3)
+    assert ta.matrix.shape == (3, 3) and ta.block["x"].shape == (3, 3)
     assert "Observations(plan=\"optimal18\", positions=18" in repr(a)
     # A given block is used as is.
     block = {"x": np.diag([1e-3, -2e-3, 3e-3]), "bias": [0.01, -0.02, 0.03]}
@@ -430,7 +432,7 @@ def test_repr_pickle_and_equality(rough18) -> None:
     assert html.startswith("<div>") and html.count("<tr>") == 10  # header and 9 parameters
     assert "skew_12" in html and "guaranteed" in html
     guaranteed = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g, budget={"noise": 2e-5})
-    assert f"± {guaranteed.guaranteed.bias[0]:.3e}" in guaranteed._repr_html_()
+    assert guaranteed._repr_html_().count("± ") == 9 and html.count("± ") == 0
     six, _ = accalib.simulate("six", seed=2)
     assert "not identified" in accalib.calibrate(six.readings, plan="six", g=six.g)._repr_html_()
     again = pickle.loads(pickle.dumps(cal))
@@ -453,3 +455,47 @@ def test_exception_hierarchy() -> None:
 
 def test_version() -> None:
     assert accalib.__version__.count(".") == 2
+
+
+def test_signatures_show_the_real_defaults() -> None:
+    import inspect
+
+    def defaults(f) -> dict:
+        return {
+            n: p.default
+            for n, p in inspect.signature(f).parameters.items()
+            if p.default is not inspect.Parameter.empty
+        }
+
+    assert defaults(accalib.calibrate) == {
+        "plan": None,
+        "directions": None,
+        "positions": None,
+        "g": 9.80665,
+        "iterations": None,
+        "estimator": "closed",
+        "budget": None,
+        "drop_inconsistent": False,
+    }
+    assert list(inspect.signature(accalib.calibrate).parameters)[0] == "readings"
+    rec = defaults(accalib.calibrate_recording)
+    assert rec["plan"] == "optimal18" and rec["g"] == 9.80665 and rec["estimator"] == "closed"
+    assert rec["options"] is None and rec["sensor"] is None
+    assert defaults(accalib.segment)["g"] == 9.80665
+    assert defaults(accalib.SegmentOptions) == {
+        "window_s": 0.25,
+        "threshold": 4.0,
+        "min_dwell_s": 2.0,
+        "trim_s": 0.25,
+        "initial_rest_s": 2.0,
+        "floor_quantile": 0.1,
+        "drift_factor": 2.0,
+    }
+    assert defaults(accalib.Recording.read)["channels"] == 3
+    assert defaults(accalib.Recording.read)["raw_units"] == "physical"
+    assert defaults(accalib.Recording.from_arrays)["raw_units"] == "physical"
+    for f in (accalib.calibrate, accalib.calibrate_recording, accalib.segment, accalib.simulate):
+        assert Ellipsis not in defaults(f).values(), f
+    # The documented default is the one used: SegmentOptions() is the core's default.
+    assert accalib.SegmentOptions() == accalib.SegmentOptions(window_s=0.25)
+    assert accalib.SegmentOptions().to_dict() == defaults(accalib.SegmentOptions)

@@ -294,8 +294,15 @@ def test_apply_shape_errors(data) -> None:
     cal = accalib.calibrate(data.readings, g=data.g)
     with raises_input("raw must have shape (N, 3)"):
         cal.apply(np.zeros((5, 2)))
-    with raises_input("got shape (3,) (a single reading must still be 2-D: use shape (1, 3))"):
-        cal.apply([1.0, 2.0, 3.0])
+    with raises_input("raw must have shape (3,) (one reading) or (M, 3) (M readings); got shape (2,)"):
+        cal.apply(np.zeros(2))
+    with raises_input("raw must have shape (3,) (one reading) or (M, 3) (M readings); got shape (4,)"):
+        cal.apply([1.0, 2.0, 3.0, 4.0])
+    # One reading, as a list or a (3,) array, is corrected to shape (3,).
+    one = cal.apply([1.0, 2.0, 3.0])
+    assert one.shape == (3,)
+    np.testing.assert_array_equal(one, cal.apply(np.array([[1.0, 2.0, 3.0]]))[0])
+    np.testing.assert_array_equal(cal.apply(np.array([1, 2, 3])), one)
 
 
 def test_bad_files(tmp_path) -> None:

@@ -86,21 +86,21 @@ def test_a_dataframe_is_a_recording(session) -> None:
     pd = pytest.importorskip("pandas")
     times, raw, truth = session
     df = pd.DataFrame({"time": times, "acc_x": raw[:, 0], "acc_y": raw[:, 1], "acc_z": raw[:, 2], "temp": 21.0})
-    seg = accalib.segment(raw=df, plan="six")
-    ref = accalib.segment(raw=raw, times=times, plan="six")
-    assert seg.kept_means() == pytest.approx(ref.kept_means())
-    cal = accalib.calibrate(raw=df, plan="six", g=truth.g_assumed)
-    ref_cal = accalib.calibrate(raw=raw, times=times, plan="six", g=truth.g_assumed)
+    seg = accalib.segment(accalib.Recording.from_arrays(df), plan="six")
+    ref = accalib.segment(accalib.Recording.from_arrays(raw, times=times), plan="six")
+    assert seg.detection.kept_means() == pytest.approx(ref.kept_means())
+    cal = accalib.calibrate_recording(accalib.Recording.from_arrays(df), plan="six", g=truth.g_assumed)
+    ref_cal = accalib.calibrate_recording(accalib.Recording.from_arrays(raw, times=times), plan="six", g=truth.g_assumed)
     assert cal.bias == pytest.approx(ref_cal.bias)
     # Named columns, and a sample index with the rate.
     df2 = pd.DataFrame({"n_samples": np.arange(len(times)), "x": raw[:, 0], "y": raw[:, 1], "z": raw[:, 2]})
     rate = 1.0 / (times[1] - times[0])
-    seg2 = accalib.segment(raw=df2, accel_columns=("x", "y", "z"), rate_hz=rate, plan="six")
-    assert len(seg2.kept) == len(ref.kept)
+    seg2 = accalib.segment(accalib.Recording.from_arrays(df2, rate_hz=rate), plan="six", accel_columns=("x", "y", "z"))
+    assert len(seg2.detection.kept) == len(ref.kept)
     with pytest.raises(accalib.InputError, match="no accelerometer columns in the DataFrame"):
-        accalib.segment(raw=df2, rate_hz=rate)
+        accalib.segment(accalib.Recording.from_arrays(df2, rate_hz=rate))
     with pytest.raises(accalib.InputError, match="is a sample index, not a time; give rate_hz="):
-        accalib.segment(raw=df2, accel_columns=("x", "y", "z"))
+        accalib.segment(accalib.Recording.from_arrays(df2), accel_columns=("x", "y", "z"))
 
 
 def test_file_errors_are_os_errors(tmp_path) -> None:
@@ -155,7 +155,7 @@ def test_a_string_g_is_named() -> None:
     assert str(info.value).startswith("g must be a number"), str(info.value)
     assert "got str '9.8'" in str(info.value)
     with pytest.raises(TypeError, match="^g must be a number"):
-        accalib.segment(obs.readings, rate_hz=100.0, plan="six", g="9.8")  # type: ignore[arg-type]
+        accalib.segment(accalib.Recording.from_arrays(obs.readings, rate_hz=100.0), plan="six", g="9.8")  # type: ignore[arg-type]
     with pytest.raises(TypeError, match="^g must be a number"):
         accalib.calibrate(obs.readings, plan="six", g=True)  # type: ignore[arg-type]
     # Numbers of any kind still work.
@@ -166,18 +166,16 @@ def test_a_string_g_is_named() -> None:
 def test_imucal_section_list_gives_the_intervals() -> None:
     csv = REAL / "imucal_example_ferraris_session.csv"
     sections = REAL / "imucal_example_ferraris_session_list.json"
-    seg = accalib.segment(path=csv, rate_hz=102.4, sections=sections, plan="six")
-    assert len(seg.kept) == 6
-    assert [s.samples for s in seg.kept] == [731, 741, 484, 412, 453, 607]
-    cal = accalib.calibrate(path=csv, rate_hz=102.4, sections=sections, plan="six", g=9.81)
+    seg = accalib.segment(accalib.Recording.read(csv, rate_hz=102.4), plan="six", sections=sections)
+    assert len(seg.detection.kept) == 6
+    assert [s.samples for s in seg.detection.kept] == [731, 741, 484, 412, 453, 607]
+    cal = accalib.calibrate_recording(accalib.Recording.read(csv, rate_hz=102.4), plan="six", g=9.81, sections=sections)
     # imucal 2.6.0's b_a on this session (tests/data/real/README.md).
     assert cal.bias == pytest.approx([0.537117, -0.616203, 0.398867], abs=1e-3)
     with pytest.raises(accalib.InputError, match="not both"):
-        accalib.segment(path=csv, rate_hz=102.4, sections=sections, segments=sections)
+        accalib.segment(accalib.Recording.read(csv, rate_hz=102.4), sections=sections, segments=sections)
 
 
 def test_header_less_files_by_index_in_segment() -> None:
-    seg = accalib.segment(
-        path=REAL / "imu_tk_xsens_acc.txt", time_column="0", accel_columns=(1, 2, 3)
-    )
-    assert len(seg.kept) > 20
+    seg = accalib.segment(accalib.Recording.read(REAL / "imu_tk_xsens_acc.txt", time_column="0", accel_columns=(1, 2, 3)))
+    assert len(seg.detection.kept) > 20

@@ -139,22 +139,22 @@ def recording() -> tuple[np.ndarray, np.ndarray]:
 def test_odd_recordings(recording) -> None:
     times, raw = recording
     for value in ODD_ARRAYS:
-        outcome(lambda: accalib.segment(value, rate_hz=100.0))  # noqa: B023
-        outcome(lambda: accalib.segment(value, times=np.arange(len(value)) * 0.01 if hasattr(value, "__len__") else value))  # noqa: B023
-        outcome(lambda: accalib.segment(raw, times=value))  # noqa: B023
+        outcome(lambda: accalib.segment(accalib.Recording.from_arrays(value, rate_hz=100.0)))  # noqa: B023
+        outcome(lambda: accalib.segment(accalib.Recording.from_arrays(value, times=np.arange(len(value)) * 0.01 if hasattr(value, "__len__") else value)))  # noqa: B023
+        outcome(lambda: accalib.segment(accalib.Recording.from_arrays(raw, times=value)))  # noqa: B023
         for plan in ("six", "auto", "optimal18"):
-            outcome(lambda: accalib.calibrate(raw=value, rate_hz=100.0, plan=plan))  # noqa: B023
-            outcome(lambda: accalib.calibrate(raw=value, rate_hz=100.0, plan=plan, raw_units="auto"))  # noqa: B023
+            outcome(lambda: accalib.calibrate_recording(accalib.Recording.from_arrays(value, rate_hz=100.0), plan=plan))  # noqa: B023
+            outcome(lambda: accalib.calibrate_recording(accalib.Recording.from_arrays(value, rate_hz=100.0, raw_units="auto"), plan=plan))  # noqa: B023
     for t in [times[::-1], np.zeros_like(times), times * 1e300, times * 1e-300, times + 1e300,
               times.astype(np.float32), np.full_like(times, np.inf), -times]:
-        outcome(lambda: accalib.segment(raw, times=t))  # noqa: B023
-        outcome(lambda: accalib.calibrate(raw=raw, times=t, plan="six"))  # noqa: B023
+        outcome(lambda: accalib.segment(accalib.Recording.from_arrays(raw, times=t)))  # noqa: B023
+        outcome(lambda: accalib.calibrate_recording(accalib.Recording.from_arrays(raw, times=t), plan="six"))  # noqa: B023
     # Readings that are huge, tiny, constant or saturated, with and without raw units.
     for scale in (1e300, 1e-300, 5e-324, 0.0, -1.0):
         for units in (None, "auto", ([0.0, 0.0, 0.0], 1.0)):
-            outcome(lambda: accalib.calibrate(raw=raw * scale, times=times, plan="six", raw_units=units))  # noqa: B023
-            outcome(lambda: accalib.segment(raw * scale, times=times, plan="auto", raw_units=units))  # noqa: B023
-    outcome(lambda: accalib.calibrate(raw=np.clip(raw, -5, 5), times=times, plan="six"))
+            outcome(lambda: accalib.calibrate_recording(accalib.Recording.from_arrays(raw * scale, times=times, raw_units=units), plan="six"))  # noqa: B023
+            outcome(lambda: accalib.segment(accalib.Recording.from_arrays(raw * scale, times=times, raw_units=units), plan="auto"))  # noqa: B023
+    outcome(lambda: accalib.calibrate_recording(accalib.Recording.from_arrays(np.clip(raw, -5, 5), times=times), plan="six"))
 
 
 def test_odd_recording_options(recording) -> None:
@@ -164,25 +164,25 @@ def test_odd_recording_options(recording) -> None:
     for name in ("window_s", "threshold", "min_dwell_s", "trim_s", "initial_rest_s",
                  "floor_quantile", "drift_factor"):
         for v in values:
-            seen.add(outcome(lambda: accalib.segment(raw, times=times, **{name: v})))  # noqa: B023
-            outcome(lambda: accalib.calibrate(raw=raw, times=times, plan="six", **{name: v}))  # noqa: B023
+            seen.add(outcome(lambda: accalib.segment(accalib.Recording.from_arrays(raw, times=times))))  # noqa: B023
+            outcome(lambda: accalib.calibrate_recording(accalib.Recording.from_arrays(raw, times=times), plan="six"))  # noqa: B023
     assert seen == {"ok", "InputError"}
     for rate in values + [10**400, 2**70]:
-        outcome(lambda: accalib.segment(raw, rate_hz=rate))  # noqa: B023
+        outcome(lambda: accalib.segment(accalib.Recording.from_arrays(raw, rate_hz=rate)))  # noqa: B023
     for units in ["", "AUTO", "counts", (1, 2), ([np.nan] * 3, 1.0), ([0, 0, 0], np.nan),
                   ([0, 0, 0], 0.0), ([1e308] * 3, 1e-308), 3, [[0, 0, 0], 1.0, 2], {"a": 1},
                   ([0, 0, 0], [1.0]), (np.zeros((2, 3)), 1.0), ("abc", 1.0)]:
-        outcome(lambda: accalib.segment(raw, times=times, plan="six", raw_units=units))  # noqa: B023
-        outcome(lambda: accalib.calibrate(raw=raw, times=times, plan="six", raw_units=units))  # noqa: B023
+        outcome(lambda: accalib.segment(accalib.Recording.from_arrays(raw, times=times, raw_units=units), plan="six"))  # noqa: B023
+        outcome(lambda: accalib.calibrate_recording(accalib.Recording.from_arrays(raw, times=times, raw_units=units), plan="six"))  # noqa: B023
     for plan in ["auto", " Auto ", "", "x" * 1000, 3, None, accalib.Plan.from_directions([[1, 0, 0]]),
                  accalib.Plan.optimal18(), accalib.Plan.fourteen()]:
-        outcome(lambda: accalib.segment(raw, times=times, plan=plan))  # noqa: B023
-        outcome(lambda: accalib.calibrate(raw=raw, times=times, plan=plan, estimator="minimax"))  # noqa: B023
+        outcome(lambda: accalib.segment(accalib.Recording.from_arrays(raw, times=times), plan=plan))  # noqa: B023
+        outcome(lambda: accalib.calibrate_recording(accalib.Recording.from_arrays(raw, times=times), plan=plan, estimator="minimax"))  # noqa: B023
     for g in [0.0, -1.0, float("nan"), float("inf"), 1e-300, 1e300]:
-        outcome(lambda: accalib.segment(raw, times=times, plan="six", g=g))  # noqa: B023
-        outcome(lambda: accalib.calibrate(raw=raw, times=times, plan="auto", g=g))  # noqa: B023
+        outcome(lambda: accalib.segment(accalib.Recording.from_arrays(raw, times=times), plan="six", g=g))  # noqa: B023
+        outcome(lambda: accalib.calibrate_recording(accalib.Recording.from_arrays(raw, times=times), plan="auto", g=g))  # noqa: B023
     for budget in [{"noise": 0.0}, {"stand_error": 1e300}, {"noise": -1}]:
-        outcome(lambda: accalib.calibrate(raw=raw, times=times, plan="auto", budget=budget))  # noqa: B023
+        outcome(lambda: accalib.calibrate_recording(accalib.Recording.from_arrays(raw, times=times), plan="auto", budget=budget))  # noqa: B023
 
 
 def test_odd_recording_files(tmp_path, recording) -> None:
@@ -207,21 +207,20 @@ def test_odd_recording_files(tmp_path, recording) -> None:
     ]
     for content in contents:
         p.write_bytes(content)
-        outcome(lambda: accalib.segment(path=p))  # noqa: B023
-        outcome(lambda: accalib.segment(path=p, rate_hz=100.0))  # noqa: B023
-        outcome(lambda: accalib.calibrate(path=p, plan="six"))  # noqa: B023
+        outcome(lambda: accalib.segment(accalib.Recording.read(p)))  # noqa: B023
+        outcome(lambda: accalib.segment(accalib.Recording.read(p, rate_hz=100.0)))  # noqa: B023
+        outcome(lambda: accalib.calibrate_recording(accalib.Recording.read(p), plan="six"))  # noqa: B023
         for dtype in ("f32", "f64"):
             for channels, first in [(3, 0), (0, 0), (2, 0), (4, 2), (3, 1), (10**6, 0),
                                     (2**62, 0), (2**64 - 1, 2**64 - 1), (3, 2**64 - 1)]:
-                outcome(lambda: accalib.segment(path=p, binary=dtype, channels=channels,  # noqa: B023
-                                                first_accel=first, rate_hz=100.0))  # noqa: B023
+                outcome(lambda: accalib.segment(accalib.Recording.read(p, binary=dtype, channels=channels, first_accel=first, rate_hz=100.0)))  # noqa: B023
     for path in [tmp_path, tmp_path / "missing.csv", "a\0b", ""]:
-        outcome(lambda: accalib.segment(path=path))  # noqa: B023
-        outcome(lambda: accalib.segment(path=path, binary="f32", rate_hz=1.0))  # noqa: B023
+        outcome(lambda: accalib.segment(accalib.Recording.read(path)))  # noqa: B023
+        outcome(lambda: accalib.segment(accalib.Recording.read(path, binary="f32", rate_hz=1.0)))  # noqa: B023
     for columns in [("t", "t", "t"), ("ax",) * 3, [], None, [1, 2, 3], "abc"]:
         p.write_bytes(b"t,ax,ay,az\n0,0,0,9.8\n")
-        outcome(lambda: accalib.segment(path=p, accel_columns=columns))  # noqa: B023
-        outcome(lambda: accalib.segment(path=p, time_column="ax", accel_columns=columns))  # noqa: B023
+        outcome(lambda: accalib.segment(accalib.Recording.read(p, accel_columns=columns)))  # noqa: B023
+        outcome(lambda: accalib.segment(accalib.Recording.read(p, time_column="ax", accel_columns=columns)))  # noqa: B023
 
 
 def test_odd_sessions() -> None:
@@ -257,5 +256,5 @@ def test_odd_sessions() -> None:
         result = outcome(lambda: accalib.simulate_session("six", **kwargs))  # noqa: B023
         if result == "ok":
             times, raw, _ = accalib.simulate_session("six", **kwargs)
-            outcome(lambda: accalib.segment(raw, times=times, plan="six"))  # noqa: B023
-            outcome(lambda: accalib.calibrate(raw=raw, times=times, plan="auto", raw_units="auto"))  # noqa: B023
+            outcome(lambda: accalib.segment(accalib.Recording.from_arrays(raw, times=times), plan="six"))  # noqa: B023
+            outcome(lambda: accalib.calibrate_recording(accalib.Recording.from_arrays(raw, times=times, raw_units="auto"), plan="auto"))  # noqa: B023
