@@ -157,10 +157,10 @@ def test_golden_case_matches_the_rust_result(case_path: Path) -> None:
     truth = json.loads((DATA / case["truth"]).read_text())
     g = cal.guaranteed
     assert g is not None
-    assert (np.abs(cal.bias - truth.bias) <= g["bias"]).all()
-    assert (np.abs(cal.scale_error - truth.scale_error) <= g["scale_error"]).all()
+    assert (np.abs(cal.bias - truth["bias"]) <= g.bias).all()
+    assert (np.abs(cal.scale_error - truth["scale_error"]) <= g.scale_error).all()
     identified = ~np.isnan(cal.skew_rad)
-    assert (np.abs(cal.skew_rad - truth.skew_rad)[identified] <= g["skew_rad"][identified]).all()
+    assert (np.abs(cal.skew_rad - truth["skew_rad"])[identified] <= g.skew_rad[identified]).all()
 
 
 def test_golden_cases_exist_or_the_round_trip_stands_in() -> None:

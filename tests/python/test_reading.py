@@ -22,12 +22,12 @@ def test_read_recording_reads_imucal_session_as_it_is() -> None:
     rec = accalib.read_recording(
         REAL / "imucal_example_ferraris_session.csv", rate_hz=102.4
     )
-    times, accel = rec["times"], rec["accel"]
+    times, accel = rec.times, rec.accel
     assert accel.shape == (10376, 3) and accel.dtype == np.float64
     assert times[1] == pytest.approx(1 / 102.4)
     # The conventional names find acc_x..z, not the gyro columns before them.
     assert accel[0] == pytest.approx([10.332114257812501, -0.5795947265625, 0.51732421875])
-    layout = rec["layout"][0]
+    layout = rec.layout[0]
     assert layout["delimiter"] == "comma"
     assert layout["header"][0] == "n_samples"
     assert "sample-index column `n_samples` at 102.4 Hz" in layout["time_source"]
@@ -42,12 +42,17 @@ def test_read_recording_reads_imu_tk_two_files_by_index() -> None:
         accel_columns=(1, 2, 3),
         gyro_path=REAL / "imu_tk_xsens_gyro.txt",
     )
-    assert rec["sensors"]["accel"].shape == (51175, 3)
-    assert rec["sensors"]["gyro"].shape == (51175, 3)
-    assert rec["kinds"] == {"accel": "accelerometer", "gyro": "gyro"}
-    assert rec["sensors"]["gyro"][0] == pytest.approx([32786.0, 32429.0, 32499.0])
-    assert rec["layout"][0]["header"] is None
-    assert rec["layout"][0]["delimiter"] == "whitespace"
+    assert rec.sensors["accel"].shape == (51175, 3)
+    assert rec.sensors["gyro"].shape == (51175, 3)
+    assert rec.kinds == {"accel": "accelerometer", "gyro": "gyro"}
+    assert rec.sensors["gyro"][0] == pytest.approx([32786.0, 32429.0, 32499.0])
+    assert rec.layout[0]["header"] is None
+    assert rec.layout[0]["delimiter"] == "whitespace"
+    # A Recording keeps its gyro triad (for the gyro stage), and read_recording is Recording.read.
+    assert isinstance(rec, accalib.Recording) and len(rec) == 51175
+    np.testing.assert_array_equal(rec.gyro, rec.sensors["gyro"])
+    np.testing.assert_array_equal(rec.accel, rec.sensors["accel"])
+    assert rec.path == str(REAL / "imu_tk_xsens_acc.txt")
 
 
 def test_read_recording_metadata_and_delimiters(tmp_path) -> None:
@@ -56,13 +61,13 @@ def test_read_recording_metadata_and_delimiters(tmp_path) -> None:
         f"9,81;0,{i};0" for i in range(5)
     ) + "\n")
     rec = accalib.read_recording(p)
-    layout = rec["layout"][0]
+    layout = rec.layout[0]
     assert layout["delimiter"] == "semicolon"
     assert layout["stated_rate_hz"] == 2.0
     assert layout["stated_start_s"] == 36.5
     assert ("Fs", "2") in layout["metadata"]
-    assert rec["times"] == pytest.approx([36.5, 37.0, 37.5, 38.0, 38.5])
-    assert rec["accel"][3] == pytest.approx([9.81, 0.3, 0.0])
+    assert rec.times == pytest.approx([36.5, 37.0, 37.5, 38.0, 38.5])
+    assert rec.accel[3] == pytest.approx([9.81, 0.3, 0.0])
     with pytest.raises(accalib.InputError, match=re.escape("check the delimiter (--delimiter)")):
         accalib.read_recording(p, delimiter="comma")
 
@@ -71,14 +76,17 @@ def test_several_accelerometers_by_name(tmp_path) -> None:
     p = tmp_path / "board.csv"
     p.write_text("t,ax,ay,az,bx,by,bz\n" + "".join(f"{i / 10},1,2,3,4,5,6\n" for i in range(4)))
     rec = accalib.read_recording(p, sensors={"a": ("ax", "ay", "az"), "b": (4, 5, 6)})
-    assert rec["sensors"]["b"][2] == pytest.approx([4, 5, 6])
+    assert rec.sensors["b"][2] == pytest.approx([4, 5, 6])
     rec = accalib.read_recording(p, accel_columns=[("ax", "ay", "az"), ("bx", "by", "bz")])
-    assert set(rec["sensors"]) == {"accel1", "accel2"}
+    assert set(rec.sensors) == {"accel1", "accel2"}
+    np.testing.assert_array_equal(rec.accel, rec.sensors["accel1"])
+    assert rec.gyro is None
 
 
 @pytest.fixture(scope="module")
 def session():
-    times, raw, truth = accalib.simulate_session("six", seed=31, noise=2e-4, noise_kind="gaussian")
+    rec, truth = accalib.simulate_session("six", seed=31, noise=2e-4, noise_kind="gaussian")
+    times, raw = rec.times, rec.accel
     return times, raw, truth
 
 
@@ -86,21 +94,23 @@ def test_a_dataframe_is_a_recording(session) -> None:
     pd = pytest.importorskip("pandas")
     times, raw, truth = session
     df = pd.DataFrame({"time": times, "acc_x": raw[:, 0], "acc_y": raw[:, 1], "acc_z": raw[:, 2], "temp": 21.0})
-    seg = accalib.segment(accalib.Recording.from_arrays(df), plan="six")
+    seg = accalib.segment(accalib.Recording.from_dataframe(df), plan="six")
     ref = accalib.segment(accalib.Recording.from_arrays(raw, times=times), plan="six")
-    assert seg.detection.kept_means() == pytest.approx(ref.kept_means())
-    cal = accalib.calibrate_recording(accalib.Recording.from_arrays(df), plan="six", g=truth.g_assumed)
+    assert seg.detection.kept_means() == pytest.approx(ref.detection.kept_means())
+    cal = accalib.calibrate_recording(accalib.Recording.from_dataframe(df), plan="six", g=truth.g_assumed)
     ref_cal = accalib.calibrate_recording(accalib.Recording.from_arrays(raw, times=times), plan="six", g=truth.g_assumed)
     assert cal.bias == pytest.approx(ref_cal.bias)
     # Named columns, and a sample index with the rate.
     df2 = pd.DataFrame({"n_samples": np.arange(len(times)), "x": raw[:, 0], "y": raw[:, 1], "z": raw[:, 2]})
     rate = 1.0 / (times[1] - times[0])
-    seg2 = accalib.segment(accalib.Recording.from_arrays(df2, rate_hz=rate), plan="six", accel_columns=("x", "y", "z"))
-    assert len(seg2.detection.kept) == len(ref.kept)
-    with pytest.raises(accalib.InputError, match="no accelerometer columns in the DataFrame"):
-        accalib.segment(accalib.Recording.from_arrays(df2, rate_hz=rate))
-    with pytest.raises(accalib.InputError, match="is a sample index, not a time; give rate_hz="):
-        accalib.segment(accalib.Recording.from_arrays(df2), accel_columns=("x", "y", "z"))
+    rec2 = accalib.Recording.from_dataframe(df2, rate_hz=rate, accel_columns=("x", "y", "z"))
+    np.testing.assert_allclose(rec2.times, np.arange(len(times)) / rate)
+    seg2 = accalib.segment(rec2, plan="six")
+    assert len(seg2.detection.kept) == len(ref.detection.kept)
+    with pytest.raises(accalib.InputError, match=re.escape("no accelerometer columns in the DataFrame (looked for a1,a2,a3")):
+        accalib.Recording.from_dataframe(df2, rate_hz=rate)
+    with pytest.raises(accalib.InputError, match=re.escape("the DataFrame's column `n_samples` is a sample index, not a time; give rate_hz=")):
+        accalib.Recording.from_dataframe(df2, accel_columns=("x", "y", "z"))
 
 
 def test_file_errors_are_os_errors(tmp_path) -> None:

@@ -16,11 +16,26 @@ ACCEPTED = (accalib.AccalibError, TypeError, OverflowError)
 
 
 def outcome(fn) -> str:
+    """``"ok"`` or the class name of the ordinary exception raised; an AccalibError must say
+    what was wrong (a message of a sentence at least)."""
     try:
         fn()
     except ACCEPTED as e:
+        if isinstance(e, accalib.AccalibError):
+            assert len(str(e)) >= 20, repr(e)
         return type(e).__name__
     return "ok"
+
+
+def expect(fn, cls: str, start: str) -> None:
+    """``fn()`` succeeds (``cls == "ok"``) or raises exactly ``cls`` with a message starting with
+    ``start``."""
+    try:
+        fn()
+    except ACCEPTED as e:
+        assert (type(e).__name__, str(e)[: len(start)]) == (cls, start), repr(e)
+        return
+    assert cls == "ok", f"expected {cls}: {start}"
 
 
 @pytest.fixture(scope="module")
@@ -54,9 +69,130 @@ ODD_ARRAYS = [
 ]
 
 
+# (calibrate(value, plan="optimal18"), cal.apply(value), Recording.from_arrays(value, rate_hz=100)):
+# the class and the start of the message, or ("ok", "").
+ODD_OUTCOMES = [
+    (
+        ('InputError', 'the readings have a median norm of 0.000000, which is 0.0000 times'),
+        ('ok', ''),
+        ('ok', ''),
+    ),
+    (
+        ('InputError', 'the readings have a median norm of inf, which is inf times the local'),
+        ('ok', ''),
+        ('ok', ''),
+    ),
+    (
+        ('InputError', 'the readings have a median norm of inf, which is inf times the local'),
+        ('ok', ''),
+        ('ok', ''),
+    ),
+    (
+        ('InputError', 'the readings have a median norm of 0.000000, which is 0.0000 times'),
+        ('ok', ''),
+        ('ok', ''),
+    ),
+    (
+        ('InputError', 'reading of position 1, axis a1 is not a finite number (inf); remove'),
+        ('ok', ''),
+        ('InputError', 'sample 1 of the recording is not a finite number (inf); remove or'),
+    ),
+    (
+        ('InputError', 'reading of position 1, axis a1 is not a finite number (NaN); remove'),
+        ('ok', ''),
+        ('InputError', 'sample 1 of the recording is not a finite number (NaN); remove or'),
+    ),
+    (
+        ('InputError', 'readings is empty (shape (0, 3)); give one mean reading per plan'),
+        ('ok', ''),
+        ('InputError', 'no data in the recording; it has no samples; record the whole'),
+    ),
+    (
+        ('InputError', 'number of readings for plan `optimal18`: expected 18, found 1; give'),
+        ('ok', ''),
+        ('ok', ''),
+    ),
+    (
+        ('InputError', 'number of readings for plan `optimal18`: expected 18, found 100000;'),
+        ('ok', ''),
+        ('ok', ''),
+    ),
+    (
+        ('InputError', 'readings must have shape (N, 3), one row per position or sample and'),
+        ('InputError', 'raw must have shape (N, 3), one row per position or sample and one'),
+        ('InputError', 'raw must have shape (N, 3), one row per position or sample and one'),
+    ),
+    (
+        ('InputError', 'readings must have shape (N, 3), one row per position or sample and'),
+        ('InputError', 'raw must have shape (3,) (one reading) or (M, 3) (M readings); got'),
+        ('InputError', 'raw must have shape (N, 3), one row per position or sample and one'),
+    ),
+    (
+        ('InputError', 'readings must have shape (N, 3), one row per position or sample and'),
+        ('InputError', 'raw must have shape (N, 3), one row per position or sample and one'),
+        ('InputError', 'raw must have shape (N, 3), one row per position or sample and one'),
+    ),
+    (
+        ('InputError', 'readings must have shape (N, 3), one row per position or sample and'),
+        ('InputError', 'raw must have shape (N, 3), one row per position or sample and one'),
+        ('InputError', 'raw must have shape (N, 3), one row per position or sample and one'),
+    ),
+    (
+        ('InputError', 'readings has complex values; expected real numbers of shape (N, 3)'),
+        ('InputError', 'raw has complex values; expected real numbers of shape (N, 3)'),
+        ('InputError', 'raw has complex values; expected real numbers of shape (N, 3)'),
+    ),
+    (
+        ('InputError', 'the readings have a median norm of 1.732051, which is 0.1766 times'),
+        ('ok', ''),
+        ('ok', ''),
+    ),
+    (
+        ('InputError', 'readings cannot be read as an array of numbers of shape (N, 3): could'),
+        ('InputError', 'raw cannot be read as an array of numbers of shape (N, 3): could not'),
+        ('InputError', 'raw cannot be read as an array of numbers of shape (N, 3): could not'),
+    ),
+    (
+        ('InputError', 'readings cannot be read as an array of numbers of shape (N, 3):'),
+        ('InputError', 'raw cannot be read as an array of numbers of shape (N, 3): float()'),
+        ('InputError', 'raw cannot be read as an array of numbers of shape (N, 3): float()'),
+    ),
+    (
+        ('InputError', 'readings cannot be read as an array of numbers of shape (N, 3):'),
+        ('InputError', 'raw cannot be read as an array of numbers of shape (N, 3): setting an'),
+        ('InputError', 'raw cannot be read as an array of numbers of shape (N, 3): setting an'),
+    ),
+    (
+        ('InputError', 'number of readings for plan `optimal18`: expected 18, found 1; give'),
+        ('ok', ''),
+        ('InputError', 'sample 1 of the recording is not a finite number (NaN); remove or'),
+    ),
+    (
+        ('InputError', 'readings cannot be read as an array of numbers of shape (N, 3):'),
+        ('InputError', 'raw cannot be read as an array of numbers of shape (N, 3): float()'),
+        ('InputError', 'raw cannot be read as an array of numbers of shape (N, 3): float()'),
+    ),
+    (
+        ('InputError', 'readings cannot be read as an array of numbers of shape (N, 3):'),
+        ('InputError', 'raw cannot be read as an array of numbers of shape (N, 3): float()'),
+        ('InputError', 'raw cannot be read as an array of numbers of shape (N, 3): float()'),
+    ),
+    (
+        ('InputError', 'readings must have shape (N, 3), one row per position or sample and'),
+        ('InputError', 'raw must have shape (N, 3), one row per position or sample and one'),
+        ('InputError', 'raw must have shape (N, 3), one row per position or sample and one'),
+    ),
+]
+
+
 @pytest.mark.parametrize("index", range(len(ODD_ARRAYS)))
 def test_odd_readings(index: int, good) -> None:
     value = ODD_ARRAYS[index]
+    cal = accalib.calibrate(good.readings, g=good.g)
+    on_calibrate, on_apply, on_recording = ODD_OUTCOMES[index]
+    expect(lambda: accalib.calibrate(value, plan="optimal18", g=good.g), *on_calibrate)
+    expect(lambda: cal.apply(value), *on_apply)
+    expect(lambda: accalib.Recording.from_arrays(value, rate_hz=100.0), *on_recording)
     for plan in (None, "optimal18", "six"):
         outcome(lambda: accalib.calibrate(value, plan=plan, g=good.g))
         outcome(lambda: accalib.calibrate(value, plan=plan, g=good.g, budget={"noise": 1e-5}))
@@ -132,8 +268,8 @@ def test_odd_files(tmp_path) -> None:
 
 @pytest.fixture(scope="module")
 def recording() -> tuple[np.ndarray, np.ndarray]:
-    times, raw, _ = accalib.simulate_session("six", seed=5, noise=2e-4, noise_kind="gaussian")
-    return times, raw
+    rec, _ = accalib.simulate_session("six", seed=5, noise=2e-4, noise_kind="gaussian")
+    return rec.times, rec.accel
 
 
 def test_odd_recordings(recording) -> None:
@@ -159,14 +295,24 @@ def test_odd_recordings(recording) -> None:
 
 def test_odd_recording_options(recording) -> None:
     times, raw = recording
+    rec = accalib.Recording.from_arrays(raw, times=times)
     seen = set()
     values = [0.0, -1.0, 5e-324, 1e-300, 1e300, float("inf"), float("nan"), 0.5, 30.0]
     for name in ("window_s", "threshold", "min_dwell_s", "trim_s", "initial_rest_s",
                  "floor_quantile", "drift_factor"):
         for v in values:
-            seen.add(outcome(lambda: accalib.segment(accalib.Recording.from_arrays(raw, times=times))))  # noqa: B023
-            outcome(lambda: accalib.calibrate_recording(accalib.Recording.from_arrays(raw, times=times), plan="six"))  # noqa: B023
-    assert seen == {"ok", "InputError"}
+            try:
+                options = accalib.SegmentOptions(**{name: v})
+            except accalib.InputError as e:
+                # Checked where the options are made, naming the option.
+                assert str(e).startswith(f"invalid option `{name}`: must be "), str(e)
+                assert not (np.isfinite(v) and v > 0 and (name != "floor_quantile" or v <= 1)), (name, v)
+                seen.add("invalid")
+                continue
+            assert getattr(options, name) == v
+            seen.add(outcome(lambda: accalib.segment(rec, options=options)))  # noqa: B023
+            outcome(lambda: accalib.calibrate_recording(rec, plan="six", options=options))  # noqa: B023
+    assert seen == {"ok", "invalid"}
     for rate in values + [10**400, 2**70]:
         outcome(lambda: accalib.segment(accalib.Recording.from_arrays(raw, rate_hz=rate)))  # noqa: B023
     for units in ["", "AUTO", "counts", (1, 2), ([np.nan] * 3, 1.0), ([0, 0, 0], np.nan),
@@ -255,6 +401,7 @@ def test_odd_sessions() -> None:
         kwargs = {"seed": 1, **kwargs}
         result = outcome(lambda: accalib.simulate_session("six", **kwargs))  # noqa: B023
         if result == "ok":
-            times, raw, _ = accalib.simulate_session("six", **kwargs)
+            rec, _ = accalib.simulate_session("six", **kwargs)
+            times, raw = rec.times, rec.accel
             outcome(lambda: accalib.segment(accalib.Recording.from_arrays(raw, times=times), plan="six"))  # noqa: B023
             outcome(lambda: accalib.calibrate_recording(accalib.Recording.from_arrays(raw, times=times, raw_units="auto"), plan="auto"))  # noqa: B023
