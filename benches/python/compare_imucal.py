@@ -102,7 +102,7 @@ def accalib_params(cal: accalib.Calibration) -> Params:
     return Params(cal.bias, cal.scale_error, cal.skew_rad)
 
 
-def errors(p: Params, truth: dict) -> dict[str, float]:
+def errors(p: Params, truth: accalib.Truth) -> dict[str, float]:
     def worst(a: np.ndarray, b: np.ndarray) -> float:
         d = np.abs(np.asarray(a) - np.asarray(b))
         return float(np.nan) if np.isnan(d).all() else float(np.nanmax(d))

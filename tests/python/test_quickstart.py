@@ -26,24 +26,33 @@ obs, truth = accalib.simulate(accalib.Plan.optimal18(), seed=7, stand_error=0.01
 # guaranteed intervals and the consistency check.
 cal = accalib.calibrate(obs.readings, plan="optimal18", g=obs.g,
                         budget={"noise": 2e-5, "stand_error": 0.02})
-print(cal)
-bounds = cal.guaranteed                          # a dict of half-widths; None without a budget
+print(cal)                                       # <Calibration plan="optimal18" ... iterations=...: guaranteed under: ...>
+print(cal.verdict)                               # guaranteed under: noise given 2e-5 g'; ...
+assert cal.budget.prior_bound.source == "assumed"   # left out: stated, never silent
+bounds = cal.guaranteed                          # an accalib.Guaranteed; None without a budget
 assert bounds is not None
-print("skew angles (rad):", cal.skew_rad, "+-", bounds["skew_rad"])
-assert np.all(np.abs(cal.skew_rad - truth.skew_rad) <= bounds["skew_rad"])
+print("skew angles (rad):", cal.skew_rad, "+-", bounds.skew_rad)
+assert np.all(np.abs(cal.skew_rad - truth.skew_rad) <= bounds.skew_rad)
+print(cal.trace[-1])                             # IterationRecord(iteration=..., update=..., z_rms=...)
 
-# Correct raw readings, any (M, 3) array, in Rust; keep the calibration file (the CLI's format).
+# Correct raw readings, one (3,) or any (M, 3) array, in Rust; keep the calibration file (the
+# CLI's format). In a notebook a calibration shows as a table (its _repr_html_).
 f = cal.apply(obs.readings)
 assert np.allclose(np.linalg.norm(f, axis=1), obs.g, rtol=1e-4)
+assert cal.apply(obs.readings[0]).shape == (3,)
 cal.save("calibration.json")
 assert accalib.Calibration.load("calibration.json") == cal
 
-# Raw samples with their position labels work the same way.
+# Raw samples with their position labels work the same way; budget={} takes every entry
+# from the data (the noise from each position's own samples), per-axis noise is a list.
 raw, _ = accalib.simulate("optimal18", seed=7, noise=1e-4, samples=50)
-cal2 = accalib.calibrate(raw.samples, positions=raw.sample_positions, g=raw.g)
+cal2 = accalib.calibrate(raw.samples, positions=raw.sample_positions, g=raw.g, budget={})
+assert cal2.budget.noise_source == "from-data"
+cal3 = accalib.calibrate(raw.samples, positions=raw.sample_positions, g=raw.g,
+                         budget={"noise": [3e-5, 3e-5, 4e-5]})
 
 # Before running a plan: its guaranteed error per unit of noise.
-print(accalib.bound("optimal18", noise=1e-5)["factor"])
+print(accalib.bound("optimal18", noise=1e-5).factor)   # an accalib.PlanBounds
 
 # Bad input raises a specific exception that says what to do.
 try:
@@ -84,7 +93,7 @@ def run_snippet(code: str, tmp_path) -> None:
 def test_quickstart_copy_runs(tmp_path, capsys) -> None:
     run_snippet(QUICKSTART, tmp_path)
     out = capsys.readouterr().out
-    assert out.startswith('Calibration(plan="optimal18"')
+    assert out.startswith('<Calibration plan="optimal18" estimator="closed" iterations=')
     assert "the readings look like they are in g: pass g = 1" in out
     assert (tmp_path / "calibration.json").exists()
 

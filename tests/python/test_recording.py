@@ -35,7 +35,7 @@ def session(plan: str, seed: int, **kwargs):
     return recording.times, recording.accel, truth
 
 
-def errors(cal: accalib.Calibration, truth: dict) -> np.ndarray:
+def errors(cal: accalib.Calibration, truth: accalib.Truth) -> np.ndarray:
     """Absolute errors (3, 3): bias / g', scale error (relative to g'), skew angle (rad)."""
     return np.array(
         [
@@ -46,7 +46,7 @@ def errors(cal: accalib.Calibration, truth: dict) -> np.ndarray:
     )
 
 
-def assert_inside_guaranteed(cal: accalib.Calibration, truth: dict) -> None:
+def assert_inside_guaranteed(cal: accalib.Calibration, truth: accalib.Truth) -> None:
     g = cal.guaranteed
     assert g is not None
     for name, err in [
