@@ -357,7 +357,10 @@ impl PyCalibration {
     /// The budget used, every entry with its value and source; None without a budget.
     #[getter]
     fn budget(&self) -> Option<PyBudgetUsed> {
-        self.inner.budget.clone().map(|inner| PyBudgetUsed { inner })
+        self.inner
+            .budget
+            .clone()
+            .map(|inner| PyBudgetUsed { inner })
     }
 
     /// Why there is no guarantee (reason and message); None when there is one or no budget
@@ -462,9 +465,7 @@ impl PyCalibration {
             Err(_) => {
                 // A plain sequence: one reading when its first item is a number.
                 !raw.is_instance_of::<pyo3::types::PyString>()
-                    && raw
-                        .get_item(0)
-                        .is_ok_and(|x| x.extract::<f64>().is_ok())
+                    && raw.get_item(0).is_ok_and(|x| x.extract::<f64>().is_ok())
             }
         };
         if one {
@@ -620,7 +621,11 @@ impl PyCalibration {
             c.plan,
             c.estimator.as_str(),
             c.iterations.len(),
-            if c.converged() { "" } else { " (not converged)" },
+            if c.converged() {
+                ""
+            } else {
+                " (not converged)"
+            },
             c.verdict()
         )
     }
@@ -648,7 +653,17 @@ impl PyCalibration {
                 .collect(),
             None => vec![None; 9],
         };
-        let units = ["reading unit", "reading unit", "reading unit", "", "", "", "rad", "rad", "rad"];
+        let units = [
+            "reading unit",
+            "reading unit",
+            "reading unit",
+            "",
+            "",
+            "",
+            "rad",
+            "rad",
+            "rad",
+        ];
         let mut rows = String::new();
         for (i, param) in accalib_core::Param::ALL.iter().enumerate() {
             let v = values[i].map_or("not identified".to_string(), |v| format!("{v:.6e}"));
@@ -798,7 +813,9 @@ fn observations(
 ///     When a linear program (minimax estimator, bounds) is not solved.
 #[pyfunction]
 #[pyo3(signature = (readings, *, plan = None, directions = None, positions = None, g = crate::convert::GravityArg::STANDARD, iterations = None, estimator = "closed", budget = None, drop_inconsistent = false))]
-#[pyo3(text_signature = "(readings, *, plan=None, directions=None, positions=None, g=9.80665, iterations=None, estimator='closed', budget=None, drop_inconsistent=False)")]
+#[pyo3(
+    text_signature = "(readings, *, plan=None, directions=None, positions=None, g=9.80665, iterations=None, estimator='closed', budget=None, drop_inconsistent=False)"
+)]
 #[allow(clippy::too_many_arguments)]
 pub fn calibrate(
     py: Python<'_>,

@@ -8,8 +8,8 @@
 //! Entry points: [`PyRecording`], [`read_recording`], [`dataframe_columns`], [`is_dataframe`].
 
 use crate::convert::{array_n3, rows3, vector};
-use crate::recording::UnitsArg;
 use crate::errors::{CoreError, input_error};
+use crate::recording::UnitsArg;
 use accalib_core::io::columns::{ACCEL_NAMES, INDEX_NAMES, TIME_NAMES, normalise_name, quote};
 use accalib_core::recording::source::source_for_path;
 use accalib_core::recording::{
@@ -335,7 +335,9 @@ impl PyRecording {
     /// Recording
     #[staticmethod]
     #[pyo3(signature = (df, *, time_column = None, accel_columns = None, rate_hz = None, raw_units = UnitsArg(RawUnits::Physical)))]
-    #[pyo3(text_signature = "(df, *, time_column=None, accel_columns=None, rate_hz=None, raw_units='physical')")]
+    #[pyo3(
+        text_signature = "(df, *, time_column=None, accel_columns=None, rate_hz=None, raw_units='physical')"
+    )]
     fn from_dataframe(
         df: &Bound<'_, PyAny>,
         time_column: Option<String>,
@@ -418,7 +420,9 @@ impl PyRecording {
     ///     option does not fit the file.
     #[staticmethod]
     #[pyo3(signature = (path, *, time_column = None, time_unit = None, index_column = None, accel_columns = None, sensors = None, gyro_columns = None, gyro_path = None, delimiter = None, skip_rows = None, header = None, rate_hz = None, binary = None, channels = 3, first_accel = 0, raw_units = UnitsArg(RawUnits::Physical)))]
-    #[pyo3(text_signature = "(path, *, time_column=None, time_unit=None, index_column=None, accel_columns=None, sensors=None, gyro_columns=None, gyro_path=None, delimiter=None, skip_rows=None, header=None, rate_hz=None, binary=None, channels=3, first_accel=0, raw_units='physical')")]
+    #[pyo3(
+        text_signature = "(path, *, time_column=None, time_unit=None, index_column=None, accel_columns=None, sensors=None, gyro_columns=None, gyro_path=None, delimiter=None, skip_rows=None, header=None, rate_hz=None, binary=None, channels=3, first_accel=0, raw_units='physical')"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn read(
         py: Python<'_>,
@@ -466,11 +470,8 @@ impl PyRecording {
                 p.clone(),
                 format.clone().triads(vec![Triad::gyro(
                     "gyro",
-                    gyro.clone().unwrap_or([
-                        Column::Index(1),
-                        Column::Index(2),
-                        Column::Index(3),
-                    ]),
+                    gyro.clone()
+                        .unwrap_or([Column::Index(1), Column::Index(2), Column::Index(3)]),
                 )]),
             )],
             None => Vec::new(),
@@ -494,12 +495,30 @@ impl PyRecording {
                 ));
                 if k != 0 {
                     // The triad now carries the channels; the core takes one or the other.
-                    return read_source(py, &path, dtype, format.triads(with_gyro(triads, g)), companions, channels, 0, units);
+                    return read_source(
+                        py,
+                        &path,
+                        dtype,
+                        format.triads(with_gyro(triads, g)),
+                        companions,
+                        channels,
+                        0,
+                        units,
+                    );
                 }
             }
             triads.push(Triad::gyro("gyro", g.clone()));
         }
-        read_source(py, &path, dtype, format.triads(triads), companions, channels, first_accel, units)
+        read_source(
+            py,
+            &path,
+            dtype,
+            format.triads(triads),
+            companions,
+            channels,
+            first_accel,
+            units,
+        )
     }
 
     /// The same recording with other units.
@@ -573,9 +592,14 @@ impl PyRecording {
         Ok(match self.raw_units {
             RawUnits::Physical => PyString::new(py, "physical").into_any(),
             RawUnits::Auto => PyString::new(py, "auto").into_any(),
-            RawUnits::Nominal { offset, scale } => {
-                PyTuple::new(py, [offset.to_vec().into_pyarray(py).into_any(), scale.into_pyobject(py)?.into_any()])?.into_any()
-            }
+            RawUnits::Nominal { offset, scale } => PyTuple::new(
+                py,
+                [
+                    offset.to_vec().into_pyarray(py).into_any(),
+                    scale.into_pyobject(py)?.into_any(),
+                ],
+            )?
+            .into_any(),
         })
     }
 
@@ -627,10 +651,9 @@ impl PyRecording {
             .iter()
             .map(|(n, k, _)| format!("{n} ({})", kind_name(*k)))
             .collect();
-        let from = self
-            .path
-            .as_ref()
-            .map_or(String::new(), |p| format!(", from {:?}", p.display().to_string()));
+        let from = self.path.as_ref().map_or(String::new(), |p| {
+            format!(", from {:?}", p.display().to_string())
+        });
         format!("Recording({n} samples{span}, {}{from})", names.join(", "))
     }
 }
@@ -691,7 +714,9 @@ fn read_source(
 /// Recording
 #[pyfunction]
 #[pyo3(signature = (path, *, time_column = None, time_unit = None, index_column = None, accel_columns = None, sensors = None, gyro_columns = None, gyro_path = None, delimiter = None, skip_rows = None, header = None, rate_hz = None, binary = None, channels = 3, first_accel = 0, raw_units = UnitsArg(RawUnits::Physical)))]
-#[pyo3(text_signature = "(path, *, time_column=None, time_unit=None, index_column=None, accel_columns=None, sensors=None, gyro_columns=None, gyro_path=None, delimiter=None, skip_rows=None, header=None, rate_hz=None, binary=None, channels=3, first_accel=0, raw_units='physical')")]
+#[pyo3(
+    text_signature = "(path, *, time_column=None, time_unit=None, index_column=None, accel_columns=None, sensors=None, gyro_columns=None, gyro_path=None, delimiter=None, skip_rows=None, header=None, rate_hz=None, binary=None, channels=3, first_accel=0, raw_units='physical')"
+)]
 #[allow(clippy::too_many_arguments)]
 pub fn read_recording(
     py: Python<'_>,
@@ -713,8 +738,23 @@ pub fn read_recording(
     raw_units: UnitsArg,
 ) -> PyResult<PyRecording> {
     PyRecording::read(
-        py, path, time_column, time_unit, index_column, accel_columns, sensors, gyro_columns,
-        gyro_path, delimiter, skip_rows, header, rate_hz, binary, channels, first_accel, raw_units,
+        py,
+        path,
+        time_column,
+        time_unit,
+        index_column,
+        accel_columns,
+        sensors,
+        gyro_columns,
+        gyro_path,
+        delimiter,
+        skip_rows,
+        header,
+        rate_hz,
+        binary,
+        channels,
+        first_accel,
+        raw_units,
     )
 }
 

@@ -636,7 +636,12 @@ impl PySegmentation {
     fn from_matched(py: Python<'_>, m: Matched) -> PyResult<Self> {
         let factors = m.plan_factors.as_ref().and_then(|b| b.factors());
         Ok(PySegmentation {
-            detection: Py::new(py, PyDetection { seg: m.segmentation })?,
+            detection: Py::new(
+                py,
+                PyDetection {
+                    seg: m.segmentation,
+                },
+            )?,
             matching: Some(Py::new(
                 py,
                 PyMatching {
@@ -768,7 +773,9 @@ impl PySegmentation {
 ///     With ``plan="auto"``, when the poses cannot determine every parameter.
 #[pyfunction]
 #[pyo3(signature = (recording, *, plan = None, g = GravityArg::STANDARD, options = None, sections = None, segments = None, sensor = None))]
-#[pyo3(text_signature = "(recording, *, plan=None, g=9.80665, options=None, sections=None, segments=None, sensor=None)")]
+#[pyo3(
+    text_signature = "(recording, *, plan=None, g=9.80665, options=None, sections=None, segments=None, sensor=None)"
+)]
 #[allow(clippy::too_many_arguments)]
 pub fn segment(
     py: Python<'_>,
@@ -849,7 +856,9 @@ pub fn segment(
 ///     As for ``calibrate``.
 #[pyfunction]
 #[pyo3(signature = (recording, *, plan = None, g = GravityArg::STANDARD, iterations = None, estimator = "closed", budget = None, drop_inconsistent = false, options = None, sections = None, segments = None, sensor = None))]
-#[pyo3(text_signature = "(recording, *, plan='optimal18', g=9.80665, iterations=None, estimator='closed', budget=None, drop_inconsistent=False, options=None, sections=None, segments=None, sensor=None)")]
+#[pyo3(
+    text_signature = "(recording, *, plan='optimal18', g=9.80665, iterations=None, estimator='closed', budget=None, drop_inconsistent=False, options=None, sections=None, segments=None, sensor=None)"
+)]
 #[allow(clippy::too_many_arguments)]
 pub fn calibrate_recording(
     py: Python<'_>,

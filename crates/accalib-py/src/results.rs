@@ -338,7 +338,7 @@ pub struct PyBudgetUsed {
 }
 
 fn entry(e: &BudgetEntry) -> PyBudgetEntry {
-    PyBudgetEntry { inner: e.clone() }
+    PyBudgetEntry { inner: *e }
 }
 
 fn noise_source(n: &NoiseEntry) -> String {
@@ -431,8 +431,15 @@ pub struct PyPlanBounds {
 }
 
 impl PyPlanBounds {
-    fn flat(&self, f: impl Fn(&accalib_core::guarantee::plan_bounds::ParamBound) -> &Vec<f64>) -> Vec<f64> {
-        self.inner.params.iter().flat_map(|p| f(p).iter().copied()).collect()
+    fn flat(
+        &self,
+        f: impl Fn(&accalib_core::guarantee::plan_bounds::ParamBound) -> &Vec<f64>,
+    ) -> Vec<f64> {
+        self.inner
+            .params
+            .iter()
+            .flat_map(|p| f(p).iter().copied())
+            .collect()
     }
 }
 
@@ -539,7 +546,11 @@ impl PyPlanBounds {
             .iter()
             .map(|p| p.bound.map_or("nan".into(), |v| format!("{v:.3e}")))
             .collect();
-        format!("PlanBounds(plan={:?}, bound=[{}])", self.inner.plan, b.join(", "))
+        format!(
+            "PlanBounds(plan={:?}, bound=[{}])",
+            self.inner.plan,
+            b.join(", ")
+        )
     }
 }
 
@@ -600,7 +611,10 @@ impl PyTruth {
     /// Scale errors relative to g', shape (3,).
     #[getter]
     fn scale_error_relative_to_assumed_g<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array_1d(py, &self.inner.scale_error_relative_to_assumed_g().map(Some))
+        array_1d(
+            py,
+            &self.inner.scale_error_relative_to_assumed_g().map(Some),
+        )
     }
     /// Skew angles, shape (3,), rad.
     #[getter]

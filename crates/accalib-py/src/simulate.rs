@@ -3,10 +3,10 @@
 //! [`accalib_core::simulate::simulate_session`], always from an explicit seed.
 
 use crate::convert::{array_n3, from_value, py_to_json, rows3};
-use crate::read::PyRecording;
-use crate::results::{PyTruth, SessionExtras};
 use crate::errors::{CoreError, input_error};
 use crate::plan::{PlanArg, PyPlan};
+use crate::read::PyRecording;
+use crate::results::{PyTruth, SessionExtras};
 use accalib_core::simulate::{Adc, SessionOptions, simulate_session as core_session};
 use accalib_core::{Block, Noise, Observations, Sample, Simulation};
 use numpy::{IntoPyArray, PyArray1, PyArray2};
@@ -323,7 +323,7 @@ pub fn simulate<'py>(
         .map_err(CoreError)?;
     let truth = PyTruth {
         inner: data.truth.clone(),
-        block: Some(data.block.clone()),
+        block: Some(data.block),
         session: None,
     };
     Ok((

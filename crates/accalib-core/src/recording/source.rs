@@ -388,35 +388,56 @@ mod path_tests {
         let f = TextFormat::default().rate_hz(Some(100.0));
         assert!(matches!(
             src("x.f32", None, f.clone()),
-            Ok(RecordingSource::Binary { dtype: BinaryType::F32, .. })
+            Ok(RecordingSource::Binary {
+                dtype: BinaryType::F32,
+                ..
+            })
         ));
         assert!(matches!(
             src("x.F64", None, f.clone()),
-            Ok(RecordingSource::Binary { dtype: BinaryType::F64, .. })
+            Ok(RecordingSource::Binary {
+                dtype: BinaryType::F64,
+                ..
+            })
         ));
         assert!(matches!(
             src("x.dat", Some(BinaryType::F64), f.clone()),
             Ok(RecordingSource::Binary { .. })
         ));
-        assert!(matches!(src("x.csv", None, f), Ok(RecordingSource::Text(_))));
+        assert!(matches!(
+            src("x.csv", None, f),
+            Ok(RecordingSource::Text(_))
+        ));
     }
 
     #[test]
     fn refusals_say_what_to_give() {
         let f = TextFormat::default().rate_hz(Some(100.0));
         let e = src("x.bin", None, f.clone()).unwrap_err().to_string();
-        assert!(e.contains("unknown element type") && e.contains("f32 or f64"), "{e}");
-        let e = src("x.f32", None, TextFormat::default()).unwrap_err().to_string();
-        assert!(e.contains("give its sample rate"), "{e}");
-        let e = src("x.f32", None, f.clone().delimiter(Some(crate::recording::Delimiter::Tab)))
+        assert!(
+            e.contains("unknown element type") && e.contains("f32 or f64"),
+            "{e}"
+        );
+        let e = src("x.f32", None, TextFormat::default())
             .unwrap_err()
             .to_string();
+        assert!(e.contains("give its sample rate"), "{e}");
+        let e = src(
+            "x.f32",
+            None,
+            f.clone().delimiter(Some(crate::recording::Delimiter::Tab)),
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("`delimiter` is for text recordings"), "{e}");
         let t = f.triads(vec![Triad::accel(
             "accel",
             [Column::Index(3), Column::Index(4), Column::Index(5)],
         )]);
-        assert!(matches!(src("x.f32", None, t.clone()), Ok(RecordingSource::Frames { .. })));
+        assert!(matches!(
+            src("x.f32", None, t.clone()),
+            Ok(RecordingSource::Frames { .. })
+        ));
         let e = source_for_path(Path::new("x.f32"), None, t, Vec::new(), 6, 1)
             .unwrap_err()
             .to_string();
