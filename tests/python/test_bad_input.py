@@ -25,9 +25,9 @@ def raises_input(message: str):
 
 
 def test_input_errors_are_value_errors(data) -> None:
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=re.escape("readings must have shape (N, 3)")):
         accalib.calibrate(data.readings[:, :2], g=data.g)
-    with pytest.raises(accalib.AccalibError):
+    with pytest.raises(accalib.AccalibError, match=re.escape("got shape (18, 2)")):
         accalib.calibrate(data.readings[:, :2], g=data.g)
 
 

@@ -237,8 +237,53 @@ def test_odd_options(good) -> None:
         outcome(lambda: accalib.bound(plan, noise=1e-5))
 
 
+# The class and the start of the message of each odd simulation below, or ("ok", "").
+SIM_OUTCOMES = [
+    ('OverflowError', "can't convert negative int to unsigned"),
+    ('OverflowError', 'int too big to convert'),
+    ('InputError', 'invalid option `samples`: must be between 1 and 2 000 000'),
+    ('OverflowError', "can't convert negative int to unsigned"),
+    ('InputError', 'invalid option `stand_error`: must be a number between 0'),
+    ('InputError', 'invalid option `noise`: must be a number between 0 and 0.1,'),
+    ('InputError', 'invalid option `noise`: must be a number between 0 and 0.1,'),
+    ('InputError', 'invalid option `g`: must be positive, got 0'),
+    ('InputError', 'the readings have a median norm of 16.268045, which is'),
+    ('InputError', 'block: invalid type: string "eye", expected an array of'),
+    ('InputError', 'invalid option `block_bound`: must be a number between 0'),
+    ('ok', ''),
+]
+SESSION_OUTCOMES = [
+    ('ok', ''),
+    ('InputError', 'invalid option `rate_hz`: the session would hold about'),
+    ('InputError', 'invalid option `rate_hz`: must be positive, got NaN'),
+    ('InputError', 'invalid option `rate_hz`: the session would hold about'),
+    ('InputError', 'invalid option `dwell_s`: must be positive, got -1'),
+    ('ok', ''),
+    ('InputError', 'invalid option `dwell_jitter_s`: must be a number >= 0, got'),
+    ('InputError', 'invalid option `initial_rest_s`: must be a number >= 0, got'),
+    ('InputError', 'invalid option `settle_s`: must be a positive number of'),
+    ('ok', ''),
+    ('InputError', 'invalid option `settle_amplitude`: must be a number between'),
+    ('InputError', 'invalid option `motion_amplitude`: must be a number >= 0,'),
+    ('InputError', 'no data in the poses; give at least one direction, or none'),
+    ('InputError', 'invalid option `poses`: poses[0] = [0.0, 0.0, 0.0] is not a'),
+    ('InputError', 'invalid option `poses`: poses[0] = [NaN, 0.0, 0.0] is not a'),
+    ('InputError', 'invalid option `poses`: poses[0] = [1e308, 1e308, 1e308] is'),
+    ('ok', ''),
+    ('InputError', 'poses must have shape (N, 3), one row per position or'),
+    ('InputError', 'adc["counts_per_g"] is not a finite number (NaN); give a'),
+    ('InputError', 'sample 1 of the recording is not a finite number (inf);'),
+    ('InputError', 'adc: invalid length 2, expected an array of length 3'),
+    ('InputError', 'adc: invalid type: string "counts", expected struct Adc'),
+    ('InputError', 'invalid option `noise`: must be a number between 0 and 0.1,'),
+    ('InputError', 'unknown noise_kind `pink`; choose uniform or gaussian'),
+    ('OverflowError', "can't convert negative int to unsigned"),
+    ('InputError', 'invalid option `g`: must be positive, got 0'),
+]
+
+
 def test_odd_simulations() -> None:
-    for kwargs in [
+    for kwargs, (cls, start) in zip([
         {"seed": -1},
         {"seed": 2**64},
         {"seed": 1, "samples": 0},
@@ -251,8 +296,8 @@ def test_odd_simulations() -> None:
         {"seed": 1, "block": {"x": "eye", "bias": [0, 0, 0]}},
         {"seed": 1, "block_bound": 1.0},
         {"seed": 1, "off_plan": 0.5, "samples": 2},
-    ]:
-        outcome(lambda: accalib.simulate("optimal18", **kwargs))  # noqa: B023
+    ], SIM_OUTCOMES, strict=True):
+        expect(lambda: accalib.simulate("optimal18", **kwargs), cls, start)  # noqa: B023
 
 
 def test_odd_files(tmp_path) -> None:
@@ -370,7 +415,7 @@ def test_odd_recording_files(tmp_path, recording) -> None:
 
 
 def test_odd_sessions() -> None:
-    for kwargs in [
+    for kwargs, (cls, start) in zip([
         {"rate_hz": 1e-300},
         {"rate_hz": 1e300},
         {"rate_hz": float("nan")},
@@ -397,10 +442,10 @@ def test_odd_sessions() -> None:
         {"noise_kind": "pink"},
         {"seed": -1},
         {"g": 0.0},
-    ]:
+    ], SESSION_OUTCOMES, strict=True):
         kwargs = {"seed": 1, **kwargs}
-        result = outcome(lambda: accalib.simulate_session("six", **kwargs))  # noqa: B023
-        if result == "ok":
+        expect(lambda: accalib.simulate_session("six", **kwargs), cls, start)  # noqa: B023
+        if cls == "ok":
             rec, _ = accalib.simulate_session("six", **kwargs)
             times, raw = rec.times, rec.accel
             outcome(lambda: accalib.segment(accalib.Recording.from_arrays(raw, times=times), plan="six"))  # noqa: B023
