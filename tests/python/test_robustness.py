@@ -300,15 +300,32 @@ def test_odd_simulations() -> None:
         expect(lambda: accalib.simulate("optimal18", **kwargs), cls, start)  # noqa: B023
 
 
+FILE_OUTCOMES = [  # Calibration.from_json, read_samples, Plan.read of each text
+    (('InputError', '<string>:1:0: not a valid accalib calibration file: EOF'), ('InputError', 'TMP/f.csv: the file is empty; expected a'), ('InputError', 'TMP/f.csv:1: missing column `n1`; a plan file')),
+    (('InputError', '<string>:1:2: not a valid accalib calibration file: missing'), ('InputError', 'TMP/f.csv:1: missing column(s) `position`,'), ('InputError', 'TMP/f.csv:1: missing column `n1`; a plan file')),
+    (('InputError', '<string>:1:2: not a valid accalib calibration file: invalid'), ('InputError', 'TMP/f.csv:1: missing column(s) `position`,'), ('InputError', 'TMP/f.csv:1: missing column `n1`; a plan file')),
+    (('InputError', '<string>:1:4: not a valid accalib calibration file: invalid'), ('InputError', 'TMP/f.csv:1: missing column(s) `position`,'), ('InputError', 'TMP/f.csv:1: missing column `n1`; a plan file')),
+    (('InputError', '<string>:1:12: not a valid accalib calibration file:'), ('InputError', 'TMP/f.csv:1: missing column(s) `position`,'), ('InputError', 'TMP/f.csv:1: missing column `n1`; a plan file')),
+    (('InputError', '<string>:1:1: not a valid accalib calibration file:'), ('InputError', 'TMP/f.csv:1: missing column(s) `position`,'), ('InputError', 'TMP/f.csv:1: missing column `n1`; a plan file')),
+    (('InputError', '<string>:1:1: not a valid accalib calibration file:'), ('InputError', 'TMP/f.csv:1: missing column(s) `position`,'), ('InputError', 'TMP/f.csv:1: missing column `n1`; a plan file')),
+]
+
+
 def test_odd_files(tmp_path) -> None:
-    for text in ["", "{}", "[]", "null", '{"format": 1}', "x" * 10000, "\x00\xff"]:
-        outcome(lambda: accalib.Calibration.from_json(text))  # noqa: B023
+    texts = ["", "{}", "[]", "null", '{"format": 1}', "x" * 10000, "\x00\xff"]
+    for text, outcomes in zip(texts, FILE_OUTCOMES, strict=True):
+        (c1, m1), (c2, m2), (c3, m3) = (
+            (c, m.replace("TMP", str(tmp_path))) for c, m in outcomes
+        )
+        expect(lambda: accalib.Calibration.from_json(text), c1, m1)  # noqa: B023
         p = tmp_path / "f.csv"
         p.write_text(text)
-        outcome(lambda: accalib.read_samples(p))  # noqa: B023
-        outcome(lambda: accalib.Plan.read(p))  # noqa: B023
-    outcome(lambda: accalib.Calibration.load(tmp_path))
-    outcome(lambda: accalib.read_samples(tmp_path / "missing.csv"))
+        expect(lambda: accalib.read_samples(p), c2, m2)  # noqa: B023
+        expect(lambda: accalib.Plan.read(p), c3, m3)  # noqa: B023
+    expect(lambda: accalib.Calibration.load(tmp_path), "FileIsDirectoryError",
+           f"{tmp_path}: cannot read the calibration file: Is a directory")
+    expect(lambda: accalib.read_samples(tmp_path / "missing.csv"), "FileMissingError",
+           f"{tmp_path / 'missing.csv'}: cannot open the input file: No such file")
 
 
 @pytest.fixture(scope="module")

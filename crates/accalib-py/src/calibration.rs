@@ -225,18 +225,17 @@ impl PyBudget {
 ///     Names of the estimated parameters.
 /// verdict : str
 ///     One line: what is guaranteed under which budget, or why nothing is.
-/// budget : dict or None
+/// budget : BudgetUsed or None
 ///     The budget used, when one was asked for: ``prior_bound``, ``bias_bound``,
-///     ``stand_error``, ``g_error`` (each ``{"value", "source", ...}``; source ``given``,
-///     ``from-data`` with its ``method``, ``assumed``, ``raised`` or ``not-used``) and
-///     ``noise`` (``value`` per axis, ``source``, ``per_position`` and what the data said,
-///     ``details``).
-/// guaranteed : dict or None
+///     ``stand_error``, ``g_error`` (each a ``BudgetEntry`` with ``value`` and ``source``:
+///     ``given``, ``from-data``, ``assumed``, ``raised`` or ``not-used``), ``noise`` per axis
+///     and ``noise_source``; ``to_dict()`` has every detail (the data's own figures).
+/// guaranteed : Guaranteed or None
 ///     Guaranteed half-widths (``bias``, ``scale_error``, ``skew_rad`` arrays, NaN where not
 ///     identified; ``kind``, ``statement``, ``contraction``, ``per_iteration`` of shape
 ///     (iterations, 9)) when the budget supports them, else None.
-/// no_guarantee : dict or None
-///     Why there is no guarantee (``reason`` and its fields, ``message``), when a budget was
+/// no_guarantee : NoGuarantee or None
+///     Why there is no guarantee (``reason``, ``message``, ``details``), when a budget was
 ///     asked for and the data contradict it or the bound is vacuous; else None.
 /// residuals : dict of str to numpy.ndarray
 ///     Per-position columns, each of shape (N,): ``position`` (int64), ``norm_error_before``,
@@ -244,9 +243,9 @@ impl PyBudget {
 ///     budget).
 /// iterations : int
 ///     Number of iterations done.
-/// trace : list of dict
-///     One dict per iteration: ``iteration``, ``update``, ``z_rms``, ``parameters`` and
-///     ``model``.
+/// trace : list of IterationRecord
+///     One record per iteration: ``iteration``, ``update``, ``z_rms`` and the estimate after
+///     it (``bias``, ``scale_error``, ``skew_rad``, ``matrix``).
 /// stop : str
 ///     ``"converged"``, ``"fixed-count"`` or ``"max-iterations"``.
 /// converged : bool
@@ -262,7 +261,7 @@ impl PyBudget {
 ///     g', the local gravity in the reading unit (for a recording in raw units, the input
 ///     units per g').
 /// segmentation : Segmentation or None
-///     For a calibration from a recording (``calibrate(raw=...)`` or ``calibrate(path=...)``):
+///     For a calibration from a recording (``calibrate_recording``):
 ///     the static intervals found and their plan positions. None otherwise. It is not part of
 ///     the calibration file: ``save``, ``to_json``, pickling and ``==`` concern the calibration
 ///     only.
