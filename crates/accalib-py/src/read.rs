@@ -197,6 +197,7 @@ impl PyRecording {
     }
 
     fn memory(
+        py: Python<'_>,
         readings: Vec<[f64; 3]>,
         times: Option<Vec<f64>>,
         rate_hz: Option<f64>,
@@ -222,17 +223,22 @@ impl PyRecording {
             layouts: Vec::new(),
             path: None,
         };
-        // The core's checks of times and rate, before anything is detected.
+        // The core's checks of times and rate, before anything is detected (GIL released).
         let src = rec.source(None)?;
-        for_each_record(&src, |_, _| Ok(true)).map_err(CoreError)?;
+        py.detach(|| for_each_record(&src, |_, _| Ok(true)))
+            .map_err(CoreError)?;
         Ok(rec)
     }
 }
 
 impl PyRecording {
     /// A simulated session's recording (times and accelerometer readings, physical units).
-    pub(crate) fn from_session(times: Vec<f64>, readings: Vec<[f64; 3]>) -> PyResult<PyRecording> {
-        PyRecording::memory(readings, Some(times), None, None, RawUnits::Physical)
+    pub(crate) fn from_session(
+        py: Python<'_>,
+        times: Vec<f64>,
+        readings: Vec<[f64; 3]>,
+    ) -> PyResult<PyRecording> {
+        PyRecording::memory(py, readings, Some(times), None, None, RawUnits::Physical)
     }
 
     /// A file read with every reader option at its default.
@@ -290,6 +296,7 @@ impl PyRecording {
     #[pyo3(signature = (raw, *, times = None, rate_hz = None, gyro = None, raw_units = UnitsArg(RawUnits::Physical)))]
     #[pyo3(text_signature = "(raw, *, times=None, rate_hz=None, gyro=None, raw_units='physical')")]
     fn from_arrays(
+        py: Python<'_>,
         raw: &Bound<'_, PyAny>,
         times: Option<&Bound<'_, PyAny>>,
         rate_hz: Option<f64>,
@@ -311,7 +318,7 @@ impl PyRecording {
             .map(|g| rows3(g, "gyro"))
             .transpose()?;
         let units = raw_units.0;
-        PyRecording::memory(readings, times, rate_hz, gyro, units)
+        PyRecording::memory(py, readings, times, rate_hz, gyro, units)
     }
 
     /// A recording from a pandas DataFrame with named columns.
@@ -339,6 +346,7 @@ impl PyRecording {
         text_signature = "(df, *, time_column=None, accel_columns=None, rate_hz=None, raw_units='physical')"
     )]
     fn from_dataframe(
+        py: Python<'_>,
         df: &Bound<'_, PyAny>,
         time_column: Option<String>,
         accel_columns: Option<&Bound<'_, PyAny>>,
@@ -359,7 +367,7 @@ impl PyRecording {
             dataframe_columns(df, time_column.as_deref(), accel.as_ref(), rate_hz)?;
         let rate = if times.is_some() { None } else { rate_hz };
         let units = raw_units.0;
-        PyRecording::memory(readings, times, rate, None, units)
+        PyRecording::memory(py, readings, times, rate, None, units)
     }
 
     /// Read a recording file whole (``read_recording`` is the same function).

@@ -545,6 +545,6 @@ pub fn simulate_session<'py>(
             hand_cut: session.hand_cut.clone(),
         }),
     };
-    let recording = PyRecording::from_session(session.times, session.readings)?;
+    let recording = PyRecording::from_session(py, session.times, session.readings)?;
     Ok((recording, truth))
 }
