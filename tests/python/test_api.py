@@ -339,11 +339,14 @@ def test_consistency_check_names_a_glitch_and_can_drop_it() -> None:
     readings[10] *= 1 + 2e-3  # position 11: a glitch far beyond the noise budget
     budget = {"noise": 2e-5}
     kept = accalib.calibrate(readings, plan=obs.plan, g=obs.g, budget=budget)
-    assert [p["position"] for p in kept.inconsistent_positions] == [11]
+    assert [p.position for p in kept.inconsistent_positions] == [11]
     entry = kept.inconsistent_positions[0]
-    assert entry["dropped"] is False and abs(entry["residual"]) > entry["bound"]
+    assert isinstance(entry, accalib.InconsistentPosition)
+    assert entry.dropped is False and abs(entry.residual) > entry.bound
+    assert entry.to_dict() == {"position": 11, "residual": entry.residual, "bound": entry.bound, "dropped": False}
+    assert repr(entry).startswith("InconsistentPosition(position=11, residual=")
     dropped = accalib.calibrate(readings, plan=obs.plan, g=obs.g, budget=budget, drop_inconsistent=True)
-    assert [p["dropped"] for p in dropped.inconsistent_positions] == [True]
+    assert [p.dropped for p in dropped.inconsistent_positions] == [True]
     assert 11 not in dropped.residuals["position"].tolist()
     # Without the glitch the result is as accurate as on clean data.
     err_kept = max_abs(kept.skew_rad, truth.skew_rad)

@@ -10,7 +10,9 @@ use crate::convert::{
 use crate::errors::{CoreError, input_error};
 use crate::plan::PlanArg;
 use crate::recording::PySegmentation;
-use crate::results::{PyBudgetUsed, PyGuaranteed, PyIterationRecord, PyNoGuarantee};
+use crate::results::{
+    PyBudgetUsed, PyGuaranteed, PyInconsistentPosition, PyIterationRecord, PyNoGuarantee,
+};
 use accalib_core::io::infer_plan;
 use accalib_core::{BudgetSpec, PerAxis, PriorBudget};
 use accalib_core::{
@@ -250,7 +252,7 @@ impl PyBudget {
 ///     ``"converged"``, ``"fixed-count"`` or ``"max-iterations"``.
 /// converged : bool
 ///     False only when the maximum number of iterations was reached.
-/// inconsistent_positions : list of dict
+/// inconsistent_positions : list of InconsistentPosition
 ///     Positions the consistency check rejected: ``position``, ``residual``, ``bound``,
 ///     ``dropped``.
 /// estimator : str
@@ -414,8 +416,12 @@ impl PyCalibration {
 
     /// Positions the consistency check rejected.
     #[getter]
-    fn inconsistent_positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_value(py, &self.inner.inconsistent_positions)
+    fn inconsistent_positions(&self) -> Vec<PyInconsistentPosition> {
+        self.inner
+            .inconsistent_positions
+            .iter()
+            .map(|p| PyInconsistentPosition { inner: p.clone() })
+            .collect()
     }
 
     /// The estimator used.

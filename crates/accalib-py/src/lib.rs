@@ -30,8 +30,8 @@ mod _accalib {
 
     #[pymodule_export]
     use crate::results::{
-        PyBudgetEntry, PyBudgetUsed, PyGuaranteed, PyIterationRecord, PyNoGuarantee, PyPlanBounds,
-        PyTruth,
+        PyBudgetEntry, PyBudgetUsed, PyGuaranteed, PyInconsistentPosition, PyIterationRecord,
+        PyNoGuarantee, PyPlanBounds, PyTruth,
     };
 
     #[pymodule_export]

@@ -1,6 +1,7 @@
 //! Typed results of a calibration and of the plan bounds (issue 13): `accalib.Guaranteed`,
 //! `accalib.IterationRecord`, `accalib.NoGuarantee`, `accalib.BudgetEntry`,
-//! `accalib.BudgetUsed`, `accalib.PlanBounds` and `accalib.Truth`. Each wraps the core's value
+//! `accalib.BudgetUsed`, `accalib.InconsistentPosition`, `accalib.PlanBounds` and
+//! `accalib.Truth`. Each wraps the core's value
 //! (docs/method.md 4.1, 4.8, 4.9, 5.2), is immutable, documents its attributes, has a short
 //! `repr`, `to_dict()` (the core's serialised form, arrays as numpy) and `==`.
 //!
@@ -9,8 +10,8 @@
 
 use crate::convert::{array_1d, array_3x3, array_n3, to_value};
 use accalib_core::{
-    Budget, BudgetEntry, Guaranteed, IterationRecord, NoiseEntry, PARAM_COUNT, Param, PlanBounds,
-    Refusal,
+    Budget, BudgetEntry, Guaranteed, InconsistentPosition, IterationRecord, NoiseEntry,
+    PARAM_COUNT, Param, PlanBounds, Refusal,
 };
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
@@ -688,6 +689,68 @@ impl PyTruth {
             f(&self.inner.skew_rad),
             self.inner.g_true,
             self.inner.g_assumed
+        )
+    }
+}
+
+/// A position the consistency check rejected (docs/method.md 4.8): its drop-one residual exceeds
+/// the bound consistent data allow.
+///
+/// Attributes
+/// ----------
+/// position : int
+///     1-based position number.
+/// residual : float
+///     Its drop-one residual (relative to g'): its norm measurement minus what the other
+///     positions predict for it.
+/// bound : float
+///     The bound that residual exceeds.
+/// dropped : bool
+///     Whether the calibration was redone without it.
+#[pyclass(frozen, eq, module = "accalib", name = "InconsistentPosition")]
+#[derive(Debug, Clone, PartialEq)]
+pub struct PyInconsistentPosition {
+    pub(crate) inner: InconsistentPosition,
+}
+
+#[pymethods]
+impl PyInconsistentPosition {
+    /// 1-based position number.
+    #[getter]
+    fn position(&self) -> usize {
+        self.inner.position
+    }
+    /// Its drop-one residual.
+    #[getter]
+    fn residual(&self) -> f64 {
+        self.inner.residual
+    }
+    /// The bound it exceeds.
+    #[getter]
+    fn bound(&self) -> f64 {
+        self.inner.bound
+    }
+    /// Whether the calibration was redone without it.
+    #[getter]
+    fn dropped(&self) -> bool {
+        self.inner.dropped
+    }
+    /// ``position``, ``residual``, ``bound`` and ``dropped`` in one dict.
+    ///
+    /// Returns
+    /// -------
+    /// dict
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_value(py, &self.inner)
+    }
+    fn __repr__(&self) -> String {
+        let i = &self.inner;
+        format!(
+            "InconsistentPosition(position={}, residual={:.3e}, bound={:.3e}, dropped={})",
+            i.position,
+            i.residual,
+            i.bound,
+            if i.dropped { "True" } else { "False" }
         )
     }
 }
