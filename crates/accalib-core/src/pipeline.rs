@@ -82,6 +82,10 @@ pub struct Calibration {
     /// Positions the consistency check rejected (empty when consistent or not checked).
     #[serde(default)]
     pub inconsistent_positions: Vec<InconsistentPosition>,
+    /// The gyro triad of the same session, calibrated in this accelerometer's frame
+    /// (docs/method.md 10.11), when the recording had one.
+    #[serde(default)]
+    pub gyro: Option<crate::gyro::GyroCalibration>,
 }
 
 impl Calibration {
@@ -116,6 +120,7 @@ impl Calibration {
             guaranteed: None,
             no_guarantee: None,
             inconsistent_positions: Vec::new(),
+            gyro: None,
         }
     }
 }

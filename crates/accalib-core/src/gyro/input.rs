@@ -107,31 +107,6 @@ pub struct AccelReference {
 }
 
 impl AccelReference {
-    /// The reference of an accelerometer calibration; with guaranteed intervals, the direction
-    /// error of a pose is bounded by √3·max(scale, skew/2 half-widths) + max(bias half-width)/g'
-    /// + 2δ̄ (docs/method.md 10.7).
-    pub fn from_calibration(cal: &crate::pipeline::Calibration) -> AccelReference {
-        let direction_error = cal.guaranteed.as_ref().map(|g| {
-            let mut a = 0.0f64;
-            for v in g.scale_error.iter().flatten() {
-                a = a.max(*v);
-            }
-            for v in g.skew_rad.iter().flatten() {
-                a = a.max(0.5 * v);
-            }
-            let b = g.bias.iter().flatten().fold(0.0f64, |m, v| m.max(*v)) / cal.g;
-            let noise = cal.budget.as_ref().map_or(0.0, |bud| {
-                bud.noise.value.iter().fold(0.0f64, |m, v| m.max(*v))
-            });
-            3f64.sqrt() * a + b + 2.0 * noise
-        });
-        AccelReference {
-            model: cal.model,
-            g: cal.g,
-            direction_error,
-        }
-    }
-
     /// A reference from a model and g' (no guaranteed direction error).
     pub fn new(model: TriadModel<f64>, g: f64) -> AccelReference {
         AccelReference {

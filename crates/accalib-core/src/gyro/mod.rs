@@ -19,7 +19,8 @@
 //! Entry points: [`calibrate_gyro`] (with [`GyroOptions`], [`GyroRecording`],
 //! [`AccelReference`], [`StaticInterval`], [`KnownRotation`]) giving a [`GyroCalibration`];
 //! [`evaluate_motions`] checks a calibration on other motions; [`convention`] converts to
-//! imucal's and imu_tk's conventions.
+//! imucal's and imu_tk's conventions; [`calibrate_imu`] runs both sensors on a recording
+//! (docs/method.md 10.11).
 //!
 //! ## Example
 //!
@@ -64,6 +65,7 @@ mod lm;
 mod motions;
 pub mod options;
 pub mod param;
+pub mod pipeline;
 pub mod result;
 mod statics;
 
@@ -83,6 +85,10 @@ pub use options::{
     GyroMethod, GyroOptions, MIN_ROTATION_SENSITIVITY, SPREAD_LIMIT,
 };
 pub use param::{GYRO_PARAM_COUNT, GyroParam};
+pub use pipeline::{
+    ImuCalibration, ImuOptions, ImuSamples, RowBound, RowRange, calibrate_imu, gyro_from_recording,
+    known_rotations, read_imu_samples,
+};
 pub use result::{
     GyroCalibration, GyroConsistency, GyroIntervals, GyroResiduals, GyroStandardErrors,
     InconsistentRow, MotionCheck, MotionResult, RotationResult, RowKind, StaticResult,

@@ -143,6 +143,249 @@ pub struct CalibrationFile {
     pub inconsistent_positions: Vec<InconsistentPosition>,
     /// Which parameters were identified, by name.
     pub identified: Vec<String>,
+    /// The gyro triad of the same session, in this accelerometer's calibrated frame
+    /// (docs/method.md 10.11); absent (or null) when there is none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gyro: Option<GyroFile>,
+}
+
+/// The correction formula of the gyro section, in words.
+pub const GYRO_CORRECTION_TEXT: &str = "w = inverse(matrix) * (raw - bias - g_sensitivity * f): raw is the gyro reading in the unit of bias; w is the angular rate in rad/s in the accelerometer's calibrated frame; f is the corrected accelerometer output (f = inverse of the accelerometer's matrix times (a - its bias), in its reading unit); without g_sensitivity (null) that term is zero. matrix = nominal * (I + X), nominal the raw units per rad/s";
+
+/// The gyro section of the calibration file (docs/method.md 10.11): raw = matrix · ω + bias +
+/// g_sensitivity · f, ω in rad/s in the accelerometer's calibrated frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GyroFile {
+    /// The correction formula, in words ([`GYRO_CORRECTION_TEXT`]).
+    pub correction: String,
+    /// The unit of the raw gyro readings and the nominal scale.
+    pub unit: crate::gyro::GyroUnit,
+    /// The nominal scale: raw units per rad/s.
+    pub nominal_scale: f64,
+    /// Biases, raw gyro unit.
+    pub bias: [f64; 3],
+    /// M_g, raw units per rad/s, row-major: raw = matrix · ω + bias (+ g_sensitivity · f).
+    pub matrix: [[f64; 3]; 3],
+    /// Scale errors k_i = ‖row_i(matrix)‖ / nominal − 1.
+    pub scale_error: [f64; 3],
+    /// The cross-axis terms x12, x13, x21, x23, x31, x32 of X = matrix / nominal − I.
+    pub cross_axis: [f64; 6],
+    /// The g-sensitivity G (raw gyro units per unit of the corrected accelerometer output), or
+    /// null when not estimated.
+    pub g_sensitivity: Option<[[f64; 3]; 3]>,
+    /// Whether the g-sensitivity was estimated, and why not.
+    pub g_sensitivity_status: crate::gyro::GSensitivityStatus,
+    /// What determined the matrix (motions, known rotations, or both).
+    pub method: crate::gyro::GyroMethod,
+    /// The estimator of the last step.
+    pub estimator: crate::gyro::GyroEstimator,
+    /// Levenberg–Marquardt steps taken.
+    pub iterations: usize,
+    /// Whether the fit converged.
+    pub converged: bool,
+    /// Residual statistics.
+    pub residuals: crate::gyro::GyroResiduals,
+    /// The guaranteed half-widths (first order), or null when the data contradict the budget.
+    pub intervals: Option<crate::gyro::GyroIntervals>,
+    /// The budget, every entry with its source.
+    pub budget: crate::gyro::GyroBudgetUsed,
+    /// The consistency of the data with the budget.
+    pub consistency: crate::gyro::GyroConsistency,
+    /// White-noise standard errors.
+    pub standard_errors: crate::gyro::GyroStandardErrors,
+    /// The latitude used (degrees), if any.
+    pub latitude_deg: Option<f64>,
+    /// The static intervals as the gyro saw them.
+    pub statics: Vec<crate::gyro::StaticResult>,
+    /// The motions between consecutive static intervals.
+    pub motions: Vec<crate::gyro::MotionResult>,
+    /// The annotated rotations.
+    pub rotations: Vec<crate::gyro::RotationResult>,
+    /// Notes.
+    #[serde(default)]
+    pub notes: Vec<String>,
+}
+
+impl GyroFile {
+    /// The file view of a gyro calibration.
+    pub fn from_calibration(c: &crate::gyro::GyroCalibration) -> GyroFile {
+        GyroFile {
+            correction: GYRO_CORRECTION_TEXT.to_string(),
+            unit: c.unit,
+            nominal_scale: c.unit.per_rad_s(),
+            bias: c.model.bias(),
+            matrix: c.model.matrix(),
+            scale_error: c.scale_error,
+            cross_axis: c.cross_axis,
+            g_sensitivity: c.model.g_sensitivity(),
+            g_sensitivity_status: c.g_sensitivity_status,
+            method: c.method,
+            estimator: c.estimator,
+            iterations: c.iterations,
+            converged: c.converged,
+            residuals: c.residuals.clone(),
+            intervals: c.intervals.clone(),
+            budget: c.budget.clone(),
+            consistency: c.consistency.clone(),
+            standard_errors: c.standard_errors.clone(),
+            latitude_deg: c.latitude_deg,
+            statics: c.statics.clone(),
+            motions: c.motions.clone(),
+            rotations: c.rotations.clone(),
+            notes: c.notes.clone(),
+        }
+    }
+
+    /// Check the section (a hand-edited file is not trusted) and build the calibration:
+    /// * `unit` a valid unit whose scale is `nominal_scale`; `bias` finite;
+    /// * `matrix` finite, invertible and well conditioned ([`crate::gyro::GyroModel::new`]),
+    ///   X = matrix / nominal − I within the gyro's range ([`crate::gyro::GYRO_METHOD_RANGE`]);
+    /// * `scale_error` and `cross_axis` the ones the matrix gives, to [`DERIVED_TOLERANCE`];
+    /// * `g_sensitivity` finite, present exactly when `g_sensitivity_status` is `estimated`;
+    /// * the half-widths of `intervals` finite and ≥ 0.
+    ///
+    /// Every refusal names the field (`gyro.matrix`, ...).
+    pub fn into_calibration(self, label: &str) -> Result<crate::gyro::GyroCalibration> {
+        use crate::gyro::{GSensitivityStatus, GYRO_METHOD_RANGE, GyroParam};
+        let bad = |field: &str, why: String| {
+            parse_error(
+                label,
+                None,
+                None,
+                format!(
+                    "field `gyro.{field}`: {why}; the file was edited or is corrupted (re-run `accalib calibrate --raw ... --gyro-columns ... -o` to write it again)"
+                ),
+            )
+        };
+        self.unit
+            .validate()
+            .map_err(|e| bad("unit", e.to_string()))?;
+        let s = self.unit.per_rad_s();
+        if !(self.nominal_scale.is_finite()
+            && (self.nominal_scale - s).abs() <= DERIVED_TOLERANCE * s)
+        {
+            return Err(bad(
+                "nominal_scale",
+                format!(
+                    "{} but the unit `{}` gives {s} raw units per rad/s",
+                    self.nominal_scale,
+                    self.unit.as_str()
+                ),
+            ));
+        }
+        if let Some(v) = self.bias.iter().find(|v| !v.is_finite()) {
+            return Err(bad("bias", format!("{v} is not a finite number")));
+        }
+        if self.matrix.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(bad("matrix", "has a non-finite entry".into()));
+        }
+        match (&self.g_sensitivity, self.g_sensitivity_status) {
+            (Some(_), GSensitivityStatus::Estimated)
+            | (None, GSensitivityStatus::NotIdentified | GSensitivityStatus::Off) => {}
+            (Some(_), other) => {
+                return Err(bad(
+                    "g_sensitivity",
+                    format!(
+                        "is given but `g_sensitivity_status` is {other:?}; null it or mark it estimated"
+                    ),
+                ));
+            }
+            (None, _) => {
+                return Err(bad(
+                    "g_sensitivity",
+                    "is null but `g_sensitivity_status` says it was estimated".into(),
+                ));
+            }
+        }
+        let model = crate::gyro::GyroModel::new(self.bias, self.matrix, self.g_sensitivity)
+            .map_err(|e| bad("matrix", e.to_string()))?;
+        let x: [[f64; 3]; 3] = std::array::from_fn(|i| {
+            std::array::from_fn(|j| self.matrix[i][j] / s - if i == j { 1.0 } else { 0.0 })
+        });
+        for (i, row) in x.iter().enumerate() {
+            for (j, v) in row.iter().enumerate() {
+                if v.abs() > GYRO_METHOD_RANGE {
+                    return Err(bad(
+                        "matrix",
+                        format!(
+                            "entry ({}, {}) is {:.3} from the nominal scale times the identity (relative), beyond the gyro stage's range {GYRO_METHOD_RANGE}: not a calibrated gyro of this unit",
+                            i + 1,
+                            j + 1,
+                            v.abs()
+                        ),
+                    ));
+                }
+            }
+        }
+        for k in 0..3 {
+            let d =
+                ((1.0 + x[k][k]).powi(2) + x[k][(k + 1) % 3].powi(2) + x[k][(k + 2) % 3].powi(2))
+                    .sqrt()
+                    - 1.0;
+            let v = self.scale_error[k];
+            if !(v.is_finite() && (v - d).abs() <= DERIVED_TOLERANCE) {
+                return Err(bad(
+                    "scale_error",
+                    format!(
+                        "scale_error[{k}] = {v} but the matrix gives {d:.12e}: the derived fields must agree with the matrix to {DERIVED_TOLERANCE:e}"
+                    ),
+                ));
+            }
+        }
+        for (k, p) in GyroParam::CROSS.iter().enumerate() {
+            let (i, j) = p.entry();
+            let v = self.cross_axis[k];
+            if !(v.is_finite() && (v - x[i][j]).abs() <= DERIVED_TOLERANCE) {
+                return Err(bad(
+                    "cross_axis",
+                    format!(
+                        "cross_axis[{k}] ({}) = {v} but the matrix gives {:.12e}: the derived fields must agree with the matrix to {DERIVED_TOLERANCE:e}",
+                        p.name(),
+                        x[i][j]
+                    ),
+                ));
+            }
+        }
+        if let Some(iv) = &self.intervals {
+            let all = iv
+                .bias
+                .iter()
+                .chain(&iv.scale_error)
+                .chain(&iv.cross_axis)
+                .chain(&iv.matrix_error)
+                .chain(iv.g_sensitivity.iter().flatten().flatten());
+            if let Some(v) = all.into_iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+                return Err(bad(
+                    "intervals",
+                    format!("a half-width is {v}; half-widths are finite numbers ≥ 0"),
+                ));
+            }
+        }
+        Ok(crate::gyro::GyroCalibration {
+            model,
+            unit: self.unit,
+            bias: self.bias,
+            scale_error: self.scale_error,
+            cross_axis: self.cross_axis,
+            matrix_error: x,
+            g_sensitivity: self.g_sensitivity,
+            g_sensitivity_status: self.g_sensitivity_status,
+            method: self.method,
+            estimator: self.estimator,
+            iterations: self.iterations,
+            converged: self.converged,
+            statics: self.statics,
+            motions: self.motions,
+            rotations: self.rotations,
+            residuals: self.residuals,
+            budget: self.budget,
+            intervals: self.intervals,
+            consistency: self.consistency,
+            standard_errors: self.standard_errors,
+            latitude_deg: self.latitude_deg,
+            notes: self.notes,
+        })
+    }
 }
 
 impl CalibrationFile {
@@ -192,6 +435,7 @@ impl CalibrationFile {
                 .filter(|p| c.identified[p.index()])
                 .map(|p| p.name().to_string())
                 .collect(),
+            gyro: c.gyro.as_ref().map(GyroFile::from_calibration),
         }
     }
 
@@ -337,6 +581,9 @@ impl CalibrationFile {
                 ));
             }
         }
+        if let Some(g) = &self.gyro {
+            g.clone().into_calibration(label)?;
+        }
         Ok(warnings)
     }
 
@@ -357,6 +604,7 @@ impl CalibrationFile {
     pub fn into_checked(self, label: &str) -> Result<(Calibration, Vec<String>)> {
         let warnings = self.check(label)?;
         let identified = self.identified_mask();
+        let gyro = self.gyro.map(|g| g.into_calibration(label)).transpose()?;
         let model = TriadModel::new(self.bias, self.matrix)
             .map_err(|e| parse_error(label, None, None, format!("field `matrix`: {e}")))?;
         let cal = Calibration {
@@ -409,6 +657,7 @@ impl CalibrationFile {
             }),
             no_guarantee: self.no_guarantee,
             inconsistent_positions: self.inconsistent_positions,
+            gyro,
         };
         Ok((cal, warnings))
     }

@@ -875,6 +875,7 @@ fn into_calibration(
             guaranteed: None,
             no_guarantee: None,
             inconsistent_positions: Vec::new(),
+            gyro: None,
         },
         notes,
     })

@@ -1,0 +1,533 @@
+//! The gyro stage in the recording pipeline (docs/method.md 10.11): one call that reads the
+//! accelerometer and gyro triads of a recording (optionally a range of its rows), calibrates the
+//! accelerometer by the recording chain, takes the detector's (or the annotation's) static
+//! intervals and the annotated rotations (imucal's `x_rot`, `y_rot`, `z_rot`, by default −360°
+//! each), and calibrates the gyro in the accelerometer's frame ([`calibrate_gyro`]). The CLI and
+//! the Python package both call [`calibrate_imu`]; [`gyro_from_recording`] is the gyro half on
+//! samples already read.
+//!
+//! This module sits above both [`crate::recording`] and [`crate::pipeline`] (neither imports
+//! it), so the accelerometer's [`Calibration`] turns into an [`AccelReference`] here.
+//!
+//! Entry points: [`ImuOptions`], [`RowRange`], [`RowBound`], [`ImuSamples`],
+//! [`read_imu_samples`], [`gyro_from_recording`], [`calibrate_imu`], [`ImuCalibration`].
+
+use crate::error::{Error, Result};
+use crate::gyro::calibrate::calibrate_gyro;
+use crate::gyro::input::{
+    AccelReference, DEFAULT_ROTATION_ANGLE_DEG, GyroRecording, KnownRotation, StaticInterval,
+};
+use crate::gyro::options::GyroOptions;
+use crate::gyro::result::GyroCalibration;
+use crate::method::plan::PlanChoice;
+use crate::pipeline::{CalibrateRequest, Calibration};
+use crate::recording::annotations::{Annotations, Bound, Interval};
+use crate::recording::chain::{Intervals, RecordingCalibration, calibrate_sensors};
+use crate::recording::detect::Progress;
+use crate::recording::source::{RecordingSource, for_each_record, inspect};
+use crate::recording::text::SensorKind;
+use crate::recording::units::RawUnits;
+use serde::{Deserialize, Serialize};
+
+impl AccelReference {
+    /// The reference of an accelerometer calibration; with guaranteed intervals, the direction
+    /// error of a pose is bounded by √3·max(scale, skew/2 half-widths) + max(bias half-width)/g'
+    /// + 2δ̄ (docs/method.md 10.7).
+    pub fn from_calibration(cal: &Calibration) -> AccelReference {
+        let direction_error = cal.guaranteed.as_ref().map(|g| {
+            let mut a = 0.0f64;
+            for v in g.scale_error.iter().flatten() {
+                a = a.max(*v);
+            }
+            for v in g.skew_rad.iter().flatten() {
+                a = a.max(0.5 * v);
+            }
+            let b = g.bias.iter().flatten().fold(0.0f64, |m, v| m.max(*v)) / cal.g;
+            let noise = cal.budget.as_ref().map_or(0.0, |bud| {
+                bud.noise.value.iter().fold(0.0f64, |m, v| m.max(*v))
+            });
+            3f64.sqrt() * a + b + 2.0 * noise
+        });
+        AccelReference {
+            model: cal.model,
+            g: cal.g,
+            direction_error,
+        }
+    }
+}
+
+/// One end of a row range: a row number from 0, or a percentage of the recording's rows.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RowBound {
+    /// A row number from 0 (the first data row is 0).
+    Row(usize),
+    /// A percentage of the rows (0 to 100), rounded down to a row.
+    Percent(f64),
+}
+
+impl RowBound {
+    fn resolve(self, total: usize) -> usize {
+        match self {
+            RowBound::Row(r) => r,
+            RowBound::Percent(p) => ((p / 100.0) * total as f64).floor() as usize,
+        }
+    }
+
+    fn parse(s: &str, what: &str) -> Result<RowBound> {
+        let bad = |why: String| Error::InvalidOption {
+            option: "rows".into(),
+            reason: format!(
+                "the {what} `{s}` {why}; write A..B with row numbers from 0 (`0..30705`) or percentages (`..60%`, `60%..`)"
+            ),
+        };
+        if let Some(p) = s.strip_suffix('%') {
+            let v: f64 = p
+                .trim()
+                .parse()
+                .map_err(|_| bad("is not a percentage".into()))?;
+            if !(v.is_finite() && (0.0..=100.0).contains(&v)) {
+                return Err(bad("is not between 0% and 100%".into()));
+            }
+            Ok(RowBound::Percent(v))
+        } else {
+            s.trim()
+                .parse::<usize>()
+                .map(RowBound::Row)
+                .map_err(|_| bad("is not a row number".into()))
+        }
+    }
+}
+
+/// The rows of a recording to use, `start ≤ row < end` (`A..B`; either end may be left out,
+/// or given as a percentage: `..60%` is the first 60 %).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RowRange {
+    /// The first row (default the first of the recording).
+    pub start: Option<RowBound>,
+    /// The row after the last (default the end of the recording).
+    pub end: Option<RowBound>,
+}
+
+impl RowRange {
+    /// Rows `start ≤ row < end`, by number.
+    pub fn rows(start: usize, end: usize) -> RowRange {
+        RowRange {
+            start: Some(RowBound::Row(start)),
+            end: Some(RowBound::Row(end)),
+        }
+    }
+
+    /// The first `percent` % of the rows.
+    pub fn first_percent(percent: f64) -> RowRange {
+        RowRange {
+            start: None,
+            end: Some(RowBound::Percent(percent)),
+        }
+    }
+
+    fn needs_total(&self) -> bool {
+        matches!(self.start, Some(RowBound::Percent(_)))
+            || matches!(self.end, Some(RowBound::Percent(_)))
+    }
+
+    /// The rows as numbers for a recording of `total` rows, checked: a nonempty range inside
+    /// the recording.
+    pub fn resolve(&self, total: usize) -> Result<(usize, usize)> {
+        let a = self.start.map_or(0, |b| b.resolve(total));
+        let b = self.end.map_or(total, |b| b.resolve(total));
+        if a >= b || a >= total {
+            return Err(Error::InvalidOption {
+                option: "rows".into(),
+                reason: format!(
+                    "the rows {a}..{b} hold no row of the recording ({total} rows, numbered from 0); give a range A..B with A < B ≤ {total}"
+                ),
+            });
+        }
+        Ok((a, b.min(total)))
+    }
+}
+
+impl std::str::FromStr for RowRange {
+    type Err = Error;
+    /// `A..B`, `A..`, `..B`, with row numbers from 0 or percentages (`..60%`).
+    fn from_str(s: &str) -> Result<RowRange> {
+        let Some((a, b)) = s.split_once("..") else {
+            return Err(Error::InvalidOption {
+                option: "rows".into(),
+                reason: format!(
+                    "`{s}` is not a row range; write A..B with row numbers from 0 (`0..30705`) or percentages (`..60%`, `60%..`)"
+                ),
+            });
+        };
+        let bound = |x: &str, what: &str| -> Result<Option<RowBound>> {
+            if x.trim().is_empty() {
+                Ok(None)
+            } else {
+                RowBound::parse(x.trim(), what).map(Some)
+            }
+        };
+        let r = RowRange {
+            start: bound(a, "start")?,
+            end: bound(b, "end")?,
+        };
+        if let (Some(RowBound::Row(x)), Some(RowBound::Row(y))) = (r.start, r.end)
+            && x >= y
+        {
+            return Err(Error::InvalidOption {
+                option: "rows".into(),
+                reason: format!("the range `{s}` is empty: the start must be below the end"),
+            });
+        }
+        if let (Some(RowBound::Percent(x)), Some(RowBound::Percent(y))) = (r.start, r.end)
+            && x >= y
+        {
+            return Err(Error::InvalidOption {
+                option: "rows".into(),
+                reason: format!("the range `{s}` is empty: the start must be below the end"),
+            });
+        }
+        Ok(r)
+    }
+}
+
+/// Options of the gyro stage in the recording pipeline.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
+pub struct ImuOptions {
+    /// The gyro stage's options (the gyro unit or nominal raw scale, the latitude, ...).
+    pub gyro: GyroOptions,
+    /// The expected angle (degrees, right-handed about up) of every annotated rotation
+    /// (imucal's `x_rot`, `y_rot`, `z_rot`); default −360°, as imucal assumes.
+    pub rotation_angle_deg: f64,
+    /// The rows of the recording to use (both sensors); default all.
+    pub rows: Option<RowRange>,
+}
+
+setters!(ImuOptions {
+    gyro: GyroOptions,
+    rotation_angle_deg: f64,
+    rows: Option<RowRange>
+});
+
+impl Default for ImuOptions {
+    fn default() -> Self {
+        ImuOptions {
+            gyro: GyroOptions::default(),
+            rotation_angle_deg: DEFAULT_ROTATION_ANGLE_DEG,
+            rows: None,
+        }
+    }
+}
+
+impl ImuOptions {
+    /// The options for a gyro unit, the rest at their defaults.
+    pub fn new(gyro: GyroOptions) -> ImuOptions {
+        ImuOptions {
+            gyro,
+            ..ImuOptions::default()
+        }
+    }
+
+    /// Check the options: the gyro options, and a finite nonzero rotation angle.
+    pub fn validate(&self) -> Result<()> {
+        self.gyro.validate()?;
+        let a = self.rotation_angle_deg;
+        if !(a.is_finite() && a != 0.0) {
+            return Err(Error::InvalidOption {
+                option: "rotation angle".into(),
+                reason: format!(
+                    "the expected angle of an annotated rotation must be a nonzero number of degrees (imucal's is -360), got {a}"
+                ),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The accelerometer and gyro samples of a recording (the rows asked for), in memory.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImuSamples {
+    /// Sample times (s).
+    pub times: Vec<f64>,
+    /// Raw accelerometer readings (the first accelerometer triad).
+    pub accel: Vec<[f64; 3]>,
+    /// Raw gyro readings.
+    pub gyro: Vec<[f64; 3]>,
+    /// The recording's row number of the first sample kept.
+    pub first_row: usize,
+    /// The recording's rows in all.
+    pub total_rows: usize,
+}
+
+impl ImuSamples {
+    /// The samples as the gyro stage takes them.
+    pub fn recording(&self) -> GyroRecording<'_> {
+        GyroRecording {
+            times: &self.times,
+            accel: &self.accel,
+            gyro: &self.gyro,
+        }
+    }
+
+    /// The accelerometer samples as a source for the recording chain.
+    pub fn accel_source(&self) -> RecordingSource<'_> {
+        RecordingSource::Memory {
+            readings: &self.accel,
+            times: Some(&self.times),
+            rate_hz: None,
+        }
+    }
+}
+
+/// Read the first accelerometer triad and the gyro triad of a recording, in one pass (two with
+/// a percentage row bound: the rows are counted first). Errors when the source has no gyro
+/// triad (name its columns), or more than one accelerometer (the gyro is calibrated against
+/// one).
+pub fn read_imu_samples(
+    source: &RecordingSource<'_>,
+    rows: Option<&RowRange>,
+) -> Result<ImuSamples> {
+    let triads = inspect(source)?.triads;
+    let accels = triads
+        .iter()
+        .filter(|t| t.kind == SensorKind::Accelerometer)
+        .count();
+    let Some(gi) = triads.iter().position(|t| t.kind == SensorKind::Gyro) else {
+        return Err(Error::InvalidOption {
+            option: "gyro columns".into(),
+            reason: "the recording has no gyro triad to calibrate; name its three columns (--gyro-columns gx,gy,gz with the accelerometer's --accel-columns, or --gyro-file FILE for a second file; Python: gyro=...)".into(),
+        });
+    };
+    if accels != 1 {
+        return Err(Error::InvalidOption {
+            option: "accelerometer columns".into(),
+            reason: format!(
+                "the gyro is calibrated in the frame of one accelerometer, but the recording names {accels}; give one accelerometer triad with the gyro"
+            ),
+        });
+    }
+    let ai = triads
+        .iter()
+        .position(|t| t.kind == SensorKind::Accelerometer)
+        .expect("one accelerometer (checked)");
+    let total = if rows.is_some_and(RowRange::needs_total) {
+        for_each_record(source, |_, _| Ok(true))?.samples
+    } else {
+        usize::MAX
+    };
+    let (first, end) = match rows {
+        None => (0, usize::MAX),
+        Some(r) if total == usize::MAX => (
+            r.start.map_or(0, |b| b.resolve(0)),
+            r.end.map_or(usize::MAX, |b| b.resolve(0)),
+        ),
+        Some(r) => r.resolve(total)?,
+    };
+    let mut out = ImuSamples {
+        times: Vec::new(),
+        accel: Vec::new(),
+        gyro: Vec::new(),
+        first_row: first,
+        total_rows: 0,
+    };
+    let mut row = 0usize;
+    let info = for_each_record(source, |t, a| {
+        if row >= first && row < end {
+            out.times.push(t);
+            out.accel.push(a[ai]);
+            out.gyro.push(a[gi]);
+        }
+        row += 1;
+        Ok(true)
+    })?;
+    out.total_rows = info.samples;
+    if out.times.is_empty() {
+        return Err(Error::InvalidOption {
+            option: "rows".into(),
+            reason: format!(
+                "the rows {first}..{} hold no row of the recording ({} rows, numbered from 0)",
+                if end == usize::MAX {
+                    String::new()
+                } else {
+                    end.to_string()
+                },
+                info.samples
+            ),
+        });
+    }
+    Ok(out)
+}
+
+/// The time of row `row` of the samples (numbered in the recording), for an annotated bound.
+fn time_of(samples: &ImuSamples, row: usize, what: &str) -> Result<f64> {
+    row.checked_sub(samples.first_row)
+        .and_then(|i| samples.times.get(i).copied())
+        .ok_or_else(|| Error::InvalidOption {
+            option: "sections".into(),
+            reason: format!(
+                "{what}: row {row} is outside the rows used ({}..{} of {} rows); check the section list belongs to this recording, or widen --rows",
+                samples.first_row,
+                samples.first_row + samples.times.len(),
+                samples.total_rows
+            ),
+        })
+}
+
+/// The annotated rotations as the gyro stage takes them: sample bounds (start included, end
+/// excluded, imucal's slice) become the times of the first and last sample, each with
+/// `angle_deg` about the vertical and its label.
+pub fn known_rotations(
+    samples: &ImuSamples,
+    rotations: &[Interval],
+    angle_deg: f64,
+) -> Result<Vec<KnownRotation>> {
+    let mut out = Vec::with_capacity(rotations.len());
+    for (k, r) in rotations.iter().enumerate() {
+        if r.rejected {
+            continue;
+        }
+        let what = match &r.label {
+            Some(l) => format!("rotation `{}`", crate::io::columns::quote(l)),
+            None => format!("rotation {}", k + 1),
+        };
+        let start = match r.start {
+            Bound::Sample(s) => time_of(samples, s, &what)?,
+            Bound::Time(t) => t,
+        };
+        let end = match r.end {
+            Bound::Sample(e) => time_of(samples, e.saturating_sub(1), &what)?,
+            Bound::Time(t) => t,
+        };
+        let mut kr = KnownRotation::angle_deg(start, end, angle_deg);
+        if let Some(l) = &r.label {
+            kr = kr.label(l);
+        }
+        out.push(kr);
+    }
+    Ok(out)
+}
+
+/// The gyro half of the pipeline on samples already read: the static intervals are the kept
+/// segments of the accelerometer's matching (detected or annotated), the rotations the
+/// annotated ones ([`known_rotations`]), the frame the accelerometer calibration's.
+pub fn gyro_from_recording(
+    samples: &ImuSamples,
+    accel: &RecordingCalibration,
+    rotations: &[Interval],
+    options: &ImuOptions,
+) -> Result<GyroCalibration> {
+    options.validate()?;
+    let statics = StaticInterval::from_segments(accel.matched.segmentation.segments.iter());
+    let rotations = known_rotations(samples, rotations, options.rotation_angle_deg)?;
+    calibrate_gyro(
+        &samples.recording(),
+        &AccelReference::from_calibration(&accel.calibration),
+        &statics,
+        &rotations,
+        &options.gyro,
+    )
+}
+
+/// Both sensors of one session.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImuCalibration {
+    /// The accelerometer, by the recording chain (its calibration carries the gyro too, in
+    /// [`Calibration::gyro`]).
+    pub accel: RecordingCalibration,
+    /// The rows used, `start..end` in the recording's numbering.
+    pub rows: (usize, usize),
+    /// The recording's rows in all.
+    pub total_rows: usize,
+}
+
+impl ImuCalibration {
+    /// The gyro calibration.
+    pub fn gyro(&self) -> &GyroCalibration {
+        self.accel
+            .calibration
+            .gyro
+            .as_ref()
+            .expect("calibrate_imu sets the gyro (invariant)")
+    }
+}
+
+/// Annotations with their sample bounds moved to the rows kept (row `first` becomes 0).
+fn shift(a: &Annotations, first: usize) -> Annotations {
+    let mv = |b: Bound| match b {
+        Bound::Sample(s) => Bound::Sample(s.saturating_sub(first)),
+        t => t,
+    };
+    let f = |v: &Vec<Interval>| {
+        v.iter()
+            .map(|i| Interval {
+                start: mv(i.start),
+                end: mv(i.end),
+                ..i.clone()
+            })
+            .collect()
+    };
+    Annotations {
+        format: a.format,
+        statics: f(&a.statics),
+        rotations: f(&a.rotations),
+    }
+}
+
+/// The whole IMU from one recording: read the accelerometer and gyro triads (the rows of
+/// `options.rows`), calibrate the accelerometer by the recording chain on those rows
+/// ([`calibrate_sensors`]: the static intervals detected or annotated, matched to `plan`),
+/// then the gyro ([`gyro_from_recording`]) with the annotation's rotations. The result's
+/// calibration carries the gyro in [`Calibration::gyro`].
+#[allow(clippy::too_many_arguments)]
+pub fn calibrate_imu(
+    source: &RecordingSource<'_>,
+    intervals: &Intervals,
+    plan: &PlanChoice,
+    units: RawUnits,
+    g: f64,
+    request: &CalibrateRequest,
+    options: &ImuOptions,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<ImuCalibration> {
+    options.validate()?;
+    let samples = read_imu_samples(source, options.rows.as_ref())?;
+    let given = match intervals {
+        Intervals::Given(a) => Some(a),
+        Intervals::Detect(_) => None,
+    };
+    let shifted = given.map(|a| Intervals::Given(shift(a, samples.first_row)));
+    if let Some(a) = given {
+        // Annotated statics outside the rows kept would be moved onto row 0: refuse them.
+        for i in a.statics.iter().chain(&a.rotations) {
+            if let Bound::Sample(s) = i.start
+                && (s < samples.first_row || s >= samples.first_row + samples.times.len())
+            {
+                let what = i.label.as_ref().map_or_else(
+                    || "an annotated interval".to_string(),
+                    |l| format!("interval `{}`", crate::io::columns::quote(l)),
+                );
+                time_of(&samples, s, &what)?;
+            }
+        }
+    }
+    let accel_intervals = shifted.as_ref().unwrap_or(intervals);
+    let mut sensors = calibrate_sensors(
+        &samples.accel_source(),
+        accel_intervals,
+        plan,
+        units,
+        g,
+        request,
+        progress,
+    )?;
+    let mut accel = sensors.remove(0).result;
+    let rotations = given.map_or(&[][..], |a| &a.rotations[..]);
+    let gyro = gyro_from_recording(&samples, &accel, rotations, options)?;
+    accel.calibration.gyro = Some(gyro);
+    Ok(ImuCalibration {
+        accel,
+        rows: (samples.first_row, samples.first_row + samples.times.len()),
+        total_rows: samples.total_rows,
+    })
+}

@@ -1,0 +1,339 @@
+//! The gyro stage in the recording pipeline (issue 11, docs/method.md 10.11): [`calibrate_imu`]
+//! on imu_tk's Xsens log (fit on the first 60 % of the rows, checked on the last 40 %) and on
+//! imucal's session with its section list; the calibration file's gyro section (round trip,
+//! refusals of edited files, old files without it); the row ranges; the errors.
+
+use accalib_core::gyro::{
+    AccelReference, GyroOptions, GyroUnit, ImuOptions, RowBound, RowRange, StaticInterval,
+    calibrate_imu, evaluate_motions, read_imu_samples,
+};
+use accalib_core::recording::{
+    Column, Intervals, RawUnits, RecordingSource, SegmentOptions, TextFormat, TextSource, Triad,
+    detect, read_sections,
+};
+use accalib_core::{CalibrateRequest, Calibration, Plan, PlanChoice};
+use std::path::PathBuf;
+
+fn real(name: &str) -> PathBuf {
+    PathBuf::from(format!(
+        "{}/../../tests/data/real/{name}",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+}
+
+fn idx(i: usize) -> Column {
+    Column::Index(i)
+}
+
+/// imu_tk's two logs (`t x y z`, no header) read in step.
+fn xsens_source() -> RecordingSource<'static> {
+    let fmt = |t: Triad| {
+        TextFormat::default()
+            .time_column(Some(idx(0)))
+            .triads(vec![t])
+    };
+    RecordingSource::Text(TextSource {
+        path: real("imu_tk_xsens_acc.txt"),
+        format: fmt(Triad::accel("accel", [idx(1), idx(2), idx(3)])),
+        companions: vec![(
+            real("imu_tk_xsens_gyro.txt"),
+            fmt(Triad::gyro("gyro", [idx(1), idx(2), idx(3)])),
+        )],
+    })
+}
+
+fn xsens_options() -> ImuOptions {
+    ImuOptions::new(GyroOptions::new(GyroUnit::Raw { per_rad_s: 4770.0 }))
+        .rows(Some(RowRange::first_percent(60.0)))
+}
+
+/// imu_tk's Xsens log through the pipeline: both sensors from the first 60 % of the rows (the
+/// accelerometer by the `auto` plan, raw units auto), then the hold-out motions of the last
+/// 40 %: the calibrated gyro carries each pose's vertical into the next within 0.70° RMS.
+#[test]
+fn xsens_through_the_pipeline() {
+    let src = xsens_source();
+    let imu = calibrate_imu(
+        &src,
+        &Intervals::Detect(SegmentOptions::default()),
+        &PlanChoice::Auto,
+        RawUnits::Auto,
+        9.81744,
+        &CalibrateRequest::default(),
+        &xsens_options(),
+        &mut |_| {},
+    )
+    .unwrap();
+    let total = imu.total_rows;
+    assert_eq!(imu.rows, (0, total * 6 / 10));
+    let gyro = imu.gyro();
+    let accel = AccelReference::from_calibration(&imu.accel.calibration);
+    // The hold-out part: its own static intervals, the calibration fitted above.
+    let hold = read_imu_samples(
+        &src,
+        Some(&RowRange {
+            start: Some(RowBound::Percent(60.0)),
+            end: None,
+        }),
+    )
+    .unwrap();
+    assert_eq!(hold.first_row, imu.rows.1);
+    let seg = detect(&hold.accel_source(), &SegmentOptions::default()).unwrap();
+    let statics = StaticInterval::from_segments(seg.segments.iter());
+    let checks = evaluate_motions(&hold.recording(), &accel, &gyro.model, &statics, None).unwrap();
+    let rms =
+        (checks.iter().map(|c| c.residual_deg.powi(2)).sum::<f64>() / checks.len() as f64).sqrt();
+    eprintln!(
+        "Xsens via calibrate_imu: rows {:?} of {total}, {} poses, {} motions fitted (RMS {:.3}°); {} hold-out motions: RMS {rms:.3}° (imu_tk 0.70°)",
+        imu.rows,
+        gyro.statics.len(),
+        gyro.motions.len(),
+        gyro.residuals.motion_rms_deg.unwrap(),
+        checks.len()
+    );
+    assert!(checks.len() >= 10);
+    assert!(rms <= 0.70, "{rms}");
+}
+
+fn imucal_source() -> RecordingSource<'static> {
+    let name = |n: &str| Column::Name(n.into());
+    RecordingSource::Text(TextSource {
+        path: real("imucal_example_ferraris_session.csv"),
+        format: TextFormat::default()
+            .index_column(Some(name("n_samples")))
+            .rate_hz(Some(102.4))
+            .triads(vec![
+                Triad::accel("accel", [name("acc_x"), name("acc_y"), name("acc_z")]),
+                Triad::gyro("gyro", [name("gyr_x"), name("gyr_y"), name("gyr_z")]),
+            ]),
+        companions: Vec::new(),
+    })
+}
+
+fn imucal_run(options: &ImuOptions) -> accalib_core::Result<accalib_core::gyro::ImuCalibration> {
+    let sections = read_sections(&real("imucal_example_ferraris_session_list.json")).unwrap();
+    calibrate_imu(
+        &imucal_source(),
+        &Intervals::Given(sections),
+        &PlanChoice::Plan(Plan::six()),
+        RawUnits::Physical,
+        9.81,
+        &CalibrateRequest::default(),
+        options,
+        &mut |_| {},
+    )
+}
+
+/// imucal's session with its own section list (six faces, x_rot, y_rot, z_rot at −360°): the
+/// gyro bias within 0.01 deg/s of imucal's b_g, the scale errors within 3e-3 of its
+/// diag(K_g) − 1 (tests/data/real/README.md).
+#[test]
+fn imucal_through_the_pipeline() {
+    let imu = imucal_run(&ImuOptions::new(GyroOptions::new(GyroUnit::DegPerSecond))).unwrap();
+    let c = imu.gyro();
+    let b_g = [-0.599669, -0.369843, 0.058774];
+    let k_g = [1.027924, 0.982428, 0.998310];
+    eprintln!(
+        "imucal via calibrate_imu ({}): bias {:?} deg/s (imucal {b_g:?}), scale errors {:?} (imucal diag K_g − 1 {:?})",
+        c.method.as_str(),
+        c.bias,
+        c.scale_error,
+        k_g.map(|k| k - 1.0)
+    );
+    assert_eq!(c.rotations.len(), 3);
+    assert_eq!(c.rotations[0].label.as_deref(), Some("x_rot"));
+    for i in 0..3 {
+        assert!((c.bias[i] - b_g[i]).abs() <= 0.01, "bias {i}: {:?}", c.bias);
+        assert!(
+            (c.scale_error[i] - (k_g[i] - 1.0)).abs() <= 3e-3,
+            "scale {i}: {:?}",
+            c.scale_error
+        );
+    }
+    // A wrong expected angle (+360°) turns the fit away: the rotations' residuals say so.
+    let wrong = imucal_run(
+        &ImuOptions::new(GyroOptions::new(GyroUnit::DegPerSecond).motions(false))
+            .rotation_angle_deg(360.0),
+    );
+    match wrong {
+        Err(_) => {}
+        Ok(w) => assert!(
+            w.gyro().residuals.rotation_rms_deg.unwrap() > 1.0
+                || w.gyro().intervals.is_none()
+                || !w.gyro().converged,
+            "{:?}",
+            w.gyro().residuals
+        ),
+    }
+}
+
+/// The calibration file carries the gyro: a round trip keeps every field; an old file without
+/// it still loads; edited gyro sections are refused naming the field.
+#[test]
+fn the_calibration_file_carries_the_gyro() {
+    let imu = imucal_run(&ImuOptions::new(GyroOptions::new(GyroUnit::DegPerSecond))).unwrap();
+    let cal = &imu.accel.calibration;
+    let text = cal.to_json();
+    let mut back = Calibration::from_json(&text, "cal.json").unwrap();
+    // X = matrix / nominal − I is recomputed on load: equal to rounding.
+    let (x0, x1) = (
+        cal.gyro.as_ref().unwrap().matrix_error,
+        back.gyro.as_ref().unwrap().matrix_error,
+    );
+    for i in 0..3 {
+        for j in 0..3 {
+            assert!((x0[i][j] - x1[i][j]).abs() < 1e-14);
+        }
+    }
+    back.gyro.as_mut().unwrap().matrix_error = x0;
+    assert!(&back == cal, "the round trip changed the calibration");
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let g = &v["gyro"];
+    for key in [
+        "bias",
+        "matrix",
+        "scale_error",
+        "cross_axis",
+        "g_sensitivity",
+        "method",
+        "residuals",
+        "intervals",
+        "statics",
+        "rotations",
+        "correction",
+    ] {
+        assert!(!g[key].is_null(), "gyro.{key} missing");
+    }
+    assert_eq!(g["method"], "motions-and-known-rotations");
+    // w = inverse(matrix) (raw − bias − G f): the file's numbers reproduce the model.
+    let raw = [1.0, -2.0, 0.5];
+    let f = [0.0, 0.0, 9.81];
+    let w = back.gyro.as_ref().unwrap().model.correct(raw, f);
+    assert_eq!(w, cal.gyro.as_ref().unwrap().model.correct(raw, f));
+
+    // An old file (no gyro key) and an explicit null load, without a gyro.
+    let mut old = v.clone();
+    old.as_object_mut().unwrap().remove("gyro");
+    assert!(
+        Calibration::from_json(&old.to_string(), "old.json")
+            .unwrap()
+            .gyro
+            .is_none()
+    );
+    old["gyro"] = serde_json::Value::Null;
+    assert!(
+        Calibration::from_json(&old.to_string(), "old.json")
+            .unwrap()
+            .gyro
+            .is_none()
+    );
+    let accel_only = serde_json::to_string_pretty(&{
+        let mut c = cal.clone();
+        c.gyro = None;
+        c
+    })
+    .unwrap();
+    assert!(
+        Calibration::from_json(&Calibration::from_json(&text, "x").unwrap().to_json(), "x")
+            .unwrap()
+            .gyro
+            .is_some()
+    );
+    assert!(accel_only.contains("\"gyro\": null"));
+
+    let refused = |edit: &dyn Fn(&mut serde_json::Value)| -> String {
+        let mut e = v.clone();
+        edit(&mut e["gyro"]);
+        Calibration::from_json(&e.to_string(), "cal.json")
+            .unwrap_err()
+            .to_string()
+    };
+    let m = refused(&|g| g["matrix"][0][0] = serde_json::json!(0.0));
+    assert!(
+        m.contains("field `gyro.scale_error`") || m.contains("field `gyro.matrix`"),
+        "{m}"
+    );
+    let m = refused(&|g| g["matrix"][1][0] = serde_json::json!(30.0));
+    assert!(
+        m.contains("field `gyro.matrix`") && m.contains("range"),
+        "{m}"
+    );
+    let m = refused(&|g| g["scale_error"][2] = serde_json::json!(0.5));
+    assert!(m.contains("field `gyro.scale_error`"), "{m}");
+    let m = refused(&|g| g["cross_axis"][0] = serde_json::json!(0.1));
+    assert!(m.contains("field `gyro.cross_axis`"), "{m}");
+    let m = refused(&|g| g["bias"] = serde_json::json!([1.0, 2.0]));
+    assert!(m.contains("not a valid accalib calibration file"), "{m}");
+    let m = refused(&|g| g["g_sensitivity"] = serde_json::Value::Null);
+    assert!(m.contains("field `gyro.g_sensitivity`"), "{m}");
+    let m = refused(&|g| g["nominal_scale"] = serde_json::json!(1.0));
+    assert!(m.contains("field `gyro.nominal_scale`"), "{m}");
+    let m = refused(&|g| g["intervals"]["bias"][1] = serde_json::json!(-1.0));
+    assert!(m.contains("field `gyro.intervals`"), "{m}");
+    let m = refused(&|g| g["unit"] = serde_json::json!({"kind": "raw", "per_rad_s": -3.0}));
+    assert!(m.contains("field `gyro.unit`"), "{m}");
+}
+
+#[test]
+fn row_ranges_parse_and_are_checked() {
+    let r: RowRange = "..60%".parse().unwrap();
+    assert_eq!(r, RowRange::first_percent(60.0));
+    assert_eq!(r.resolve(1000).unwrap(), (0, 600));
+    let r: RowRange = "100..200".parse().unwrap();
+    assert_eq!(r.resolve(1000).unwrap(), (100, 200));
+    assert_eq!(
+        "100..".parse::<RowRange>().unwrap().resolve(150).unwrap(),
+        (100, 150)
+    );
+    for bad in ["100", "a..b", "5..5", "..120%", "60%..50%"] {
+        let e = bad.parse::<RowRange>().unwrap_err().to_string();
+        assert!(e.contains("rows"), "{bad}: {e}");
+    }
+    let e = RowRange::rows(2000, 3000)
+        .resolve(1000)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("hold no row"), "{e}");
+    // Through the reader: rows past the end.
+    let e = read_imu_samples(
+        &xsens_source(),
+        Some(&RowRange::rows(10_000_000, 10_000_001)),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("hold no row"), "{e}");
+}
+
+#[test]
+fn a_recording_without_gyro_or_with_bad_options_is_refused() {
+    let src = RecordingSource::Text(TextSource {
+        path: real("imucal_example_ferraris_session.csv"),
+        format: TextFormat::default()
+            .index_column(Some(Column::Name("n_samples".into())))
+            .rate_hz(Some(102.4))
+            .triads(vec![Triad::accel(
+                "accel",
+                ["acc_x", "acc_y", "acc_z"].map(|n| Column::Name(n.into())),
+            )]),
+        companions: Vec::new(),
+    });
+    let e = read_imu_samples(&src, None).unwrap_err().to_string();
+    assert!(
+        e.contains("no gyro triad") && e.contains("--gyro-columns"),
+        "{e}"
+    );
+    let e = imucal_run(
+        &ImuOptions::new(GyroOptions::new(GyroUnit::DegPerSecond)).rotation_angle_deg(0.0),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("rotation angle"), "{e}");
+    // Sections outside the rows used.
+    let e = imucal_run(
+        &ImuOptions::new(GyroOptions::new(GyroUnit::DegPerSecond))
+            .rows(Some(RowRange::rows(0, 3000))),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("outside the rows used"), "{e}");
+}
