@@ -143,8 +143,8 @@ fn imucal_equation_reproduces_apply_and_imports_back() {
         );
     }
     // The identity gyro section in rad/s, on request.
-    let o = ExportOptions::default()
-        .gyro_unit(Some(accalib_core::io::export::GyroUnit::RadiansPerSecond));
+    let o =
+        ExportOptions::default().gyro_unit(Some(accalib_core::io::export::GyroUnit::RadPerSecond));
     let r: serde_json::Value =
         serde_json::from_str(&export(&cal, Format::Imucal, &o).unwrap().text).unwrap();
     assert_eq!(

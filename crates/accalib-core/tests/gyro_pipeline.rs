@@ -337,3 +337,85 @@ fn a_recording_without_gyro_or_with_bad_options_is_refused() {
     .to_string();
     assert!(e.contains("outside the rows used"), "{e}");
 }
+
+/// The exports write the gyro where their format has a gyro section (docs/method.md 9.8):
+/// imucal's K_g, R_g, K_ga, b_g reproduce accalib's corrected rate with imucal's own formula;
+/// OpenVINS gets Tw, R_IMUtoGYRO and Tg; the C and Rust code the gyro triad.
+#[test]
+fn exports_write_the_gyro() {
+    use accalib_core::io::export::{ExportOptions, Format, export};
+    let imu = imucal_run(&ImuOptions::new(GyroOptions::new(GyroUnit::DegPerSecond))).unwrap();
+    let cal = &imu.accel.calibration;
+    let gyro = cal.gyro.as_ref().unwrap();
+    let e = export(cal, Format::Imucal, &ExportOptions::default()).unwrap();
+    assert!(
+        !e.notes.iter().any(|n| n.contains("no gyro calibration")),
+        "{:?}",
+        e.notes
+    );
+    let v: serde_json::Value = serde_json::from_str(&e.text).unwrap();
+    let m3 = |k: &str| -> [[f64; 3]; 3] { serde_json::from_value(v[k].clone()).unwrap() };
+    let v3 = |k: &str| -> [f64; 3] { serde_json::from_value(v[k].clone()).unwrap() };
+    let conv = accalib_core::gyro::convention::ImucalCalibration {
+        k_a: std::array::from_fn(|i| m3("K_a")[i][i]),
+        r_a: m3("R_a"),
+        b_a: v3("b_a"),
+        k_g: std::array::from_fn(|i| m3("K_g")[i][i]),
+        r_g: m3("R_g"),
+        k_ga: m3("K_ga"),
+        b_g: v3("b_g"),
+    };
+    assert_eq!(v["gyr_unit"], "deg/s");
+    assert_eq!(v["from_gyr_unit"], "deg/s");
+    let raw_a = [0.3, 9.7, -0.2];
+    let raw_g = [10.0, -3.0, 1.0];
+    let f = cal.model.correct(raw_a);
+    let w = gyro.model.correct(raw_g, f);
+    let a = conv.correct_acc(raw_a);
+    let wd = conv.correct_gyr(raw_g, a);
+    for k in 0..3 {
+        assert!((wd[k] - w[k].to_degrees()).abs() < 1e-9, "{wd:?} {w:?}");
+        // imucal's K_g over its nominal 1 (deg/s) is 1 + the scale error.
+        assert!((conv.k_g[k] - (1.0 + gyro.scale_error[k])).abs() < 1e-12);
+    }
+    // rad/s on request: K_g per rad/s.
+    let e = export(
+        cal,
+        Format::Imucal,
+        &ExportOptions::default().gyro_unit(Some(GyroUnit::RadPerSecond)),
+    )
+    .unwrap();
+    let r: serde_json::Value = serde_json::from_str(&e.text).unwrap();
+    assert_eq!(r["gyr_unit"], "rad/s");
+    let k0 = r["K_g"][0][0].as_f64().unwrap();
+    assert!((k0 - conv.k_g[0].to_degrees()).abs() < 1e-9 * k0);
+    let e = export(
+        cal,
+        Format::Imucal,
+        &ExportOptions::default().gyro_unit(Some(GyroUnit::Raw { per_rad_s: 5.0 })),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("deg/s or rad/s"), "{e}");
+    // OpenVINS: Tg nonzero, the gyro bias in rad/s.
+    let o = export(cal, Format::Openvins, &ExportOptions::default()).unwrap();
+    assert!(o.text.contains("accalib_gyro_bias"), "{}", o.text);
+    assert!(!o.text.contains("no gyro calibration"));
+    // The code exports: the gyro triad, and a note that the g-sensitivity is not in them.
+    for f in [Format::CHeader, Format::Rust] {
+        let c = export(cal, f, &ExportOptions::default()).unwrap();
+        assert!(c.text.to_ascii_uppercase().contains("ACCEL_GYRO"), "{f:?}");
+        assert!(
+            c.notes.iter().any(|n| n.contains("g-sensitivity")),
+            "{:?}",
+            c.notes
+        );
+    }
+    // Per-axis formats have no gyro section, and say the gyro is not in the file.
+    let p = export(cal, Format::Px4, &ExportOptions::default()).unwrap();
+    assert!(
+        p.notes.iter().any(|n| n.contains("no gyro section")),
+        "{:?}",
+        p.notes
+    );
+}

@@ -78,10 +78,10 @@ impl GyroUnit {
 
 impl std::str::FromStr for GyroUnit {
     type Err = Error;
-    /// `rad/s` or `deg/s` (also `rad_s`, `deg_s`, `dps`); any case.
+    /// `rad/s` or `deg/s` (also `rad_s`, `rps`, `deg_s`, `dps`); any case.
     fn from_str(s: &str) -> Result<GyroUnit> {
         match s.trim().to_ascii_lowercase().as_str() {
-            "rad/s" | "rad_s" | "rads" => Ok(GyroUnit::RadPerSecond),
+            "rad/s" | "rad_s" | "rads" | "rps" => Ok(GyroUnit::RadPerSecond),
             "deg/s" | "deg_s" | "dps" => Ok(GyroUnit::DegPerSecond),
             other => Err(Error::InvalidOption {
                 option: "gyro unit".into(),

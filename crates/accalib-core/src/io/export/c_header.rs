@@ -28,7 +28,16 @@ fn matrix(m: &[[f64; 3]; 3], lit: fn(f64) -> String) -> String {
 }
 
 /// The constants and functions of one triad, in one precision.
-fn triad(out: &mut String, upper: &str, lower: &str, m: &FormatModel, float: bool, what: &str) {
+#[allow(clippy::too_many_arguments)]
+fn triad(
+    out: &mut String,
+    upper: &str,
+    lower: &str,
+    m: &FormatModel,
+    (input, output, quantity): (&str, &str, &str),
+    float: bool,
+    what: &str,
+) {
     let (ty, lit, sfx): (&str, fn(f64) -> String, &str) = if float {
         ("float", c_float, "_f")
     } else {
@@ -36,8 +45,7 @@ fn triad(out: &mut String, upper: &str, lower: &str, m: &FormatModel, float: boo
     };
     let cs = if float { "_F" } else { "" };
     out.push_str(&format!(
-        "/* {what}, {ty}: bias ({input}), matrix and its inverse (row-major). */\n",
-        input = m.input
+        "/* {what}, {ty}: bias ({input}), matrix and its inverse (row-major). */\n"
     ));
     out.push_str(&format!(
         "static const {ty} {upper}_BIAS{cs}[3] = {};\n",
@@ -56,8 +64,7 @@ fn triad(out: &mut String, upper: &str, lower: &str, m: &FormatModel, float: boo
     let mat = format!("{upper}_MATRIX{cs}");
     let lines = [
         format!(
-            "/* Correct one raw reading a ({}): f = inverse * (a - bias), in {}. a and f may be the same array. */",
-            m.input, m.output
+            "/* Correct one raw reading a ({input}): f = inverse * (a - bias), the {quantity} in {output}. a and f may be the same array. */"
         ),
         format!("static inline void {lower}_correct{sfx}(const {ty} a[3], {ty} f[3])"),
         "{".to_string(),
@@ -70,8 +77,7 @@ fn triad(out: &mut String, upper: &str, lower: &str, m: &FormatModel, float: boo
         "}".to_string(),
         String::new(),
         format!(
-            "/* The raw reading the model predicts for f ({}): a = matrix * f + bias. f and a may be the same array. */",
-            m.output
+            "/* The raw reading the model predicts for f ({output}): a = matrix * f + bias. f and a may be the same array. */"
         ),
         format!("static inline void {lower}_predict{sfx}(const {ty} f[3], {ty} a[3])"),
         "{".to_string(),
@@ -105,17 +111,36 @@ pub(super) fn write(ctx: &Context<'_>) -> String {
     out.push_str(" */\n");
     let guard = format!("{upper}_ACCALIB_H");
     out.push_str(&format!("#ifndef {guard}\n#define {guard}\n\n"));
-    triad(&mut out, &upper, &lower, &ctx.model, false, "Accelerometer");
-    triad(&mut out, &upper, &lower, &ctx.model, true, "Accelerometer");
-    match ctx.gyro {
+    let (i, o) = (ctx.model.input.to_string(), ctx.model.output.to_string());
+    let acc = (i.as_str(), o.as_str(), "specific force");
+    triad(
+        &mut out,
+        &upper,
+        &lower,
+        &ctx.model,
+        acc,
+        false,
+        "Accelerometer",
+    );
+    triad(
+        &mut out,
+        &upper,
+        &lower,
+        &ctx.model,
+        acc,
+        true,
+        "Accelerometer",
+    );
+    match &ctx.gyro {
         Some(g) => {
             let gl = format!("{lower}_gyro");
             let gu = gl.to_ascii_uppercase();
-            triad(&mut out, &gu, &gl, g, false, "Gyro");
-            triad(&mut out, &gu, &gl, g, true, "Gyro");
+            let units = (g.input, g.output, "angular rate (accelerometer frame)");
+            triad(&mut out, &gu, &gl, &g.model, units, false, "Gyro");
+            triad(&mut out, &gu, &gl, &g.model, units, true, "Gyro");
         }
         None => out.push_str(
-            "/* No gyro calibration: accalib calibrates accelerometers only so far. */\n\n",
+            "/* No gyro calibration: the calibration has none (calibrate with --gyro-columns). */\n\n",
         ),
     }
     out.push_str(&format!("#endif /* {guard} */\n"));

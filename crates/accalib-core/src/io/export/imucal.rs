@@ -26,36 +26,60 @@ fn matrix_value(m: &[[f64; 3]; 3]) -> Value {
 
 pub(super) fn write(ctx: &Context<'_>) -> Result<String> {
     let m = &ctx.model;
-    // raw = A f + c with A = K_a R_a: K_a the row norms, R_a the unit rows.
-    let norms: [f64; 3] = std::array::from_fn(|i| {
-        (m.matrix[i][0].powi(2) + m.matrix[i][1].powi(2) + m.matrix[i][2].powi(2)).sqrt()
-    });
-    let mut k_a = [[0.0; 3]; 3];
-    let mut r_a = [[0.0; 3]; 3];
-    for i in 0..3 {
-        k_a[i][i] = norms[i];
-        for j in 0..3 {
-            r_a[i][j] = m.matrix[i][j] / norms[i];
-        }
-    }
-    let gyro_unit = ctx.options.gyro_unit.unwrap_or(GyroUnit::DegreesPerSecond);
-    let identity = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-    let (k_g, r_g, b_g) = match ctx.gyro {
-        Some(g) => {
-            let n: [f64; 3] = std::array::from_fn(|i| {
-                (g.matrix[i][0].powi(2) + g.matrix[i][1].powi(2) + g.matrix[i][2].powi(2)).sqrt()
-            });
-            let mut k = [[0.0; 3]; 3];
-            let mut r = [[0.0; 3]; 3];
-            for i in 0..3 {
-                k[i][i] = n[i];
-                for j in 0..3 {
-                    r[i][j] = g.matrix[i][j] / n[i];
-                }
-            }
-            (k, r, g.offset)
-        }
-        None => (identity, identity, [0.0; 3]),
+    // The one conversion (docs/method.md 10.8): raw = K_a R_a a + b_a with a in m/s², the
+    // reading unit being `ctx.units.mps2` m/s² (so imucal's g is g' in m/s²); the gyro's
+    // raw = K_g R_g w + K_ga a + b_g with w in deg/s.
+    let g_mps2 = ctx.cal.g * ctx.units.mps2;
+    let (gyro_unit, identity_gyro) = match &ctx.gyro {
+        Some(g) => (g.output, false),
+        None => (
+            ctx.options
+                .gyro_unit
+                .unwrap_or(GyroUnit::DegPerSecond)
+                .as_str(),
+            true,
+        ),
+    };
+    // Without a gyro, an identity model in the output unit: M = (raw per rad/s) I with one raw
+    // unit per output unit.
+    let per_rad = if gyro_unit == "rad/s" {
+        1.0
+    } else {
+        180.0 / std::f64::consts::PI
+    };
+    let identity = accalib_model::GyroModel::new(
+        [0.0; 3],
+        [
+            [per_rad, 0.0, 0.0],
+            [0.0, per_rad, 0.0],
+            [0.0, 0.0, per_rad],
+        ],
+        None,
+    )
+    .expect("a scaled identity is a model");
+    let gyro_model = ctx.cal.gyro.as_ref().map_or(identity, |g| g.model);
+    let conv = crate::gyro::convention::to_imucal(&ctx.cal.model, ctx.cal.g, g_mps2, &gyro_model);
+    // to_imucal gives K_g per deg/s; per rad/s it is 180/π times that.
+    let kg_factor = if gyro_unit == "rad/s" {
+        180.0 / std::f64::consts::PI
+    } else {
+        1.0
+    };
+    let diag = |k: [f64; 3], f: f64| -> [[f64; 3]; 3] {
+        std::array::from_fn(|i| std::array::from_fn(|j| if i == j { k[i] * f } else { 0.0 }))
+    };
+    let k_a = diag(conv.k_a, 1.0);
+    let r_a = conv.r_a;
+    let (k_g, r_g, k_ga, b_g) = if identity_gyro {
+        let id = diag([1.0; 3], 1.0);
+        (id, id, [[0.0; 3]; 3], [0.0; 3])
+    } else {
+        (diag(conv.k_g, kg_factor), conv.r_g, conv.k_ga, conv.b_g)
+    };
+    let from_gyr_unit = match &ctx.gyro {
+        Some(g) if g.input == "raw" => "a.u.",
+        Some(g) => g.input,
+        None => gyro_unit,
     };
     let mut comment = ctx.header_lines(Format::Imucal);
     comment.push(format!(
@@ -65,16 +89,16 @@ pub(super) fn write(ctx: &Context<'_>) -> Result<String> {
     ));
     let mut obj = Map::new();
     obj.insert("acc_unit".into(), json!(unit_name(m.output)));
-    obj.insert("gyr_unit".into(), json!(gyro_unit.as_str()));
+    obj.insert("gyr_unit".into(), json!(gyro_unit));
     obj.insert("from_acc_unit".into(), json!(unit_name(m.input)));
-    obj.insert("from_gyr_unit".into(), json!(gyro_unit.as_str()));
+    obj.insert("from_gyr_unit".into(), json!(from_gyr_unit));
     obj.insert("comment".into(), json!(comment.join("\n")));
     obj.insert("K_a".into(), matrix_value(&k_a));
     obj.insert("R_a".into(), matrix_value(&r_a));
-    obj.insert("b_a".into(), json!(m.offset));
+    obj.insert("b_a".into(), json!(conv.b_a));
     obj.insert("K_g".into(), matrix_value(&k_g));
     obj.insert("R_g".into(), matrix_value(&r_g));
-    obj.insert("K_ga".into(), matrix_value(&[[0.0; 3]; 3]));
+    obj.insert("K_ga".into(), matrix_value(&k_ga));
     obj.insert("b_g".into(), json!(b_g));
     obj.insert("cal_type".into(), json!("Ferraris"));
     obj.insert("_format_version".into(), json!(IMUCAL_FORMAT_VERSION));
@@ -254,7 +278,7 @@ pub(super) fn read(text: &str, label: &str, options: &ImportOptions) -> Result<R
         .is_ok_and(|g| g.iter().flatten().all(|v| *v == 0.0))
         && vector(obj, "b_g", label).is_ok_and(|b| b.iter().all(|v| *v == 0.0));
     if !gyro_identity {
-        notes.push("the file's gyro calibration (K_g, R_g, K_ga, b_g) is not imported: accalib has no gyro model yet".into());
+        notes.push("the file's gyro calibration (K_g, R_g, K_ga, b_g) is not imported: an import carries the accelerometer only (calibrate the gyro from a recording with --gyro-columns)".into());
     }
     Ok(Read {
         matrix: m,

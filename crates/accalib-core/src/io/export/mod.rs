@@ -9,7 +9,7 @@
 //!
 //! | format | file | what it holds | import |
 //! |---|---|---|---|
-//! | [`Format::Imucal`] | imucal's `FerrarisCalibrationInfo` JSON | full model (K_a, R_a, b_a), identity gyro | yes |
+//! | [`Format::Imucal`] | imucal's `FerrarisCalibrationInfo` JSON | full model (K_a, R_a, b_a), the gyro (K_g, R_g, K_ga, b_g) or identity | yes |
 //! | [`Format::CHeader`] | C99 header, `static const` values, inline float/double correction | full model | no |
 //! | [`Format::Rust`] | a `const` [`accalib_model::TriadModel`] | full model | no |
 //! | [`Format::Px4`] | QGroundControl parameter file, `CAL_ACC0_*` | per-axis offset and scale | no |
@@ -20,9 +20,10 @@
 //! The per-axis formats get the offsets and scales that minimise the worst-case error over all
 //! orientations, and that error (docs/method.md 9.2, [`PerAxisFit`]); with a guarantee, every
 //! export states the guaranteed bound on the error of its correction (docs/method.md 9.3).
-//! There is no gyro calibration yet: formats with a gyro section get an identity gyro model
-//! and say so ([`Export::notes`]); the writers take an optional gyro model so that a gyro
-//! section is a small addition.
+//! A calibration with a gyro ([`Calibration::gyro`]) writes it into the formats with a gyro
+//! section (imucal's K_g, R_g, K_ga, b_g by [`crate::gyro::convention::to_imucal`]; OpenVINS'
+//! Tw, R_IMUtoGYRO, Tg; the C and Rust code; docs/method.md 9.8); without one those formats get
+//! an identity gyro model and say so ([`Export::notes`]).
 //!
 //! Entry points: [`export`], [`import`], [`import_file`], [`ExportOptions`], [`ImportOptions`].
 
@@ -110,8 +111,8 @@ impl Format {
         )
     }
 
-    /// Whether the format has a gyro section (written as an identity model until accalib
-    /// calibrates gyros).
+    /// Whether the format has a gyro section (the calibration's gyro when it has one, an
+    /// identity model otherwise).
     pub fn has_gyro_section(self) -> bool {
         matches!(
             self,
@@ -238,38 +239,9 @@ impl FromStr for AccelUnit {
 /// surface, so 2% separates m/s², g and mg from each other and from counts.
 pub const UNIT_TOLERANCE: f64 = 0.02;
 
-/// A gyro unit (the gyro sections of imucal files).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum GyroUnit {
-    /// deg/s (imucal's output unit).
-    DegreesPerSecond,
-    /// rad/s (ROS, OpenVINS).
-    RadiansPerSecond,
-}
-
-impl GyroUnit {
-    /// The spelling used in options and files: `deg/s`, `rad/s`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            GyroUnit::DegreesPerSecond => "deg/s",
-            GyroUnit::RadiansPerSecond => "rad/s",
-        }
-    }
-}
-
-impl FromStr for GyroUnit {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<GyroUnit> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "deg/s" | "dps" => Ok(GyroUnit::DegreesPerSecond),
-            "rad/s" | "rps" => Ok(GyroUnit::RadiansPerSecond),
-            _ => Err(Error::InvalidOption {
-                option: "gyro_unit".into(),
-                reason: format!("unknown gyro unit `{s}`; the units are deg/s and rad/s"),
-            }),
-        }
-    }
-}
+/// The gyro unit: the one of the gyro stage ([`crate::gyro::GyroUnit`]); an export's gyro
+/// output unit is rad/s or deg/s.
+pub use crate::gyro::GyroUnit;
 
 /// Options of an export.
 #[derive(Debug, Clone, PartialEq)]
@@ -285,7 +257,7 @@ pub struct ExportOptions {
     pub gravity_mps2: f64,
     /// The identifier prefix of the `c-header` and `rust` exports (`accel` by default).
     pub name: Option<String>,
-    /// The gyro unit of the (identity) gyro section of an `imucal` export (deg/s by default).
+    /// The output unit of the gyro section of an `imucal` export (deg/s by default; rad/s).
     pub gyro_unit: Option<GyroUnit>,
     /// What the calibration is called in the output's comments (its file name).
     pub source: String,
@@ -348,6 +320,12 @@ impl ExportOptions {
             return Err(Error::InvalidOption {
                 option: "gyro_unit".into(),
                 reason: format!("{format} has no gyro unit to choose; the gyro unit is for imucal"),
+            });
+        }
+        if let Some(GyroUnit::Raw { .. }) = self.gyro_unit {
+            return Err(Error::InvalidOption {
+                option: "gyro_unit".into(),
+                reason: "the gyro section's output unit is deg/s or rad/s, not raw units".into(),
             });
         }
         Ok(())
@@ -534,13 +512,82 @@ fn format_model(
     })
 }
 
-/// The note of an export whose format requires a gyro section, while accalib has no gyro
-/// calibration.
-pub const IDENTITY_GYRO_NOTE: &str = "the file has no gyro calibration: accalib calibrates accelerometers only so far, so the gyro section the format requires is the identity model (no bias, unit scale, no misalignment)";
+/// The note of an export whose format requires a gyro section, for a calibration without a
+/// gyro.
+pub const IDENTITY_GYRO_NOTE: &str = "the file has no gyro calibration: the calibration has none (calibrate with the gyro columns of the recording, --gyro-columns), so the gyro section the format requires is the identity model (no bias, unit scale, no misalignment)";
 
-/// The note of a code export (C, Rust) while accalib has no gyro calibration.
-pub const NO_GYRO_NOTE: &str =
-    "the file has no gyro calibration: accalib calibrates accelerometers only so far";
+/// The note of a code export (C, Rust) for a calibration without a gyro.
+pub const NO_GYRO_NOTE: &str = "the file has no gyro calibration: the calibration has none (calibrate with the gyro columns of the recording, --gyro-columns)";
+
+/// The gyro section of an export (docs/method.md 9.8): raw = matrix · ω + offset in the
+/// format's units, ω in `output` in the accelerometer's calibrated frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct GyroFormat {
+    /// The gyro's affine map (`input`/`output` of the accelerometer type are not used).
+    pub model: FormatModel,
+    /// The raw gyro unit the format reads (`rad/s`, `deg/s`, `raw`).
+    pub input: &'static str,
+    /// The unit of the corrected rate (`rad/s`, `deg/s`).
+    pub output: &'static str,
+    /// The g-sensitivity in raw gyro units per output unit of the accelerometer, when the
+    /// format holds it.
+    pub g_sensitivity: Option<[[f64; 3]; 3]>,
+}
+
+/// The gyro section of a format: imucal reads the raw gyro and writes `gyro_unit`; the code
+/// exports read the raw gyro and give rad/s; OpenVINS reads rad/s (its driver's conversion by
+/// the nominal scale) and gives rad/s, with the g-sensitivity per m/s² (its `Tg`).
+fn gyro_format(
+    cal: &Calibration,
+    gyro: &crate::gyro::GyroCalibration,
+    format: Format,
+    units: &Units,
+    options: &ExportOptions,
+    notes: &mut Vec<String>,
+) -> Result<GyroFormat> {
+    let m = mat3(&gyro.model.matrix());
+    let b = gyro.model.bias();
+    let nominal = gyro.unit.per_rad_s();
+    let (input, output, per_out, scale_in) = match format {
+        Format::Imucal => {
+            let out = options.gyro_unit.unwrap_or(GyroUnit::DegPerSecond);
+            (gyro.unit.as_str(), out.as_str(), 1.0 / out.per_rad_s(), 1.0)
+        }
+        Format::Openvins => ("rad/s", "rad/s", 1.0, 1.0 / nominal),
+        _ => (gyro.unit.as_str(), "rad/s", 1.0, 1.0),
+    };
+    // raw' = scale_in · raw = scale_in · M · per_out · ω_out + scale_in · b.
+    let a = m * (scale_in * per_out);
+    let inverse = a.try_inverse().ok_or_else(|| Error::NotRepresentable {
+        format: format.as_str().into(),
+        message: "the gyro matrix is singular; the calibration file is corrupted".into(),
+    })?;
+    let g_sensitivity = gyro.model.g_sensitivity().map(|g| match format {
+        // Per m/s² of the corrected acceleration.
+        Format::Imucal | Format::Openvins => arr3(&(mat3(&g) * (scale_in / units.mps2))),
+        _ => g,
+    });
+    if let (Some(g), Format::CHeader | Format::Rust) = (gyro.model.g_sensitivity(), format) {
+        let worst = g.iter().flatten().fold(0.0f64, |w, v| w.max(v.abs())) * cal.g / nominal;
+        notes.push(format!(
+            "{format}'s gyro section holds raw = matrix * w + bias only: the g-sensitivity (up to {worst:.3e} rad/s per g' per entry) is not in it; subtract g_sensitivity * f from the raw gyro reading first (the calibration file's gyro.g_sensitivity), or use imucal or openvins, which hold it"
+        ));
+    }
+    Ok(GyroFormat {
+        model: FormatModel {
+            matrix: arr3(&a),
+            inverse: arr3(&inverse),
+            offset: b.map(|v| v * scale_in),
+            input: units.reading,
+            output: units.reading,
+            input_factor: scale_in,
+            output_factor: 1.0 / per_out,
+        },
+        input,
+        output,
+        g_sensitivity,
+    })
+}
 
 /// Everything a format writer needs.
 struct Context<'a> {
@@ -548,9 +595,9 @@ struct Context<'a> {
     model: FormatModel,
     units: Units,
     options: &'a ExportOptions,
-    /// The gyro model, when accalib has one (never yet: the writers write an identity gyro
+    /// The gyro section, when the calibration has a gyro (the writers write an identity gyro
     /// section for `None`).
-    gyro: Option<&'a FormatModel>,
+    gyro: Option<GyroFormat>,
     notes: Vec<String>,
 }
 
@@ -589,10 +636,22 @@ pub fn export(cal: &Calibration, format: Format, options: &ExportOptions) -> Res
     let units = resolve_units(cal, options)?;
     let model = format_model(cal, format, &units, options)?;
     let mut notes = Vec::new();
-    match format {
-        Format::Imucal | Format::Openvins => notes.push(IDENTITY_GYRO_NOTE.to_string()),
-        Format::CHeader | Format::Rust => notes.push(NO_GYRO_NOTE.to_string()),
-        _ => {}
+    let gyro = match (&cal.gyro, format.has_gyro_section()) {
+        (Some(g), true) => Some(gyro_format(cal, g, format, &units, options, &mut notes)?),
+        (Some(_), false) => {
+            notes.push(format!(
+                "{format} has no gyro section: the calibration's gyro is not in the file"
+            ));
+            None
+        }
+        (None, _) => None,
+    };
+    if gyro.is_none() {
+        match format {
+            Format::Imucal | Format::Openvins => notes.push(IDENTITY_GYRO_NOTE.to_string()),
+            Format::CHeader | Format::Rust => notes.push(NO_GYRO_NOTE.to_string()),
+            _ => {}
+        }
     }
     let per_axis = if format.holds_full_model() {
         None
@@ -630,7 +689,7 @@ pub fn export(cal: &Calibration, format: Format, options: &ExportOptions) -> Res
         model,
         units,
         options,
-        gyro: None,
+        gyro,
         notes,
     };
     let text = match format {

@@ -21,6 +21,10 @@ use nalgebra::{Matrix3, Vector3};
 /// The key holding accalib's accelerometer bias (m/s²) in an OpenVINS export.
 pub const OPENVINS_BIAS_KEY: &str = "accalib_accelerometer_bias";
 
+/// The key of accalib's gyro bias (rad/s) in an OpenVINS file, which OpenVINS does not read
+/// (it estimates the gyro bias online).
+pub const OPENVINS_GYRO_BIAS_KEY: &str = "accalib_gyro_bias";
+
 /// M⁻¹ = R L: Gram–Schmidt on the columns from the last (twice, for orthogonality to rounding).
 fn rotation_times_lower(a: &Matrix3<f64>) -> Option<(Matrix3<f64>, Matrix3<f64>)> {
     let mut r = Matrix3::zeros();
@@ -84,9 +88,10 @@ pub(super) fn write(ctx: &mut Context<'_>) -> Result<String> {
     out.push_str(&yaml_matrix(&ta));
     out.push_str("  R_IMUtoACC:\n");
     out.push_str(&yaml_matrix(&r.transpose()));
-    match ctx.gyro {
+    let gyro = ctx.gyro;
+    match &gyro {
         Some(g) => {
-            let ginv = Matrix3::from_fn(|i, j| g.inverse[i][j]);
+            let ginv = Matrix3::from_fn(|i, j| g.model.inverse[i][j]);
             let (gr, gl) = rotation_times_lower(&ginv).ok_or_else(|| Error::NotRepresentable {
                 format: "openvins".into(),
                 message: "the gyro matrix has no rotation-triangular factorisation".into(),
@@ -105,7 +110,16 @@ pub(super) fn write(ctx: &mut Context<'_>) -> Result<String> {
         }
     }
     out.push_str("  Tg:\n");
-    out.push_str(&yaml_matrix(&Matrix3::zeros()));
+    let tg = gyro
+        .and_then(|g| g.g_sensitivity)
+        .map_or_else(Matrix3::zeros, |t| Matrix3::from_fn(|i, j| t[i][j]));
+    out.push_str(&yaml_matrix(&tg));
+    if let Some(g) = &gyro {
+        out.push_str(&format!(
+            "  {OPENVINS_GYRO_BIAS_KEY}: {}  # rad/s, not read by OpenVINS\n",
+            list3(&g.model.offset)
+        ));
+    }
     out.push_str(&format!(
         "  {OPENVINS_BIAS_KEY}: {}  # m/s^2, not read by OpenVINS\n",
         list3(&m.offset)

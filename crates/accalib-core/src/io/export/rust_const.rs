@@ -19,14 +19,14 @@ fn matrix(m: &[[f64; 3]; 3], lit: fn(f64) -> String) -> String {
     )
 }
 
-fn constant(out: &mut String, name: &str, m: &FormatModel, what: &str) {
+fn constant(out: &mut String, name: &str, m: &FormatModel, units: (&str, &str, &str), what: &str) {
+    let (input, output, quantity) = units;
     for (ty, suffix, lit) in [
         ("f64", "", f64_text as fn(f64) -> String),
         ("f32", "_F32", f32_text as fn(f64) -> String),
     ] {
         out.push_str(&format!(
-            "/// {what} ({ty}): `{name}{suffix}.correct(a)` = inverse · (a − bias), a raw reading in {} to the specific force in {}.\n",
-            m.input, m.output
+            "/// {what} ({ty}): `{name}{suffix}.correct(a)` = inverse · (a − bias), a raw reading in {input} to the {quantity} in {output}.\n"
         ));
         out.push_str(&format!(
             "pub const {name}{suffix}: accalib_model::TriadModel<{ty}> = accalib_model::TriadModel::from_parts(\n    {},\n    {},\n    {},\n);\n\n",
@@ -46,12 +46,25 @@ pub(super) fn write(ctx: &Context<'_>) -> String {
     ));
     let mut out = comment_block(&lines, "// ");
     out.push('\n');
-    constant(&mut out, &name, &ctx.model, "The accelerometer calibration");
-    match ctx.gyro {
-        Some(g) => constant(&mut out, &format!("{name}_GYRO"), g, "The gyro calibration"),
-        None => {
-            out.push_str("// No gyro calibration: accalib calibrates accelerometers only so far.\n")
-        }
+    let (i, o) = (ctx.model.input.to_string(), ctx.model.output.to_string());
+    constant(
+        &mut out,
+        &name,
+        &ctx.model,
+        (&i, &o, "specific force"),
+        "The accelerometer calibration",
+    );
+    match &ctx.gyro {
+        Some(g) => constant(
+            &mut out,
+            &format!("{name}_GYRO"),
+            &g.model,
+            (g.input, g.output, "angular rate (accelerometer frame)"),
+            "The gyro calibration",
+        ),
+        None => out.push_str(
+            "// No gyro calibration: the calibration has none (calibrate with --gyro-columns).\n",
+        ),
     }
     out
 }
