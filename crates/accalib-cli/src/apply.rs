@@ -3,7 +3,9 @@
 //!
 //! Every input column is passed through unchanged (the bytes of each row are copied as they
 //! are); the corrected specific force is appended as the columns `f1,f2,f3` (same unit as the
-//! readings, the shortest decimal that reads back to the same f64). Rows without quotes are
+//! readings, the shortest decimal that reads back to the same f64). A calibration with a gyro
+//! (docs/method.md 10.11) corrects the gyro columns too (`g1,g2,g3`, or `--gyro-columns`):
+//! ω = M⁻¹ (r − b − G f), appended as `w1,w2,w3` in rad/s in the accelerometer's frame. Rows without quotes are
 //! split at commas in place; quoted rows (also with line breaks inside quotes) go through the
 //! csv parser. Empty lines are skipped. The output is written to a temporary file and renamed at the
 //! end, so a failure half way (a bad cell in row 9 000 000) leaves no output behind.
@@ -11,6 +13,7 @@
 //! Entry points: [`ApplyArgs`], [`run`].
 
 use crate::error::{CliError, Context, Result};
+use accalib_core::gyro::GyroModel;
 use accalib_core::{Calibration, TriadModel};
 use std::fs::File;
 use std::io::{BufRead, BufReader, Write};
@@ -24,6 +27,19 @@ const READING_COLUMNS: [&str; 3] = ["a1", "a2", "a3"];
 /// The columns appended with the corrected readings.
 const CORRECTED_COLUMNS: [&str; 3] = ["f1", "f2", "f3"];
 
+/// The gyro columns looked for when the calibration has a gyro and none are named.
+const GYRO_COLUMNS: [&str; 3] = ["g1", "g2", "g3"];
+
+/// The columns appended with the corrected angular rate (rad/s).
+const RATE_COLUMNS: [&str; 3] = ["w1", "w2", "w3"];
+
+/// The two models of a calibration file.
+struct Corrector {
+    accel: TriadModel<f64>,
+    /// The gyro model and its three column names, when the rows are corrected for the gyro.
+    gyro: Option<(GyroModel<f64>, [String; 3])>,
+}
+
 /// Correct raw readings with a calibration file.
 ///
 /// INPUT.csv needs a header with the columns `a1,a2,a3` (the raw readings, in the unit of the
@@ -31,6 +47,11 @@ const CORRECTED_COLUMNS: [&str; 3] = ["f1", "f2", "f3"];
 /// unchanged. The output has every input column followed by `f1,f2,f3`, the corrected specific
 /// force f = matrix⁻¹ (a − bias) in the same unit. Streams any number of rows in constant
 /// memory; the output appears whole or not at all.
+///
+/// A calibration with a gyro (`calibrate --raw ... --gyro-columns ...`) corrects the gyro
+/// columns too: `g1,g2,g3` by default (or --gyro-columns), in the raw unit of the calibration's
+/// gyro bias, appended as `w1,w2,w3`, the angular rate in rad/s in the accelerometer's frame,
+/// ω = matrix⁻¹ (g − bias − g_sensitivity · f).
 #[derive(Debug, clap::Args)]
 pub struct ApplyArgs {
     /// The calibration file (`accalib.calibration/1`, written by `accalib calibrate -o`).
@@ -44,14 +65,56 @@ pub struct ApplyArgs {
     /// Write the corrected readings here.
     #[arg(short, long, value_name = "OUTPUT.csv")]
     pub output: PathBuf,
+
+    /// The three raw gyro columns (names), corrected with the calibration's gyro into
+    /// w1,w2,w3 (rad/s). Default: g1,g2,g3 when the calibration has a gyro and the input has
+    /// those columns.
+    #[arg(long, value_name = "A,B,C", value_delimiter = ',', num_args = 3)]
+    pub gyro_columns: Option<Vec<String>>,
 }
 
 fn normalise(name: &[u8]) -> String {
     accalib_core::io::columns::normalise_name(&String::from_utf8_lossy(name))
 }
 
-fn find_columns(headers: &csv::ByteRecord, label: &str) -> Result<[usize; 3]> {
+fn find_columns(
+    headers: &csv::ByteRecord,
+    label: &str,
+    gyro: Option<&[String; 3]>,
+) -> Result<[usize; 6]> {
     let names: Vec<String> = headers.iter().map(normalise).collect();
+    let a = find_accel(&names, label)?;
+    let Some(g) = gyro else {
+        return Ok([a[0], a[1], a[2], a[0], a[1], a[2]]);
+    };
+    if let Some(clash) = RATE_COLUMNS.iter().find(|c| names.iter().any(|n| n == *c)) {
+        return Err(CliError::Input(format!(
+            "{label}:1: the input already has a column `{clash}`, which apply appends with the corrected angular rate; rename or remove it"
+        )));
+    }
+    let mut idx = [a[0], a[1], a[2], 0, 0, 0];
+    let mut missing = Vec::new();
+    for (k, want) in g.iter().enumerate() {
+        match names.iter().position(|n| *n == normalise(want.as_bytes())) {
+            Some(i) => idx[3 + k] = i,
+            None => missing.push(want.as_str()),
+        }
+    }
+    if !missing.is_empty() {
+        return Err(CliError::Input(format!(
+            "{label}:1: missing gyro column(s) {}; the header has `{}`; name the three raw gyro columns with --gyro-columns A,B,C",
+            missing
+                .iter()
+                .map(|m| format!("`{}`", accalib_core::io::columns::quote(m)))
+                .collect::<Vec<_>>()
+                .join(", "),
+            accalib_core::io::columns::quote_header(&names)
+        )));
+    }
+    Ok(idx)
+}
+
+fn find_accel(names: &[String], label: &str) -> Result<[usize; 3]> {
     if names.iter().all(|n| n.is_empty()) {
         return Err(CliError::Input(format!(
             "{label}: the file is empty; expected a header with the columns a1,a2,a3 and one row per reading"
@@ -91,7 +154,7 @@ fn find_columns(headers: &csv::ByteRecord, label: &str) -> Result<[usize; 3]> {
                 .map(|m| format!("`{m}`"))
                 .collect::<Vec<_>>()
                 .join(", "),
-            accalib_core::io::columns::quote_header(&names)
+            accalib_core::io::columns::quote_header(names)
         )));
     }
     Ok(idx)
@@ -205,16 +268,16 @@ fn read_record(rdr: &mut impl BufRead, buf: &mut Vec<u8>) -> std::io::Result<(u6
 
 /// The number of fields of a record and its cells at `idx`. Records without quotes are split
 /// at commas in place; quoted ones go through the csv parser.
-fn cells<'a>(
+fn cells<'a, const N: usize>(
     record: &'a [u8],
-    idx: &[usize; 3],
+    idx: &[usize; N],
     quoted: &'a mut csv::ByteRecord,
-) -> std::result::Result<(usize, [&'a [u8]; 3]), String> {
+) -> std::result::Result<(usize, [&'a [u8]; N]), String> {
     if !record.contains(&b'"') {
-        let mut out: [&[u8]; 3] = [b""; 3];
+        let mut out: [&[u8]; N] = [b""; N];
         let mut count = 0;
         for (i, field) in record.split(|&b| b == b',').enumerate() {
-            for k in 0..3 {
+            for k in 0..N {
                 if idx[k] == i {
                     out[k] = field;
                 }
@@ -240,7 +303,7 @@ struct Summary {
 
 /// Read, correct and write every row: the work of the reading thread.
 fn produce(
-    corrector: &TriadModel<f64>,
+    corrector: &Corrector,
     file: File,
     size: u64,
     w: &mut impl Write,
@@ -277,10 +340,16 @@ fn produce(
             accalib_core::io::columns::quote(&e.to_string())
         ))
     })?;
-    let idx = find_columns(&header, label)?;
+    let gyro_names = corrector.gyro.as_ref().map(|(_, n)| n);
+    let idx = find_columns(&header, label, gyro_names)?;
     let width = header.len();
     w.write_all(&record).map_err(write_err)?;
-    for c in CORRECTED_COLUMNS {
+    let appended: &[&str] = if corrector.gyro.is_some() {
+        &["f1", "f2", "f3", "w1", "w2", "w3"]
+    } else {
+        &CORRECTED_COLUMNS
+    };
+    for c in appended {
         w.write_all(b",").map_err(write_err)?;
         w.write_all(c.as_bytes()).map_err(write_err)?;
     }
@@ -315,9 +384,22 @@ fn produce(
         for k in 0..3 {
             a[k] = parse_cell(cell[k], label, first_line, idx[k] + 1, READING_COLUMNS[k])?;
         }
-        let f = corrector.correct(a);
+        let f = corrector.accel.correct(a);
+        let mut out = [f[0], f[1], f[2], 0.0, 0.0, 0.0];
+        let n = match &corrector.gyro {
+            Some((model, names)) => {
+                let mut r = [0.0; 3];
+                for k in 0..3 {
+                    r[k] = parse_cell(cell[3 + k], label, first_line, idx[3 + k] + 1, &names[k])?;
+                }
+                let w3 = model.correct(r, f);
+                out[3..].copy_from_slice(&w3);
+                6
+            }
+            None => 3,
+        };
         w.write_all(&record).map_err(write_err)?;
-        for v in f {
+        for &v in &out[..n] {
             if !v.is_finite() {
                 return Err(CliError::Input(format!(
                     "{label}:{first_line}: the corrected reading is not finite (the raw reading is far outside the sensor's range)"
@@ -384,12 +466,7 @@ impl Write for ChunkWriter {
 
 /// Correct `input` into `output`: one thread reads, parses, corrects and formats; a second
 /// writes the formatted chunks, so the kernel's copying overlaps the arithmetic.
-fn stream(
-    corrector: &TriadModel<f64>,
-    input: &Path,
-    output: &mut File,
-    label: &str,
-) -> Result<Summary> {
+fn stream(corrector: &Corrector, input: &Path, output: &mut File, label: &str) -> Result<Summary> {
     let file = File::open(input).context(|| format!("cannot open the input `{label}`"))?;
     let size = file.metadata().map(|m| m.len()).unwrap_or(0);
     std::thread::scope(|scope| {
@@ -434,20 +511,73 @@ pub fn run(args: &ApplyArgs) -> Result<ExitCode> {
     for w in &warnings {
         eprintln!("warning: {w}");
     }
-    let corrector = cal.model;
     let label = args.input.display().to_string();
+    let gyro = match (&cal.gyro, &args.gyro_columns) {
+        (None, Some(_)) => {
+            return Err(CliError::Input(format!(
+                "--gyro-columns: the calibration file `{}` has no gyro calibration; calibrate with the recording's gyro columns (`accalib calibrate --raw ... --gyro-columns gx,gy,gz --gyro-unit deg/s -o CAL.json`)",
+                args.calibration.display()
+            )));
+        }
+        (None, None) => None,
+        (Some(g), Some(c)) => {
+            let names: [String; 3] = c.clone().try_into().map_err(|_| {
+                CliError::Input("--gyro-columns takes three column names A,B,C".into())
+            })?;
+            Some((g.model, names))
+        }
+        (Some(g), None) => {
+            // The default names, when the input has them.
+            let has = header_names(&args.input)
+                .is_some_and(|h| GYRO_COLUMNS.iter().all(|c| h.iter().any(|n| n == c)));
+            has.then(|| (g.model, GYRO_COLUMNS.map(String::from)))
+        }
+    };
+    let corrector = Corrector {
+        accel: cal.model,
+        gyro,
+    };
     let summary = crate::io::write_file_atomically(&args.output, |file| {
         stream(&corrector, &args.input, file, &label)
     })?;
     let mut err = std::io::stderr().lock();
     let _ = writeln!(
         err,
-        "corrected {} rows of {} into {} (columns f1,f2,f3)",
+        "corrected {} rows of {} into {} (columns f1,f2,f3{})",
         summary.rows,
         label,
-        args.output.display()
+        args.output.display(),
+        match (&corrector.gyro, &cal.gyro) {
+            (Some(_), _) => ", w1,w2,w3 in rad/s",
+            (None, Some(_)) =>
+                "; the calibration has a gyro but the input has no columns g1,g2,g3: give --gyro-columns to correct the gyro",
+            (None, None) => "",
+        }
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// The normalised names of the first non-empty line of a CSV file (None when unreadable).
+fn header_names(path: &Path) -> Option<Vec<String>> {
+    let file = File::open(path).ok()?;
+    let mut rdr = BufReader::new(file);
+    let mut record = Vec::new();
+    loop {
+        let (lines, _) = read_record(&mut rdr, &mut record).ok()?;
+        if lines == 0 {
+            return None;
+        }
+        if !record.is_empty() {
+            break;
+        }
+    }
+    let mut header = csv::ByteRecord::new();
+    csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_reader(record.as_slice())
+        .read_byte_record(&mut header)
+        .ok()?;
+    Some(header.iter().map(normalise).collect())
 }
 
 #[cfg(test)]

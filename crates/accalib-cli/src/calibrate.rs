@@ -96,6 +96,15 @@ pub fn per_axis_noise(s: &str) -> std::result::Result<PerAxis, String> {
 /// --accel-columns more than once) give one calibration each, -o OUT.json writing OUT.NAME.json
 /// for each (all or none).
 ///
+/// With gyro columns (--gyro-columns gx,gy,gz beside --accel-columns, or --gyro-file FILE)
+/// the gyro triad is calibrated too, in the accelerometer's calibrated frame, from the same
+/// static intervals: the bias at rest, the matrix from the motions between the poses and the
+/// annotated rotations of --sections (imucal's x_rot, y_rot, z_rot at --rotation-angle,
+/// default -360°), the g-sensitivity when the poses identify it, first-order guaranteed
+/// intervals. The unit is --gyro-unit rad/s|deg/s or --gyro-raw-scale S (counts per rad/s);
+/// --rows A..B (or `..60%`) uses part of the recording. The report adds a gyro section and the
+/// calibration file a `gyro` section.
+///
 /// The budget: every entry you give (--noise, --stand-error, --prior-bound, --bias-bound,
 /// --g-error) is used as given; every entry you leave out is taken from the data (the noise:
 /// each position's own samples and the model error the positions show; the bias prior: the
@@ -112,7 +121,7 @@ pub fn per_axis_noise(s: &str) -> std::result::Result<PerAxis, String> {
 #[derive(Debug, clap::Args)]
 pub struct CalibrateArgs {
     /// Observation file (.csv, or .json).
-    #[arg(value_name = "INPUT", required_unless_present = "raw", conflicts_with_all = ["raw", "ReaderArgs", "DetectorArgs", "UnitsArgs"])]
+    #[arg(value_name = "INPUT", required_unless_present = "raw", conflicts_with_all = ["raw", "ReaderArgs", "DetectorArgs", "UnitsArgs", "GyroArgs"])]
     pub input: Option<PathBuf>,
 
     /// Calibrate from a continuous recording of the whole session instead of INPUT (CSV, or
@@ -193,6 +202,9 @@ pub struct CalibrateArgs {
 
     #[command(flatten)]
     pub units: UnitsArgs,
+
+    #[command(flatten)]
+    pub gyro: crate::gyro::GyroArgs,
 }
 
 impl CalibrateArgs {
@@ -279,6 +291,10 @@ fn run_raw(args: &CalibrateArgs, raw: &Path) -> Result<ExitCode> {
             .unwrap_or(accalib_core::recording::DEFAULT_RECORDING_PLAN),
     )?;
     let request = args.request();
+    let has_gyro = args.reader.gyro_columns.is_some() || args.reader.gyro_file.is_some();
+    if let Some(options) = args.gyro.options(has_gyro)? {
+        return run_imu(args, &input, &source, &intervals, &plan, &request, &options);
+    }
     let (bar, mut progress) = detection_progress("calibrating from the recording");
     let done = calibrate_sensors(
         &source,
@@ -322,6 +338,55 @@ Coverage of plan {}",
     })
 }
 
+/// `calibrate --raw` with gyro columns: both sensors ([`accalib_core::gyro::calibrate_imu`]),
+/// the report with the gyro section.
+fn run_imu(
+    args: &CalibrateArgs,
+    input: &str,
+    source: &accalib_core::recording::RecordingSource<'_>,
+    intervals: &accalib_core::recording::Intervals,
+    plan: &accalib_core::PlanChoice,
+    request: &CalibrateRequest,
+    options: &accalib_core::gyro::ImuOptions,
+) -> Result<ExitCode> {
+    let (bar, mut progress) = detection_progress("calibrating from the recording");
+    let done = accalib_core::gyro::calibrate_imu(
+        source,
+        intervals,
+        plan,
+        args.units.units(),
+        args.g,
+        request,
+        options,
+        &mut progress,
+    );
+    bar.finish_and_clear();
+    let imu = done.context(|| {
+        format!(
+            "cannot calibrate the accelerometer and gyro from the recording `{input}` with plan `{}`",
+            plan_name(plan)
+        )
+    })?;
+    let reading = render_reading(source);
+    let rc = &imu.accel;
+    let cal = &rc.calibration;
+    finish(args, cal, request, || {
+        let mut text = render_report(input, &rc.matched.observations, cal, request);
+        let _ = writeln!(text, "\nGyro (docs/method.md 10)");
+        text.push_str(&crate::gyro::render_gyro(
+            imu.gyro(),
+            imu.rows,
+            imu.total_rows,
+        ));
+        let _ = writeln!(text, "\nSegments of the recording");
+        text.push_str(&reading);
+        text.push_str(&render_segments(&rc.matched.segmentation));
+        let _ = writeln!(text, "\nCoverage of plan {}", plan_name(plan));
+        text.push_str(&render_matching(&rc.matched));
+        text
+    })
+}
+
 /// Write the calibration file, print the report (or the JSON), and turn the checks into the
 /// exit status.
 fn finish(
@@ -345,7 +410,10 @@ fn finish(
         }
         crate::io::print(&text)?;
     }
-    let failures = check_failures(cal, request.options.tolerance);
+    let mut failures = check_failures(cal, request.options.tolerance);
+    if let Some(g) = &cal.gyro {
+        failures.extend(crate::gyro::gyro_failures(g));
+    }
     if failures.is_empty() {
         Ok(ExitCode::SUCCESS)
     } else {

@@ -25,11 +25,11 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 #[allow(missing_docs)]
 pub enum Command {
-    Calibrate(crate::calibrate::CalibrateArgs),
+    Calibrate(Box<crate::calibrate::CalibrateArgs>),
     Plan(crate::plan::PlanArgs),
     Bound(crate::bound::BoundArgs),
     Simulate(crate::simulate::SimulateArgs),
-    Segments(crate::segments::SegmentsArgs),
+    Segments(Box<crate::segments::SegmentsArgs>),
     Apply(crate::apply::ApplyArgs),
     Report(crate::report::ReportArgs),
     Export(crate::export::ExportArgs),

@@ -10,6 +10,7 @@ mod calibrate;
 mod cli;
 mod error;
 mod export;
+mod gyro;
 mod import;
 mod io;
 mod plan;

@@ -4,14 +4,16 @@
 //! With `--continuous`, a whole session as one recording instead
 //! ([`accalib_core::simulate::simulate_session`]: dwells, moves between the positions, settling
 //! transients, noise, an optional ADC), written as `time,a1,a2,a3` CSV for `accalib segments`
-//! and `accalib calibrate --raw`.
+//! and `accalib calibrate --raw`; with `--gyro` a gyro triad too (`g1,g2,g3` in rad/s: the
+//! rotations between the poses, noise, bias, scale, cross-axis terms, g-sensitivity) and its
+//! truth under `gyro` in the truth file (docs/method.md 10.11).
 //!
 //! Entry points: [`SimulateArgs`], [`run`].
 
 use crate::error::{CliError, Context, Result};
 use crate::render::{Align, Table, sci};
 use accalib_core::io::{AtomicFile, commit_all, read_plan, write_samples_csv};
-use accalib_core::simulate::{Adc, SessionOptions, simulate_session};
+use accalib_core::simulate::{Adc, GyroSim, SessionOptions, simulate_session};
 use accalib_core::{Block, Noise, STANDARD_GRAVITY_MPS2, Simulation, Truth, simulate};
 use indicatif::ProgressBar;
 use std::fmt::Write as _;
@@ -88,6 +90,20 @@ pub struct SimulateArgs {
     /// sensor's noise (1e-4 is a typical MEMS value).
     #[arg(long, requires = "noise")]
     pub continuous: bool,
+
+    /// Continuous: simulate a gyro triad too, written as the columns g1,g2,g3 (rad/s) after
+    /// a1,a2,a3; its truth (bias, matrix, scale errors, cross-axis terms, g-sensitivity) goes
+    /// under `gyro` in the truth file.
+    #[arg(long, requires = "continuous")]
+    pub gyro: bool,
+
+    /// Gyro: Gaussian noise of each sample (rad/s, per axis).
+    #[arg(long, value_name = "SIGMA", requires = "gyro", default_value_t = 1e-3, value_parser = crate::cli::non_negative)]
+    pub gyro_noise: f64,
+
+    /// Gyro: bound on every entry of the random g-sensitivity (rad/s per g).
+    #[arg(long, value_name = "B", requires = "gyro", default_value_t = 1e-3, value_parser = crate::cli::non_negative)]
+    pub gyro_g_sensitivity: f64,
 
     /// Continuous: the sample rate (Hz).
     #[arg(long, value_name = "HZ", requires = "continuous", default_value_t = session().rate_hz, value_parser = crate::cli::positive)]
@@ -260,6 +276,16 @@ fn start_outputs(
     truth: &Truth,
     adc: Option<&Adc>,
 ) -> Result<(AtomicFile, Option<AtomicFile>)> {
+    start_outputs_with(args, truth, adc, None)
+}
+
+/// [`start_outputs`] with a gyro's truth under `gyro`.
+fn start_outputs_with(
+    args: &SimulateArgs,
+    truth: &Truth,
+    adc: Option<&Adc>,
+    gyro: Option<&serde_json::Value>,
+) -> Result<(AtomicFile, Option<AtomicFile>)> {
     let mut inputs: Vec<&Path> = vec![Path::new(&args.plan), Path::new(&args.block)];
     inputs.retain(|p| p.exists());
     crate::io::not_an_input(&args.output, &inputs)?;
@@ -281,7 +307,7 @@ fn start_outputs(
         Some(path) => {
             let mut f =
                 AtomicFile::create(path).context(|| "cannot write the truth file".into())?;
-            f.write_all(truth_text(truth, adc)?.as_bytes())
+            f.write_all(truth_text(truth, adc, gyro)?.as_bytes())
                 .context(|| format!("cannot write `{}`", path.display()))?;
             Some(f)
         }
@@ -296,8 +322,15 @@ fn finish_outputs(out: AtomicFile, truth: Option<AtomicFile>) -> Result<()> {
     commit_all(files).context(|| "cannot write the output files".into())
 }
 
-fn truth_text(truth: &Truth, adc: Option<&Adc>) -> Result<String> {
+fn truth_text(
+    truth: &Truth,
+    adc: Option<&Adc>,
+    gyro: Option<&serde_json::Value>,
+) -> Result<String> {
     let mut value = serde_json::to_value(truth).map_err(|e| CliError::Input(e.to_string()))?;
+    if let (Some(g), Some(map)) = (gyro, value.as_object_mut()) {
+        map.insert("gyro".into(), g.clone());
+    }
     if let (Some(adc), Some(map)) = (adc, value.as_object_mut()) {
         map.insert(
             "adc".into(),
@@ -321,10 +354,35 @@ fn run_continuous(args: &SimulateArgs, sim: &Simulation) -> Result<ExitCode> {
         .rate_hz(args.rate)
         .dwell_s(args.dwell)
         .dwell_jitter_s(args.dwell_jitter)
-        .adc(adc);
+        .adc(adc)
+        .gyro(args.gyro.then(|| {
+            GyroSim::default()
+                .noise(if args.gyro_noise > 0.0 {
+                    Noise::Gaussian {
+                        sigma: args.gyro_noise,
+                    }
+                } else {
+                    Noise::None
+                })
+                .g_sensitivity_bound(args.gyro_g_sensitivity)
+        }));
     let data = simulate_session(sim, &opts).context(|| "cannot simulate the session".into())?;
     let bar = crate::io::progress_bar(data.times.len() as u64, "writing the recording", false);
-    let (mut out, truth) = start_outputs(args, &data.truth, adc.as_ref())?;
+    let gyro_truth = data.gyro.as_ref().map(|g| {
+        let t = &g.truth;
+        serde_json::json!({
+            "unit": "rad/s",
+            "bias": t.bias,
+            "matrix": t.model.matrix(),
+            "scale_error": t.scale_error,
+            "cross_axis": t.cross_axis,
+            "matrix_error": t.matrix_error,
+            "g_sensitivity": t.g_sensitivity,
+            "model": "g = matrix * w + bias + g_sensitivity * f, w in rad/s in the accelerometer's calibrated frame (Op*), f the accelerometer's corrected output",
+        })
+    });
+    let (mut out, truth) =
+        start_outputs_with(args, &data.truth, adc.as_ref(), gyro_truth.as_ref())?;
     {
         let mut w = CountingWriter {
             inner: out.writer(),
@@ -332,7 +390,19 @@ fn run_continuous(args: &SimulateArgs, sim: &Simulation) -> Result<ExitCode> {
             pending: 0,
         };
         let mut write = || -> std::io::Result<()> {
-            accalib_core::io::write_recording_csv(&mut w, &data.times, &data.readings)?;
+            match &data.gyro {
+                None => accalib_core::io::write_recording_csv(&mut w, &data.times, &data.readings)?,
+                Some(g) => {
+                    writeln!(w, "time,a1,a2,a3,g1,g2,g3")?;
+                    for ((t, a), r) in data.times.iter().zip(&data.readings).zip(&g.readings) {
+                        writeln!(
+                            w,
+                            "{t},{},{},{},{},{},{}",
+                            a[0], a[1], a[2], r[0], r[1], r[2]
+                        )?;
+                    }
+                }
+            }
             w.flush()
         };
         write().context(|| format!("cannot write `{}`", args.output.display()))?;
@@ -371,11 +441,16 @@ fn run_continuous(args: &SimulateArgs, sim: &Simulation) -> Result<ExitCode> {
     );
     let _ = writeln!(
         s,
-        "Calibrate with: accalib calibrate --raw {} --plan {} --g {}{}",
+        "Calibrate with: accalib calibrate --raw {} --plan {} --g {}{}{}",
         args.output.display(),
         args.plan,
         data.g_assumed,
-        if adc.is_some() { " --raw-auto" } else { "" }
+        if adc.is_some() { " --raw-auto" } else { "" },
+        if data.gyro.is_some() {
+            " --accel-columns a1,a2,a3 --gyro-columns g1,g2,g3 --gyro-unit rad/s"
+        } else {
+            ""
+        }
     );
     crate::io::print(&s)?;
     Ok(ExitCode::SUCCESS)
