@@ -69,8 +69,19 @@ pub struct ApplyArgs {
     /// The three raw gyro columns (names), corrected with the calibration's gyro into
     /// w1,w2,w3 (rad/s). Default: g1,g2,g3 when the calibration has a gyro and the input has
     /// those columns.
-    #[arg(long, value_name = "A,B,C", value_delimiter = ',', num_args = 3)]
-    pub gyro_columns: Option<Vec<String>>,
+    #[arg(long, value_name = "A,B,C", value_parser = three_names)]
+    pub gyro_columns: Option<[String; 3]>,
+}
+
+/// Three comma-separated column names.
+fn three_names(s: &str) -> std::result::Result<[String; 3], String> {
+    let v: Vec<String> = s.split(',').map(|p| p.trim().to_string()).collect();
+    match <[String; 3]>::try_from(v) {
+        Ok(a) if a.iter().all(|n| !n.is_empty()) => Ok(a),
+        _ => Err(format!(
+            "expected three comma-separated column names (`g1,g2,g3`), got `{s}`"
+        )),
+    }
 }
 
 fn normalise(name: &[u8]) -> String {
@@ -520,12 +531,7 @@ pub fn run(args: &ApplyArgs) -> Result<ExitCode> {
             )));
         }
         (None, None) => None,
-        (Some(g), Some(c)) => {
-            let names: [String; 3] = c.clone().try_into().map_err(|_| {
-                CliError::Input("--gyro-columns takes three column names A,B,C".into())
-            })?;
-            Some((g.model, names))
-        }
+        (Some(g), Some(c)) => Some((g.model, c.clone())),
         (Some(g), None) => {
             // The default names, when the input has them.
             let has = header_names(&args.input)
