@@ -215,8 +215,6 @@ fn several_accelerometers_in_one_file_one_calibration_each() {
             "a=ax,ay,az",
             "--sensor",
             "b=4,5,6",
-            "--gyro-columns",
-            "gx,gy,gz",
             "-o",
             "cal.json",
         ],
@@ -262,9 +260,10 @@ fn header_less_files_by_column_index_and_a_companion_gyro_file() {
     accalib(&["segments", s(&acc)])
         .expect_code(2)
         .expect_stderr("--time-column 0 --accel-columns 1,2,3");
+    // The companion is read with the recording (`segments`); calibrating the gyro needs its
+    // unit (and this constant gyro sees no rotation), so `calibrate` says so.
     let r = accalib(&[
-        "calibrate",
-        "--raw",
+        "segments",
         s(&acc),
         "--time-column",
         "0",
@@ -281,6 +280,21 @@ fn header_less_files_by_column_index_and_a_companion_gyro_file() {
         "{}",
         r.stdout
     );
+    accalib(&[
+        "calibrate",
+        "--raw",
+        s(&acc),
+        "--time-column",
+        "0",
+        "--accel-columns",
+        "1,2,3",
+        "--gyro-file",
+        s(&gyro),
+        "--plan",
+        "six",
+    ])
+    .expect_code(2)
+    .expect_stderr("the gyro unit is missing");
     // A companion that does not have the same time stamps is refused.
     let other = write(&dir, "other.txt", "", &sess, |t, _| {
         format!("{:.7e} 1 2 3", t + 0.5)
@@ -480,6 +494,8 @@ fn real_imu_tk_session_two_files_by_column_index() {
         "1,2,3",
         "--gyro-file",
         s(&gyro),
+        "--gyro-raw-scale",
+        "4770",
         "--plan",
         "auto",
         "--raw-auto",
