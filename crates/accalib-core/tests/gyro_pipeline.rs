@@ -338,7 +338,7 @@ fn a_recording_without_gyro_or_with_bad_options_is_refused() {
     assert!(e.contains("outside the rows used"), "{e}");
 }
 
-/// The exports write the gyro where their format has a gyro section (docs/method.md 9.8):
+/// The exports write the gyro where their format has a gyro section (docs/method.md 9.12):
 /// imucal's K_g, R_g, K_ga, b_g reproduce accalib's corrected rate with imucal's own formula;
 /// OpenVINS gets Tw, R_IMUtoGYRO and Tg; the C and Rust code the gyro triad.
 #[test]

@@ -11,7 +11,7 @@
 //!   (`{"x_p": {"start": 540, "end": 1271}, ...}` and `{"start": {"x_p": 540, ...}, "end":
 //!   {...}}`), and the CSV form `section_list.to_csv()` (`,start,end` then `x_p,540,1271`).
 //!   The static faces `x_p … z_a` become the static intervals (in time order); `x_rot … z_rot` are kept as
-//!   [`Annotations::rotations`] for the gyro stage (nothing consumes them yet); other labels
+//!   [`Annotations::rotations`] for the gyro stage ([`crate::gyro::calibrate_imu`]); other labels
 //!   are refused.
 //! * **accalib's own `segments --json`** (`accalib.segments/1`), edited by hand: each entry of
 //!   `segmentation.segments` with `start_s` and `end_s` (s, both included) is an interval; an

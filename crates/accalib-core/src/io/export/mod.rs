@@ -22,7 +22,7 @@
 //! export states the guaranteed bound on the error of its correction (docs/method.md 9.3).
 //! A calibration with a gyro ([`Calibration::gyro`]) writes it into the formats with a gyro
 //! section (imucal's K_g, R_g, K_ga, b_g by [`crate::gyro::convention::to_imucal`]; OpenVINS'
-//! Tw, R_IMUtoGYRO, Tg; the C and Rust code; docs/method.md 9.8); without one those formats get
+//! Tw, R_IMUtoGYRO, Tg; the C and Rust code; docs/method.md 9.12); without one those formats get
 //! an identity gyro model and say so ([`Export::notes`]).
 //!
 //! Entry points: [`export`], [`import`], [`import_file`], [`ExportOptions`], [`ImportOptions`].
@@ -519,7 +519,7 @@ pub const IDENTITY_GYRO_NOTE: &str = "the file has no gyro calibration: the cali
 /// The note of a code export (C, Rust) for a calibration without a gyro.
 pub const NO_GYRO_NOTE: &str = "the file has no gyro calibration: the calibration has none (calibrate with the gyro columns of the recording, --gyro-columns)";
 
-/// The gyro section of an export (docs/method.md 9.8): raw = matrix · ω + offset in the
+/// The gyro section of an export (docs/method.md 9.12): raw = matrix · ω + offset in the
 /// format's units, ω in `output` in the accelerometer's calibrated frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct GyroFormat {
