@@ -336,6 +336,17 @@ fn a_recording_without_gyro_or_with_bad_options_is_refused() {
     .unwrap_err()
     .to_string();
     assert!(e.contains("outside the rows used"), "{e}");
+    // An interval that starts inside the rows but ends after them (z_a ends at 5983).
+    let e = imucal_run(
+        &ImuOptions::new(GyroOptions::new(GyroUnit::DegPerSecond))
+            .rows(Some(RowRange::rows(0, 5500))),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("outside the rows used") && e.contains("z_a"),
+        "{e}"
+    );
 }
 
 /// The exports write the gyro where their format has a gyro section (docs/method.md 9.12):

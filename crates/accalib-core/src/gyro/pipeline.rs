@@ -499,15 +499,23 @@ pub fn calibrate_imu(
     let shifted = given.map(|a| Intervals::Given(shift(a, samples.first_row)));
     if let Some(a) = given {
         // Annotated statics outside the rows kept would be moved onto row 0: refuse them.
+        let end = samples.first_row + samples.times.len();
         for i in a.statics.iter().chain(&a.rotations) {
-            if let Bound::Sample(s) = i.start
-                && (s < samples.first_row || s >= samples.first_row + samples.times.len())
-            {
-                let what = i.label.as_ref().map_or_else(
+            let what = || {
+                i.label.as_ref().map_or_else(
                     || "an annotated interval".to_string(),
                     |l| format!("interval `{}`", crate::io::columns::quote(l)),
-                );
-                time_of(&samples, s, &what)?;
+                )
+            };
+            if let Bound::Sample(s) = i.start
+                && (s < samples.first_row || s >= end)
+            {
+                time_of(&samples, s, &what())?;
+            }
+            if let Bound::Sample(e) = i.end
+                && e > end
+            {
+                time_of(&samples, e.saturating_sub(1), &what())?;
             }
         }
     }
