@@ -1,7 +1,9 @@
 //! Criterion benches of the gyro stage (docs/method.md 10) on imu_tk's real Xsens log, first
 //! 60 % of the rows (30,705 samples at 100 Hz, 23 static poses, 22 motions): the gyro fit
 //! alone, and both sensors from the samples in memory (detection, the accelerometer, the
-//! gyro) — the core part of `accalib calibrate` with gyro columns on that log.
+//! gyro) — the core part of `accalib calibrate` with gyro columns on that log; and the whole
+//! command's work through the pipeline function (`calibrate_imu`: the two text files read,
+//! `--rows ..60%`, both sensors with the CLI's default budget, docs/method.md 10.11).
 
 use accalib_core::gyro::{
     AccelReference, GyroOptions, GyroRecording, GyroUnit, StaticInterval, calibrate_gyro,
@@ -94,7 +96,62 @@ fn both(t: &[f64], a: &[[f64; 3]], g: &[[f64; 3]]) -> f64 {
     c.scale_error[0]
 }
 
+/// imu_tk's two logs, read in step by column index.
+fn xsens_source() -> RecordingSource<'static> {
+    use accalib_core::recording::{Column, TextFormat, TextSource, Triad};
+    let dir = format!("{}/../tests/data/real", env!("CARGO_MANIFEST_DIR"));
+    let idx = Column::Index;
+    let fmt = |t: Triad| {
+        TextFormat::default()
+            .time_column(Some(idx(0)))
+            .triads(vec![t])
+    };
+    RecordingSource::Text(TextSource {
+        path: format!("{dir}/imu_tk_xsens_acc.txt").into(),
+        format: fmt(Triad::accel("accel", [idx(1), idx(2), idx(3)])),
+        companions: vec![(
+            format!("{dir}/imu_tk_xsens_gyro.txt").into(),
+            fmt(Triad::gyro("gyro", [idx(1), idx(2), idx(3)])),
+        )],
+    })
+}
+
+/// What `accalib calibrate --raw acc.txt --gyro-file gyro.txt --accel-columns 1,2,3
+/// --time-column 0 --plan auto --raw-auto --g 9.81744 --gyro-raw-scale 4770 --rows ..60%`
+/// computes: the files read (once; the percentage cut at the end), both sensors with
+/// the budget from the data (the CLI's default).
+fn whole_command() -> f64 {
+    use accalib_core::BudgetSpec;
+    use accalib_core::gyro::{ImuOptions, RowRange, calibrate_imu};
+    use accalib_core::recording::Intervals;
+    let src = xsens_source();
+    let imu = calibrate_imu(
+        &src,
+        &Intervals::Detect(SegmentOptions::default()),
+        &PlanChoice::Auto,
+        RawUnits::Auto,
+        9.81744,
+        &CalibrateRequest::default().budget(Some(BudgetSpec::from_data())),
+        &ImuOptions::new(GyroOptions::new(GyroUnit::Raw { per_rad_s: 4770.0 }))
+            .rows(Some(RowRange::first_percent(60.0))),
+        &mut |_| {},
+    )
+    .expect("both sensors");
+    imu.gyro().scale_error[0]
+}
+
 fn benches(c: &mut Criterion) {
+    let mut whole = c.benchmark_group("gyro_command");
+    whole.sample_size(10);
+    whole.bench_function("xsens_60pct/calibrate_imu_from_the_files", |b| {
+        b.iter(|| black_box(whole_command()))
+    });
+    let src = xsens_source();
+    let rows = accalib_core::gyro::RowRange::first_percent(60.0);
+    whole.bench_function("xsens_60pct/read_imu_samples", |b| {
+        b.iter(|| accalib_core::gyro::read_imu_samples(black_box(&src), Some(&rows)).expect("read"))
+    });
+    whole.finish();
     let (t, a) = read("imu_tk_xsens_acc.txt");
     let (_, g) = read("imu_tk_xsens_gyro.txt");
     let n = t.len() * 6 / 10;

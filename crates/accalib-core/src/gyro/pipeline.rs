@@ -126,6 +126,7 @@ impl RowRange {
         }
     }
 
+    /// Whether a bound is a percentage (the number of rows is needed).
     fn needs_total(&self) -> bool {
         matches!(self.start, Some(RowBound::Percent(_)))
             || matches!(self.end, Some(RowBound::Percent(_)))
@@ -280,8 +281,8 @@ impl ImuSamples {
     }
 }
 
-/// Read the first accelerometer triad and the gyro triad of a recording, in one pass (two with
-/// a percentage row bound: the rows are counted first). Errors when the source has no gyro
+/// Read the first accelerometer triad and the gyro triad of a recording, in one pass (with a
+/// percentage row bound every row is read and the range cut at the end). Errors when the source has no gyro
 /// triad (name its columns), or more than one accelerometer (the gyro is calibrated against
 /// one).
 pub fn read_imu_samples(
@@ -311,18 +312,15 @@ pub fn read_imu_samples(
         .iter()
         .position(|t| t.kind == SensorKind::Accelerometer)
         .expect("one accelerometer (checked)");
-    let total = if rows.is_some_and(RowRange::needs_total) {
-        for_each_record(source, |_, _| Ok(true))?.samples
-    } else {
-        usize::MAX
-    };
+    // Rows by number are kept as they are read; with a percentage every row is read (one
+    // pass) and the range cut once the number of rows is known.
+    let by_number = !rows.is_some_and(RowRange::needs_total);
     let (first, end) = match rows {
-        None => (0, usize::MAX),
-        Some(r) if total == usize::MAX => (
+        Some(r) if by_number => (
             r.start.map_or(0, |b| b.resolve(0)),
             r.end.map_or(usize::MAX, |b| b.resolve(0)),
         ),
-        Some(r) => r.resolve(total)?,
+        _ => (0, usize::MAX),
     };
     let mut out = ImuSamples {
         times: Vec::new(),
@@ -342,6 +340,20 @@ pub fn read_imu_samples(
         Ok(true)
     })?;
     out.total_rows = info.samples;
+    let (first, end) = match rows {
+        Some(r) if !by_number => {
+            let (a, b) = r.resolve(info.samples)?;
+            out.times.truncate(b);
+            out.accel.truncate(b);
+            out.gyro.truncate(b);
+            out.times.drain(..a);
+            out.accel.drain(..a);
+            out.gyro.drain(..a);
+            out.first_row = a;
+            (a, b)
+        }
+        _ => (first, end),
+    };
     if out.times.is_empty() {
         return Err(Error::InvalidOption {
             option: "rows".into(),
