@@ -318,9 +318,9 @@ fn bad_gyro_input_is_refused_with_its_message() {
     .expect_code(2)
     .expect_stderr("cannot be used with");
     // Gyro columns the file does not have.
-    let r = with(&["--gyro-columns", "gx,gy,gz", "--gyro-unit", "deg/s"]);
-    r.expect_code(2);
-    assert!(r.stderr.contains("gx"), "{}", r.stderr);
+    with(&["--gyro-columns", "gx,gy,gz", "--gyro-unit", "deg/s"])
+        .expect_code(2)
+        .expect_stderr("no gyro `gyro` column `gx`; the header has `n_samples,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z`");
     // A gyro flag without gyro columns.
     with(&["--gyro-unit", "deg/s"])
         .expect_code(2)
@@ -403,4 +403,19 @@ fn bad_gyro_input_is_refused_with_its_message() {
     )
     .expect_code(2)
     .expect_stderr("has no gyro calibration");
+    // --gyro-columns needs three names.
+    accalib_in(
+        &dir,
+        &[
+            "apply",
+            "cal.json",
+            "rec.csv",
+            "-o",
+            "out.csv",
+            "--gyro-columns",
+            "g1,g2",
+        ],
+    )
+    .expect_code(2)
+    .expect_stderr("expected three comma-separated column names");
 }
