@@ -442,6 +442,16 @@ impl PyCalibration {
         self.inner.g
     }
 
+    /// The gyro triad's calibration (``GyroCalibration``), or None when the recording had no
+    /// gyro or it was not asked for.
+    #[getter]
+    fn gyro(&self) -> Option<crate::gyro::PyGyroCalibration> {
+        self.inner
+            .gyro
+            .clone()
+            .map(|inner| crate::gyro::PyGyroCalibration { inner })
+    }
+
     /// The segmentation of the recording this calibration came from, or None.
     #[getter]
     fn segmentation(&self, py: Python<'_>) -> Option<Py<PySegmentation>> {
@@ -457,12 +467,48 @@ impl PyCalibration {
     ///     One reading, or M readings, in the unit of ``bias``; any M (including 0), any float
     ///     or int dtype, any memory layout. NaN propagates to its row.
     ///
+    /// gyro : array_like, shape (M, 3), optional
+    ///     The raw gyro readings of the same rows (a calibration with ``gyro``): then both
+    ///     triads are corrected.
+    ///
     /// Returns
     /// -------
     /// numpy.ndarray, shape (3,) or (M, 3), float64
     ///     The specific force in the same unit and the same shape, in the block frame closest
-    ///     to the sensitive axes.
-    fn apply<'py>(&self, py: Python<'py>, raw: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    ///     to the sensitive axes. With ``gyro``: the tuple ``(f, w)``, ``w`` (M, 3) the angular
+    ///     rate in rad/s in the same frame.
+    #[pyo3(signature = (raw, gyro = None))]
+    fn apply<'py>(
+        &self,
+        py: Python<'py>,
+        raw: &Bound<'py, PyAny>,
+        gyro: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        if let Some(graw) = gyro.filter(|g| !g.is_none()) {
+            // Both triads, row by row: (f, ω), ω in rad/s in the accelerometer's frame.
+            let Some(gc) = &self.inner.gyro else {
+                return Err(input_error(
+                    "this calibration has no gyro: calibrate a recording with a gyro triad (calibrate_recording(..., gyro_unit=...)) to correct gyro readings",
+                ));
+            };
+            let mut rows = rows3(raw, "raw")?;
+            let grows = rows3(graw, "gyro")?;
+            if grows.len() != rows.len() {
+                return Err(input_error(format!(
+                    "gyro has {} rows but raw has {}; give one gyro reading per accelerometer reading",
+                    grows.len(),
+                    rows.len()
+                )));
+            }
+            let model = self.inner.model;
+            let m = rows.len();
+            model.correct_in_place(&mut rows);
+            let w = crate::gyro::correct_gyro(py, gc, grows, Some(rows.clone()))?;
+            let f = Array2::from_shape_vec((m, 3), rows.into_flattened())
+                .expect("M × 3 elements (invariant)")
+                .into_pyarray(py);
+            return Ok(PyTuple::new(py, [f.into_any(), w.into_any()])?.into_any());
+        }
         let model = self.inner.model;
         let ndim = numpy::PyUntypedArrayMethods::ndim;
         let one = match raw.cast::<numpy::PyUntypedArray>() {

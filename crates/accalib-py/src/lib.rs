@@ -11,6 +11,7 @@ mod convert;
 mod errors;
 mod export;
 mod files;
+mod gyro;
 mod plan;
 mod read;
 mod recording;
@@ -42,6 +43,9 @@ mod _accalib {
         PyDetection, PyMatching, PySegment, PySegmentOptions, PySegmentation, calibrate_recording,
         segment,
     };
+
+    #[pymodule_export]
+    use crate::gyro::PyGyroCalibration;
 
     #[pymodule_export]
     use crate::bound::bound;

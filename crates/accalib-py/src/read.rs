@@ -196,6 +196,33 @@ impl PyRecording {
         })
     }
 
+    /// The accelerometer `sensor` and the gyro triad as the core's IMU samples (rows cut to
+    /// `rows`), for the gyro stage; times from the rate when the recording has none.
+    pub(crate) fn imu_samples(
+        &self,
+        sensor: Option<&str>,
+        rows: Option<&accalib_core::gyro::RowRange>,
+    ) -> PyResult<accalib_core::gyro::ImuSamples> {
+        let k = self.accel_index(sensor)?;
+        let Some(gyro) = self.sensors.iter().find(|s| s.1 == SensorKind::Gyro) else {
+            return Err(input_error(
+                "the recording has no gyro triad to calibrate: give Recording.from_arrays(raw, gyro=...) or Recording.read(path, gyro_columns=...)",
+            ));
+        };
+        let accel = &self.sensors[k].2;
+        let times: Vec<f64> = match (&self.times, self.rate_hz) {
+            (Some(t), _) => t.clone(),
+            (None, Some(r)) => (0..accel.len()).map(|i| i as f64 / r).collect(),
+            (None, None) => {
+                return Err(input_error(
+                    "the gyro stage integrates over time: the recording needs times or rate_hz",
+                ));
+            }
+        };
+        accalib_core::gyro::ImuSamples::from_arrays(&times, accel, &gyro.2, rows)
+            .map_err(|e| CoreError(e).into())
+    }
+
     fn memory(
         py: Python<'_>,
         readings: Vec<[f64; 3]>,

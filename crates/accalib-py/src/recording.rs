@@ -855,9 +855,9 @@ pub fn segment(
 /// IdentifiabilityError, ConvergenceError, SolverError
 ///     As for ``calibrate``.
 #[pyfunction]
-#[pyo3(signature = (recording, *, plan = None, g = GravityArg::STANDARD, iterations = None, estimator = "closed", budget = None, drop_inconsistent = false, options = None, sections = None, segments = None, sensor = None))]
+#[pyo3(signature = (recording, *, plan = None, g = GravityArg::STANDARD, iterations = None, estimator = "closed", budget = None, drop_inconsistent = false, options = None, sections = None, segments = None, sensor = None, gyro_unit = None, gyro_raw_scale = None, latitude = None, rotation_angle = None, rows = None))]
 #[pyo3(
-    text_signature = "(recording, *, plan='optimal18', g=9.80665, iterations=None, estimator='closed', budget=None, drop_inconsistent=False, options=None, sections=None, segments=None, sensor=None)"
+    text_signature = "(recording, *, plan='optimal18', g=9.80665, iterations=None, estimator='closed', budget=None, drop_inconsistent=False, options=None, sections=None, segments=None, sensor=None, gyro_unit=None, gyro_raw_scale=None, latitude=None, rotation_angle=None, rows=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn calibrate_recording(
@@ -873,10 +873,21 @@ pub fn calibrate_recording(
     sections: Option<PathBuf>,
     segments: Option<PathBuf>,
     sensor: Option<String>,
+    gyro_unit: Option<&str>,
+    gyro_raw_scale: Option<f64>,
+    latitude: Option<f64>,
+    rotation_angle: Option<f64>,
+    rows: Option<&str>,
 ) -> PyResult<PyCalibration> {
     let rec = recording_arg(py, recording)?;
     let rec = rec.get();
     let intervals = intervals(options.as_deref(), sections, segments)?;
+    let imu = crate::gyro::gyro_options(gyro_unit, gyro_raw_scale, latitude, rotation_angle, rows)?;
+    if imu.is_none() && rows.is_some() {
+        return Err(input_error(
+            "rows selects the rows of both sensors for the gyro stage: give gyro_unit or gyro_raw_scale too",
+        ));
+    }
     // The optimal 18-position plan unless told otherwise, as `accalib calibrate --raw`.
     let choice = match plan.filter(|p| !p.is_none()) {
         Some(p) => ChoiceArg::extract(p)?,
@@ -885,9 +896,30 @@ pub fn calibrate_recording(
         )),
     };
     let request: CalibrateRequest = request(iterations, estimator, budget, drop_inconsistent)?;
-    let source = rec.source(sensor.as_deref())?;
     let units = rec.raw_units;
     let g = g.0;
+    if let Some(imu) = imu {
+        // The whole IMU (docs/method.md 10.11): the accelerometer on the rows kept, then the
+        // gyro in its frame.
+        let samples = rec.imu_samples(sensor.as_deref(), imu.rows.as_ref())?;
+        let out = py
+            .detach(|| {
+                accalib_core::gyro::calibrate_imu_samples(
+                    &samples,
+                    &intervals,
+                    &choice.resolve()?,
+                    units,
+                    g,
+                    &request,
+                    &imu,
+                    &mut |_| {},
+                )
+            })
+            .map_err(CoreError)?;
+        let seg = PySegmentation::from_matched(py, out.accel.matched)?;
+        return PyCalibration::with_segmentation(py, out.accel.calibration, seg);
+    }
+    let source = rec.source(sensor.as_deref())?;
     let rc = py
         .detach(|| {
             let (_, segs) = segmentations(&source, &intervals, &mut |_| {})?;

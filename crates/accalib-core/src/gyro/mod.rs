@@ -86,8 +86,8 @@ pub use options::{
 };
 pub use param::{GYRO_PARAM_COUNT, GyroParam};
 pub use pipeline::{
-    ImuCalibration, ImuOptions, ImuSamples, RowBound, RowRange, calibrate_imu, gyro_from_recording,
-    known_rotations, read_imu_samples,
+    ImuCalibration, ImuOptions, ImuSamples, RowBound, RowRange, calibrate_imu,
+    calibrate_imu_samples, gyro_from_recording, known_rotations, read_imu_samples,
 };
 pub use result::{
     GyroCalibration, GyroConsistency, GyroIntervals, GyroResiduals, GyroStandardErrors,

@@ -10,7 +10,8 @@
 //! it), so the accelerometer's [`Calibration`] turns into an [`AccelReference`] here.
 //!
 //! Entry points: [`ImuOptions`], [`RowRange`], [`RowBound`], [`ImuSamples`],
-//! [`read_imu_samples`], [`gyro_from_recording`], [`calibrate_imu`], [`ImuCalibration`].
+//! [`read_imu_samples`], [`gyro_from_recording`], [`calibrate_imu`], [`calibrate_imu_samples`],
+//! [`ImuCalibration`].
 
 use crate::error::{Error, Result};
 use crate::gyro::calibrate::calibrate_gyro;
@@ -262,6 +263,47 @@ pub struct ImuSamples {
 }
 
 impl ImuSamples {
+    /// Samples from arrays of one recording: its times (s, increasing), accelerometer and gyro
+    /// readings, one row each, cut to `rows` (all when `None`).
+    pub fn from_arrays(
+        times: &[f64],
+        accel: &[[f64; 3]],
+        gyro: &[[f64; 3]],
+        rows: Option<&RowRange>,
+    ) -> Result<ImuSamples> {
+        let total = times.len();
+        for (what, n) in [
+            ("accelerometer readings", accel.len()),
+            ("gyro readings", gyro.len()),
+        ] {
+            if n != total {
+                return Err(Error::CountMismatch {
+                    what: format!("number of {what}"),
+                    expected: total,
+                    found: n,
+                    hint: "give one accelerometer and one gyro reading per time stamp".into(),
+                });
+            }
+        }
+        let (a, b) = match rows {
+            Some(r) => r.resolve(total)?,
+            None if total == 0 => {
+                return Err(Error::InvalidOption {
+                    option: "recording".into(),
+                    reason: "the recording has no rows".into(),
+                });
+            }
+            None => (0, total),
+        };
+        Ok(ImuSamples {
+            times: times[a..b].to_vec(),
+            accel: accel[a..b].to_vec(),
+            gyro: gyro[a..b].to_vec(),
+            first_row: a,
+            total_rows: total,
+        })
+    }
+
     /// The samples as the gyro stage takes them.
     pub fn recording(&self) -> GyroRecording<'_> {
         GyroRecording {
@@ -504,6 +546,26 @@ pub fn calibrate_imu(
 ) -> Result<ImuCalibration> {
     options.validate()?;
     let samples = read_imu_samples(source, options.rows.as_ref())?;
+    calibrate_imu_samples(
+        &samples, intervals, plan, units, g, request, options, progress,
+    )
+}
+
+/// [`calibrate_imu`] on samples already in memory (read by [`read_imu_samples`], or made by
+/// [`ImuSamples::from_arrays`] from arrays, as the Python package does). `options.rows` was
+/// applied when the samples were made; annotated intervals count rows of the whole recording.
+#[allow(clippy::too_many_arguments)]
+pub fn calibrate_imu_samples(
+    samples: &ImuSamples,
+    intervals: &Intervals,
+    plan: &PlanChoice,
+    units: RawUnits,
+    g: f64,
+    request: &CalibrateRequest,
+    options: &ImuOptions,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<ImuCalibration> {
+    options.validate()?;
     let given = match intervals {
         Intervals::Given(a) => Some(a),
         Intervals::Detect(_) => None,
@@ -522,12 +584,12 @@ pub fn calibrate_imu(
             if let Bound::Sample(s) = i.start
                 && (s < samples.first_row || s >= end)
             {
-                time_of(&samples, s, &what())?;
+                time_of(samples, s, &what())?;
             }
             if let Bound::Sample(e) = i.end
                 && e > end
             {
-                time_of(&samples, e.saturating_sub(1), &what())?;
+                time_of(samples, e.saturating_sub(1), &what())?;
             }
         }
     }
@@ -543,7 +605,7 @@ pub fn calibrate_imu(
     )?;
     let mut accel = sensors.remove(0).result;
     let rotations = given.map_or(&[][..], |a| &a.rotations[..]);
-    let gyro = gyro_from_recording(&samples, &accel, rotations, options)?;
+    let gyro = gyro_from_recording(samples, &accel, rotations, options)?;
     accel.calibration.gyro = Some(gyro);
     Ok(ImuCalibration {
         accel,

@@ -3,7 +3,7 @@
 
 import os
 from collections.abc import Sequence
-from typing import Any, ClassVar, Literal, final
+from typing import Any, ClassVar, Literal, final, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -12,6 +12,7 @@ __all__ = [
     "Plan",
     "Budget",
     "Calibration",
+    "GyroCalibration",
     "Guaranteed",
     "IterationRecord",
     "NoGuarantee",
@@ -209,11 +210,23 @@ class Calibration:
     @property
     def g(self) -> float: ...
     @property
+    def gyro(self) -> GyroCalibration | None:
+        """The gyro triad's calibration (from ``calibrate_recording(..., gyro_unit=...)``), or None."""
+    @property
     def segmentation(self) -> Segmentation | None:
         """For a calibration from a recording: its static intervals and their plan positions
         (not part of the calibration file, nor of ``==`` and pickling). None otherwise."""
-    def apply(self, raw: _ArrayLike) -> npt.NDArray[np.float64]:
-        """Correct one raw reading (3,) -> (3,), or M readings (M, 3) -> (M, 3)."""
+    @overload
+    def apply(self, raw: _ArrayLike, gyro: None = None) -> npt.NDArray[np.float64]: ...
+    @overload
+    def apply(
+        self, raw: _ArrayLike, gyro: _ArrayLike
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+    def apply(
+        self, raw: _ArrayLike, gyro: _ArrayLike | None = None
+    ) -> npt.NDArray[np.float64] | tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        """Correct one raw reading (3,) -> (3,), or M readings (M, 3) -> (M, 3); with ``gyro``
+        (M, 3) raw gyro readings of the same rows, the tuple (f, w), w in rad/s."""
     def _repr_html_(self) -> str: ...
     def export(
         self,
@@ -417,6 +430,38 @@ class Truth:
     def __ne__(self, value: object, /) -> bool: ...
 
 @final
+class GyroCalibration:
+    """The gyro triad's calibration: raw = matrix @ w + bias + g_sensitivity @ f, w in rad/s
+    in the accelerometer's calibrated frame."""
+
+    @property
+    def bias(self) -> _F64_1D: ...
+    @property
+    def matrix(self) -> _F64_2D: ...
+    @property
+    def scale_error(self) -> _F64_1D: ...
+    @property
+    def cross_axis(self) -> _F64_1D: ...
+    @property
+    def g_sensitivity(self) -> _F64_2D | None: ...
+    @property
+    def unit(self) -> Literal["rad/s", "deg/s", "raw"]: ...
+    @property
+    def method(self) -> str: ...
+    @property
+    def converged(self) -> bool: ...
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def intervals(self) -> dict[str, Any] | None: ...
+    @property
+    def residuals(self) -> dict[str, Any]: ...
+    @property
+    def notes(self) -> list[str]: ...
+    def apply(self, raw: _ArrayLike, specific_force: _ArrayLike | None = None) -> _F64_2D: ...
+    def to_dict(self) -> dict[str, Any]: ...
+
+@final
 class Observations:
     """Simulated observations: per-position means and the raw samples behind them."""
 
@@ -473,10 +518,19 @@ def calibrate_recording(
     sections: _Path | None = None,
     segments: _Path | None = None,
     sensor: str | None = None,
+    gyro_unit: Literal["rad/s", "deg/s"] | None = None,
+    gyro_raw_scale: float | None = None,
+    latitude: float | None = None,
+    rotation_angle: float | None = None,
+    rows: str | None = None,
 ) -> Calibration:
     """Calibrate from a whole recording: static intervals found (or given), matched to
     ``plan`` (``"auto"``: the data's own directions) and calibrated;
-    the result's ``segmentation`` is set."""
+    the result's ``segmentation`` is set. With ``gyro_unit`` or ``gyro_raw_scale`` (raw units
+    per rad/s) the recording's gyro triad is calibrated too, in the accelerometer's frame
+    (``cal.gyro``); ``sections`` rotations (imucal's x_rot, y_rot, z_rot) are taken as
+    ``rotation_angle`` degrees (default -360), ``latitude`` removes the vertical Earth rate, and
+    ``rows`` (``"A..B"``, ``"..60%"``) selects the rows of both sensors."""
 
 def simulate(
     plan: Plan | str,
