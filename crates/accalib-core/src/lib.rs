@@ -114,5 +114,6 @@ pub use method::observe::{Observations, PositionData, STANDARD_GRAVITY_MPS2, Sam
 pub use method::param::{PARAM_COUNT, Param};
 pub use method::plan::{Plan, PlanChoice, PlanKind};
 pub use method::result::{Fit, IterationRecord, Parameters, PositionResidual, Stop, units};
+pub use method::vector::{Carrier, MixedEstimator, MountingRotation};
 pub use pipeline::{CalibrateRequest, Calibration, calibrate};
 pub use simulate::batch::{Block, Noise, SimulatedData, Simulation, Truth, simulate};

@@ -16,6 +16,7 @@ use crate::method::observe::Observations;
 use crate::method::param::PARAM_COUNT;
 use crate::method::plan::Plan;
 use crate::method::result::{Fit, IterationRecord, Parameters, PositionResidual, Stop, TriadModel};
+use crate::method::vector::{Carrier, MountingRotation};
 use serde::{Deserialize, Serialize};
 
 /// Everything a calibration needs besides the data.
@@ -82,6 +83,14 @@ pub struct Calibration {
     /// Positions the consistency check rejected (empty when consistent or not checked).
     #[serde(default)]
     pub inconsistent_positions: Vec<InconsistentPosition>,
+    /// The rotation of the block's frame Op* against the stand, when the vector measurement
+    /// identified it (a precise stand, docs/method.md 4.12).
+    #[serde(default)]
+    pub mounting_rotation: Option<MountingRotation>,
+    /// Which measurements (norm, vector or both) carried each parameter, in the order of
+    /// docs/method.md 2.2; `None` where not identified.
+    #[serde(default)]
+    pub carried_by: [Option<Carrier>; PARAM_COUNT],
 }
 
 impl Calibration {
@@ -116,6 +125,8 @@ impl Calibration {
             guaranteed: None,
             no_guarantee: None,
             inconsistent_positions: Vec::new(),
+            carried_by: std::array::from_fn(|j| fit.identified[j].then_some(Carrier::Norm)),
+            mounting_rotation: None,
         }
     }
 }
@@ -166,6 +177,8 @@ pub fn calibrate(obs: &Observations, request: &CalibrateRequest) -> Result<Calib
             cal.guaranteed = checked.guaranteed;
             cal.no_guarantee = checked.refusal;
             cal.inconsistent_positions = checked.inconsistent_positions;
+            cal.mounting_rotation = checked.mounting_rotation;
+            cal.carried_by = checked.carried_by;
             Ok(cal)
         }
     }

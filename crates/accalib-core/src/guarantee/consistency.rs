@@ -27,13 +27,17 @@ use crate::guarantee::budget::{
 };
 use crate::guarantee::noise::{DropOne, model_error_level, statistical};
 use crate::guarantee::posterior::{
-    DirectionError, Posterior, PosteriorFailure, PosteriorInput, Setup, posterior,
+    DirectionError, MixedInput, Posterior, PosteriorFailure, PosteriorInput, Setup, posterior,
+    posterior_mixed,
 };
-use crate::method::estimate::LinearEstimator;
+use crate::method::estimate::{Estimator, LinearEstimator};
 use crate::method::iterate::{IterationOptions, METHOD_RANGE, iterate_with, refined_directions};
 use crate::method::observe::Observations;
 use crate::method::param::{PARAM_COUNT, Param};
 use crate::method::result::{Fit, matrix3, normalised_bias};
+use crate::method::vector::{
+    Carrier, MixedEstimator, MountingRotation, VECTOR_SCREEN, VECTOR_USEFUL, iterate_mixed,
+};
 use crate::numerics::linalg::DenseMatrix;
 use crate::numerics::lp::LinearProgram;
 use nalgebra::{Matrix3, Vector3};
@@ -68,6 +72,11 @@ pub struct Checked {
     pub refusal: Option<Refusal>,
     /// The positions the check found inconsistent with the budget (empty when consistent).
     pub inconsistent_positions: Vec<InconsistentPosition>,
+    /// The rotation of the block's frame Op* against the stand, when the vector measurement
+    /// identified it (docs/method.md 4.12).
+    pub mounting_rotation: Option<MountingRotation>,
+    /// Which measurements carried each parameter (`None`: not identified).
+    pub carried_by: [Option<Carrier>; PARAM_COUNT],
 }
 
 /// The most positions the consistency check will remove.
@@ -84,6 +93,13 @@ pub fn consistency(
     z: &[f64],
     bounds: &[f64],
 ) -> Result<f64> {
+    let cols: Vec<usize> = (0..PARAM_COUNT).filter(|&j| identified[j]).collect();
+    consistency_cols(h, &cols, z, bounds)
+}
+
+/// [`consistency`] over the given columns of h (the mixed rows of docs/method.md 4.13 use
+/// all twelve).
+fn consistency_cols(h: &DenseMatrix, cols: &[usize], z: &[f64], bounds: &[f64]) -> Result<f64> {
     // Work in units of the largest bound: t is scale-free and the LP stays well scaled.
     let scale = bounds.iter().fold(0.0f64, |a, &b| a.max(b));
     if !(scale > 0.0) {
@@ -94,7 +110,6 @@ pub fn consistency(
     }
     let z: Vec<f64> = z.iter().map(|v| v / scale).collect();
     let bounds: Vec<f64> = bounds.iter().map(|v| v / scale).collect();
-    let cols: Vec<usize> = (0..PARAM_COUNT).filter(|&j| identified[j]).collect();
     let nq = cols.len();
     let mut cost = vec![0.0; nq + 1];
     cost[nq] = 1.0;
@@ -177,6 +192,67 @@ struct Assessment {
     weights: Vec<f64>,
     positions: Vec<usize>,
     noise_given: bool,
+    /// The mixed estimator, when the vector rows carried weight (docs/method.md 4.12).
+    mixed: Option<MixedState>,
+}
+
+/// The mixed path of an assessment: the estimator, the mounting rotation R̂ and the bound on
+/// its error angle.
+#[derive(Debug, Clone)]
+struct MixedState {
+    est: MixedEstimator,
+    rotation: Matrix3<f64>,
+    rotation_bound: Option<f64>,
+}
+
+/// The mixed estimator when it is worth it (docs/method.md 4.12): a cheap screen on the stand
+/// error first (at most [`VECTOR_SCREEN`] times the largest noise bound, or small enough to
+/// identify what the norm rows cannot); then the LP over both kinds of rows, kept when it
+/// identifies a parameter the norm rows do not, with a bound below [`VECTOR_USEFUL`] of the
+/// prior's, or lowers some parameter's bound by more than 1 %.
+fn mixed_estimator(
+    obs: &Observations,
+    est: &LinearEstimator,
+    noise: &[[f64; 3]],
+    stand: f64,
+    a: f64,
+) -> Option<MixedEstimator> {
+    let dmax = noise
+        .iter()
+        .flat_map(|d| d.iter().copied())
+        .fold(0.0f64, f64::max);
+    let full = est.identified.iter().all(|&b| b);
+    let skew_prior = prior_implied(6, a);
+    let screen =
+        stand <= VECTOR_SCREEN * dmax || (!full && 2.0 * stand < VECTOR_USEFUL * skew_prior);
+    if !screen {
+        return None;
+    }
+    let dirs = obs.unit_vectors();
+    let mixed = MixedEstimator::build_v(&dirs, noise, stand).ok()?;
+    let w = crate::method::vector::row_bounds(&dirs, noise, stand);
+    let n = dirs.len();
+    let cols: Vec<usize> = (0..PARAM_COUNT).filter(|&j| est.identified[j]).collect();
+    let h = est.regressor.select_columns(&cols);
+    let mut gain = false;
+    for j in 0..PARAM_COUNT {
+        if est.identified[j] {
+            let Ok((_, _, v, _, _)) =
+                crate::method::minimax::solve_one(&h, &cols, j, &w[..n], &[], "the norm rows")
+            else {
+                return None;
+            };
+            if mixed.lp_bounds[j] < 0.99 * v {
+                gain = true;
+            }
+        } else {
+            if !(mixed.lp_bounds[j] < VECTOR_USEFUL * prior_implied(j, a)) {
+                return None;
+            }
+            gain = true;
+        }
+    }
+    gain.then_some(mixed)
 }
 
 struct Resolved {
@@ -279,9 +355,9 @@ fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> R
     });
     let est0 =
         LinearEstimator::build_weighted(obs.plan(), &obs.unit_vectors(), options.estimator, axes)?;
-    let fit = iterate_with(&obs, &est0, options)?;
-    let p_hat = matrix3(&fit.model);
-    let d_hat = normalised_bias(&fit.model, fit.g);
+    let mut fit = iterate_with(&obs, &est0, options)?;
+    let mut p_hat = matrix3(&fit.model);
+    let mut d_hat = normalised_bias(&fit.model, fit.g);
     let (obs, est) = if options.refine_directions {
         // Directions from the data: bound on the final refined directions (docs/method.md 3.5).
         let a = obs.normalised_readings();
@@ -294,10 +370,10 @@ fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> R
         (obs, est0)
     };
     let readings = obs.normalised_readings();
-    let u = p_hat.try_inverse().unwrap_or_else(Matrix3::identity);
-    let c: Vec<Vector3<f64>> = readings.iter().map(|a| u * (a - d_hat)).collect();
-    let z: Vec<f64> = c.iter().map(|c| 0.5 * (c.norm_squared() - 1.0)).collect();
-    let weights: Vec<f64> = c.iter().map(|c| (u * c).abs().sum()).collect();
+    let mut u = p_hat.try_inverse().unwrap_or_else(Matrix3::identity);
+    let mut c: Vec<Vector3<f64>> = readings.iter().map(|a| u * (a - d_hat)).collect();
+    let mut z: Vec<f64> = c.iter().map(|c| 0.5 * (c.norm_squared() - 1.0)).collect();
+    let mut weights: Vec<f64> = c.iter().map(|c| (u * c).abs().sum()).collect();
     let drop = DropOne::new(&est.regressor, &est.identified);
     let positions: Vec<usize> = obs.positions().iter().map(|p| p.position).collect();
 
@@ -367,9 +443,37 @@ fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> R
                 weights,
                 positions,
                 noise_given: false,
+                mixed: None,
             });
         }
     };
+    // The vector measurement beside the norm (docs/method.md 4.12): with the stand's
+    // directions good enough, the mixed estimator replaces the norm one, and the iteration is
+    // redone with it (the noise stays the one resolved on the norm fit).
+    let mixed = if options.refine_directions || options.estimator == Estimator::LeastSquares {
+        None
+    } else {
+        mixed_estimator(&obs, &est, &noise, stand_error.value, prior.value)
+    }
+    .and_then(|m| {
+        iterate_mixed(&obs, &m, options)
+            .ok()
+            .map(|f| (m, f.fit, f.rotation))
+    });
+    let mixed = mixed.map(|(m, f, r)| {
+        fit = f;
+        p_hat = matrix3(&fit.model);
+        d_hat = normalised_bias(&fit.model, fit.g);
+        u = p_hat.try_inverse().unwrap_or_else(Matrix3::identity);
+        c = readings.iter().map(|a| u * (a - d_hat)).collect();
+        z = c.iter().map(|c| 0.5 * (c.norm_squared() - 1.0)).collect();
+        weights = c.iter().map(|c| (u * c).abs().sum()).collect();
+        MixedState {
+            est: m,
+            rotation: r,
+            rotation_bound: None,
+        }
+    });
     let direction = |a: f64, stand: f64| {
         if options.refine_directions {
             DirectionError::FromData
@@ -382,7 +486,23 @@ fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> R
     };
     let setup_cache: std::cell::RefCell<Option<((f64, f64), Setup)>> =
         std::cell::RefCell::new(None);
+    let mixed_at = |stand: f64, p: &Matrix3<f64>, d: &Vector3<f64>| {
+        let m = mixed.as_ref().expect("the mixed path");
+        posterior_mixed(&MixedInput {
+            readings: &readings,
+            est: &m.est,
+            p_hat: *p,
+            d_hat: *d,
+            r_hat: m.rotation,
+            noise: &noise,
+            stand,
+            g_error: g_error.value,
+        })
+    };
     let bound_at = |a: f64, stand: f64, p: &Matrix3<f64>, d: &Vector3<f64>| {
+        if mixed.is_some() {
+            return mixed_at(stand, p, d).map(|(post, _)| post);
+        }
         let mut cache = setup_cache.borrow_mut();
         if cache.as_ref().is_none_or(|(k, _)| *k != (a, stand)) {
             *cache = Some(((a, stand), Setup::new(&est, direction(a, stand))));
@@ -456,7 +576,35 @@ fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> R
     // Consistency and the drop-one residuals.
     let mut t = 0.0;
     let mut drop_one = vec![(None, None); positions.len()];
-    if let Ok(p) = &post {
+    if let (Ok(p), Some(m)) = (&post, &mixed) {
+        // The mixed rows: the estimator's own fit first, then the LP over all 4N rows.
+        let y = m
+            .est
+            .measurements(&readings, &p_hat, &d_hat, &m.rotation)
+            .unwrap_or_default();
+        let theta = m.est.apply(&y);
+        let beta = &p.position_bounds;
+        let t_fit = (0..y.len())
+            .map(|s| {
+                let f: f64 = (0..theta.len())
+                    .map(|k| m.est.regressor.get(s, k) * theta[k])
+                    .sum();
+                (y[s] - f).abs() / beta[s]
+            })
+            .fold(0.0f64, f64::max);
+        t = if t_fit <= 1.0 {
+            t_fit
+        } else {
+            let cols: Vec<usize> = (0..theta.len()).collect();
+            consistency_cols(&m.est.regressor, &cols, &y, beta)?
+        };
+        if let Some(d) = &drop {
+            let res = d.residuals(&z);
+            for s in 0..z.len() {
+                drop_one[s] = (res[s], res[s].and(d.bound(s, &beta[..z.len()])));
+            }
+        }
+    } else if let Ok(p) = &post {
         let beta = &p.position_bounds;
         let q = est.apply(&z);
         let t_est = (0..z.len())
@@ -544,6 +692,15 @@ fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> R
             }
         }
     }
+    let rotation_bound = mixed.as_ref().and_then(|_| {
+        mixed_at(budget.stand_error.value, &p_hat, &d_hat)
+            .ok()
+            .map(|(_, r)| r)
+    });
+    let mixed_out = mixed.clone().map(|mut m| {
+        m.rotation_bound = rotation_bound;
+        m
+    });
     Ok(Assessment {
         fit,
         est,
@@ -557,6 +714,7 @@ fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> R
         weights,
         positions,
         noise_given: spec.noise.is_some(),
+        mixed: mixed_out,
     })
 }
 
@@ -718,10 +876,40 @@ fn guaranteed_of(a: &Assessment) -> Option<Guaranteed> {
     })
 }
 
+/// The mounting rotation and the measurements that carried each parameter (docs/method.md
+/// 4.12): the mixed estimator's, or the norm for every identified parameter.
+fn extras(a: &Assessment) -> (Option<MountingRotation>, [Option<Carrier>; PARAM_COUNT]) {
+    match &a.mixed {
+        Some(m) => (
+            Some(MountingRotation::of(
+                &m.rotation,
+                m.rotation_bound.filter(|_| a.refusal.is_none()),
+            )),
+            m.est.carried.map(Some),
+        ),
+        None => (
+            None,
+            std::array::from_fn(|j| a.fit.identified[j].then_some(Carrier::Norm)),
+        ),
+    }
+}
+
 /// The fit with its residual bounds and drop-one residuals attached.
 fn finish_fit(a: &Assessment) -> Fit {
     let mut fit = a.fit.clone();
-    if let Ok(p) = &a.post {
+    if let (Ok(p), Some(m)) = (&a.post, &a.mixed) {
+        // The mixed rows: |((I − R E) ζ)_s| ≤ Σ_t |(I − R E)_st| β_t over all 4N rows.
+        let re = m.est.regressor.matmul(&m.est.matrix);
+        let rows = re.rows;
+        for (s, r) in fit.residuals.iter_mut().enumerate() {
+            let bound: f64 = (0..rows)
+                .map(|t| {
+                    ((if s == t { 1.0 } else { 0.0 }) - re.get(s, t)).abs() * p.position_bounds[t]
+                })
+                .sum();
+            r.bound = Some(bound);
+        }
+    } else if let Ok(p) = &a.post {
         // The bound on each fit residual: |((I − H E) ζ)_s| ≤ Σ_t |(I − H E)_st| β_t.
         let he = a.est.regressor.matmul(&a.est.matrix);
         let n = he.rows;
@@ -754,7 +942,10 @@ pub fn bound_and_check(
     let full = assess(obs.clone(), options, spec)?;
     let consistent = full.t <= 1.0 || full.post.is_err();
     if consistent {
+        let (mounting_rotation, carried_by) = extras(&full);
         return Ok(Checked {
+            mounting_rotation,
+            carried_by,
             fit: finish_fit(&full),
             guaranteed: guaranteed_of(&full),
             refusal: full.refusal.clone(),
@@ -848,7 +1039,10 @@ pub fn bound_and_check(
             .collect();
     }
     if let (true, true, Some(c)) = (restored, drop_inconsistent, current.as_ref()) {
+        let (mounting_rotation, carried_by) = extras(c);
         return Ok(Checked {
+            mounting_rotation,
+            carried_by,
             fit: finish_fit(c),
             guaranteed: guaranteed_of(c),
             refusal: c.refusal.clone(),
@@ -895,7 +1089,10 @@ pub fn bound_and_check(
     };
     let _ = &full.weights;
     let _ = &full.z;
+    let (mounting_rotation, carried_by) = extras(&full);
     Ok(Checked {
+        mounting_rotation,
+        carried_by,
         fit: finish_fit(&full),
         guaranteed: None,
         refusal: Some(refusal),

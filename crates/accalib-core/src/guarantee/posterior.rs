@@ -966,3 +966,195 @@ mod prior_bounds {
         }
     }
 }
+
+/// What the bound of a mixed (norm and vector) estimate needs (docs/method.md 4.13).
+#[derive(Debug, Clone)]
+pub(crate) struct MixedInput<'a> {
+    /// Normalised readings Ã_s = A'_s/g'.
+    pub readings: &'a [Vector3<f64>],
+    /// The mixed estimator (E R = I over the nine parameters and the rotation).
+    pub est: &'a crate::method::vector::MixedEstimator,
+    /// The estimate P̂ = I + Ẑ.
+    pub p_hat: Matrix3<f64>,
+    /// The estimate Δ̃̂ = Δ0/g'.
+    pub d_hat: Vector3<f64>,
+    /// The estimate R̂ of the mounting rotation (Op* against the stand).
+    pub r_hat: Matrix3<f64>,
+    /// Per position, the bound on each accelerometer's noise of the position mean (g').
+    pub noise: &'a [[f64; 3]],
+    /// Bound ν̄ on each component of each position's own stand error.
+    pub stand: f64,
+    /// Bound ε̄_g on |g' − g|/g'.
+    pub g_error: f64,
+}
+
+/// The bound of a mixed estimate: the [`Posterior`] (position bounds of the norm rows, then
+/// the three vector rows per position) and the bound on the angle between R̂ and the true
+/// mounting rotation.
+pub(crate) type MixedPosterior = (Posterior, f64);
+
+/// The guaranteed bound of a mixed estimate (P̂, Δ̃̂, R̂) (docs/method.md 4.13). In stand
+/// coordinates the unknowns θ = (q^st, ω), q^st = T_R̂ q̃, satisfy E y = θ + E ζ exactly, where
+/// ζ collects per row: for a norm row the noise ξ_s, H(n_s)(T_ρ − I) q^st and
+/// [H(C_s n_s) − H(n_s)] T_ρ q^st (ρ the remaining rotation, R_ψ = R̂ R_ρ); for a vector row
+/// the noise R̂ᵀ P̂⁻¹ δ_s, the stand error R_ρ(C_s − I) n_s and the second-order rest
+/// −½AᵀA n − Aᵀβ − ½|β|² n + A(R_ρ C_s − I) n + (R_ρ − I − [ρ×]) n with A = R̂ᵀP̂⁻¹(γP − P̂)R̂.
+/// The bound h on |θ| is the least fixed point of h = |E y| + |E| ζ̄(h), reached from below.
+pub(crate) fn posterior_mixed(inp: &MixedInput<'_>) -> Result<MixedPosterior, PosteriorFailure> {
+    use crate::method::vector::{MIXED_COUNT, rotation_matrix_q};
+    let est = inp.est;
+    let n = inp.readings.len();
+    let ident = [true; PARAM_COUNT];
+    let geo = Geometry::new(inp.p_hat, &ident, 0.0).ok_or(PosteriorFailure::OutOfRange)?;
+    let u = geo.u;
+    let y = est
+        .measurements(inp.readings, &inp.p_hat, &inp.d_hat, &inp.r_hat)
+        .ok_or(PosteriorFailure::OutOfRange)?;
+    let r = est.apply(&y);
+    let c: Vec<Vector3<f64>> = inp.readings.iter().map(|a| u * (a - inp.d_hat)).collect();
+    let z: Vec<f64> = y[..n].to_vec();
+    // Noise of the norm rows (as in docs/method.md 4.9) and of the vector rows.
+    let noise_terms: Vec<f64> = c
+        .iter()
+        .zip(inp.noise)
+        .map(|(cs, d)| {
+            let v = u * cs;
+            let lin: f64 = (0..3).map(|k| v[k].abs() * d[k]).sum();
+            let sq: f64 = d.iter().map(|x| x * x).sum();
+            lin + 0.5 * geo.u_norm * geo.u_norm * sq
+        })
+        .collect();
+    let ru = inp.r_hat.transpose() * u;
+    let vec_noise: Vec<[f64; 3]> = inp
+        .noise
+        .iter()
+        .map(|d| std::array::from_fn(|k| (0..3).map(|l| ru[(k, l)].abs() * d[l]).sum()))
+        .collect();
+    let dirs = &est.directions;
+    let nu = inp.stand;
+    let maps: Vec<[Vector3<f64>; PARAM_COUNT]> = dirs.iter().map(cross_map).collect();
+    let dvs: Vec<[Vector3<f64>; PARAM_COUNT]> = dirs.iter().map(dv).collect();
+    let dh: Vec<[f64; PARAM_COUNT]> = (0..n)
+        .map(|s| stand_change(&dirs[s], &maps[s], &dvs[s], nu))
+        .collect();
+    let nub = rotation_bound(nu);
+    let stand_vec: Vec<Vector3<f64>> = dirs.iter().map(|m| nub * m.abs()).collect();
+    let t_back = rotation_matrix_q(&inp.r_hat.transpose());
+    let rows = 4 * n;
+    let e = &est.matrix;
+    let hreg = &est.regressor;
+    // ζ̄(h) per row, and h ↦ |r| + |E| ζ̄(h).
+    let zeta = |h: &[f64; MIXED_COUNT],
+                boxes: &Boxes|
+     -> (Vec<f64>, f64, [[f64; PARAM_COUNT]; PARAM_COUNT]) {
+        let frob = boxes.ds_abs.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let abar = geo.u_norm * frob;
+        let bbar = geo.u_norm * boxes.dd.norm();
+        let hw = Vector3::new(h[9], h[10], h[11]).norm();
+        let rho = hw + abar;
+        let tb = rotation_map_bound(&rotation_bound(rho));
+        let hq = &h[..PARAM_COUNT];
+        let shift: [f64; PARAM_COUNT] =
+            std::array::from_fn(|k| (0..PARAM_COUNT).map(|m| tb[k][m] * hq[m]).sum::<f64>());
+        let full: [f64; PARAM_COUNT] = std::array::from_fn(|k| hq[k] + shift[k]);
+        let second = 0.5 * abar * abar
+            + abar * bbar
+            + 0.5 * bbar * bbar
+            + abar * (rho + 3f64.sqrt() * nu)
+            + 0.5 * rho * rho
+            + rho.powi(3) / 6.0;
+        let rb = rotation_bound(rho);
+        let mut out = vec![0.0; rows];
+        for s in 0..n {
+            out[s] = noise_terms[s]
+                + (0..PARAM_COUNT)
+                    .map(|k| hreg.get(s, k).abs() * shift[k] + dh[s][k] * full[k])
+                    .sum::<f64>();
+            let sv = stand_vec[s] + rb * stand_vec[s];
+            for k in 0..3 {
+                out[n + 3 * s + k] = vec_noise[s][k] + sv[k] + second;
+            }
+        }
+        (out, rho, tb)
+    };
+    let mut h: [f64; MIXED_COUNT] = std::array::from_fn(|j| r[j].abs());
+    let mut dd = Vector3::zeros();
+    let mut last: Option<(Boxes, Vec<f64>, f64, [[f64; PARAM_COUNT]; PARAM_COUNT])> = None;
+    for _round in 0..200 {
+        let hq: [f64; PARAM_COUNT] = std::array::from_fn(|k| {
+            (0..PARAM_COUNT)
+                .map(|m| t_back[k][m].abs() * h[m])
+                .sum::<f64>()
+        });
+        let boxes = geo.boxes(&hq, &dd).ok_or(PosteriorFailure::OutOfRange)?;
+        dd = boxes.dd;
+        let (zb, rho, tb) = zeta(&h, &boxes);
+        let next: [f64; MIXED_COUNT] = std::array::from_fn(|j| {
+            r[j].abs() + (0..rows).map(|t| e.get(j, t).abs() * zb[t]).sum::<f64>()
+        });
+        if !next.iter().all(|v| v.is_finite()) || next.iter().any(|v| *v > METHOD_RANGE_Q) {
+            return Err(PosteriorFailure::OutOfRange);
+        }
+        let changed = (0..MIXED_COUNT).any(|j| (next[j] - h[j]).abs() > 1e-12 * next[j].abs());
+        h = next;
+        last = Some((boxes, zb, rho, tb));
+        if !changed {
+            break;
+        }
+    }
+    let (_, zb, _, tb) = last.ok_or(PosteriorFailure::OutOfRange)?;
+    let hq: [f64; PARAM_COUNT] = std::array::from_fn(|k| {
+        (0..PARAM_COUNT)
+            .map(|m| t_back[k][m].abs() * h[m])
+            .sum::<f64>()
+    });
+    let boxes = geo.boxes(&hq, &dd).ok_or(PosteriorFailure::OutOfRange)?;
+    let frob = boxes.ds_abs.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let rho = Vector3::new(h[9], h[10], h[11]).norm() + geo.u_norm * frob;
+    let half_widths = geo
+        .readable(&boxes, &hq, inp.g_error, &ident)
+        .ok_or(PosteriorFailure::OutOfRange)?;
+    if !half_widths.iter().flatten().all(|v| v.is_finite()) {
+        return Err(PosteriorFailure::OutOfRange);
+    }
+    // The linear part of h ↦ |E| ζ̄(h) over q: its spectral radius bound, reported as the
+    // contraction.
+    let lin: Vec<Vec<f64>> = (0..PARAM_COUNT)
+        .map(|j| {
+            (0..PARAM_COUNT)
+                .map(|m| {
+                    (0..n)
+                        .map(|s| {
+                            let a: f64 = (0..PARAM_COUNT)
+                                .map(|k| hreg.get(s, k).abs() * tb[k][m])
+                                .sum::<f64>();
+                            let b: f64 = dh[s][m]
+                                + (0..PARAM_COUNT).map(|k| dh[s][k] * tb[k][m]).sum::<f64>();
+                            e.get(j, s).abs() * (a + b)
+                        })
+                        .sum::<f64>()
+                })
+                .collect()
+        })
+        .collect();
+    let contraction = spectral_radius_bound(&lin);
+    let mut q_bound = [0.0; PARAM_COUNT];
+    q_bound.copy_from_slice(&hq);
+    let mut r9 = [0.0; PARAM_COUNT];
+    r9.copy_from_slice(&r[..PARAM_COUNT]);
+    Ok((
+        Posterior {
+            q_bound,
+            half_widths,
+            position_bounds: zb,
+            noise_terms,
+            z,
+            r: r9,
+            contraction,
+        },
+        rho,
+    ))
+}
+
+/// Beyond this bound on a remaining-error component the mixed bound is out of its range.
+const METHOD_RANGE_Q: f64 = 0.25;

@@ -11,6 +11,7 @@ use crate::io::atomic::write_atomic;
 use crate::method::estimate::Estimator;
 use crate::method::param::PARAM_COUNT;
 use crate::method::result::{IterationRecord, Parameters, PositionResidual, Stop, TriadModel};
+use crate::method::vector::{Carrier, MountingRotation};
 use crate::pipeline::Calibration;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -143,6 +144,16 @@ pub struct CalibrationFile {
     pub inconsistent_positions: Vec<InconsistentPosition>,
     /// Which parameters were identified, by name.
     pub identified: Vec<String>,
+    /// The rotation of the block's frame Op* against the stand (rotation vector and matrix),
+    /// when the vector measurement identified it (docs/method.md 4.12); absent otherwise and
+    /// in older files.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mounting_rotation: Option<MountingRotation>,
+    /// Which measurements (norm, vector, norm+vector) carried each parameter, by name; written
+    /// when the vector measurement carried any (absent: the norm carried every identified
+    /// parameter).
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub carried_by: std::collections::BTreeMap<String, Carrier>,
 }
 
 impl CalibrationFile {
@@ -192,6 +203,15 @@ impl CalibrationFile {
                 .filter(|p| c.identified[p.index()])
                 .map(|p| p.name().to_string())
                 .collect(),
+            mounting_rotation: c.mounting_rotation.clone(),
+            carried_by: if c.carried_by.iter().flatten().all(|k| *k == Carrier::Norm) {
+                Default::default()
+            } else {
+                crate::method::param::Param::ALL
+                    .iter()
+                    .filter_map(|p| Some((p.name().to_string(), c.carried_by[p.index()]?)))
+                    .collect()
+            },
         }
     }
 
@@ -357,6 +377,28 @@ impl CalibrationFile {
     pub fn into_checked(self, label: &str) -> Result<(Calibration, Vec<String>)> {
         let warnings = self.check(label)?;
         let identified = self.identified_mask();
+        if let Some(m) = &self.mounting_rotation {
+            let r = nalgebra::Matrix3::from_fn(|i, j| m.matrix[i][j]);
+            let off = (r.transpose() * r - nalgebra::Matrix3::identity()).amax();
+            let v = nalgebra::Vector3::from(m.rotation_vector);
+            let from_v = nalgebra::Rotation3::new(v).into_inner();
+            if !(off < 1e-6 && (from_v - r).amax() < 1e-6 && r.determinant() > 0.0) {
+                return Err(parse_error(
+                    label,
+                    None,
+                    None,
+                    "field `mounting_rotation`: `matrix` is not the rotation of `rotation_vector` (orthonormal, determinant 1); the file is corrupted".into(),
+                ));
+            }
+        }
+        let carried_by: [Option<Carrier>; PARAM_COUNT] = std::array::from_fn(|j| {
+            identified[j].then(|| {
+                self.carried_by
+                    .get(crate::method::param::Param::ALL[j].name())
+                    .copied()
+                    .unwrap_or(Carrier::Norm)
+            })
+        });
         let model = TriadModel::new(self.bias, self.matrix)
             .map_err(|e| parse_error(label, None, None, format!("field `matrix`: {e}")))?;
         let cal = Calibration {
@@ -409,6 +451,8 @@ impl CalibrationFile {
             }),
             no_guarantee: self.no_guarantee,
             inconsistent_positions: self.inconsistent_positions,
+            mounting_rotation: self.mounting_rotation,
+            carried_by,
         };
         Ok((cal, warnings))
     }

@@ -152,7 +152,30 @@ fn step(
     let u = p.try_inverse().ok_or_else(|| diverged(f64::INFINITY))?;
     corrected_z(&u, d, a, &mut z);
     let q = est.apply(&z);
-    let (b, y) = split_q(&q);
+    let (p_new, d_new) = update_from_q(update, p, d, &q, iteration)?;
+    Ok(Step {
+        p: p_new,
+        d: d_new,
+        z,
+    })
+}
+
+/// Step 9 of docs/method.md 5.2: the new (P, Δ̃) from the previous one and the estimate q of
+/// the remaining error (shared by the norm and the mixed iteration, docs/method.md 5.6).
+pub(crate) fn update_from_q(
+    update: MatrixUpdate,
+    p: &Matrix3<f64>,
+    d: &Vector3<f64>,
+    q: &[f64; crate::method::param::PARAM_COUNT],
+    iteration: usize,
+) -> Result<(Matrix3<f64>, Vector3<f64>)> {
+    let diverged = |upd: f64| Error::Diverged {
+        iteration,
+        update: upd,
+        range: METHOD_RANGE,
+    };
+    let u = p.try_inverse().ok_or_else(|| diverged(f64::INFINITY))?;
+    let (b, y) = split_q(q);
     let (p_new, d_new) = match update {
         MatrixUpdate::GeometricMean => {
             let k = Matrix3::identity() + y * 2.0;
@@ -171,11 +194,7 @@ fn step(
     {
         return Err(diverged(f64::INFINITY));
     }
-    Ok(Step {
-        p: p_new,
-        d: d_new,
-        z,
-    })
+    Ok((p_new, d_new))
 }
 
 /// Iterate on observations: the procedure of docs/method.md 5.2.

@@ -72,7 +72,7 @@ pub(crate) fn solve_one(
             *v = 0.0;
         }
     }
-    let mut cert = vec![0.0; PARAM_COUNT];
+    let mut cert = vec![0.0; cols.iter().map(|c| c + 1).fold(PARAM_COUNT, usize::max)];
     for (c, &col) in cols.iter().enumerate() {
         cert[col] = sol.y_equalities[c];
     }

@@ -1,6 +1,7 @@
 //! The method itself (docs/method.md 1–5): the parameter vector and regressor, the plans, the
 //! observations and their norm measurement, the linear estimators (closed form, least squares,
-//! minimax) and the iterated correction.
+//! minimax), the vector measurement beside the norm (docs/method.md 4.11) and the iterated
+//! correction.
 
 pub mod diagnose;
 pub mod estimate;
@@ -11,3 +12,4 @@ pub mod observe;
 pub mod param;
 pub mod plan;
 pub mod result;
+pub mod vector;

@@ -875,6 +875,10 @@ fn into_calibration(
             guaranteed: None,
             no_guarantee: None,
             inconsistent_positions: Vec::new(),
+            mounting_rotation: None,
+            carried_by: std::array::from_fn(|j| {
+                identified[j].then_some(crate::method::vector::Carrier::Norm)
+            }),
         },
         notes,
     })
