@@ -649,6 +649,42 @@ pub fn render_report(
             let _ = writeln!(s, "  no guaranteed intervals (--no-bounds)");
         }
     }
+    // Which measurements carried each parameter, and the mounting rotation they identify
+    // (docs/method.md 4.12).
+    if cal.budget.is_some() {
+        let group = |c: accalib_core::Carrier| -> Vec<&str> {
+            Param::ALL
+                .iter()
+                .filter(|p| cal.carried_by[p.index()] == Some(c))
+                .map(|p| p.name())
+                .collect()
+        };
+        let parts: Vec<String> = [
+            accalib_core::Carrier::Norm,
+            accalib_core::Carrier::Vector,
+            accalib_core::Carrier::Both,
+        ]
+        .into_iter()
+        .filter_map(|c| {
+            let names = group(c);
+            (!names.is_empty()).then(|| format!("{} ({})", names.join(", "), c.as_str()))
+        })
+        .collect();
+        let _ = writeln!(s, "  carried by the measurements: {}", parts.join("; "));
+    }
+    if let Some(m) = &cal.mounting_rotation {
+        let v = m.rotation_vector;
+        let _ = writeln!(
+            s,
+            "  mounting rotation of the block frame against the stand (vector measurement): rotation vector ({}, {}, {}) rad, angle {} rad{}",
+            sci(v[0], 4),
+            sci(v[1], 4),
+            sci(v[2], 4),
+            sci((v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt(), 4),
+            m.half_width_rad
+                .map_or_else(String::new, |h| format!(", error angle ≤ {}", sci(h, 2)))
+        );
+    }
     if let Some(b) = &cal.budget {
         let _ = writeln!(s, "\nBudget (relative to g', angles in rad)");
         s.push_str(&render_budget(b));

@@ -126,9 +126,16 @@ pub fn render_svg(cal: &Calibration, label: &str) -> Result<String> {
                 ),
             };
             let value = value.filter(|_| cal.identified[k]);
+            // Which measurements carried it, when not the norm alone (docs/method.md 4.12).
+            let name = match cal.carried_by[k] {
+                Some(c) if c != accalib_core::Carrier::Norm => {
+                    format!("{} [{}]", p.name(), c.as_str())
+                }
+                _ => p.name().to_string(),
+            };
             draw_parameter(
                 panel,
-                p.name(),
+                &name,
                 unit,
                 value,
                 half_width,

@@ -393,3 +393,54 @@ fn simulated_hand_held_session_with_a_non_linear_sensor_split_in_two() {
     }
     assert_eq!(checked, 3);
 }
+
+/// imucal's hand-placed faces with an honest stand budget for a hand-placed cube (1°): the
+/// vector measurement gets no weight (docs/method.md 4.12), the biases and scale errors agree
+/// with imucal's as without the budget entry, and the skew angles stay unidentified. A stand
+/// error claimed far below what a hand gives (1e-4 rad) puts the vector rows to work, and the
+/// consistency check over both kinds of rows (docs/method.md 4.13) is what must catch it
+/// (asserted: no guarantee, the positions named inconsistent).
+#[test]
+fn imucal_six_faces_with_a_one_degree_stand_budget() {
+    let obs = imucal_six();
+    let request = CalibrateRequest::default()
+        .budget(Some(BudgetSpec::from_data().stand_error(1f64.to_radians())));
+    let cal = calibrate(&obs, &request).unwrap();
+    eprintln!("imucal six faces, stand error 1°: {}", cal.verdict());
+    assert!(cal.mounting_rotation.is_none());
+    assert!(cal.parameters.skew_rad.iter().all(|v| v.is_none()));
+    for j in 0..6 {
+        assert_eq!(cal.carried_by[j], Some(accalib_core::Carrier::Norm));
+    }
+    let plain = calibrate(&obs, &from_data()).unwrap();
+    for i in 0..3 {
+        let db = cal.parameters.bias[i] - IMUCAL_BIAS[i];
+        let dk = cal.parameters.scale_error[i] - (IMUCAL_K[i] - 1.0);
+        assert!(db.abs() <= 2e-3, "bias {i}: {db:e}");
+        assert!(dk.abs() <= 3e-4, "scale {i}: {dk:e}");
+        assert_eq!(cal.parameters.bias[i], plain.parameters.bias[i]);
+        assert_eq!(
+            cal.parameters.scale_error[i],
+            plain.parameters.scale_error[i]
+        );
+    }
+    let claimed =
+        CalibrateRequest::default().budget(Some(BudgetSpec::from_data().stand_error(1e-4)));
+    let cal = calibrate(&obs, &claimed).unwrap();
+    eprintln!(
+        "imucal six faces, stand error 1e-4 rad claimed: {} (mounting rotation {:?}, skew {:?}, inconsistent positions {:?})",
+        cal.verdict(),
+        cal.mounting_rotation.as_ref().map(|m| m.rotation_vector),
+        cal.parameters.skew_rad,
+        cal.inconsistent_positions
+            .iter()
+            .map(|p| p.position)
+            .collect::<Vec<_>>()
+    );
+    // A hand does not place a cube to 1e-4 rad: the vector rows contradict the claim.
+    assert!(cal.guaranteed.is_none());
+    assert!(matches!(
+        cal.no_guarantee.as_ref().map(|r| &r.reason),
+        Some(RefusalReason::InconsistentPositions { .. })
+    ));
+}

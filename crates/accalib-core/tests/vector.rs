@@ -265,3 +265,68 @@ fn coverage_short() {
 fn coverage_long() {
     coverage(2_100);
 }
+
+/// The guaranteed half-widths against the stand error, six- and 18-position plans (benches/
+/// RESULTS.md): 10 blocks with entries and biases up to 2e-2, uniform noise 1e-5 g' per axis,
+/// the largest half-width per group over the blocks and axes. `cargo test --release -p
+/// accalib-core --test vector half_width_table -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn half_width_table() {
+    println!(
+        "| plan | ν̄ (rad) | bias (g') | scale error | skew (rad) | mounting rotation (rad) | vector rows carry |"
+    );
+    println!("|---|---|---|---|---|---|---|");
+    for plan in [Plan::six(), Plan::optimal18()] {
+        for stand in [1e-6, 1e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 2e-2] {
+            let mut hw = [0.0f64; 4];
+            let mut carry = String::new();
+            let mut skew = true;
+            for seed in 0..10 {
+                let c = case(plan.clone(), 500 + seed, 2e-2, stand, 1e-5, false);
+                let g = c.cal.guaranteed.as_ref().expect("guaranteed");
+                for i in 0..3 {
+                    hw[0] = hw[0].max(g.bias[i].unwrap() / G);
+                    hw[1] = hw[1].max(g.scale_error[i].unwrap());
+                    match g.skew_rad[i] {
+                        Some(v) => hw[2] = hw[2].max(v),
+                        None => skew = false,
+                    }
+                }
+                if let Some(m) = &c.cal.mounting_rotation {
+                    hw[3] = hw[3].max(m.half_width_rad.unwrap_or(f64::NAN));
+                }
+                if seed == 0 {
+                    let names: Vec<&str> = accalib_core::Param::ALL
+                        .iter()
+                        .filter(|p| {
+                            matches!(
+                                c.cal.carried_by[p.index()],
+                                Some(Carrier::Vector | Carrier::Both)
+                            )
+                        })
+                        .map(|p| p.name())
+                        .collect();
+                    carry = if names.is_empty() {
+                        "none (norm only)".into()
+                    } else {
+                        names.join(", ")
+                    };
+                }
+            }
+            let s = |v: f64| format!("{v:.2e}");
+            println!(
+                "| {} | {stand:.0e} | {} | {} | {} | {} | {carry} |",
+                plan.name(),
+                s(hw[0]),
+                s(hw[1]),
+                if skew {
+                    s(hw[2])
+                } else {
+                    "not identified".into()
+                },
+                if hw[3] > 0.0 { s(hw[3]) } else { "—".into() },
+            );
+        }
+    }
+}

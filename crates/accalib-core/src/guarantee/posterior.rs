@@ -1079,7 +1079,7 @@ pub(crate) fn posterior_mixed(inp: &MixedInput<'_>) -> Result<MixedPosterior, Po
     };
     let mut h: [f64; MIXED_COUNT] = std::array::from_fn(|j| r[j].abs());
     let mut dd = Vector3::zeros();
-    let mut last: Option<(Boxes, Vec<f64>, f64, [[f64; PARAM_COUNT]; PARAM_COUNT])> = None;
+    let mut last: Option<(Vec<f64>, QMap)> = None;
     for _round in 0..200 {
         let hq: [f64; PARAM_COUNT] = std::array::from_fn(|k| {
             (0..PARAM_COUNT)
@@ -1088,7 +1088,7 @@ pub(crate) fn posterior_mixed(inp: &MixedInput<'_>) -> Result<MixedPosterior, Po
         });
         let boxes = geo.boxes(&hq, &dd).ok_or(PosteriorFailure::OutOfRange)?;
         dd = boxes.dd;
-        let (zb, rho, tb) = zeta(&h, &boxes);
+        let (zb, _, tb) = zeta(&h, &boxes);
         let next: [f64; MIXED_COUNT] = std::array::from_fn(|j| {
             r[j].abs() + (0..rows).map(|t| e.get(j, t).abs() * zb[t]).sum::<f64>()
         });
@@ -1097,12 +1097,12 @@ pub(crate) fn posterior_mixed(inp: &MixedInput<'_>) -> Result<MixedPosterior, Po
         }
         let changed = (0..MIXED_COUNT).any(|j| (next[j] - h[j]).abs() > 1e-12 * next[j].abs());
         h = next;
-        last = Some((boxes, zb, rho, tb));
+        last = Some((zb, tb));
         if !changed {
             break;
         }
     }
-    let (_, zb, _, tb) = last.ok_or(PosteriorFailure::OutOfRange)?;
+    let (zb, tb) = last.ok_or(PosteriorFailure::OutOfRange)?;
     let hq: [f64; PARAM_COUNT] = std::array::from_fn(|k| {
         (0..PARAM_COUNT)
             .map(|m| t_back[k][m].abs() * h[m])
@@ -1155,6 +1155,9 @@ pub(crate) fn posterior_mixed(inp: &MixedInput<'_>) -> Result<MixedPosterior, Po
         rho,
     ))
 }
+
+/// A 9 × 9 map in q coordinates.
+type QMap = [[f64; PARAM_COUNT]; PARAM_COUNT];
 
 /// Beyond this bound on a remaining-error component the mixed bound is out of its range.
 const METHOD_RANGE_Q: f64 = 0.25;
