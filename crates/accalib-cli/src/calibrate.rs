@@ -573,7 +573,10 @@ pub fn render_report(
         s,
         "  estimator {}{}, {} iterations: {}",
         cal.estimator,
-        if cal.estimator != asked {
+        if cal.mounting_rotation.is_some() {
+            " over the norm and vector measurements (the stand error admits the directions)"
+                .to_string()
+        } else if cal.estimator != asked {
             format!(" (asked for {asked}; no closed form for this plan)")
         } else {
             String::new()

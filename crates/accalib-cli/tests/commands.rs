@@ -569,3 +569,82 @@ fn bound_takes_per_axis_noise() {
     .expect_code(2)
     .expect_stderr("a scalar noise bound applies to the norm measurement of every position");
 }
+
+/// A precise stand (issue 14, docs/method.md 4.12): the six faces with `--stand-error 1e-6`
+/// give all nine parameters, the report says which measurements carried each and prints the
+/// mounting rotation, and the calibration file carries it; with a rough stand's budget the same
+/// plan reports what the norm reports.
+#[test]
+fn precise_stand_uses_the_vector_measurement() {
+    let dir = scratch("precise-stand");
+    accalib_in(
+        &dir,
+        &[
+            "simulate",
+            "--plan",
+            "six",
+            "--seed",
+            "3",
+            "--stand-error",
+            "1e-6",
+            "--noise",
+            "1e-5",
+            "--samples",
+            "50",
+            "-o",
+            "six.csv",
+        ],
+    )
+    .expect_code(0);
+    let run = accalib_in(
+        &dir,
+        &[
+            "calibrate",
+            "six.csv",
+            "--stand-error",
+            "1e-6",
+            "-o",
+            "cal.json",
+        ],
+    );
+    run.expect_code(0);
+    assert!(
+        run.stdout.contains("skew_12, skew_13, skew_23 (vector)"),
+        "{}",
+        run.stdout
+    );
+    assert!(
+        run.stdout.contains("mounting rotation of the block frame"),
+        "{}",
+        run.stdout
+    );
+    let cal: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("cal.json")).unwrap()).unwrap();
+    assert_eq!(cal["identified"].as_array().unwrap().len(), 9);
+    assert_eq!(
+        cal["mounting_rotation"]["matrix"].as_array().unwrap().len(),
+        3
+    );
+    assert_eq!(cal["carried_by"]["skew_13"], "vector");
+    // The file reads back (the mounting rotation checked as a rotation).
+    accalib_in(&dir, &["report", "cal.json", "-o", "cal.svg"]).expect_code(0);
+    let svg = std::fs::read_to_string(dir.join("cal.svg")).unwrap();
+    assert!(svg.contains("[vector]"), "the SVG names the carrier");
+    // The same data with a rough stand's budget: the skew angles are not identified.
+    let rough = accalib_in(
+        &dir,
+        &[
+            "calibrate",
+            "six.csv",
+            "--stand-error",
+            "0.0175",
+            "-o",
+            "rough.json",
+        ],
+    );
+    rough.expect_code(0);
+    let cal: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("rough.json")).unwrap()).unwrap();
+    assert_eq!(cal["identified"].as_array().unwrap().len(), 6);
+    assert!(cal.get("mounting_rotation").is_none());
+}

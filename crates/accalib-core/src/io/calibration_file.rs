@@ -587,6 +587,36 @@ mod tests {
             .to_string()
     }
 
+    /// The mounting rotation (docs/method.md 4.12) round-trips, a file without it still loads,
+    /// and one whose matrix is not the rotation of its rotation vector is refused.
+    #[test]
+    fn mounting_rotation_round_trips_and_is_checked() {
+        let g = good();
+        assert!(g.get("mounting_rotation").is_none() && g.get("carried_by").is_none());
+        let cal = Calibration::from_json(&g.to_string(), "cal.json").unwrap();
+        assert!(cal.mounting_rotation.is_none());
+        assert!(
+            cal.carried_by
+                .iter()
+                .all(|c| *c == Some(crate::Carrier::Norm))
+        );
+        let r = nalgebra::Rotation3::new(nalgebra::Vector3::new(1e-3, -2e-3, 5e-3));
+        let m = crate::method::vector::MountingRotation::of(r.matrix(), Some(1e-5));
+        let mut v = g.clone();
+        v["mounting_rotation"] = serde_json::to_value(&m).unwrap();
+        v["carried_by"] = serde_json::json!({"skew_12": "vector", "bias_1": "norm+vector"});
+        let back = Calibration::from_json(&v.to_string(), "cal.json").unwrap();
+        assert_eq!(back.mounting_rotation.as_ref(), Some(&m));
+        assert_eq!(back.carried_by[6], Some(crate::Carrier::Vector));
+        assert_eq!(back.carried_by[0], Some(crate::Carrier::Both));
+        assert_eq!(back.carried_by[7], Some(crate::Carrier::Norm));
+        let again: serde_json::Value = serde_json::from_str(&back.to_json()).unwrap();
+        assert_eq!(again["mounting_rotation"], v["mounting_rotation"]);
+        v["mounting_rotation"]["matrix"][0][1] = serde_json::json!(0.3);
+        let e = refused(&v);
+        assert!(e.contains("field `mounting_rotation`"), "{e}");
+    }
+
     #[test]
     fn edited_files_are_refused_naming_the_field() {
         let g = good();

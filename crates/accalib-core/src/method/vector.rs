@@ -47,7 +47,8 @@ pub enum Carrier {
     Norm,
     /// The vector measurements alone (the norm rows' share below 1 %).
     Vector,
-    /// Both.
+    /// Both (written `norm+vector`).
+    #[serde(rename = "norm+vector")]
     Both,
 }
 
