@@ -8,8 +8,8 @@
 
 use accalib_core::simulate::{Block, Rng};
 use accalib_core::{
-    BudgetSpec, CalibrateRequest, Calibration, Carrier, Observations, Plan, PriorBudget, Truth,
-    calibrate,
+    BudgetSpec, CalibrateRequest, Calibration, Carrier, MixedEstimator, Observations, Plan,
+    PriorBudget, Truth, calibrate,
 };
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
@@ -60,23 +60,48 @@ fn case(plan: Plan, seed: u64, a: f64, stand: f64, noise: f64, adversarial: bool
             *v = a * G * v.signum();
         }
     }
-    let readings: Vec<[f64; 3]> = plan
-        .directions()
+    // Adversarial: the noise and the stand error at their bounds with the signs that push the
+    // mixed estimate of one unknown (by seed) the furthest, through its weights: δ_{s,k} enters
+    // z_s with n_{s,k} and v_{s,k} with 1; ν_s enters v_s as n_s × ν_s.
+    let dirs = plan.directions();
+    let n_pos = dirs.len();
+    let mixed = MixedEstimator::build(&dirs, &vec![[noise; 3]; n_pos], stand).ok();
+    let target = (seed as usize / 3) % 12;
+    let w = mixed.as_ref().and_then(|m| m.weights(target));
+    let readings: Vec<[f64; 3]> = dirs
         .iter()
-        .map(|n| {
+        .enumerate()
+        .map(|(s, n)| {
             let mut nu = Vector3::new(
                 rng.symmetric(stand),
                 rng.symmetric(stand),
                 rng.symmetric(stand),
             );
+            let wv = |k: usize| w.map_or(0.0, |w| w[n_pos + 3 * s + k]);
             if adversarial {
-                nu = nu.map(|v| stand * v.signum());
+                nu = Vector3::from_fn(|c, _| {
+                    // (n × ν)_k = Σ_c [n×]_kc ν_c.
+                    let cross = Matrix3::new(0.0, -n[2], n[1], n[2], 0.0, -n[0], -n[1], n[0], 0.0);
+                    let wc: f64 = (0..3).map(|k| wv(k) * cross[(k, c)]).sum();
+                    let sign = if wc != 0.0 {
+                        wc.signum()
+                    } else {
+                        rng.symmetric(1.0).signum()
+                    };
+                    stand * sign
+                });
             }
             let e = Rotation3::new(-nu) * Vector3::from(*n);
             let mut r = block.reading([e.x, e.y, e.z], G);
             for k in 0..3 {
                 let d = if adversarial {
-                    noise * rng.symmetric(1.0).signum()
+                    let wk = w.map_or(0.0, |w| w[s] * n[k]) + wv(k);
+                    let sign = if wk != 0.0 {
+                        wk.signum()
+                    } else {
+                        rng.symmetric(1.0).signum()
+                    };
+                    noise * sign
                 } else {
                     rng.symmetric(noise)
                 };

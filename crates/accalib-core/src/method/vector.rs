@@ -278,6 +278,13 @@ impl MixedEstimator {
         self.directions.len()
     }
 
+    /// The weights of unknown `j` (0–8 the parameters in q order, 9–11 the mounting rotation):
+    /// row j of E, the N norm rows first, then three vector rows per position. `None` for
+    /// j ≥ 12.
+    pub fn weights(&self, j: usize) -> Option<&[f64]> {
+        (j < MIXED_COUNT).then(|| self.matrix.row(j))
+    }
+
     /// The measurements at an estimate: the norm rows ẑ_s and the vector rows
     /// v_s = R̂ᵀ ĉ_s − n_s, ĉ_s = P̂⁻¹(Ã_s − Δ̃̂) (docs/method.md 4.11).
     pub(crate) fn measurements(
