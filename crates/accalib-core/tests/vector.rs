@@ -355,3 +355,40 @@ fn half_width_table() {
         }
     }
 }
+
+/// The consistency check over both kinds of rows (docs/method.md 4.13): on a precise stand a
+/// position whose reading is off by 5e-3 in norm is named, and re-calibrated without it the
+/// truth is inside the intervals again.
+#[test]
+fn a_glitch_on_a_precise_stand_is_named() {
+    let plan = Plan::optimal18();
+    for (seed, glitch) in [(1u64, 4usize), (2, 9), (3, 16)] {
+        let c = case(plan.clone(), seed, 2e-2, 1e-6, 1e-5, false);
+        assert!(c.cal.mounting_rotation.is_some());
+        let mut readings = c.readings.clone();
+        for v in readings[glitch - 1].iter_mut() {
+            *v *= 1.005;
+        }
+        let obs = Observations::from_means(&plan, &readings, G).unwrap();
+        let request = CalibrateRequest::default()
+            .budget(Some(budget(2e-2, 1e-6, 1e-5 * 1.0001)))
+            .drop_inconsistent(true);
+        let cal = calibrate(&obs, &request).unwrap();
+        let named: Vec<usize> = cal
+            .inconsistent_positions
+            .iter()
+            .map(|p| p.position)
+            .collect();
+        assert_eq!(named, vec![glitch], "seed {seed}: {}", cal.verdict());
+        let redone = Case {
+            cal,
+            truth: c.truth.clone(),
+            block: c.block,
+            readings,
+            plan: plan.clone(),
+        };
+        assert!(redone.cal.mounting_rotation.is_some());
+        let r = ratios(&redone);
+        assert!(r.iter().all(|&x| x <= 1.0), "seed {seed}: {r:?}");
+    }
+}
