@@ -234,15 +234,21 @@ fn mixed_estimator(
     let n = dirs.len();
     let cols: Vec<usize> = (0..PARAM_COUNT).filter(|&j| est.identified[j]).collect();
     let h = est.regressor.select_columns(&cols);
+    // The norm rows' LP with the same row bounds, scale-free.
+    let wmax = w[..n].iter().copied().fold(0.0f64, f64::max);
+    if !(wmax > 0.0) {
+        return None;
+    }
+    let ws: Vec<f64> = w[..n].iter().map(|v| v / wmax).collect();
     let mut gain = false;
     for j in 0..PARAM_COUNT {
         if est.identified[j] {
             let Ok((_, _, v, _, _)) =
-                crate::method::minimax::solve_one(&h, &cols, j, &w[..n], &[], "the norm rows")
+                crate::method::minimax::solve_one(&h, &cols, j, &ws, &[], "the norm rows")
             else {
                 return None;
             };
-            if mixed.lp_bounds[j] < 0.99 * v {
+            if mixed.lp_bounds[j] < 0.99 * v * wmax {
                 gain = true;
             }
         } else {
