@@ -16,6 +16,7 @@ use crate::method::observe::Observations;
 use crate::method::param::PARAM_COUNT;
 use crate::method::plan::Plan;
 use crate::method::result::{Fit, IterationRecord, Parameters, PositionResidual, Stop, TriadModel};
+use crate::method::vector::{Carrier, MountingRotation};
 use serde::{Deserialize, Serialize};
 
 /// Everything a calibration needs besides the data.
@@ -86,6 +87,14 @@ pub struct Calibration {
     /// (docs/method.md 10.11), when the recording had one.
     #[serde(default)]
     pub gyro: Option<crate::gyro::GyroCalibration>,
+    /// The rotation of the block's frame Op* against the stand, when the vector measurement
+    /// identified it (a precise stand, docs/method.md 4.12).
+    #[serde(default)]
+    pub mounting_rotation: Option<MountingRotation>,
+    /// Which measurements (norm, vector or both) carried each parameter, in the order of
+    /// docs/method.md 2.2; `None` where not identified.
+    #[serde(default)]
+    pub carried_by: [Option<Carrier>; PARAM_COUNT],
 }
 
 impl Calibration {
@@ -121,6 +130,8 @@ impl Calibration {
             no_guarantee: None,
             inconsistent_positions: Vec::new(),
             gyro: None,
+            carried_by: std::array::from_fn(|j| fit.identified[j].then_some(Carrier::Norm)),
+            mounting_rotation: None,
         }
     }
 }
@@ -171,6 +182,8 @@ pub fn calibrate(obs: &Observations, request: &CalibrateRequest) -> Result<Calib
             cal.guaranteed = checked.guaranteed;
             cal.no_guarantee = checked.refusal;
             cal.inconsistent_positions = checked.inconsistent_positions;
+            cal.mounting_rotation = checked.mounting_rotation;
+            cal.carried_by = checked.carried_by;
             Ok(cal)
         }
     }

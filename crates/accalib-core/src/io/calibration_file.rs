@@ -11,6 +11,7 @@ use crate::io::atomic::write_atomic;
 use crate::method::estimate::Estimator;
 use crate::method::param::PARAM_COUNT;
 use crate::method::result::{IterationRecord, Parameters, PositionResidual, Stop, TriadModel};
+use crate::method::vector::{Carrier, MountingRotation};
 use crate::pipeline::Calibration;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -147,6 +148,16 @@ pub struct CalibrationFile {
     /// (docs/method.md 10.11); absent (or null) when there is none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gyro: Option<GyroFile>,
+    /// The rotation of the block's frame Op* against the stand (rotation vector and matrix),
+    /// when the vector measurement identified it (docs/method.md 4.12); absent otherwise and
+    /// in older files.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mounting_rotation: Option<MountingRotation>,
+    /// Which measurements (norm, vector, norm+vector) carried each parameter, by name; written
+    /// when the vector measurement carried any (absent: the norm carried every identified
+    /// parameter).
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub carried_by: std::collections::BTreeMap<String, Carrier>,
 }
 
 /// The correction formula of the gyro section, in words.
@@ -436,6 +447,15 @@ impl CalibrationFile {
                 .map(|p| p.name().to_string())
                 .collect(),
             gyro: c.gyro.as_ref().map(GyroFile::from_calibration),
+            mounting_rotation: c.mounting_rotation.clone(),
+            carried_by: if c.carried_by.iter().flatten().all(|k| *k == Carrier::Norm) {
+                Default::default()
+            } else {
+                crate::method::param::Param::ALL
+                    .iter()
+                    .filter_map(|p| Some((p.name().to_string(), c.carried_by[p.index()]?)))
+                    .collect()
+            },
         }
     }
 
@@ -605,6 +625,28 @@ impl CalibrationFile {
         let warnings = self.check(label)?;
         let identified = self.identified_mask();
         let gyro = self.gyro.map(|g| g.into_calibration(label)).transpose()?;
+        if let Some(m) = &self.mounting_rotation {
+            let r = nalgebra::Matrix3::from_fn(|i, j| m.matrix[i][j]);
+            let off = (r.transpose() * r - nalgebra::Matrix3::identity()).amax();
+            let v = nalgebra::Vector3::from(m.rotation_vector);
+            let from_v = nalgebra::Rotation3::new(v).into_inner();
+            if !(off < 1e-6 && (from_v - r).amax() < 1e-6 && r.determinant() > 0.0) {
+                return Err(parse_error(
+                    label,
+                    None,
+                    None,
+                    "field `mounting_rotation`: `matrix` is not the rotation of `rotation_vector` (orthonormal, determinant 1); the file is corrupted".into(),
+                ));
+            }
+        }
+        let carried_by: [Option<Carrier>; PARAM_COUNT] = std::array::from_fn(|j| {
+            identified[j].then(|| {
+                self.carried_by
+                    .get(crate::method::param::Param::ALL[j].name())
+                    .copied()
+                    .unwrap_or(Carrier::Norm)
+            })
+        });
         let model = TriadModel::new(self.bias, self.matrix)
             .map_err(|e| parse_error(label, None, None, format!("field `matrix`: {e}")))?;
         let cal = Calibration {
@@ -658,6 +700,8 @@ impl CalibrationFile {
             no_guarantee: self.no_guarantee,
             inconsistent_positions: self.inconsistent_positions,
             gyro,
+            mounting_rotation: self.mounting_rotation,
+            carried_by,
         };
         Ok((cal, warnings))
     }
@@ -790,6 +834,36 @@ mod tests {
         Calibration::from_json(&v.to_string(), "cal.json")
             .unwrap_err()
             .to_string()
+    }
+
+    /// The mounting rotation (docs/method.md 4.12) round-trips, a file without it still loads,
+    /// and one whose matrix is not the rotation of its rotation vector is refused.
+    #[test]
+    fn mounting_rotation_round_trips_and_is_checked() {
+        let g = good();
+        assert!(g.get("mounting_rotation").is_none() && g.get("carried_by").is_none());
+        let cal = Calibration::from_json(&g.to_string(), "cal.json").unwrap();
+        assert!(cal.mounting_rotation.is_none());
+        assert!(
+            cal.carried_by
+                .iter()
+                .all(|c| *c == Some(crate::Carrier::Norm))
+        );
+        let r = nalgebra::Rotation3::new(nalgebra::Vector3::new(1e-3, -2e-3, 5e-3));
+        let m = crate::method::vector::MountingRotation::of(r.matrix(), Some(1e-5));
+        let mut v = g.clone();
+        v["mounting_rotation"] = serde_json::to_value(&m).unwrap();
+        v["carried_by"] = serde_json::json!({"skew_12": "vector", "bias_1": "norm+vector"});
+        let back = Calibration::from_json(&v.to_string(), "cal.json").unwrap();
+        assert_eq!(back.mounting_rotation.as_ref(), Some(&m));
+        assert_eq!(back.carried_by[6], Some(crate::Carrier::Vector));
+        assert_eq!(back.carried_by[0], Some(crate::Carrier::Both));
+        assert_eq!(back.carried_by[7], Some(crate::Carrier::Norm));
+        let again: serde_json::Value = serde_json::from_str(&back.to_json()).unwrap();
+        assert_eq!(again["mounting_rotation"], v["mounting_rotation"]);
+        v["mounting_rotation"]["matrix"][0][1] = serde_json::json!(0.3);
+        let e = refused(&v);
+        assert!(e.contains("field `mounting_rotation`"), "{e}");
     }
 
     #[test]

@@ -935,6 +935,10 @@ fn into_calibration(
             no_guarantee: None,
             inconsistent_positions: Vec::new(),
             gyro: None,
+            mounting_rotation: None,
+            carried_by: std::array::from_fn(|j| {
+                identified[j].then_some(crate::method::vector::Carrier::Norm)
+            }),
         },
         notes,
     })
