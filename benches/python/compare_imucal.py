@@ -169,7 +169,12 @@ def main() -> None:
     args = ap.parse_args()
 
     stands = {"exact": 0.0, "rough (1°)": ONE_DEGREE_RAD}
-    methods = ("imucal Ferraris, 6 positions", "accalib, 6 positions", "accalib, 18 positions")
+    methods = (
+        "imucal Ferraris, 6 positions",
+        "accalib, 6 positions",
+        "accalib, 6 positions, stand budget ν̄",
+        "accalib, 18 positions",
+    )
     worst: dict[str, dict[str, dict[str, float]]] = {}
     agreement = {"bias": 0.0, "scale_error": 0.0}
     for stand, nu in stands.items():
@@ -181,7 +186,24 @@ def main() -> None:
                 methods[1]: accalib_params(
                     accalib.calibrate(six.samples, positions=six.sample_positions, plan="six", g=six.g)
                 ),
+                # The stand's error budget given (exact stand: ν̄ = 1e-6 rad, a precision cube;
+                # rough: 1°): the vector measurement carries what the directions can
+                # (docs/method.md 4.11-4.13), noise from the samples.
                 methods[2]: accalib_params(
+                    accalib.calibrate(
+                        six.samples,
+                        positions=six.sample_positions,
+                        plan="six",
+                        g=six.g,
+                        budget=accalib.Budget(
+                            prior_bound=0.02,
+                            bias_bound=0.02,
+                            stand_error=max(nu, 1e-6),
+                            g_error=1e-4,
+                        ),
+                    )
+                ),
+                methods[3]: accalib_params(
                     accalib.calibrate(
                         opt.samples, positions=opt.sample_positions, plan="optimal18", g=opt.g
                     )
@@ -262,8 +284,18 @@ def main() -> None:
         f"(noise of a position mean: ±{NOISE_G * G:.1e} m/s² per sample, "
         f"σ ≈ {NOISE_G * G / np.sqrt(3) / np.sqrt(SAMPLES):.1e} m/s² for the mean)"
     )
+    exact = worst["exact"]
+    print()
+    print(
+        "Exact stand, accalib with the stand budget against imucal's Ferraris (worst errors, "
+        "accalib / imucal; goal ≤ 2): "
+        + ", ".join(
+            f"{k} {exact[methods[2]][k] / exact[methods[0]][k]:.2f}"
+            for k in ("bias", "scale_error", "skew_rad")
+        )
+    )
     rough = worst["rough (1°)"]
-    skew_ratio = rough[methods[0]]["skew_rad"] / rough[methods[2]]["skew_rad"]
+    skew_ratio = rough[methods[0]]["skew_rad"] / rough[methods[3]]["skew_rad"]
     print()
     print(
         f"Rough stand: imucal's six-position skew error / accalib's 18-position skew error = "

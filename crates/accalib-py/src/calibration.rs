@@ -442,6 +442,35 @@ impl PyCalibration {
         self.inner.g
     }
 
+    /// The rotation of the block's frame against the stand, when the vector measurement
+    /// identified it (a precise stand; docs/method.md 4.12): a dict with ``rotation_vector``
+    /// (3,) (axis times angle, rad), ``matrix`` (3, 3) and ``half_width_rad`` (the guaranteed
+    /// bound on its error angle, or None). None on a rough stand.
+    #[getter]
+    fn mounting_rotation<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(m) = &self.inner.mounting_rotation else {
+            return Ok(None);
+        };
+        let d = PyDict::new(py);
+        d.set_item(
+            "rotation_vector",
+            array_1d(py, &m.rotation_vector.map(Some)),
+        )?;
+        d.set_item("matrix", array_3x3(py, &m.matrix))?;
+        d.set_item("half_width_rad", m.half_width_rad)?;
+        Ok(Some(d))
+    }
+
+    /// Which measurements carried each identified parameter: ``"norm"``, ``"vector"`` or
+    /// ``"norm+vector"``, by parameter name (docs/method.md 4.12).
+    #[getter]
+    fn carried_by(&self) -> std::collections::BTreeMap<&'static str, &'static str> {
+        accalib_core::Param::ALL
+            .iter()
+            .filter_map(|p| Some((p.name(), self.inner.carried_by[p.index()]?.as_str())))
+            .collect()
+    }
+
     /// The gyro triad's calibration (``GyroCalibration``), or None when the recording had no
     /// gyro or it was not asked for.
     #[getter]

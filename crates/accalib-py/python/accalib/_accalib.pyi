@@ -210,6 +210,12 @@ class Calibration:
     @property
     def g(self) -> float: ...
     @property
+    def mounting_rotation(self) -> dict[str, Any] | None:
+        """The block's rotation against the stand when the vector measurement identified it
+        (``rotation_vector``, ``matrix``, ``half_width_rad``); None on a rough stand."""
+    @property
+    def carried_by(self) -> dict[str, Literal["norm", "vector", "norm+vector"]]: ...
+    @property
     def gyro(self) -> GyroCalibration | None:
         """The gyro triad's calibration (from ``calibrate_recording(..., gyro_unit=...)``), or None."""
     @property
@@ -221,10 +227,7 @@ class Calibration:
     @overload
     def apply(
         self, raw: _ArrayLike, gyro: _ArrayLike
-    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
-    def apply(
-        self, raw: _ArrayLike, gyro: _ArrayLike | None = None
-    ) -> npt.NDArray[np.float64] | tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """Correct one raw reading (3,) -> (3,), or M readings (M, 3) -> (M, 3); with ``gyro``
         (M, 3) raw gyro readings of the same rows, the tuple (f, w), w in rad/s."""
     def _repr_html_(self) -> str: ...
