@@ -34,7 +34,7 @@ pub struct BoundArgs {
 
     /// The noise bound δ̄, in units of g': one number, or three separated by commas (per axis,
     /// `1e-5,3e-5,1e-4`; with `--noise-model per-axis` only).
-    #[arg(long, value_name = "D|D1,D2,D3", value_parser = crate::calibrate::per_axis_noise)]
+    #[arg(long, value_name = "D|D1,D2,D3", value_parser = crate::args::per_axis_noise)]
     pub noise: accalib_core::PerAxis,
 
     /// How the noise bound applies.
@@ -43,11 +43,11 @@ pub struct BoundArgs {
 
     /// Bound ε̄ on the relative error of g', |g' − g|/g' (a systematic error common to all
     /// positions).
-    #[arg(long, value_name = "E", default_value_t = PlanBudget::per_axis(1.0).g_error, value_parser = crate::cli::non_negative)]
+    #[arg(long, value_name = "E", default_value_t = PlanBudget::per_axis(1.0).g_error, value_parser = crate::args::non_negative)]
     pub g_error: f64,
 
     /// g' in the reading unit: also show the bias bounds in the reading unit.
-    #[arg(long, value_name = "VALUE", value_parser = crate::cli::positive)]
+    #[arg(long, value_name = "VALUE", value_parser = crate::args::positive)]
     pub g: Option<f64>,
 
     /// Also show the optimal weights of each parameter's estimate, one per position.

@@ -94,50 +94,6 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
     }
 }
 
-fn parse_f64(s: &str) -> std::result::Result<f64, String> {
-    let q = accalib_core::io::columns::quote(s);
-    let v: f64 = s
-        .trim()
-        .parse()
-        .map_err(|_| format!("`{q}` is not a number"))?;
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err(format!("`{q}` is not a finite number"))
-    }
-}
-
-/// A finite number greater than zero.
-pub fn positive(s: &str) -> std::result::Result<f64, String> {
-    let v = parse_f64(s)?;
-    if v > 0.0 {
-        Ok(v)
-    } else {
-        Err(format!(
-            "out of range: must be greater than zero, got {}",
-            s.trim()
-        ))
-    }
-}
-
-/// A finite number of at least zero.
-pub fn non_negative(s: &str) -> std::result::Result<f64, String> {
-    let v = parse_f64(s)?;
-    if v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(format!(
-            "out of range: must be zero or more, got {}",
-            s.trim()
-        ))
-    }
-}
-
-/// Any finite number.
-pub fn finite(s: &str) -> std::result::Result<f64, String> {
-    parse_f64(s)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -147,16 +103,5 @@ mod tests {
     fn the_command_line_is_consistent() {
         Cli::command().debug_assert();
         command().debug_assert();
-    }
-
-    #[test]
-    fn number_parsers_reject_nan_and_signs() {
-        assert!(positive("NaN").is_err());
-        assert!(positive("0").is_err());
-        assert_eq!(positive("1e-5"), Ok(1e-5));
-        assert!(non_negative("-1").is_err());
-        assert_eq!(non_negative("0"), Ok(0.0));
-        assert!(finite("inf").is_err());
-        assert!(finite("abc").unwrap_err().contains("not a number"));
     }
 }

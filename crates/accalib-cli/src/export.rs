@@ -50,7 +50,7 @@ pub struct ExportArgs {
 
     /// The local gravity in m/s^2: the physical value of g' for readings in counts
     /// [default: standard gravity, 9.80665].
-    #[arg(long, value_name = "M/S^2", value_parser = crate::cli::positive)]
+    #[arg(long, value_name = "M/S^2", value_parser = crate::args::positive)]
     pub gravity: Option<f64>,
 
     /// c-header and rust: the identifier prefix [default: accel].

@@ -40,17 +40,17 @@ pub struct GyroArgs {
 
     /// ADC gyro data: the nominal raw units (counts) per rad/s, the datasheet's sensitivity
     /// (4770 for imu_tk's Xsens log). The fit starts from this scale.
-    #[arg(long, value_name = "S", value_parser = crate::cli::positive)]
+    #[arg(long, value_name = "S", value_parser = crate::args::positive)]
     pub gyro_raw_scale: Option<f64>,
 
     /// The expected angle (degrees, right-handed about up) of every annotated rotation of the
     /// section list (imucal's x_rot, y_rot, z_rot). Default -360, as imucal assumes.
-    #[arg(long, value_name = "DEG", value_parser = crate::cli::finite)]
+    #[arg(long, value_name = "DEG", value_parser = crate::args::finite)]
     pub rotation_angle: Option<f64>,
 
     /// The latitude (degrees, north positive): the vertical Earth rate is removed from the
     /// gyro bias and only the horizontal part is left to the guarantee.
-    #[arg(long, value_name = "DEG", value_parser = crate::cli::finite)]
+    #[arg(long, value_name = "DEG", value_parser = crate::args::finite)]
     pub latitude: Option<f64>,
 
     /// Use only these rows of the recording for both sensors, A..B (row numbers from 0, end

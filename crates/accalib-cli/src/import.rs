@@ -40,7 +40,7 @@ pub struct ImportArgs {
 
     /// The local gravity in m/s^2: g' of the imported calibration
     /// [default: standard gravity, 9.80665].
-    #[arg(long, value_name = "M/S^2", value_parser = crate::cli::positive)]
+    #[arg(long, value_name = "M/S^2", value_parser = crate::args::positive)]
     pub gravity: Option<f64>,
 }
 

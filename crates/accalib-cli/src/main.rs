@@ -5,6 +5,7 @@
 //! but a check failed, 2 bad input or usage (see [`error`]).
 
 mod apply;
+mod args;
 mod bound;
 mod calibrate;
 mod cli;
@@ -20,6 +21,7 @@ mod report;
 mod segments;
 mod sensors;
 mod simulate;
+mod text_report;
 
 use std::process::ExitCode;
 

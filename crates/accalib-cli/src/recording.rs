@@ -78,7 +78,7 @@ pub fn three_numbers(s: &str) -> std::result::Result<[f64; 3], String> {
     }
     let mut v = [0.0; 3];
     for (k, p) in parts.iter().enumerate() {
-        v[k] = crate::cli::finite(p)?;
+        v[k] = crate::args::finite(p)?;
     }
     Ok(v)
 }
@@ -163,7 +163,7 @@ pub struct ReaderArgs {
 
     /// The sample rate (Hz): required for a binary recording and for text without a time
     /// column (unless a metadata line states it).
-    #[arg(long, value_name = "HZ", value_parser = crate::cli::positive)]
+    #[arg(long, value_name = "HZ", value_parser = crate::args::positive)]
     pub rate: Option<f64>,
 
     /// Read raw little-endian binary of this type (interleaved frames of --channels values).
@@ -405,32 +405,32 @@ fn defaults() -> SegmentOptions {
 #[command(next_help_heading = "Static-interval detection")]
 pub struct DetectorArgs {
     /// Window length (s) of the moving spread.
-    #[arg(long, value_name = "S", default_value_t = defaults().window_s, value_parser = crate::cli::positive)]
+    #[arg(long, value_name = "S", default_value_t = defaults().window_s, value_parser = crate::args::positive)]
     pub window: f64,
 
     /// A window is static when its spread is at most K noise floors.
-    #[arg(long, value_name = "K", default_value_t = defaults().threshold, value_parser = crate::cli::positive)]
+    #[arg(long, value_name = "K", default_value_t = defaults().threshold, value_parser = crate::args::positive)]
     pub threshold: f64,
 
     /// The shortest static interval kept (s), after trimming.
-    #[arg(long, value_name = "S", default_value_t = defaults().min_dwell_s, value_parser = crate::cli::positive)]
+    #[arg(long, value_name = "S", default_value_t = defaults().min_dwell_s, value_parser = crate::args::positive)]
     pub min_dwell: f64,
 
     /// Trimmed from both ends of each static interval (s), to drop settling transients.
-    #[arg(long, value_name = "S", default_value_t = defaults().trim_s, value_parser = crate::cli::non_negative)]
+    #[arg(long, value_name = "S", default_value_t = defaults().trim_s, value_parser = crate::args::non_negative)]
     pub trim: f64,
 
     /// The initial rest (s) that gives the noise floor; when it is not quiet, a quantile of all
     /// window spreads is used instead (--floor-quantile).
-    #[arg(long, value_name = "S", default_value_t = defaults().initial_rest_s, value_parser = crate::cli::positive)]
+    #[arg(long, value_name = "S", default_value_t = defaults().initial_rest_s, value_parser = crate::args::positive)]
     pub initial_rest: f64,
 
     /// The quantile of window spreads taken as the noise floor without an initial rest.
-    #[arg(long, value_name = "Q", default_value_t = defaults().floor_quantile, value_parser = crate::cli::positive)]
+    #[arg(long, value_name = "Q", default_value_t = defaults().floor_quantile, value_parser = crate::args::positive)]
     pub floor_quantile: f64,
 
     /// An interval whose total spread exceeds this many thresholds is rejected as drifting.
-    #[arg(long, value_name = "F", default_value_t = defaults().drift_factor, value_parser = crate::cli::positive)]
+    #[arg(long, value_name = "F", default_value_t = defaults().drift_factor, value_parser = crate::args::positive)]
     pub drift_factor: f64,
 }
 
@@ -458,7 +458,7 @@ pub struct UnitsArgs {
 
     /// Nominal input units per g' (counts per g), common to the three axes; g' is then this
     /// value and --g is not used.
-    #[arg(long, value_name = "S", value_parser = crate::cli::positive)]
+    #[arg(long, value_name = "S", value_parser = crate::args::positive)]
     pub raw_scale: Option<f64>,
 
     /// Fit a coarse offset per axis and a common scale from the segment means (readings in ADC

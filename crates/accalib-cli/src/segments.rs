@@ -46,7 +46,7 @@ pub struct SegmentsArgs {
     pub plan: Option<String>,
 
     /// g', the local gravity in the readings' unit (used with --plan).
-    #[arg(long, value_name = "VALUE", default_value_t = STANDARD_GRAVITY_MPS2, value_parser = crate::cli::positive)]
+    #[arg(long, value_name = "VALUE", default_value_t = STANDARD_GRAVITY_MPS2, value_parser = crate::args::positive)]
     pub g: f64,
 
     /// Print the segmentation as JSON (`accalib.segments/1`) instead of the table.

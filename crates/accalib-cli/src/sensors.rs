@@ -4,11 +4,11 @@
 //! `-o OUT.json` one calibration file each, `OUT.NAME.json`, written all or none
 //! ([`accalib_core::io::commit_all`]). `--json` prints `{"sensors": [{"name", "calibration"}]}`.
 //!
-//! Entry points: [`output_path`], [`finish`].
+//! Entry points: [`output_path`], [`SensorsOutput`], [`finish`].
 
-use crate::calibrate::{CalibrateArgs, check_failures, render_report};
 use crate::error::{CliError, Context, EXIT_CHECK_FAILED, Result};
 use crate::recording::{plan_name, render_matching, render_segments};
+use crate::text_report::{check_failures, render_report};
 use accalib_core::PlanChoice;
 use accalib_core::io::{AtomicFile, commit_all};
 use accalib_core::recording::SensorCalibration;
@@ -29,10 +29,21 @@ pub fn output_path(out: &Path, name: &str) -> PathBuf {
     }
 }
 
+/// Where the calibrations of several sensors go: `-o OUT.json` (one file per sensor, never
+/// one of the input files) and `--json`.
+pub struct SensorsOutput<'a> {
+    /// `-o`: the calibration files' common name.
+    pub output: Option<&'a Path>,
+    /// The input files (never overwritten).
+    pub inputs: Vec<&'a Path>,
+    /// `--json`: print the calibrations as JSON.
+    pub json: bool,
+}
+
 /// Write every sensor's calibration file (all or none), print the reports (or the JSON) and
 /// turn the checks of all sensors into the exit status.
 pub fn finish(
-    args: &CalibrateArgs,
+    out: &SensorsOutput<'_>,
     input: &str,
     reading: &str,
     plan: &PlanChoice,
@@ -40,12 +51,11 @@ pub fn finish(
     request: &accalib_core::CalibrateRequest,
 ) -> Result<ExitCode> {
     let mut written = Vec::new();
-    if let Some(out) = &args.output {
-        let raw = args.raw.as_deref().expect("--raw");
+    if let Some(file) = out.output {
         let mut files = Vec::new();
         for s in sensors {
-            let path = output_path(out, &s.triad.name);
-            crate::io::not_an_input(&path, &args.reader.inputs(raw))?;
+            let path = output_path(file, &s.triad.name);
+            crate::io::not_an_input(&path, &out.inputs)?;
             let mut f = AtomicFile::create(&path)
                 .context(|| "cannot write the calibration files".into())?;
             let mut text = s.result.calibration.to_json();
@@ -57,7 +67,7 @@ pub fn finish(
         }
         commit_all(files).context(|| "cannot write the calibration files".into())?;
     }
-    if args.json {
+    if out.json {
         let doc = serde_json::json!({
             "sensors": sensors.iter().map(|s| {
                 let cal: serde_json::Value = serde_json::from_str(&s.result.calibration.to_json())

@@ -61,20 +61,20 @@ pub struct SimulateArgs {
     pub seed: u64,
 
     /// Bound on each component of the unknown stand error per position (rad).
-    #[arg(long, value_name = "NU", default_value_t = rough().stand_error, value_parser = crate::cli::non_negative)]
+    #[arg(long, value_name = "NU", default_value_t = rough().stand_error, value_parser = crate::args::non_negative)]
     pub stand_error: f64,
 
     /// Bound on each component of an unknown constant mounting rotation (rad).
-    #[arg(long, value_name = "RAD", default_value_t = rough().mount_error, value_parser = crate::cli::non_negative)]
+    #[arg(long, value_name = "RAD", default_value_t = rough().mount_error, value_parser = crate::args::non_negative)]
     pub mount_error: f64,
 
     /// Known deviation of each position from the plan (rad); the CSV then carries the measured
     /// directions n1,n2,n3.
-    #[arg(long, value_name = "RAD", default_value_t = rough().off_plan, value_parser = crate::cli::non_negative)]
+    #[arg(long, value_name = "RAD", default_value_t = rough().off_plan, value_parser = crate::args::non_negative)]
     pub off_plan: f64,
 
     /// Noise of each sample, per axis, in g (see --noise-kind). Default: no noise.
-    #[arg(long, value_name = "D", value_parser = crate::cli::non_negative)]
+    #[arg(long, value_name = "D", value_parser = crate::args::non_negative)]
     pub noise: Option<f64>,
 
     /// The distribution of the noise.
@@ -98,24 +98,24 @@ pub struct SimulateArgs {
     pub gyro: bool,
 
     /// Gyro: Gaussian noise of each sample (rad/s, per axis).
-    #[arg(long, value_name = "SIGMA", requires = "gyro", default_value_t = 1e-3, value_parser = crate::cli::non_negative)]
+    #[arg(long, value_name = "SIGMA", requires = "gyro", default_value_t = 1e-3, value_parser = crate::args::non_negative)]
     pub gyro_noise: f64,
 
     /// Gyro: bound on every entry of the random g-sensitivity (rad/s per g).
-    #[arg(long, value_name = "B", requires = "gyro", default_value_t = 1e-3, value_parser = crate::cli::non_negative)]
+    #[arg(long, value_name = "B", requires = "gyro", default_value_t = 1e-3, value_parser = crate::args::non_negative)]
     pub gyro_g_sensitivity: f64,
 
     /// Continuous: the sample rate (Hz).
-    #[arg(long, value_name = "HZ", requires = "continuous", default_value_t = session().rate_hz, value_parser = crate::cli::positive)]
+    #[arg(long, value_name = "HZ", requires = "continuous", default_value_t = session().rate_hz, value_parser = crate::args::positive)]
     pub rate: f64,
 
     /// Continuous: the dwell in each position (s), plus a random extra of up to
     /// --dwell-jitter.
-    #[arg(long, value_name = "S", requires = "continuous", default_value_t = session().dwell_s, value_parser = crate::cli::positive)]
+    #[arg(long, value_name = "S", requires = "continuous", default_value_t = session().dwell_s, value_parser = crate::args::positive)]
     pub dwell: f64,
 
     /// Continuous: the largest random extra dwell per position (s).
-    #[arg(long, value_name = "S", requires = "continuous", default_value_t = session().dwell_jitter_s, value_parser = crate::cli::non_negative)]
+    #[arg(long, value_name = "S", requires = "continuous", default_value_t = session().dwell_jitter_s, value_parser = crate::args::non_negative)]
     pub dwell_jitter: f64,
 
     /// Continuous: the ADC's zero (counts per axis); needs --adc-scale.
@@ -123,7 +123,7 @@ pub struct SimulateArgs {
     pub adc_offset: Option<[f64; 3]>,
 
     /// Continuous: record in whole ADC counts, counts = offset + COUNTS_PER_G · reading / g.
-    #[arg(long, value_name = "COUNTS_PER_G", requires = "continuous", value_parser = crate::cli::positive)]
+    #[arg(long, value_name = "COUNTS_PER_G", requires = "continuous", value_parser = crate::args::positive)]
     pub adc_scale: Option<f64>,
 
     /// The block: `random` (drawn from the seed) or a JSON file
@@ -133,23 +133,23 @@ pub struct SimulateArgs {
     pub block: String,
 
     /// Bound on every entry of a random block's error matrix.
-    #[arg(long, value_name = "A", default_value_t = rough().block_bound, value_parser = crate::cli::non_negative)]
+    #[arg(long, value_name = "A", default_value_t = rough().block_bound, value_parser = crate::args::non_negative)]
     pub block_bound: f64,
 
     /// Bound on a random block's biases, in g.
-    #[arg(long, value_name = "B", default_value_t = rough().bias_bound, value_parser = crate::cli::non_negative)]
+    #[arg(long, value_name = "B", default_value_t = rough().bias_bound, value_parser = crate::args::non_negative)]
     pub bias_bound: f64,
 
     /// The true local gravity, in the reading unit.
-    #[arg(long, value_name = "VALUE", default_value_t = STANDARD_GRAVITY_MPS2, value_parser = crate::cli::positive)]
+    #[arg(long, value_name = "VALUE", default_value_t = STANDARD_GRAVITY_MPS2, value_parser = crate::args::positive)]
     pub g: f64,
 
     /// A fixed relative error ε of the g' given with the data: g' = g (1 + ε).
-    #[arg(long, value_name = "EPS", default_value_t = rough().g_relative_error, value_parser = crate::cli::finite, allow_negative_numbers = true)]
+    #[arg(long, value_name = "EPS", default_value_t = rough().g_relative_error, value_parser = crate::args::finite, allow_negative_numbers = true)]
     pub g_error: f64,
 
     /// A random relative error of g', uniform in ±this, added to --g-error.
-    #[arg(long, value_name = "E", default_value_t = rough().g_relative_error_bound, value_parser = crate::cli::non_negative)]
+    #[arg(long, value_name = "E", default_value_t = rough().g_relative_error_bound, value_parser = crate::args::non_negative)]
     pub g_error_bound: f64,
 
     /// Write the observation CSV here (whole or not at all; with --truth, both files or
