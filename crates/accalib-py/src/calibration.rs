@@ -9,10 +9,10 @@ use crate::convert::{
 };
 use crate::errors::{CoreError, input_error};
 use crate::plan::PlanArg;
-use crate::recording::PySegmentation;
 use crate::results::{
     PyBudgetUsed, PyGuaranteed, PyInconsistentPosition, PyIterationRecord, PyNoGuarantee,
 };
+use crate::segmentation::PySegmentation;
 use accalib_core::io::infer_plan;
 use accalib_core::{BudgetSpec, PerAxis, PriorBudget};
 use accalib_core::{

@@ -1,18 +1,15 @@
-//! `Calibration.export` and `accalib.import_calibration`: the exports to the formats where
-//! calibrations are used and the imports from the peers, over
+//! `Calibration.export`: the exports to the formats where calibrations are used, over
 //! [`accalib_core::io::export`] (docs/method.md 9). Strings in (format and unit names, parsed
-//! by the core), text or a `Calibration` out.
+//! by the core), text out. The imports are in `crate::import`.
 
-use crate::calibration::PyCalibration;
 use crate::errors::CoreError;
 use accalib_core::Calibration;
-use accalib_core::io::export::{
-    AccelUnit, ExportOptions, Format, GyroUnit, ImportOptions, export, import_file,
-};
+use accalib_core::io::export::{AccelUnit, ExportOptions, Format, GyroUnit, export};
 use pyo3::prelude::*;
-use std::path::PathBuf;
 
-fn parse<T: std::str::FromStr<Err = accalib_core::Error>>(s: Option<&str>) -> PyResult<Option<T>> {
+pub(crate) fn parse<T: std::str::FromStr<Err = accalib_core::Error>>(
+    s: Option<&str>,
+) -> PyResult<Option<T>> {
     s.map(str::parse::<T>)
         .transpose()
         .map_err(|e| CoreError(e).into())
@@ -44,53 +41,4 @@ pub fn export_text(
         .detach(|| export(cal, format, &options))
         .map_err(CoreError)?;
     Ok(e.text)
-}
-
-/// Import a calibration from a peer's file: imucal's ``FerrarisCalibrationInfo`` JSON
-/// (``"imucal"``), the OpenVINS/Kalibr IMU intrinsics YAML (``"openvins"``) or the YAML of the
-/// ROS ``imu_calib`` package (``"ros-imu-calib"``).
-///
-/// The result carries the model (bias and the symmetric matrix I + Z, in the frame closest to
-/// the sensitive axes: a rotation of the file's frame is dropped) and g'; it has no iteration
-/// trace, residuals or guarantee (``guaranteed`` is None, ``iterations`` 0), and its ``plan``
-/// names the source (``"imported from imucal"``).
-///
-/// Parameters
-/// ----------
-/// path : str or os.PathLike
-///     The peer's file.
-/// format : str
-///     ``"imucal"``, ``"openvins"`` or ``"ros-imu-calib"``.
-/// unit : str, optional
-///     The unit of the raw readings when the file does not name it: ``"m/s^2"``, ``"g"``,
-///     ``"mg"`` or ``"counts"``.
-/// gravity : float, optional
-///     The local gravity in m/s² (g' of the imported calibration; default standard gravity).
-///
-/// Returns
-/// -------
-/// Calibration
-///
-/// Raises
-/// ------
-/// InputError
-///     When the file cannot be read, is not of the format, or the format cannot be imported.
-#[pyfunction]
-#[pyo3(signature = (path, format, *, unit = None, gravity = None))]
-pub fn import_calibration(
-    py: Python<'_>,
-    path: PathBuf,
-    format: &str,
-    unit: Option<&str>,
-    gravity: Option<f64>,
-) -> PyResult<PyCalibration> {
-    let format: Format = format.parse().map_err(CoreError)?;
-    let mut options = ImportOptions::default().unit(parse::<AccelUnit>(unit)?);
-    if let Some(g) = gravity {
-        options = options.gravity_mps2(g);
-    }
-    let imported = py
-        .detach(|| import_file(&path, format, &options))
-        .map_err(CoreError)?;
-    Ok(PyCalibration::from_core(imported.calibration))
 }

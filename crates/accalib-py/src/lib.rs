@@ -5,6 +5,7 @@
 //! The module is declared once, below; the Python-facing API is listed in
 //! `python/accalib/_accalib.pyi`, which `mypy.stubtest` checks against this module.
 
+mod args;
 mod bound;
 mod calibration;
 mod convert;
@@ -12,10 +13,12 @@ mod errors;
 mod export;
 mod files;
 mod gyro;
+mod import;
 mod plan;
 mod read;
 mod recording;
 mod results;
+mod segmentation;
 mod simulate;
 
 /// Calibration of accelerometer triads with guaranteed accuracy (Rust extension module).
@@ -39,10 +42,13 @@ mod _accalib {
     use crate::simulate::{PyObservations, simulate, simulate_session};
 
     #[pymodule_export]
-    use crate::recording::{
-        PyDetection, PyMatching, PySegment, PySegmentOptions, PySegmentation, calibrate_recording,
-        segment,
-    };
+    use crate::recording::{calibrate_recording, segment};
+
+    #[pymodule_export]
+    use crate::args::PySegmentOptions;
+
+    #[pymodule_export]
+    use crate::segmentation::{PyDetection, PyMatching, PySegment, PySegmentation};
 
     #[pymodule_export]
     use crate::gyro::PyGyroCalibration;
@@ -54,7 +60,7 @@ mod _accalib {
     use crate::files::{read_samples, write_samples};
 
     #[pymodule_export]
-    use crate::export::import_calibration;
+    use crate::import::import_calibration;
 
     #[pymodule_export]
     use crate::read::{PyRecording, read_recording};

@@ -7,9 +7,9 @@
 //!
 //! Entry points: [`PyRecording`], [`read_recording`], [`dataframe_columns`], [`is_dataframe`].
 
+use crate::args::UnitsArg;
 use crate::convert::{array_n3, rows3, vector};
 use crate::errors::{CoreError, input_error};
-use crate::recording::UnitsArg;
 use accalib_core::io::columns::{ACCEL_NAMES, INDEX_NAMES, TIME_NAMES, normalise_name, quote};
 use accalib_core::recording::source::source_for_path;
 use accalib_core::recording::{
@@ -388,7 +388,7 @@ impl PyRecording {
         }
         let accel = accel_columns
             .filter(|c| !c.is_none())
-            .map(|c| crate::recording::accel_names(c))
+            .map(|c| crate::args::accel_names(c))
             .transpose()?;
         let (readings, times) =
             dataframe_columns(df, time_column.as_deref(), accel.as_ref(), rate_hz)?;
