@@ -345,6 +345,12 @@ def test_csv_and_binary_files_give_the_arrays_segmentation(tmp_path) -> None:
     np.testing.assert_array_equal(wide_rec.accel, by_ext.accel)
     # A path is read with the default reader options.
     assert accalib.segment(str(p), plan="optimal18", g=g) == memory
+    # ... streamed by the core's reader (never held whole), with the same result as in memory.
+    assert accalib.calibrate_recording(p, plan="optimal18", g=g) == accalib.calibrate_recording(
+        accalib.Recording.read(p), plan="optimal18", g=g
+    )
+    with pytest.raises(accalib.InputError, match="no accelerometer `imu2`; its accelerometers are"):
+        accalib.segment(str(p), plan="optimal18", g=g, sensor="imu2")
     # Binary f64 with just the three channels (the defaults).
     d = tmp_path / "session.f64"
     raw.astype("<f8").tofile(d)

@@ -267,20 +267,6 @@ impl PyRecording {
     ) -> PyResult<PyRecording> {
         PyRecording::memory(py, readings, Some(times), None, None, RawUnits::Physical)
     }
-
-    /// A file read with every reader option at its default.
-    pub(crate) fn read_path(py: Python<'_>, path: PathBuf) -> PyResult<PyRecording> {
-        read_source(
-            py,
-            &path,
-            None,
-            TextFormat::default(),
-            Vec::new(),
-            3,
-            0,
-            RawUnits::Physical,
-        )
-    }
 }
 
 fn kind_name(k: SensorKind) -> &'static str {

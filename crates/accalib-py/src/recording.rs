@@ -16,9 +16,11 @@ use crate::plan::PlanArg;
 use crate::read::PyRecording;
 use crate::segmentation::PySegmentation;
 use accalib_core::CalibrateRequest;
+use accalib_core::recording::source::source_for_path;
 use accalib_core::recording::{
-    Intervals, Matched, SegmentOptions, Segmentation, calibrate_segmentation, match_segments,
-    read_sections, read_segments, segmentations,
+    Intervals, Matched, RawUnits, RecordingSource, SegmentOptions, Segmentation, SensorKind,
+    TextFormat, Triad, calibrate_segmentation, match_segments, read_sections, read_segments,
+    segmentations,
 };
 use pyo3::prelude::*;
 use pyo3::types::PyString;
@@ -42,20 +44,72 @@ fn intervals(
     }
 }
 
-/// A recording argument: a `Recording`, or a path read with the default reader options.
-fn recording_arg(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<Py<PyRecording>> {
+/// A recording argument: a `Recording` in memory, or a path, streamed by the core's readers
+/// with their default options (the file is never held whole in memory).
+enum RecordingArg {
+    Memory(Py<PyRecording>),
+    File(RecordingSource<'static>),
+}
+
+impl RecordingArg {
+    /// The core's source and the raw units (a path: physical units, as `Recording.read`).
+    fn source(&self, sensor: Option<&str>) -> PyResult<(RecordingSource<'_>, RawUnits)> {
+        match self {
+            RecordingArg::Memory(r) => {
+                let r = r.get();
+                Ok((r.source(sensor)?, r.raw_units))
+            }
+            RecordingArg::File(src) => Ok((src.clone(), RawUnits::Physical)),
+        }
+    }
+}
+
+fn recording_arg(obj: &Bound<'_, PyAny>) -> PyResult<RecordingArg> {
     if let Ok(r) = obj.cast::<PyRecording>() {
-        return Ok(r.clone().unbind());
+        return Ok(RecordingArg::Memory(r.clone().unbind()));
     }
     if obj.is_instance_of::<PyString>() || obj.hasattr("__fspath__").unwrap_or(false) {
         let path: PathBuf = obj.extract()?;
-        let r = PyRecording::read_path(py, path)?;
-        return Py::new(py, r);
+        let src = source_for_path(&path, None, TextFormat::default(), Vec::new(), 3, 0)
+            .map_err(CoreError)?;
+        return Ok(RecordingArg::File(src));
     }
     Err(input_error(format!(
         "recording must be an accalib.Recording (Recording.read(path, ...), Recording.from_arrays(raw, times=... or rate_hz=...), Recording.from_dataframe(df)) or a path; got a value of type {}",
         obj.get_type().name()?
     )))
+}
+
+/// The segmentation of the accelerometer `sensor` (None: the first) among the triads'.
+fn pick(
+    triads: Vec<Triad>,
+    segs: Vec<Segmentation>,
+    sensor: Option<&str>,
+) -> accalib_core::Result<Segmentation> {
+    let accels = || {
+        triads
+            .iter()
+            .filter(|t| t.kind == SensorKind::Accelerometer)
+            .map(|t| t.name.clone())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let k = triads.iter().position(|t| {
+        t.kind == SensorKind::Accelerometer && sensor.is_none_or(|name| t.name == name)
+    });
+    match k.and_then(|k| segs.into_iter().nth(k)) {
+        Some(seg) => Ok(seg),
+        None => Err(accalib_core::Error::InvalidOption {
+            option: "sensor".into(),
+            reason: match sensor {
+                Some(name) => format!(
+                    "the recording has no accelerometer `{name}`; its accelerometers are {}",
+                    accels()
+                ),
+                None => "the recording has no accelerometer triad".into(),
+            },
+        }),
+    }
 }
 
 /// Find the static intervals of a recording (a whole calibration session) and, with ``plan``,
@@ -112,15 +166,13 @@ pub fn segment(
     segments: Option<PathBuf>,
     sensor: Option<String>,
 ) -> PyResult<PySegmentation> {
-    let rec = recording_arg(py, recording)?;
-    let rec = rec.get();
+    let rec = recording_arg(recording)?;
     let intervals = intervals(options.as_deref(), sections, segments)?;
     let choice = plan
         .filter(|p| !p.is_none())
         .map(ChoiceArg::extract)
         .transpose()?;
-    let source = rec.source(sensor.as_deref())?;
-    let units = rec.raw_units;
+    let (source, units) = rec.source(sensor.as_deref())?;
     let g = g.0;
     enum Out {
         Detected(Segmentation),
@@ -128,8 +180,8 @@ pub fn segment(
     }
     let out = py
         .detach(|| -> accalib_core::Result<Out> {
-            let (_, segs) = segmentations(&source, &intervals, &mut |_| {})?;
-            let seg = segs.into_iter().next().expect("one segmentation per triad");
+            let (triads, segs) = segmentations(&source, &intervals, &mut |_| {})?;
+            let seg = pick(triads, segs, sensor.as_deref())?;
             match choice {
                 None => Ok(Out::Detected(seg)),
                 Some(choice) => {
@@ -204,8 +256,7 @@ pub fn calibrate_recording(
     rotation_angle: Option<f64>,
     rows: Option<&str>,
 ) -> PyResult<PyCalibration> {
-    let rec = recording_arg(py, recording)?;
-    let rec = rec.get();
+    let rec = recording_arg(recording)?;
     let intervals = intervals(options.as_deref(), sections, segments)?;
     let imu = crate::gyro::gyro_options(gyro_unit, gyro_raw_scale, latitude, rotation_angle, rows)?;
     if imu.is_none() && rows.is_some() {
@@ -221,34 +272,50 @@ pub fn calibrate_recording(
         )),
     };
     let request: CalibrateRequest = request(iterations, estimator, budget, drop_inconsistent)?;
-    let units = rec.raw_units;
     let g = g.0;
     if let Some(imu) = imu {
         // The whole IMU (docs/method.md 10.11): the accelerometer on the rows kept, then the
         // gyro in its frame.
-        let samples = rec.imu_samples(sensor.as_deref(), imu.rows.as_ref())?;
-        let out = py
-            .detach(|| {
-                accalib_core::gyro::calibrate_imu_samples(
-                    &samples,
+        let out = match &rec {
+            RecordingArg::Memory(r) => {
+                let r = r.get();
+                let samples = r.imu_samples(sensor.as_deref(), imu.rows.as_ref())?;
+                let units = r.raw_units;
+                py.detach(|| {
+                    accalib_core::gyro::calibrate_imu_samples(
+                        &samples,
+                        &intervals,
+                        &choice.resolve()?,
+                        units,
+                        g,
+                        &request,
+                        &imu,
+                        &mut |_| {},
+                    )
+                })
+            }
+            RecordingArg::File(src) => py.detach(|| {
+                accalib_core::gyro::calibrate_imu(
+                    src,
                     &intervals,
                     &choice.resolve()?,
-                    units,
+                    RawUnits::Physical,
                     g,
                     &request,
                     &imu,
                     &mut |_| {},
                 )
-            })
-            .map_err(CoreError)?;
+            }),
+        }
+        .map_err(CoreError)?;
         let seg = PySegmentation::from_matched(py, out.accel.matched)?;
         return PyCalibration::with_segmentation(py, out.accel.calibration, seg);
     }
-    let source = rec.source(sensor.as_deref())?;
+    let (source, units) = rec.source(sensor.as_deref())?;
     let rc = py
         .detach(|| {
-            let (_, segs) = segmentations(&source, &intervals, &mut |_| {})?;
-            let seg = segs.into_iter().next().expect("one segmentation per triad");
+            let (triads, segs) = segmentations(&source, &intervals, &mut |_| {})?;
+            let seg = pick(triads, segs, sensor.as_deref())?;
             calibrate_segmentation(seg, &choice.resolve()?, units, g, &request)
         })
         .map_err(CoreError)?;
