@@ -10,9 +10,9 @@
 use crate::error::{CliError, Context, Result};
 use crate::render::{Align, Table, sci};
 use accalib_core::PlanChoice;
+use accalib_core::recording::source::source_for_path;
 use accalib_core::recording::{
-    BinaryType, Column, Delimiter, Intervals, RecordingSource, TextFormat, TextSource, TimeUnit,
-    Triad,
+    BinaryType, Column, Delimiter, Intervals, RecordingSource, TextFormat, TimeUnit, Triad,
 };
 use accalib_core::recording::{
     Matched, Progress, RawUnits, SegmentOptions, SegmentStatus, Segmentation,
@@ -256,26 +256,10 @@ impl ReaderArgs {
         v
     }
 
-    /// The core's source for the recording at `path`.
+    /// The core's source for the recording at `path`: the core decides how a path is read
+    /// ([`accalib_core::recording::source::source_for_path`], as for Python); its refusals
+    /// are said here in the flags' words.
     pub fn source(&self, path: &Path) -> Result<RecordingSource<'static>> {
-        let ext = path
-            .extension()
-            .map(|e| e.to_string_lossy().to_ascii_lowercase());
-        let dtype = match (
-            self.binary,
-            BinaryType::from_extension(path),
-            ext.as_deref(),
-        ) {
-            (Some(b), _, _) => Some(b.into()),
-            (None, Some(t), _) => Some(t),
-            (None, None, Some("bin")) => {
-                return Err(CliError::Input(format!(
-                    "`{}` is a binary recording (.bin) of unknown element type; give --binary f32 or --binary f64, with --rate HZ and --channels N",
-                    path.display()
-                )));
-            }
-            (None, _, _) => None,
-        };
         let triads = self.triads();
         if self.gyro_columns.is_some() && self.gyro_file.is_none() && triads.is_empty() {
             return Err(CliError::Input(
@@ -283,62 +267,64 @@ impl ReaderArgs {
                     .into(),
             ));
         }
-        let Some(dtype) = dtype else {
-            let companions = match &self.gyro_file {
-                None => Vec::new(),
-                Some(g) => {
-                    let cols = self.gyro_columns.clone().unwrap_or([
-                        Column::Index(1),
-                        Column::Index(2),
-                        Column::Index(3),
-                    ]);
-                    vec![(g.clone(), self.text_format(vec![Triad::gyro("gyro", cols)]))]
-                }
-            };
-            return Ok(RecordingSource::Text(TextSource {
-                path: path.to_path_buf(),
-                format: self.text_format(triads),
-                companions,
-            }));
+        let companions = match &self.gyro_file {
+            None => Vec::new(),
+            Some(g) => {
+                let cols = self.gyro_columns.clone().unwrap_or([
+                    Column::Index(1),
+                    Column::Index(2),
+                    Column::Index(3),
+                ]);
+                vec![(g.clone(), self.text_format(vec![Triad::gyro("gyro", cols)]))]
+            }
         };
-        let text_only = [
-            ("--time-column", self.time_column.is_some()),
-            ("--time-unit", self.time_unit.is_some()),
-            ("--index-column", self.index_column.is_some()),
-            ("--delimiter", self.delimiter.is_some()),
-            ("--skip-rows", self.skip_rows.is_some()),
-            ("--no-header", self.no_header),
-            ("--gyro-file", self.gyro_file.is_some()),
-        ];
-        if let Some((flag, _)) = text_only.iter().find(|(_, given)| *given) {
-            return Err(CliError::Input(format!(
-                "`{}` is read as raw binary, which has no columns or lines; {flag} is for text recordings (use --channels, --first-accel or --accel-columns with channel indices)",
-                path.display()
-            )));
-        }
-        let Some(rate_hz) = self.rate else {
-            return Err(CliError::Input(format!(
-                "`{}` is a raw binary recording, which has no time column; give the sample rate with --rate HZ",
-                path.display()
-            )));
-        };
-        if triads.is_empty() {
-            return Ok(RecordingSource::Binary {
-                path: path.to_path_buf(),
-                dtype,
-                channels: self.channels,
-                first_accel: self.first_accel,
-                rate_hz,
-            });
-        }
-        Ok(RecordingSource::Frames {
-            path: path.to_path_buf(),
-            dtype,
-            channels: self.channels,
-            triads,
-            rate_hz,
-        })
+        source_for_path(
+            path,
+            self.binary.map(Into::into),
+            self.text_format(triads),
+            companions,
+            self.channels,
+            self.first_accel,
+        )
+        .map_err(|e| flag_error(e, path))
     }
+}
+
+/// A refusal of [`source_for_path`] in the command line's words (its option names are the
+/// library's).
+fn flag_error(e: accalib_core::Error, path: &Path) -> CliError {
+    let shown = path.display();
+    let accalib_core::Error::InvalidOption { option, .. } = &e else {
+        return CliError::Input(e.to_string());
+    };
+    let flag = match option.as_str() {
+        "binary" => {
+            return CliError::Input(format!(
+                "`{shown}` is a binary recording (.bin) of unknown element type; give --binary f32 or --binary f64, with --rate HZ and --channels N"
+            ));
+        }
+        "rate_hz" => {
+            return CliError::Input(format!(
+                "`{shown}` is a raw binary recording, which has no time column; give the sample rate with --rate HZ"
+            ));
+        }
+        "first_accel" => {
+            return CliError::Input(
+                "give the accelerometer of a binary frame either by --first-accel or by --accel-columns with channel indices, not both".into(),
+            );
+        }
+        "time_column" => "--time-column",
+        "time_unit" => "--time-unit",
+        "index_column" => "--index-column",
+        "delimiter" => "--delimiter",
+        "skip_rows" => "--skip-rows",
+        "header" => "--no-header",
+        "gyro_path" => "--gyro-file",
+        _ => return CliError::Input(e.to_string()),
+    };
+    CliError::Input(format!(
+        "`{shown}` is read as raw binary, which has no columns or lines; {flag} is for text recordings (use --channels, --first-accel or --accel-columns with channel indices)"
+    ))
 }
 
 /// What the reader found in a text recording (delimiter, header, metadata, time source), as
