@@ -9,7 +9,7 @@
 //!
 //! Exit status 1 when the calibration was computed but a check failed: no guarantee (the data
 //! contradict the budget, or it would be vacuous), the iteration did not converge
-//! ([`Stop::MaxIterations`]), or positions are inconsistent with the budget.
+//! ([`accalib_core::Stop::MaxIterations`]), or positions are inconsistent with the budget.
 //!
 //! Entry points: [`CalibrateArgs`], [`run`].
 
