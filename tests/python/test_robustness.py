@@ -216,25 +216,34 @@ def test_odd_options(good) -> None:
             outcome(lambda: accalib.calibrate(r, g=g, iterations=iterations, estimator=estimator))
         )
     assert "ok" in seen and "InputError" in seen
-    for budget in [
-        {"noise": -1.0},
-        {"noise": 0.0},
-        {"noise": 1e300},
-        {"stand_error": float("inf")},
-        {"prior_bound": 10.0},
-        {"g_error": -1e-3},
-        {"noise": [1e-5]},
-        {1: 2},
-        {"noise": None},
+    for budget, cls, start in [
+        ({"noise": -1.0}, "InputError", "invalid option `noise`: the budget's noise bound of axis 1"),
+        ({"noise": 0.0}, "InputError", "invalid option `noise`: the noise bound of axis 1 must be po"),
+        ({"noise": 1e300}, "InputError", "invalid option `noise`: the budget's noise bound of axis 1"),
+        ({"stand_error": float("inf")}, "InputError", 'budget["stand_error"] is not a finite number (inf)'),
+        ({"prior_bound": 10.0}, "InputError", "invalid option `prior_bound`: the budget's prior_bound must"),
+        ({"g_error": -1e-3}, "InputError", "invalid option `g_error`: the budget's g_error must be a num"),
+        ({"noise": [1e-5]}, "InputError", "budget: expected a number (the same bound on every axis) or"),
+        ({1: 2}, "InputError", "budget: keys must be strings, got 1"),
+        ({"noise": None}, "ok", ""),
     ]:
-        outcome(lambda: accalib.calibrate(r, g=good.g, budget=budget))  # noqa: B023
-    # Degenerate plans.
-    for directions in ([[1, 0, 0]], [[1, 0, 0]] * 18, [[0, 0, 1], [0, 0, -1]] * 9):
+        expect(lambda: accalib.calibrate(r, g=good.g, budget=budget), cls, start)  # noqa: B023
+    # Degenerate plans: the parameters they cannot determine are named, by every estimator;
+    # their plan bounds are computed (None where not identified).
+    for directions, lost in (
+        ([[1, 0, 0]], '["bias_1", "bias_2", "bias_3", "scale_erro'),
+        ([[1, 0, 0]] * 18, '["bias_1", "bias_2", "bias_3", "scale_erro'),
+        ([[0, 0, 1], [0, 0, -1]] * 9, '["bias_1", "bias_2", "scale_error_1", "sca'),
+    ):
         plan = accalib.Plan.from_directions(directions)
         readings = np.asarray(directions, float) * good.g
         for est in ("closed", "minimax", "least-squares"):
-            assert outcome(lambda: accalib.calibrate(readings, plan=plan, g=good.g, estimator=est)) != "ok"
-        outcome(lambda: accalib.bound(plan, noise=1e-5))
+            expect(
+                lambda: accalib.calibrate(readings, plan=plan, g=good.g, estimator=est),  # noqa: B023
+                "IdentifiabilityError",
+                "not identifiable: " + lost,
+            )
+        expect(lambda: accalib.bound(plan, noise=1e-5), "ok", "")  # noqa: B023
 
 
 # The class and the start of the message of each odd simulation below, or ("ok", "").
