@@ -12,6 +12,9 @@ def test_readme_python_blocks_run(tmp_path) -> None:
     assert len(blocks) >= 2, "README.md should show the Python quickstart and the recording API"
     namespace: dict = {}
     cwd = os.getcwd()
+    # Run where a reader stands (the repository's root, whose tests/data the blocks read),
+    # but write into a scratch folder: the data are linked in.
+    (tmp_path / "tests").symlink_to(README.parent / "tests", target_is_directory=True)
     os.chdir(tmp_path)
     try:
         for i, code in enumerate(blocks):
