@@ -432,10 +432,15 @@ def test_repr_pickle_and_equality(rough18) -> None:
         f"{cal.verdict}>"
     )
     html = cal._repr_html_()
-    assert html.startswith("<div>") and html.count("<tr>") == 10  # header and 9 parameters
-    assert "skew_12" in html and "guaranteed" in html
+    table, picture = html.split("<details>")
+    assert html.startswith("<div>") and table.count("<tr>") == 10  # header and 9 parameters
+    assert "skew_12" in table and "guaranteed" in table
+    # The report picture (accalib report's SVG) is folded under the table.
+    assert "<summary>report picture</summary>" in picture and "<svg" in picture
     guaranteed = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g, budget={"noise": 2e-5})
-    assert guaranteed._repr_html_().count("± ") == 9 and html.count("± ") == 0
+    g_table, g_picture = guaranteed._repr_html_().split("<details>")
+    assert g_table.count("± ") == 9 and table.count("± ") == 0
+    assert "bias_1 = " in g_picture and " ± " in g_picture
     six, _ = accalib.simulate("six", seed=2)
     assert "not identified" in accalib.calibrate(six.readings, plan="six", g=six.g)._repr_html_()
     again = pickle.loads(pickle.dumps(cal))

@@ -100,21 +100,7 @@ fn display_width(s: &str) -> usize {
         .count()
 }
 
-/// A number in scientific notation with `digits` digits after the point and a signed
-/// two-digit exponent (`-1.2345e-03`); exactly zero prints as `0`.
-pub fn sci(v: f64, digits: usize) -> String {
-    if v == 0.0 {
-        return "0".to_string();
-    }
-    let s = format!("{v:.digits$e}");
-    match s.split_once('e') {
-        Some((mantissa, exp)) => {
-            let (sign, digits) = exp.strip_prefix('-').map_or(("+", exp), |d| ("-", d));
-            format!("{mantissa}e{sign}{digits:0>2}")
-        }
-        None => s,
-    }
-}
+pub use accalib_report::sci;
 
 /// The shortest decimal of a number that reads back the same, in scientific notation outside
 /// [1e-3, 1e5) (`1e-5`, `0.02`, `0`).

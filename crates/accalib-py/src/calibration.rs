@@ -711,8 +711,8 @@ impl PyCalibration {
     }
 
     /// An HTML table for notebooks: every parameter with its estimate and, with a guarantee,
-    /// its guaranteed half-width; the verdict beneath. (The core has no picture renderer, so
-    /// there is no plot.)
+    /// its guaranteed half-width; the verdict beneath, and the report picture (the SVG of
+    /// `accalib report`, [`accalib_report::render_svg`]) folded under it.
     fn _repr_html_(&self) -> String {
         let c = &self.inner;
         let p = &c.parameters;
@@ -754,8 +754,15 @@ impl PyCalibration {
                 units[i]
             ));
         }
+        // The report picture (the one `accalib report` writes), folded under the table.
+        let picture = match accalib_report::render_svg(c, &format!("plan {}", c.plan)) {
+            Ok(svg) => format!(
+                "<details><summary>report picture</summary><div style=\"max-width:100%;overflow:auto\">{svg}</div></details>"
+            ),
+            Err(e) => format!("<p>(no picture: {})</p>", html_escape(&e.0)),
+        };
         format!(
-            "<div><p><b>Calibration</b> plan <code>{}</code>, estimator <code>{}</code>, {} iterations ({}), g' = {}</p><table><thead><tr><th>parameter</th><th>estimate</th><th>guaranteed</th><th>unit</th></tr></thead><tbody>{rows}</tbody></table><p>{}</p></div>",
+            "<div><p><b>Calibration</b> plan <code>{}</code>, estimator <code>{}</code>, {} iterations ({}), g' = {}</p><table><thead><tr><th>parameter</th><th>estimate</th><th>guaranteed</th><th>unit</th></tr></thead><tbody>{rows}</tbody></table><p>{}</p>{picture}</div>",
             html_escape(&c.plan),
             c.estimator.as_str(),
             c.iterations.len(),

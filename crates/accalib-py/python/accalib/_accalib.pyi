@@ -230,7 +230,9 @@ class Calibration:
     ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """Correct one raw reading (3,) -> (3,), or M readings (M, 3) -> (M, 3); with ``gyro``
         (M, 3) raw gyro readings of the same rows, the tuple (f, w), w in rad/s."""
-    def _repr_html_(self) -> str: ...
+    def _repr_html_(self) -> str:
+        """The parameters with their guaranteed intervals as an HTML table, the verdict, and
+        the report picture (SVG) folded under it."""
     def export(
         self,
         format: str,
