@@ -430,3 +430,98 @@ fn exports_write_the_gyro() {
         p.notes
     );
 }
+
+/// The section list may state a rotation's angle (`angle_deg`) or a turntable's rate
+/// (`rate_deg_s`, docs/method.md 10.5): imucal's list with `"angle_deg": -360` written out gives
+/// exactly the default's calibration; a label outside imucal's with a rate becomes a
+/// constant-rate segment of that rate over its samples; the refusals name the section.
+#[test]
+fn section_lists_state_angles_and_turntable_rates() {
+    use accalib_core::recording::annotations::{KnownMotion, parse_sections};
+    let text = std::fs::read_to_string(real("imucal_example_ferraris_session_list.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    for k in ["x_rot", "y_rot", "z_rot"] {
+        v[k]["angle_deg"] = serde_json::json!(-360.0);
+    }
+    let stated = parse_sections(&v.to_string(), "list.json").unwrap();
+    assert!(
+        stated
+            .rotations
+            .iter()
+            .all(|r| r.known == Some(KnownMotion::AngleDeg(-360.0)))
+    );
+    let run = |a: accalib_core::recording::Annotations| {
+        calibrate_imu(
+            &imucal_source(),
+            &Intervals::Given(a),
+            &PlanChoice::Plan(Plan::six()),
+            RawUnits::Physical,
+            9.81,
+            &CalibrateRequest::default(),
+            &ImuOptions::new(GyroOptions::new(GyroUnit::DegPerSecond)),
+            &mut |_| {},
+        )
+        .unwrap()
+    };
+    let default = imucal_run(&ImuOptions::new(GyroOptions::new(GyroUnit::DegPerSecond))).unwrap();
+    let explicit = run(stated);
+    assert_eq!(explicit.gyro().bias, default.gyro().bias);
+    assert_eq!(explicit.gyro().scale_error, default.gyro().scale_error);
+
+    // A turntable segment: any label, its rate, its samples as the times of its first and
+    // last sample (imucal's slice, end excluded).
+    let mut t = v.clone();
+    t["turntable_1"] = serde_json::json!({"start": 100, "end": 200, "rate_deg_s": 10.0});
+    let a = parse_sections(&t.to_string(), "list.json").unwrap();
+    let turn = a
+        .rotations
+        .iter()
+        .find(|r| r.label.as_deref() == Some("turntable_1"))
+        .unwrap();
+    assert_eq!(turn.known, Some(KnownMotion::RateDegS(10.0)));
+    let samples = read_imu_samples(&imucal_source(), None).unwrap();
+    let known = accalib_core::gyro::known_rotations(&samples, &a.rotations, -360.0).unwrap();
+    let k = known
+        .iter()
+        .find(|r| r.label.as_deref() == Some("turntable_1"))
+        .unwrap();
+    assert_eq!(
+        k,
+        &accalib_core::gyro::KnownRotation::rate_deg_s(
+            samples.times[100],
+            samples.times[199],
+            10.0
+        )
+        .label("turntable_1")
+    );
+
+    // Refusals: both kinds, a zero, a static face with an angle, an unknown label without one.
+    for (edit, needle) in [
+        (
+            serde_json::json!({"start": 1, "end": 9, "angle_deg": 90, "rate_deg_s": 5}),
+            "gives both `angle_deg` and `rate_deg_s`",
+        ),
+        (
+            serde_json::json!({"start": 1, "end": 9, "rate_deg_s": 0}),
+            "a rotation of 0 is no rotation",
+        ),
+        (
+            serde_json::json!({"start": 1, "end": 9, "angle_deg": "ninety"}),
+            "`angle_deg` must be a finite number",
+        ),
+        (
+            serde_json::json!({"start": 1, "end": 9}),
+            "needs its `angle_deg` or its turntable rate `rate_deg_s`",
+        ),
+    ] {
+        let mut bad = v.clone();
+        bad["spin"] = edit;
+        let e = parse_sections(&bad.to_string(), "list.json").unwrap_err();
+        assert!(e.to_string().contains(needle), "{e}");
+        assert!(e.to_string().contains("list.json"), "{e}");
+    }
+    let mut face = v.clone();
+    face["x_p"]["angle_deg"] = serde_json::json!(90);
+    let e = parse_sections(&face.to_string(), "list.json").unwrap_err();
+    assert!(e.to_string().contains("is a static face"), "{e}");
+}

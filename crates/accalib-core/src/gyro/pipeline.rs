@@ -22,7 +22,7 @@ use crate::gyro::options::GyroOptions;
 use crate::gyro::result::GyroCalibration;
 use crate::method::plan::PlanChoice;
 use crate::pipeline::{CalibrateRequest, Calibration};
-use crate::recording::annotations::{Annotations, Bound, Interval};
+use crate::recording::annotations::{Annotations, Bound, Interval, KnownMotion};
 use crate::recording::chain::{Intervals, RecordingCalibration, calibrate_sensors};
 use crate::recording::detect::Progress;
 use crate::recording::source::{RecordingSource, for_each_record, inspect};
@@ -429,8 +429,9 @@ fn time_of(samples: &ImuSamples, row: usize, what: &str) -> Result<f64> {
 }
 
 /// The annotated rotations as the gyro stage takes them: sample bounds (start included, end
-/// excluded, imucal's slice) become the times of the first and last sample, each with
-/// `angle_deg` about the vertical and its label.
+/// excluded, imucal's slice) become the times of the first and last sample, each with the
+/// angle or turntable rate its entry states ([`KnownMotion`]), else `angle_deg`, about the
+/// vertical, and its label.
 pub fn known_rotations(
     samples: &ImuSamples,
     rotations: &[Interval],
@@ -453,7 +454,11 @@ pub fn known_rotations(
             Bound::Sample(e) => time_of(samples, e.saturating_sub(1), &what)?,
             Bound::Time(t) => t,
         };
-        let mut kr = KnownRotation::angle_deg(start, end, angle_deg);
+        let mut kr = match r.known {
+            None => KnownRotation::angle_deg(start, end, angle_deg),
+            Some(KnownMotion::AngleDeg(a)) => KnownRotation::angle_deg(start, end, a),
+            Some(KnownMotion::RateDegS(w)) => KnownRotation::rate_deg_s(start, end, w),
+        };
         if let Some(l) = &r.label {
             kr = kr.label(l);
         }

@@ -11,8 +11,12 @@
 //!   (`{"x_p": {"start": 540, "end": 1271}, ...}` and `{"start": {"x_p": 540, ...}, "end":
 //!   {...}}`), and the CSV form `section_list.to_csv()` (`,start,end` then `x_p,540,1271`).
 //!   The static faces `x_p … z_a` become the static intervals (in time order); `x_rot … z_rot` are kept as
-//!   [`Annotations::rotations`] for the gyro stage ([`crate::gyro::calibrate_imu`]); other labels
-//!   are refused.
+//!   [`Annotations::rotations`] for the gyro stage ([`crate::gyro::calibrate_imu`]). An entry
+//!   may state what it is (an accalib extension, docs/method.md 10.5): `"angle_deg": A` (a
+//!   rotation of A degrees about the vertical, instead of `--rotation-angle`) or
+//!   `"rate_deg_s": W` (a turntable at the constant rate W deg/s about the vertical over the
+//!   whole interval); such an entry may have any label (`turntable_1`). Other labels are
+//!   refused.
 //! * **accalib's own `segments --json`** (`accalib.segments/1`), edited by hand: each entry of
 //!   `segmentation.segments` with `start_s` and `end_s` (s, both included) is an interval; an
 //!   entry whose `status` is rejected stays rejected, any other is kept. Means and spreads are
@@ -51,6 +55,16 @@ pub enum IntervalKind {
     Rotation,
 }
 
+/// What the file states about a rotation interval (docs/method.md 10.5).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum KnownMotion {
+    /// A rotation by this many degrees about the vertical (right-handed about up).
+    AngleDeg(f64),
+    /// A constant rate (deg/s) about the vertical over the whole interval (a turntable).
+    RateDegS(f64),
+}
+
 /// One annotated interval: samples `start ≤ i < end` for sample bounds (imucal's slice),
 /// times `start ≤ t ≤ end` for time bounds.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -65,6 +79,10 @@ pub struct Interval {
     pub end: Bound,
     /// Rejected in the file (an accalib segment marked rejected): shown, not used.
     pub rejected: bool,
+    /// For a rotation: its angle or rate as the file states it (`None`: the angle of
+    /// `--rotation-angle`, imucal's −360° by default).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub known: Option<KnownMotion>,
 }
 
 impl Interval {
@@ -156,11 +174,28 @@ fn sample_of(v: &Value, label: &str, what: &str, name: &str) -> Result<usize> {
     }
 }
 
-fn section(name: &str, start: usize, end: usize, label: &str) -> Result<Interval> {
+fn section(
+    name: &str,
+    start: usize,
+    end: usize,
+    known: Option<KnownMotion>,
+    label: &str,
+) -> Result<Interval> {
     let n = name.trim().to_ascii_lowercase();
     let kind = if STATIC_LABELS.contains(&n.as_str()) {
+        if known.is_some() {
+            return Err(parse_err(
+                label,
+                None,
+                None,
+                format!(
+                    "section `{}` is a static face; `angle_deg` and `rate_deg_s` are for rotations",
+                    quote(name)
+                ),
+            ));
+        }
         IntervalKind::Static
-    } else if ROTATION_LABELS.contains(&n.as_str()) {
+    } else if ROTATION_LABELS.contains(&n.as_str()) || known.is_some() {
         IntervalKind::Rotation
     } else {
         return Err(parse_err(
@@ -168,7 +203,7 @@ fn section(name: &str, start: usize, end: usize, label: &str) -> Result<Interval
             None,
             None,
             format!(
-                "unknown section `{}`; imucal's section list has x_p, x_a, y_p, y_a, z_p, z_a (static faces) and x_rot, y_rot, z_rot (rotations)",
+                "unknown section `{}`; imucal's section list has x_p, x_a, y_p, y_a, z_p, z_a (static faces) and x_rot, y_rot, z_rot (rotations); a rotation of another name needs its `angle_deg` or its turntable rate `rate_deg_s`",
                 quote(name)
             ),
         ));
@@ -190,7 +225,56 @@ fn section(name: &str, start: usize, end: usize, label: &str) -> Result<Interval
         start: Bound::Sample(start),
         end: Bound::Sample(end),
         rejected: false,
+        known,
     })
+}
+
+/// The optional `angle_deg` or `rate_deg_s` of a section entry.
+fn known_motion(
+    entry: &serde_json::Map<String, Value>,
+    name: &str,
+    label: &str,
+) -> Result<Option<KnownMotion>> {
+    let number = |k: &str| -> Result<Option<f64>> {
+        match entry.get(k) {
+            None | Some(Value::Null) => Ok(None),
+            Some(v) => match v.as_f64().filter(|x| x.is_finite()) {
+                Some(x) => Ok(Some(x)),
+                None => Err(parse_err(
+                    label,
+                    None,
+                    None,
+                    format!(
+                        "section `{}`: `{k}` must be a finite number, got {v}",
+                        quote(name)
+                    ),
+                )),
+            },
+        }
+    };
+    match (number("angle_deg")?, number("rate_deg_s")?) {
+        (Some(_), Some(_)) => Err(parse_err(
+            label,
+            None,
+            None,
+            format!(
+                "section `{}` gives both `angle_deg` and `rate_deg_s`; give the angle of a rotation or the rate of a turntable",
+                quote(name)
+            ),
+        )),
+        (Some(a), None) if a != 0.0 => Ok(Some(KnownMotion::AngleDeg(a))),
+        (None, Some(w)) if w != 0.0 => Ok(Some(KnownMotion::RateDegS(w))),
+        (None, None) => Ok(None),
+        _ => Err(parse_err(
+            label,
+            None,
+            None,
+            format!(
+                "section `{}`: a rotation of 0 is no rotation; give a nonzero `angle_deg` or `rate_deg_s`",
+                quote(name)
+            ),
+        )),
+    }
 }
 
 fn from_sections(mut list: Vec<Interval>, label: &str) -> Result<Annotations> {
@@ -281,6 +365,7 @@ pub fn parse_sections(text: &str, label: &str) -> Result<Annotations> {
                 name,
                 sample_of(s, label, "start", name)?,
                 sample_of(e, label, "end", name)?,
+                None,
                 label,
             )?);
         }
@@ -311,6 +396,7 @@ pub fn parse_sections(text: &str, label: &str) -> Result<Annotations> {
                 name,
                 sample_of(get("start")?, label, "start", name)?,
                 sample_of(get("end")?, label, "end", name)?,
+                known_motion(se, name, label)?,
                 label,
             )?);
         }
@@ -376,7 +462,13 @@ fn parse_sections_csv(text: &str, label: &str) -> Result<Annotations> {
                 )
             })
         };
-        list.push(section(f[li], num(si, "start")?, num(ei, "end")?, label)?);
+        list.push(section(
+            f[li],
+            num(si, "start")?,
+            num(ei, "end")?,
+            None,
+            label,
+        )?);
     }
     from_sections(list, label)
 }
@@ -469,6 +561,7 @@ pub fn parse_segments(text: &str, label: &str) -> Result<Annotations> {
             start: Bound::Time(a),
             end: Bound::Time(b),
             rejected: word.eq_ignore_ascii_case("rejected"),
+            known: None,
         });
     }
     if statics.iter().all(|s| s.rejected) {
@@ -723,6 +816,7 @@ mod tests {
             start: Bound::Sample(s),
             end: Bound::Sample(e),
             rejected: false,
+            known: None,
         };
         let seg = interval_statistics(&src, &[iv(10, 40), iv(60, 90)]).unwrap();
         assert_eq!(seg.len(), 1);

@@ -93,6 +93,7 @@ pub fn segmentations(
                     start: Bound::Time(s.start_s),
                     end: Bound::Time(s.end_s),
                     rejected: s.status != SegmentStatus::Kept,
+                    known: None,
                 })
                 .collect();
             if list.is_empty() {
