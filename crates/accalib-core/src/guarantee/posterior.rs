@@ -728,6 +728,25 @@ impl Setup {
     }
 }
 
+/// The noise of each position's norm measurement at the estimate (docs/method.md 4.9):
+/// Σ_k |(Û c_s)_k| δ̄_sk + ½ ‖Û‖² ‖δ̄_s‖², c_s = Û (a_s − Δ̃̂) the corrected reading.
+fn norm_noise_terms(
+    c: &[Vector3<f64>],
+    noise: &[[f64; 3]],
+    u: &Matrix3<f64>,
+    u_norm: f64,
+) -> Vec<f64> {
+    c.iter()
+        .zip(noise)
+        .map(|(cs, d)| {
+            let v = u * cs;
+            let lin: f64 = (0..3).map(|k| v[k].abs() * d[k]).sum();
+            let sq: f64 = d.iter().map(|x| x * x).sum();
+            lin + 0.5 * u_norm * u_norm * sq
+        })
+        .collect()
+}
+
 /// The guaranteed bound of the estimate (P̂, Δ̃̂) (docs/method.md 4.9), with the
 /// estimate-independent part precomputed ([`Setup`] for the same estimator and direction error).
 pub(crate) fn posterior(
@@ -743,16 +762,7 @@ pub(crate) fn posterior(
     let c: Vec<Vector3<f64>> = inp.readings.iter().map(|a| u * (a - inp.d_hat)).collect();
     let z: Vec<f64> = c.iter().map(|c| 0.5 * (c.norm_squared() - 1.0)).collect();
     let r = est.apply(&z);
-    let noise_terms: Vec<f64> = c
-        .iter()
-        .zip(inp.noise)
-        .map(|(cs, d)| {
-            let v = u * cs;
-            let lin: f64 = (0..3).map(|k| v[k].abs() * d[k]).sum();
-            let sq: f64 = d.iter().map(|x| x * x).sum();
-            lin + 0.5 * geo.u_norm * geo.u_norm * sq
-        })
-        .collect();
+    let noise_terms = norm_noise_terms(&c, inp.noise, &u, geo.u_norm);
     let e = &est.matrix;
     let hreg = &est.regressor;
     let j_list: Vec<usize> = (0..PARAM_COUNT).filter(|&j| ident[j]).collect();
@@ -1014,16 +1024,7 @@ pub(crate) fn posterior_mixed(inp: &MixedInput<'_>) -> Result<MixedPosterior, Po
     let c: Vec<Vector3<f64>> = inp.readings.iter().map(|a| u * (a - inp.d_hat)).collect();
     let z: Vec<f64> = y[..n].to_vec();
     // Noise of the norm rows (as in docs/method.md 4.9) and of the vector rows.
-    let noise_terms: Vec<f64> = c
-        .iter()
-        .zip(inp.noise)
-        .map(|(cs, d)| {
-            let v = u * cs;
-            let lin: f64 = (0..3).map(|k| v[k].abs() * d[k]).sum();
-            let sq: f64 = d.iter().map(|x| x * x).sum();
-            lin + 0.5 * geo.u_norm * geo.u_norm * sq
-        })
-        .collect();
+    let noise_terms = norm_noise_terms(&c, inp.noise, &u, geo.u_norm);
     let ru = inp.r_hat.transpose() * u;
     let vec_noise: Vec<[f64; 3]> = inp
         .noise

@@ -197,6 +197,57 @@ pub(crate) fn update_from_q(
     Ok((p_new, d_new))
 }
 
+/// The stopping rule of the iteration (docs/method.md 5.5), shared by the norm iteration and
+/// the mixed one (docs/method.md 5.6): converged when the update is below `tolerance` after at
+/// least `min_iterations` (never with a fixed count), diverged when the update grows twice in a
+/// row from the third iteration on (and is not at rounding level).
+pub(crate) struct StopRule<'a> {
+    options: &'a IterationOptions,
+    previous: f64,
+    growth: usize,
+    /// Why the iteration stopped (or will, if it runs to `max_iterations`).
+    pub(crate) stop: Stop,
+}
+
+impl<'a> StopRule<'a> {
+    pub(crate) fn new(options: &'a IterationOptions) -> StopRule<'a> {
+        StopRule {
+            options,
+            previous: f64::INFINITY,
+            growth: 0,
+            stop: if options.min_iterations == options.max_iterations {
+                Stop::FixedCount
+            } else {
+                Stop::MaxIterations
+            },
+        }
+    }
+
+    /// After iteration `m` with this update: `Ok(true)` when converged (and `stop` says so),
+    /// [`Error::Diverged`] when the update grew twice in a row.
+    pub(crate) fn after(&mut self, m: usize, update: f64) -> Result<bool> {
+        let o = self.options;
+        if m >= 3 && update > self.previous && update > 1e3 * o.tolerance {
+            self.growth += 1;
+            if self.growth >= 2 {
+                return Err(Error::Diverged {
+                    iteration: m,
+                    update,
+                    range: METHOD_RANGE,
+                });
+            }
+        } else {
+            self.growth = 0;
+        }
+        self.previous = update;
+        if m >= o.min_iterations && update < o.tolerance && o.min_iterations != o.max_iterations {
+            self.stop = Stop::Converged;
+            return Ok(true);
+        }
+        Ok(false)
+    }
+}
+
 /// Iterate on observations: the procedure of docs/method.md 5.2.
 ///
 /// Returns the model, the parameters, the per-iteration trace and the per-position residuals.
@@ -223,13 +274,7 @@ pub fn iterate_with(
     let mut p = Matrix3::identity();
     let mut d = Vector3::zeros();
     let mut records: Vec<IterationRecord> = Vec::with_capacity(options.max_iterations);
-    let mut prev_update = f64::INFINITY;
-    let mut growth = 0usize;
-    let mut stop = if options.min_iterations == options.max_iterations {
-        Stop::FixedCount
-    } else {
-        Stop::MaxIterations
-    };
+    let mut rule = StopRule::new(options);
     let mut z = Vec::with_capacity(a.len());
     let mut refined: Option<LinearEstimator> = None;
     for m in 1..=options.max_iterations {
@@ -286,27 +331,11 @@ pub fn iterate_with(
                 range: METHOD_RANGE,
             });
         }
-        if m >= 3 && update > prev_update && update > 1e3 * options.tolerance {
-            growth += 1;
-            if growth >= 2 {
-                return Err(Error::Diverged {
-                    iteration: m,
-                    update,
-                    range: METHOD_RANGE,
-                });
-            }
-        } else {
-            growth = 0;
-        }
-        prev_update = update;
+        let done = rule.after(m, update)?;
         p = s.p;
         d = s.d;
         z = s.z;
-        if m >= options.min_iterations
-            && update < options.tolerance
-            && options.min_iterations != options.max_iterations
-        {
-            stop = Stop::Converged;
+        if done {
             break;
         }
     }
@@ -319,7 +348,7 @@ pub fn iterate_with(
         identified: est.identified,
         estimator: est.kind,
         iterations: records,
-        stop,
+        stop: rule.stop,
         residuals,
         plan: obs.plan().name().to_string(),
         g,

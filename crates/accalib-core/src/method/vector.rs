@@ -16,11 +16,11 @@
 //! Entry points: [`MixedEstimator::build`], [`Carrier`], [`vector_regressor`].
 
 use crate::error::{Error, Result};
-use crate::method::iterate::{IterationOptions, update_from_q};
+use crate::method::iterate::{IterationOptions, StopRule, update_from_q};
 use crate::method::observe::Observations;
 use crate::method::param::{PARAM_COUNT, Param, SKEW_PAIRS, norm_measurement, regressor};
 use crate::method::result::{
-    Fit, IterationRecord, METHOD_RANGE, Parameters, PositionResidual, Stop, model_from_normalised,
+    Fit, IterationRecord, METHOD_RANGE, Parameters, PositionResidual, model_from_normalised,
 };
 use crate::numerics::linalg::DenseMatrix;
 use nalgebra::{Matrix3, Rotation3, Vector3};
@@ -381,13 +381,7 @@ pub(crate) fn iterate_mixed(
     let mut d = Vector3::zeros();
     let mut r = Matrix3::identity();
     let mut records: Vec<IterationRecord> = Vec::new();
-    let mut stop = if options.min_iterations == options.max_iterations {
-        Stop::FixedCount
-    } else {
-        Stop::MaxIterations
-    };
-    let mut prev_update = f64::INFINITY;
-    let mut growth = 0usize;
+    let mut rule = StopRule::new(options);
     let identified = [true; PARAM_COUNT];
     for m in 1..=options.max_iterations {
         let diverged = |upd: f64| Error::Diverged {
@@ -421,23 +415,11 @@ pub(crate) fn iterate_mixed(
         {
             return Err(diverged(update));
         }
-        if m >= 3 && update > prev_update && update > 1e3 * options.tolerance {
-            growth += 1;
-            if growth >= 2 {
-                return Err(diverged(update));
-            }
-        } else {
-            growth = 0;
-        }
-        prev_update = update;
+        let done = rule.after(m, update)?;
         p = p_new;
         d = d_new;
         r = r_new;
-        if m >= options.min_iterations
-            && update < options.tolerance
-            && options.min_iterations != options.max_iterations
-        {
-            stop = Stop::Converged;
+        if done {
             break;
         }
     }
@@ -474,7 +456,7 @@ pub(crate) fn iterate_mixed(
             identified,
             estimator: crate::method::estimate::Estimator::Minimax,
             iterations: records,
-            stop,
+            stop: rule.stop,
             residuals,
             plan: obs.plan().name().to_string(),
             g,
