@@ -26,7 +26,7 @@ use crate::recording::annotations::{Annotations, Bound, Interval, KnownMotion};
 use crate::recording::chain::{Intervals, RecordingCalibration, calibrate_sensors};
 use crate::recording::detect::Progress;
 use crate::recording::source::{RecordingSource, for_each_record, inspect};
-use crate::recording::text::SensorKind;
+use crate::recording::table::SensorKind;
 use crate::recording::units::RawUnits;
 use serde::{Deserialize, Serialize};
 

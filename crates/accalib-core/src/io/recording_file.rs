@@ -26,7 +26,8 @@ pub fn write_recording_csv(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::recording::text::{TextFormat, read_bytes};
+    use crate::recording::table::ReadOptions;
+    use crate::recording::text::read_bytes;
 
     #[test]
     fn written_recordings_read_back_exactly() {
@@ -40,7 +41,7 @@ mod tests {
         let mut buf = Vec::new();
         write_recording_csv(&mut buf, &times, &readings).unwrap();
         let mut back = Vec::new();
-        read_bytes(&buf, "r.csv", &TextFormat::default(), |t, a| {
+        read_bytes(&buf, "r.csv", &ReadOptions::default(), |t, a| {
             back.push((t, a[0]));
             Ok(true)
         })

@@ -6,7 +6,7 @@
 
 use crate::error::{Error, Result};
 use crate::recording::common::{BinaryType, check_rate, parse_err};
-use crate::recording::text::{Column, Triad};
+use crate::recording::table::{Column, Triad};
 use std::io::{BufReader, Read};
 use std::path::Path;
 

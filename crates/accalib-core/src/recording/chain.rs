@@ -20,7 +20,7 @@ use crate::recording::detect::{Progress, SegmentOptions, detect_with_progress};
 use crate::recording::detect::{SegmentStatus, Segmentation};
 use crate::recording::matching::{Matched, match_segments};
 use crate::recording::source::{RecordingSource, inspect};
-use crate::recording::text::{SensorKind, Triad};
+use crate::recording::table::{SensorKind, Triad};
 use crate::recording::units::RawUnits;
 
 /// A calibration from a continuous recording, with every decision of the chain.

@@ -10,7 +10,8 @@
 use crate::error::Result;
 use crate::recording::binary;
 use crate::recording::source::BinaryType;
-use crate::recording::text::{Column, Delimiter, TextFormat, TimeUnit, Triad, read_bytes};
+use crate::recording::table::{Column, ReadOptions, TimeUnit, Triad};
+use crate::recording::text::{Delimiter, read_bytes};
 
 /// The fuzz targets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -27,17 +28,29 @@ pub enum Target {
     BinaryFrames,
     /// imucal's section lists and accalib's segments files.
     Annotations,
+    /// MATLAB MAT v5 files; the first byte picks the options.
+    Mat,
+    /// NumPy `.npy` arrays and `.npz` archives; the first byte picks which, and the options.
+    Npy,
+    /// MCAP files (ROS 2 bags); the first byte picks the options.
+    Mcap,
+    /// PX4 ULog logs; the first byte picks the message and the options.
+    Ulog,
 }
 
 impl Target {
     /// Every target, with the name of its fuzz target and corpus directory.
-    pub const ALL: [(Target, &'static str); 6] = [
+    pub const ALL: [(Target, &'static str); 10] = [
         (Target::Observations, "observations"),
         (Target::PlanFile, "plan_file"),
         (Target::CalibrationJson, "calibration_json"),
         (Target::RecordingText, "recording_text"),
         (Target::BinaryFrames, "binary_frames"),
         (Target::Annotations, "annotations"),
+        (Target::Mat, "mat"),
+        (Target::Npy, "npy"),
+        (Target::Mcap, "mcap"),
+        (Target::Ulog, "ulog"),
     ];
 }
 
@@ -107,6 +120,10 @@ pub fn run(target: Target, data: &[u8]) -> Result<()> {
                 Ok(true)
             })
         }
+        Target::Mat | Target::Npy | Target::Mcap | Target::Ulog => {
+            let (&opt, rest) = data.split_first().unwrap_or((&0, &[]));
+            table_target(target, opt, rest)
+        }
         Target::Annotations => {
             let Some(t) = text else { return Ok(()) };
             let a = crate::recording::annotations::parse_sections(t, "fuzz.json").map(|_| ());
@@ -116,9 +133,60 @@ pub fn run(target: Target, data: &[u8]) -> Result<()> {
     }
 }
 
+/// A table format's reader on bytes: every row read (at most a million), each finite.
+fn table_target(target: Target, opt: u8, bytes: &[u8]) -> Result<()> {
+    let mut options = ReadOptions::default();
+    match opt & 3 {
+        1 => options = options.find_gyro(true),
+        2 => {
+            options = options.triads(vec![Triad::accel("a", [1, 2, 3].map(Column::Index))]);
+            options = options.time_column(Some(Column::Index(0)));
+        }
+        3 => options = options.rate_hz(Some(100.0)).time_column(None),
+        _ => {}
+    }
+    if opt & 4 != 0 {
+        options = options.topic(Some(
+            match target {
+                Target::Ulog => "sensor_combined",
+                Target::Mcap => "/imu",
+                _ => "data",
+            }
+            .to_string(),
+        ));
+    }
+    let label = "fuzz";
+    let table = match target {
+        #[cfg(feature = "mat")]
+        Target::Mat => crate::recording::mat::table_of_bytes(bytes, label, &options),
+        #[cfg(feature = "npy")]
+        Target::Npy => crate::recording::npy::table_of_bytes(bytes, label, opt & 8 != 0, &options),
+        #[cfg(feature = "mcap")]
+        Target::Mcap => crate::recording::mcap::table_of_bytes(bytes, label, &options),
+        #[cfg(feature = "ulog")]
+        Target::Ulog => crate::recording::ulog::table_of_bytes(bytes, label, &options),
+        _ => {
+            let _ = (bytes, label, &options);
+            return Ok(());
+        }
+    };
+    let mut table = table?;
+    let mut out = vec![[0.0; 3]; table.layout.triads.len()];
+    let mut rows = 0usize;
+    while let Some(t) = table.next(&mut out)? {
+        assert!(t.is_finite());
+        assert!(out.iter().flatten().all(|v| v.is_finite()));
+        rows += 1;
+        if rows >= 1_000_000 {
+            return Ok(());
+        }
+    }
+    table.finish()
+}
+
 /// The text reader's options from one byte: the delimiter forced or found, the header forced
 /// or found, the time unit, and columns by name, by index or by convention.
-fn text_format(opt: u8) -> TextFormat {
+fn text_format(opt: u8) -> ReadOptions {
     let delimiter = match opt & 7 {
         1 => Some(Delimiter::Comma),
         2 => Some(Delimiter::Semicolon),
@@ -131,7 +199,7 @@ fn text_format(opt: u8) -> TextFormat {
         2 => Some(TimeUnit::Ns),
         _ => None,
     };
-    let mut f = TextFormat::default()
+    let mut f = ReadOptions::default()
         .delimiter(delimiter)
         .time_unit(unit)
         .header(if opt & 0x20 != 0 { Some(false) } else { None });

@@ -1,28 +1,29 @@
-//! Continuous recordings: streaming readers for a whole calibration session (issue 6), so a
-//! log of any length is processed in bounded memory.
+//! Where a recording comes from and the one place that decides how a path is read
+//! (docs/method.md 8.1): [`source_for_path`] takes a path and the user's choices
+//! ([`ReadOptions`]) and picks the reader by the file's first bytes, its extension or the format
+//! asked for; [`for_each_record`] streams the samples of any source in one pass, bounded in memory.
 //!
-//! * Delimited text as devices write it ([`crate::recording::text`]): CSV, semicolon, tab or
-//!   whitespace separated, with or without a header, metadata lines before it, a time column in
-//!   any unit, a sample-index column or a rate; one or several accelerometer triads and other
-//!   triads (a gyro) by name or index, and companion files of the same session read in step.
-//!   [`RecordingSource::Csv`] is the short form for one accelerometer by name.
+//! * Delimited text as devices write it ([`crate::recording::text`]), with companion files of
+//!   the same session read in step. [`RecordingSource::Csv`] is the short form for one
+//!   accelerometer by name.
 //! * Raw little-endian binary: interleaved f32 or f64 frames of `channels` values
 //!   ([`RecordingSource::Frames`] for several triads; [`RecordingSource::Binary`] for one
 //!   accelerometer starting at `first_accel`), at a stated rate.
+//! * The other loggers' formats ([`RecordingSource::File`]): MATLAB MAT v5, NumPy `.npy` /
+//!   `.npz`, ROS 2 bags in MCAP, PX4 ULog, each read by its module behind its cargo feature.
 //! * Arrays in memory (the Python surface).
 //!
 //! Every reader hands each sample's time and *all* its triads to one callback, in one pass
-//! ([`for_each_record`]); [`for_each_sample`] passes the first accelerometer only. The gyro
-//! stage reads its triad from the same records.
+//! ([`for_each_record`]); [`for_each_sample`] passes the first accelerometer only.
 //!
-//! One reader per format (the modules `text`, `binary` and `memory` beside this one); this
-//! module holds the source description and the dispatch.
-//!
-//! Entry points: [`RecordingSource`], [`for_each_record`], [`for_each_sample`], [`inspect`].
+//! Entry points: [`RecordingSource`], [`source_for_path`], [`for_each_record`],
+//! [`for_each_sample`], [`inspect`].
 
 use crate::error::{Error, Result};
-use crate::recording::text::{Column, TextFormat, TextLayout, TextSource, Triad};
-use std::path::PathBuf;
+use crate::recording::sniff::{Sniffed, sniff};
+use crate::recording::table::{Column, FileFormat, Layout, ReadOptions, SensorKind, Table, Triad};
+use crate::recording::text::TextSource;
+use std::path::{Path, PathBuf};
 
 pub use crate::recording::common::BinaryType;
 
@@ -59,6 +60,15 @@ pub enum RecordingSource<'a> {
     /// Delimited text (one or several files of one session), every option of
     /// [`crate::recording::text`].
     Text(TextSource),
+    /// A file in another logger's format (MAT v5, NPY, NPZ, MCAP, ULog), read by its module.
+    File {
+        /// The file.
+        path: PathBuf,
+        /// Its format.
+        format: FileFormat,
+        /// The user's choices (columns, topic, time).
+        options: ReadOptions,
+    },
     /// A raw binary file with several triads per frame (by channel index, [`Column::Index`]).
     Frames {
         /// The file.
@@ -146,8 +156,8 @@ pub fn for_each_sample(
 pub struct SourceInfo {
     /// The triads every record carries, in order (accelerometers first).
     pub triads: Vec<Triad>,
-    /// The layout of each text file (main file first), empty for other sources.
-    pub layouts: Vec<TextLayout>,
+    /// The layout of each file (main file first), empty for arrays and raw binary.
+    pub layouts: Vec<Layout>,
 }
 
 impl RecordingSource<'_> {
@@ -169,7 +179,7 @@ impl RecordingSource<'_> {
         });
         Some(TextSource {
             path: path.clone(),
-            format: TextFormat::default()
+            format: ReadOptions::default()
                 .time_column(time_column.as_ref().map(column))
                 .triads(triads)
                 .rate_hz(*rate_hz),
@@ -194,6 +204,17 @@ pub fn inspect(source: &RecordingSource<'_>) -> Result<SourceInfo> {
                 .flat_map(|l| l.triads.iter().map(|(t, _)| t.clone()))
                 .collect();
             Ok(SourceInfo { triads, layouts })
+        }
+        RecordingSource::File {
+            path,
+            format,
+            options,
+        } => {
+            let layout = open_table(path, *format, options)?.layout;
+            Ok(SourceInfo {
+                triads: layout.triads.iter().map(|(t, _)| t.clone()).collect(),
+                layouts: vec![layout],
+            })
         }
         RecordingSource::Frames { triads, .. } => Ok(SourceInfo {
             triads: triads.clone(),
@@ -265,6 +286,24 @@ pub fn for_each_record(
             crate::recording::text::read_source(&source.csv_as_text().expect("csv"), &mut push)?
         }
         RecordingSource::Text(t) => crate::recording::text::read_source(t, &mut push)?,
+        RecordingSource::File {
+            path,
+            format,
+            options,
+        } => {
+            let mut table = open_table(path, *format, options)?;
+            let mut out = vec![[0.0; 3]; table.layout.triads.len()];
+            let mut stopped = false;
+            while let Some(t) = table.next(&mut out)? {
+                if !push(t, &out)? {
+                    stopped = true;
+                    break;
+                }
+            }
+            if !stopped {
+                table.finish()?;
+            }
+        }
     }
     if info.samples == 0 {
         return Err(Error::Empty {
@@ -275,30 +314,126 @@ pub fn for_each_record(
     Ok(info)
 }
 
-/// The source for the recording file at `path`, the one place that decides how a path is read
-/// (used by the Python package; the CLI's reader options map onto the same arguments).
+/// The refusal of a format this build does not read.
+fn not_built(path: &Path, format: FileFormat) -> Error {
+    Error::InvalidOption {
+        option: "format".into(),
+        reason: format!(
+            "`{}` is {}, which this build of accalib does not read: build it with the cargo feature `{}` (the accalib command and the Python package have it)",
+            path.display(),
+            format.describe(),
+            format.feature().unwrap_or("formats")
+        ),
+    }
+}
+
+/// Open a file of a table format as a table (its layout resolved against `options`).
+pub(crate) fn open_table(
+    path: &Path,
+    format: FileFormat,
+    options: &ReadOptions,
+) -> Result<Table<'static>> {
+    if !format.available() {
+        return Err(not_built(path, format));
+    }
+    match format {
+        FileFormat::Text => crate::recording::text::open(path, options),
+        #[cfg(feature = "mat")]
+        FileFormat::Mat => crate::recording::mat::open(path, options),
+        #[cfg(feature = "npy")]
+        FileFormat::Npy => crate::recording::npy::open(path, options),
+        #[cfg(feature = "npy")]
+        FileFormat::Npz => crate::recording::npy::open_npz(path, options),
+        #[cfg(feature = "mcap")]
+        FileFormat::Mcap => crate::recording::mcap::open(path, options),
+        #[cfg(feature = "ulog")]
+        FileFormat::Ulog => crate::recording::ulog::open(path, options),
+        _ => Err(Error::InvalidOption {
+            option: "format".into(),
+            reason: format!(
+                "`{}`: {} is raw binary, not a table; it is read with a rate and the channels of a frame",
+                path.display(),
+                format.describe()
+            ),
+        }),
+    }
+}
+
+/// The format of the file at `path`: the one asked for, else what its first bytes say, else
+/// what its extension says, else text.
+pub fn file_format(path: &Path, asked: Option<FileFormat>) -> Result<FileFormat> {
+    if let Some(f) = asked {
+        return Ok(f);
+    }
+    // Raw binary by its extension: there are no magic bytes to read.
+    match path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .as_deref()
+    {
+        Some("f32") => return Ok(FileFormat::F32),
+        Some("f64") => return Ok(FileFormat::F64),
+        _ => {}
+    }
+    let mut head = [0u8; 4096];
+    let n = match std::fs::File::open(path) {
+        Ok(mut f) => {
+            if f.metadata().map(|m| m.is_dir()).unwrap_or(false) {
+                return Err(Error::io_other(
+                    path,
+                    std::io::ErrorKind::IsADirectory,
+                    "is a directory, not a recording".into(),
+                ));
+            }
+            let mut filled = 0;
+            loop {
+                match std::io::Read::read(&mut f, &mut head[filled..]) {
+                    Ok(0) => break,
+                    Ok(k) => {
+                        filled += k;
+                        if filled == head.len() {
+                            break;
+                        }
+                    }
+                    Err(e) => return Err(Error::io(path, e, "cannot read the recording")),
+                }
+            }
+            filled
+        }
+        Err(e) => return Err(Error::io(path, e, "cannot open the recording")),
+    };
+    match sniff(&head[..n], path) {
+        Sniffed::Format(f) => Ok(f),
+        Sniffed::Unknown => Ok(FileFormat::Text),
+        Sniffed::Unsupported(what) => Err(Error::Parse {
+            path: path.display().to_string(),
+            line: None,
+            column: None,
+            message: format!("this is {what}"),
+        }),
+    }
+}
+
+/// The source for the recording file at `path` with the user's choices: the one place that
+/// decides how a path is read (the CLI and the Python package hand it their flags and keyword
+/// arguments as they are).
 ///
-/// Raw little-endian binary when `binary` is given or the extension is `.f32` or `.f64` (any
-/// case); a `.bin` file needs `binary`. Otherwise delimited text read with `format`, with
-/// `companions` (other files of the same session, read row by row with it).
-///
-/// For binary, `format` may carry only the triads (by channel index, [`Column::Index`]) and
-/// the sample rate, which is required; without triads the one accelerometer is the three
-/// channels from `first_accel`. Frame sizes and channel indices are checked by the reader
-/// (3 to 4096 values per frame).
+/// The format is [`ReadOptions::format`] when given, else what the file's first bytes say
+/// (MAT v5, NPY, NPZ, MCAP, ULog), else its extension (`.f32`, `.f64`; a `.bin` file needs the
+/// format), else delimited text. For text, a gyro file ([`ReadOptions::gyro_file`]) is read in step
+/// with its gyro columns (default 1,2,3). For raw binary the rate is required, and the
+/// triads are channel indices: without an accelerometer triad, three channels from
+/// `first_accel` (default 0); frame sizes and channel indices are checked by the reader (3 to
+/// 4096 values per frame).
 ///
 /// # Errors
-/// [`Error::InvalidOption`] for a `.bin` file without `binary`, a binary file without a rate,
-/// a text option (a column, time unit, delimiter, skipped rows, header or companion file)
-/// given for a binary file, or `first_accel` together with triads.
-pub fn source_for_path(
-    path: &std::path::Path,
-    binary: Option<BinaryType>,
-    format: TextFormat,
-    companions: Vec<(PathBuf, TextFormat)>,
-    channels: usize,
-    first_accel: usize,
-) -> Result<RecordingSource<'static>> {
+/// [`Error::InvalidOption`] naming the option (by its field name) that does not fit the file's
+/// format: a `.bin` file without a format, a binary file without a rate, a text option for a
+/// binary or table file, a topic for text, `first_accel` together with triads; a format this
+/// build does not read. [`Error::Parse`] for a file of a format accalib does not read (HDF5,
+/// MAT v7.3, SQLite or ROS 1 bags), [`Error::Io`] when it cannot be opened.
+pub fn source_for_path(path: &Path, options: &ReadOptions) -> Result<RecordingSource<'static>> {
+    options.validate()?;
     let invalid = |option: &str, reason: String| Error::InvalidOption {
         option: option.into(),
         reason,
@@ -307,124 +442,218 @@ pub fn source_for_path(
     let is_bin = path
         .extension()
         .is_some_and(|e| e.to_string_lossy().eq_ignore_ascii_case("bin"));
-    let dtype = match binary.or_else(|| BinaryType::from_extension(path)) {
-        Some(t) => t,
-        None if is_bin => {
-            return Err(invalid(
-                "binary",
-                format!(
-                    "`{shown}` is a binary recording (.bin) of unknown element type; give the binary type (f32 or f64), the sample rate and the values per frame"
-                ),
-            ));
-        }
-        None => {
-            return Ok(RecordingSource::Text(TextSource {
-                path: path.to_path_buf(),
-                format,
-                companions,
-            }));
-        }
-    };
+    if is_bin && options.format.is_none() {
+        return Err(invalid(
+            "format",
+            format!(
+                "`{shown}` is a binary recording (.bin) of unknown element type; give the format (f32 or f64), the sample rate and the values per frame"
+            ),
+        ));
+    }
+    let format = file_format(path, options.format)?;
     let text_only = [
-        ("time_column", format.time_column.is_some()),
-        ("time_unit", format.time_unit.is_some()),
-        ("index_column", format.index_column.is_some()),
-        ("delimiter", format.delimiter.is_some()),
-        ("skip_rows", format.skip_rows.is_some()),
-        ("header", format.header.is_some()),
-        ("gyro_path", !companions.is_empty()),
+        ("delimiter", options.delimiter.is_some()),
+        ("skip_rows", options.skip_rows.is_some()),
+        ("header", options.header.is_some()),
+        ("gyro_file", options.gyro_file.is_some()),
     ];
-    if let Some((option, _)) = text_only.iter().find(|(_, given)| *given) {
-        return Err(invalid(
-            option,
-            format!(
-                "`{shown}` is read as raw binary, which has no columns or lines; `{option}` is for text recordings (a binary frame is described by its channels, the first accelerometer channel or the triads' channel indices)"
-            ),
-        ));
+    let binary_only = [
+        ("channels", options.channels.is_some()),
+        ("first_accel", options.first_accel.is_some()),
+    ];
+    match format {
+        FileFormat::Text => {
+            if let Some((option, _)) = binary_only.iter().find(|(_, given)| *given) {
+                return Err(invalid(
+                    option,
+                    format!(
+                        "`{shown}` is read as delimited text; `{option}` is for raw binary frames (text columns are given by name or index)"
+                    ),
+                ));
+            }
+            if options.topic.is_some() {
+                return Err(invalid(
+                    "topic",
+                    format!(
+                        "`{shown}` is read as delimited text, which has no topics or variables; `topic` is for MCAP, ULog, MAT and NPZ files"
+                    ),
+                ));
+            }
+            let companions = match &options.gyro_file {
+                None => Vec::new(),
+                Some(g) => {
+                    let cols = options.gyro_columns.clone().unwrap_or([
+                        Column::Index(1),
+                        Column::Index(2),
+                        Column::Index(3),
+                    ]);
+                    let mut f = options.clone();
+                    f.triads = vec![Triad::gyro("gyro", cols)];
+                    f.gyro_columns = None;
+                    f.gyro_file = None;
+                    f.find_gyro = false;
+                    vec![(g.clone(), f)]
+                }
+            };
+            let mut main = options.clone();
+            if main.gyro_file.is_some() {
+                main.gyro_columns = None;
+            }
+            main.gyro_file = None;
+            Ok(RecordingSource::Text(TextSource {
+                path: path.to_path_buf(),
+                format: main,
+                companions,
+            }))
+        }
+        FileFormat::F32 | FileFormat::F64 => {
+            let dtype = if format == FileFormat::F32 {
+                BinaryType::F32
+            } else {
+                BinaryType::F64
+            };
+            let frame_only = [
+                ("time_column", options.time_column.is_some()),
+                ("time_unit", options.time_unit.is_some()),
+                ("index_column", options.index_column.is_some()),
+                ("topic", options.topic.is_some()),
+            ];
+            if let Some((option, _)) = text_only
+                .iter()
+                .chain(frame_only.iter())
+                .find(|(_, given)| *given)
+            {
+                return Err(invalid(
+                    option,
+                    format!(
+                        "`{shown}` is read as raw binary, which has no columns or lines; `{option}` is for text recordings (a binary frame is described by its channels, the first accelerometer channel or the triads' channel indices)"
+                    ),
+                ));
+            }
+            let Some(rate_hz) = options.rate_hz else {
+                return Err(invalid(
+                    "rate_hz",
+                    format!(
+                        "`{shown}` is a raw binary recording, which has no time stamps; give its sample rate (Hz)"
+                    ),
+                ));
+            };
+            let channels = options.channels.unwrap_or(3);
+            let mut triads = options.triads.clone();
+            let has_accel = triads.iter().any(|t| t.kind == SensorKind::Accelerometer);
+            if has_accel && options.first_accel.is_some_and(|k| k != 0) {
+                return Err(invalid(
+                    "first_accel",
+                    "give the accelerometer either by its first channel or by the triads' channel indices, not both".into(),
+                ));
+            }
+            let gyro = options.gyro_columns.clone();
+            if triads.is_empty() && gyro.is_none() {
+                return Ok(RecordingSource::Binary {
+                    path: path.to_path_buf(),
+                    dtype,
+                    channels,
+                    first_accel: options.first_accel.unwrap_or(0),
+                    rate_hz,
+                });
+            }
+            if !has_accel {
+                let k = options.first_accel.unwrap_or(0);
+                triads.insert(
+                    0,
+                    Triad::accel(
+                        "accel",
+                        [0, 1, 2].map(|a| Column::Index(k.saturating_add(a))),
+                    ),
+                );
+            }
+            if let Some(g) = gyro {
+                triads.push(Triad::gyro("gyro", g));
+            }
+            Ok(RecordingSource::Frames {
+                path: path.to_path_buf(),
+                dtype,
+                channels,
+                triads,
+                rate_hz,
+            })
+        }
+        table => {
+            if !table.available() {
+                return Err(not_built(path, table));
+            }
+            if let Some((option, _)) = text_only
+                .iter()
+                .chain(binary_only.iter())
+                .find(|(_, given)| *given)
+            {
+                return Err(invalid(
+                    option,
+                    format!(
+                        "`{shown}` is {}, whose columns are named by the file; `{option}` is for {}",
+                        table.describe(),
+                        if binary_only.iter().any(|(o, _)| o == option) {
+                            "raw binary frames"
+                        } else {
+                            "delimited text"
+                        }
+                    ),
+                ));
+            }
+            Ok(RecordingSource::File {
+                path: path.to_path_buf(),
+                format: table,
+                options: options.clone(),
+            })
+        }
     }
-    let Some(rate_hz) = format.rate_hz else {
-        return Err(invalid(
-            "rate_hz",
-            format!(
-                "`{shown}` is a raw binary recording, which has no time stamps; give its sample rate (Hz)"
-            ),
-        ));
-    };
-    if format.triads.is_empty() {
-        return Ok(RecordingSource::Binary {
-            path: path.to_path_buf(),
-            dtype,
-            channels,
-            first_accel,
-            rate_hz,
-        });
-    }
-    if first_accel != 0 {
-        return Err(invalid(
-            "first_accel",
-            "give the accelerometer either by its first channel or by the triads' channel indices, not both".into(),
-        ));
-    }
-    Ok(RecordingSource::Frames {
-        path: path.to_path_buf(),
-        dtype,
-        channels,
-        triads: format.triads,
-        rate_hz,
-    })
 }
 
 #[cfg(test)]
 mod path_tests {
     use super::*;
-    use std::path::Path;
 
-    fn src(p: &str, binary: Option<BinaryType>, f: TextFormat) -> Result<RecordingSource<'static>> {
-        source_for_path(Path::new(p), binary, f, Vec::new(), 3, 0)
+    fn src(p: &str, f: ReadOptions) -> Result<RecordingSource<'static>> {
+        source_for_path(Path::new(p), &f)
     }
 
     #[test]
     fn extension_or_type_picks_binary() {
-        let f = TextFormat::default().rate_hz(Some(100.0));
+        let f = ReadOptions::default().rate_hz(Some(100.0));
         assert!(matches!(
-            src("x.f32", None, f.clone()),
+            src("x.f32", f.clone()),
             Ok(RecordingSource::Binary {
                 dtype: BinaryType::F32,
                 ..
             })
         ));
         assert!(matches!(
-            src("x.F64", None, f.clone()),
+            src("x.F64", f.clone()),
             Ok(RecordingSource::Binary {
                 dtype: BinaryType::F64,
                 ..
             })
         ));
         assert!(matches!(
-            src("x.dat", Some(BinaryType::F64), f.clone()),
+            src("x.dat", f.clone().format(Some(FileFormat::F64))),
             Ok(RecordingSource::Binary { .. })
-        ));
-        assert!(matches!(
-            src("x.csv", None, f),
-            Ok(RecordingSource::Text(_))
         ));
     }
 
     #[test]
     fn refusals_say_what_to_give() {
-        let f = TextFormat::default().rate_hz(Some(100.0));
-        let e = src("x.bin", None, f.clone()).unwrap_err().to_string();
+        let f = ReadOptions::default().rate_hz(Some(100.0));
+        let e = src("x.bin", f.clone()).unwrap_err().to_string();
         assert!(
             e.contains("unknown element type") && e.contains("f32 or f64"),
             "{e}"
         );
-        let e = src("x.f32", None, TextFormat::default())
+        let e = src("x.f32", ReadOptions::default())
             .unwrap_err()
             .to_string();
         assert!(e.contains("give its sample rate"), "{e}");
         let e = src(
             "x.f32",
-            None,
             f.clone().delimiter(Some(crate::recording::Delimiter::Tab)),
         )
         .unwrap_err()
@@ -435,12 +664,22 @@ mod path_tests {
             [Column::Index(3), Column::Index(4), Column::Index(5)],
         )]);
         assert!(matches!(
-            src("x.f32", None, t.clone()),
+            src("x.f32", t.clone()),
             Ok(RecordingSource::Frames { .. })
         ));
-        let e = source_for_path(Path::new("x.f32"), None, t, Vec::new(), 6, 1)
+        let e = src("x.f32", t.channels(Some(6)).first_accel(Some(1)))
             .unwrap_err()
             .to_string();
         assert!(e.contains("not both"), "{e}");
+        // The gyro alone on binary frames: the accelerometer from channel 0.
+        let g = ReadOptions::default()
+            .rate_hz(Some(100.0))
+            .channels(Some(6))
+            .gyro_columns(Some([3, 4, 5].map(Column::Index)));
+        let Ok(RecordingSource::Frames { triads, .. }) = src("x.f32", g) else {
+            panic!("frames expected")
+        };
+        assert_eq!(triads.len(), 2);
+        assert_eq!(triads[0].columns, [0, 1, 2].map(Column::Index));
     }
 }

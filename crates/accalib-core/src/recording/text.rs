@@ -1,34 +1,33 @@
-//! The delimited-text recording reader: CSV and what loggers write as they come.
+//! The delimited-text reader (docs/method.md 8.1): CSV and what loggers write as they come, read
+//! into the shared table ([`crate::recording::table`]) in one pass.
 //!
+//! * **Records** by the csv crate's quoting ([`crate::recording::records`]: quoted fields with the
+//!   delimiter or a line break inside, doubled quotes, CRLF), bounded in size.
 //! * **Delimiter** found from the first data rows (the header above them must split the same
-//!   way): a tab, else a semicolon, else a comma, else runs of spaces; [`TextFormat::delimiter`]
+//!   way): a tab, else a semicolon, else a comma, else runs of spaces; [`ReadOptions::delimiter`]
 //!   forces one. With a semicolon, tab or space delimiter a decimal comma (`9,81`) is read too.
-//! * **Header**: the line just before the first run of numeric rows, when it has as many fields
-//!   and is not numeric itself; a file whose first rows are numeric has no header, and its
-//!   columns are given by index ([`Column::Index`]).
+//!   Trailing delimiters (an empty last field on every row, or on the header) are ignored.
+//! * **Data rows**: the first two rows of the same width with at least three numbers each (or
+//!   numbers only); other fields may be text (a MAC address, a sensor name): such columns are
+//!   ignored unless asked for, and named in the layout.
+//! * **Header**: the line just before the data rows when it has as many fields and is not all
+//!   numbers; else a `#` comment line before them with as many fields (`# time tx ty tz`); a
+//!   file whose first rows are data has none, and its columns are given by index.
 //! * **Metadata lines** before the header (`Fs,100`, `Initialization time,36.5`,
-//!   `# sample rate: 100 Hz`) are skipped by themselves ([`TextFormat::skip_rows`] forces a
-//!   count); a sample rate or start time they state is reported in [`TextLayout`] and used
-//!   when the caller gives none.
-//! * **Time**: a time column (conventional names [`TIME_NAMES`], or named or indexed by the
-//!   caller) in [`TimeUnit`]s, integer time stamps read exactly (relative to the first); or a
-//!   sample-index column ([`INDEX_NAMES`], imucal's `n_samples`) with the rate; or the row
-//!   number with the rate. A time column whose median step implies a rate outside
-//!   [`PLAUSIBLE_RATE_HZ`] is refused with the unit it probably is in.
-//! * **Channels**: one or several accelerometer triads and any other triads (a gyro), by name
-//!   or index, all read in one pass ([`Triad`]); a second file of the same session (a gyro log
-//!   with the same time stamps) is read in step ([`TextSource::companions`]).
+//!   `# sample rate: 100 Hz`) are skipped by themselves ([`ReadOptions::skip_rows`] forces a
+//!   count); a sample rate or start time they state is used when the caller gives none.
+//! * **Time**, **channels** and their defaults: [`crate::recording::table::resolve`]; a second
+//!   file of the same session (a gyro log with the same time stamps) is read in step
+//!   ([`TextSource::companions`]).
+//! * A binary file (no text, NUL bytes) is refused as such, never split into lines.
 //!
-//! Lines are split in place (no allocation per row) and only the needed fields are parsed.
-//! Quoted fields are unquoted, but a delimiter inside quotes is not supported in data rows.
-//!
-//! Entry points: [`TextSource`], [`TextFormat`], [`Column`], [`Triad`], [`TextLayout`].
+//! Entry points: [`TextSource`], [`Delimiter`], [`read_bytes`], [`inspect`], [`PassThrough`].
 
 use crate::error::{Error, Result};
-use crate::io::columns::{
-    ACCEL_NAMES, INDEX_NAMES, TIME_NAMES, normalise_name, quote, quote_bytes, quote_header,
-};
-use crate::recording::common::{TimeCheck, check_rate, parse_err};
+use crate::io::columns::{normalise_name, quote, quote_bytes};
+use crate::recording::common::parse_err;
+use crate::recording::records::{RecordError, Records};
+use crate::recording::table::{Defaults, FileFormat, Layout, ReadOptions, Rows, Table, resolve};
 use std::io::{BufRead, Read};
 use std::path::{Path, PathBuf};
 
@@ -54,6 +53,16 @@ impl Delimiter {
             Delimiter::Semicolon => "semicolon",
             Delimiter::Tab => "tab",
             Delimiter::Whitespace => "whitespace",
+        }
+    }
+
+    /// The byte that separates fields (a space for runs of whitespace).
+    pub fn byte(self) -> u8 {
+        match self {
+            Delimiter::Comma => b',',
+            Delimiter::Semicolon => b';',
+            Delimiter::Tab => b'\t',
+            Delimiter::Whitespace => b' ',
         }
     }
 
@@ -94,230 +103,6 @@ impl std::str::FromStr for Delimiter {
     }
 }
 
-/// The unit of a time column.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum TimeUnit {
-    /// Seconds.
-    S,
-    /// Milliseconds.
-    Ms,
-    /// Microseconds.
-    Us,
-    /// Nanoseconds.
-    Ns,
-}
-
-impl TimeUnit {
-    /// Seconds per unit.
-    pub fn seconds(self) -> f64 {
-        match self {
-            TimeUnit::S => 1.0,
-            TimeUnit::Ms => 1e-3,
-            TimeUnit::Us => 1e-6,
-            TimeUnit::Ns => 1e-9,
-        }
-    }
-
-    /// `s`, `ms`, `us` or `ns`.
-    pub fn name(self) -> &'static str {
-        match self {
-            TimeUnit::S => "s",
-            TimeUnit::Ms => "ms",
-            TimeUnit::Us => "us",
-            TimeUnit::Ns => "ns",
-        }
-    }
-
-    const ALL: [TimeUnit; 4] = [TimeUnit::S, TimeUnit::Ms, TimeUnit::Us, TimeUnit::Ns];
-
-    /// The unit a column name states by its suffix (`time_ms`, `t_us`, `timestamp (ns)`).
-    fn of_name(name: &str) -> Option<TimeUnit> {
-        let n = name.trim_end_matches([')', ']']).trim_end();
-        TimeUnit::ALL[1..]
-            .iter()
-            .copied()
-            .find(|u| {
-                let s = u.name();
-                n.ends_with(&format!("_{s}"))
-                    || n.ends_with(&format!("({s}"))
-                    || n.ends_with(&format!("[{s}"))
-                    || n.ends_with(&format!(" {s}"))
-            })
-            .or_else(|| (n.ends_with("_µs") || n.ends_with("(µs")).then_some(TimeUnit::Us))
-    }
-}
-
-impl std::str::FromStr for TimeUnit {
-    type Err = Error;
-    /// `s`, `ms`, `us` (or `µs`), `ns`.
-    fn from_str(s: &str) -> Result<TimeUnit> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "s" | "sec" | "seconds" => Ok(TimeUnit::S),
-            "ms" => Ok(TimeUnit::Ms),
-            "us" | "µs" => Ok(TimeUnit::Us),
-            "ns" => Ok(TimeUnit::Ns),
-            other => Err(Error::InvalidOption {
-                option: "time-unit".into(),
-                reason: format!(
-                    "unknown time unit `{}`; choose s, ms, us or ns",
-                    quote(other)
-                ),
-            }),
-        }
-    }
-}
-
-/// A column, by its header name (compared as [`normalise_name`] does) or by its index from 0.
-#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(untagged)]
-pub enum Column {
-    /// 0-based index.
-    Index(usize),
-    /// Header name.
-    Name(String),
-}
-
-impl std::str::FromStr for Column {
-    type Err = Error;
-    /// A whole number is an index, anything else a name.
-    fn from_str(s: &str) -> Result<Column> {
-        let t = s.trim();
-        if t.is_empty() {
-            return Err(Error::InvalidOption {
-                option: "column".into(),
-                reason: "an empty column name; give a header name or an index from 0".into(),
-            });
-        }
-        Ok(match t.parse::<usize>() {
-            Ok(i) => Column::Index(i),
-            Err(_) => Column::Name(t.to_string()),
-        })
-    }
-}
-
-impl std::fmt::Display for Column {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Column::Index(i) => write!(f, "{i}"),
-            Column::Name(n) => f.write_str(&quote(n)),
-        }
-    }
-}
-
-/// What a triad of channels measures.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum SensorKind {
-    /// An accelerometer triad (calibrated by accalib).
-    Accelerometer,
-    /// A gyro triad (read and carried along; the gyro stage consumes it).
-    Gyro,
-}
-
-/// Three channels of one sensor triad, by name or index, axes 1, 2, 3 in order.
-#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub struct Triad {
-    /// The sensor's name (used in reports and output file names).
-    pub name: String,
-    /// What it measures.
-    pub kind: SensorKind,
-    /// Its three columns.
-    pub columns: [Column; 3],
-}
-
-impl Triad {
-    /// An accelerometer triad.
-    pub fn accel(name: &str, columns: [Column; 3]) -> Triad {
-        Triad {
-            name: name.to_string(),
-            kind: SensorKind::Accelerometer,
-            columns,
-        }
-    }
-
-    /// A gyro triad.
-    pub fn gyro(name: &str, columns: [Column; 3]) -> Triad {
-        Triad {
-            name: name.to_string(),
-            kind: SensorKind::Gyro,
-            columns,
-        }
-    }
-}
-
-/// Three columns from `a,b,c` (names or indices).
-pub fn parse_columns(s: &str) -> Result<[Column; 3]> {
-    let parts: Vec<&str> = s.split(',').collect();
-    if parts.len() != 3 {
-        return Err(Error::InvalidOption {
-            option: "columns".into(),
-            reason: format!(
-                "expected three comma-separated column names or indices (`ax,ay,az` or `1,2,3`), got `{}`",
-                quote(s)
-            ),
-        });
-    }
-    Ok([parts[0].parse()?, parts[1].parse()?, parts[2].parse()?])
-}
-
-/// How to read a text recording; every `None` is found from the file.
-#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
-#[non_exhaustive]
-pub struct TextFormat {
-    /// The delimiter; `None` takes it from the header line (or the first data line).
-    pub delimiter: Option<Delimiter>,
-    /// Lines to skip before the header (or the data); `None` finds the metadata lines.
-    pub skip_rows: Option<usize>,
-    /// Whether there is a header line; `None` decides from the lines themselves.
-    pub header: Option<bool>,
-    /// The time column; `None` looks for a conventional name ([`TIME_NAMES`]).
-    pub time_column: Option<Column>,
-    /// The unit of the time column; `None`: the unit its name states (`time_ms`), else seconds.
-    pub time_unit: Option<TimeUnit>,
-    /// A sample-index column (times are index / rate); `None` looks for a conventional name
-    /// ([`INDEX_NAMES`]) when there is no time column.
-    pub index_column: Option<Column>,
-    /// The triads to read, accelerometers first; empty: one accelerometer by a conventional
-    /// triple of names ([`ACCEL_NAMES`]).
-    pub triads: Vec<Triad>,
-    /// The sample rate (Hz): needed without a time column, unless a metadata line states it.
-    pub rate_hz: Option<f64>,
-}
-
-setters!(TextFormat {
-    delimiter: Option<Delimiter>,
-    skip_rows: Option<usize>,
-    header: Option<bool>,
-    time_column: Option<Column>,
-    time_unit: Option<TimeUnit>,
-    index_column: Option<Column>,
-    triads: Vec<Triad>,
-    rate_hz: Option<f64>
-});
-
-impl TextFormat {
-    /// Check the options that need no file: a positive rate, distinct triad names, three
-    /// columns each.
-    pub fn validate(&self) -> Result<()> {
-        if let Some(r) = self.rate_hz {
-            check_rate(r)?;
-        }
-        for (i, t) in self.triads.iter().enumerate() {
-            if self.triads[..i].iter().any(|o| o.name == t.name) {
-                return Err(Error::InvalidOption {
-                    option: "sensor".into(),
-                    reason: format!(
-                        "the sensor name `{}` is given twice; give each sensor its own name",
-                        quote(&t.name)
-                    ),
-                });
-            }
-        }
-        Ok(())
-    }
-}
-
 /// A text recording: the main file and, optionally, further files of the same session with
 /// the same time stamps whose triads are appended (a gyro log beside the accelerometer log).
 #[derive(Debug, Clone, PartialEq)]
@@ -325,94 +110,15 @@ pub struct TextSource {
     /// The main file.
     pub path: PathBuf,
     /// How to read it.
-    pub format: TextFormat,
+    pub format: ReadOptions,
     /// Further files read in step, row by row (same number of rows, same times).
-    pub companions: Vec<(PathBuf, TextFormat)>,
+    pub companions: Vec<(PathBuf, ReadOptions)>,
 }
-
-/// How a text recording was read: what the reader found in its first lines.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct TextLayout {
-    /// The delimiter used.
-    pub delimiter: Delimiter,
-    /// Lines skipped before the header or the data (metadata, blank or `#` lines).
-    pub skipped_lines: usize,
-    /// The header's names (normalised), or `None` for a header-less file.
-    pub header: Option<Vec<String>>,
-    /// Fields per row.
-    pub width: usize,
-    /// The 1-based line of the first data row.
-    pub first_data_line: usize,
-    /// The metadata lines' key-value pairs, as written.
-    pub metadata: Vec<(String, String)>,
-    /// The sample rate a metadata line states (Hz).
-    pub stated_rate_hz: Option<f64>,
-    /// The start time a metadata line states (s).
-    pub stated_start_s: Option<f64>,
-    /// Where the times come from, in words (`time column \`t\` (s)`, `index column ... at 100 Hz`).
-    pub time_source: String,
-    /// The time column's unit, when there is one.
-    pub time_unit: Option<TimeUnit>,
-    /// The rate used to make times (Hz), when there is no time column.
-    pub rate_hz: Option<f64>,
-    /// The index of the time column or the sample-index column, when there is one.
-    pub time_field: Option<usize>,
-    /// The triads read, with their resolved column indices.
-    pub triads: Vec<(Triad, [usize; 3])>,
-}
-
-/// Plausible sample rates (Hz): a time column implying a rate outside is in another unit.
-pub const PLAUSIBLE_RATE_HZ: (f64, f64) = (0.1, 1e5);
 
 /// How far into the file the head is analysed (bytes).
 const HEAD_BYTES: usize = 64 * 1024;
 
-/// Steps of the time column looked at for the rate's plausibility.
-const RATE_STEPS: usize = 64;
-
-#[derive(Debug, Clone, Copy)]
-enum TimeFrom {
-    /// A time column at this index, times × scale.
-    Column(usize, f64),
-    /// A sample-index column at this index, times start + index / rate.
-    Index(usize, f64, f64),
-    /// The row number, start + row / rate.
-    Row(f64, f64),
-}
-
-/// Split a line into fields (for the header analysis; the data loop splits in place).
-fn split(line: &[u8], d: Delimiter) -> Vec<&[u8]> {
-    match d {
-        Delimiter::Whitespace => line
-            .split(|b| *b == b' ' || *b == b'\t')
-            .filter(|f| !f.is_empty())
-            .collect(),
-        _ => {
-            let c = delim_byte(d);
-            line.split(|b| *b == c).collect()
-        }
-    }
-}
-
-fn delim_byte(d: Delimiter) -> u8 {
-    match d {
-        Delimiter::Comma => b',',
-        Delimiter::Semicolon => b';',
-        Delimiter::Tab => b'\t',
-        Delimiter::Whitespace => b' ',
-    }
-}
-
-fn unquote(f: &[u8]) -> &[u8] {
-    let f = f.trim_ascii();
-    if f.len() >= 2 && f[0] == b'"' && f[f.len() - 1] == b'"' {
-        &f[1..f.len() - 1]
-    } else {
-        f
-    }
-}
-
-/// A number in a field: plain, quoted, or with a decimal comma (when `comma_ok`).
+/// A number in a field: plain, padded, quoted, or with a decimal comma (when `comma_ok`).
 fn number(f: &[u8], comma_ok: bool) -> Option<f64> {
     let f = unquote(f);
     let s = std::str::from_utf8(f).ok()?;
@@ -425,6 +131,15 @@ fn number(f: &[u8], comma_ok: bool) -> Option<f64> {
     }
 }
 
+fn unquote(f: &[u8]) -> &[u8] {
+    let f = f.trim_ascii();
+    if f.len() >= 2 && f[0] == b'"' && f[f.len() - 1] == b'"' {
+        &f[1..f.len() - 1]
+    } else {
+        f
+    }
+}
+
 /// A whole number in a field (time stamps read exactly).
 fn integer(f: &[u8]) -> Option<i64> {
     let f = unquote(f);
@@ -433,10 +148,6 @@ fn integer(f: &[u8]) -> Option<i64> {
         return None;
     }
     std::str::from_utf8(f).ok()?.parse().ok()
-}
-
-fn is_numeric_row(fields: &[&[u8]], comma_ok: bool) -> bool {
-    !fields.is_empty() && fields.iter().all(|f| number(f, comma_ok).is_some())
 }
 
 fn is_skippable(line: &[u8]) -> bool {
@@ -520,39 +231,176 @@ fn stated(metadata: &[(String, String)]) -> (Option<f64>, Option<f64>) {
     (rate, start)
 }
 
-/// The lines of the head (without terminators), with their 1-based numbers.
-fn head_lines(head: &[u8]) -> Vec<&[u8]> {
+/// The complete lines of the head (without terminators), each with its byte offset.
+fn head_lines(head: &[u8], eof: bool) -> Vec<(usize, &[u8])> {
     let complete = match head.iter().rposition(|&b| b == b'\n') {
-        Some(p) => &head[..=p],
-        None => head,
+        Some(p) if !eof => &head[..=p],
+        Some(_) => head,
+        None if eof => head,
+        None => &head[..0],
     };
-    let mut lines: Vec<&[u8]> = complete
-        .split(|&b| b == b'\n')
-        .map(|l| l.strip_suffix(b"\r").unwrap_or(l))
-        .collect();
-    if complete.ends_with(b"\n") {
-        lines.pop();
+    let mut out = Vec::new();
+    let mut at = 0usize;
+    for raw in complete.split(|&b| b == b'\n') {
+        let l = raw.strip_suffix(b"\r").unwrap_or(raw);
+        out.push((at, l));
+        at += raw.len() + 1;
     }
-    if let Some(first) = lines.first_mut() {
-        *first = first.strip_prefix("\u{feff}".as_bytes()).unwrap_or(first);
+    if complete.ends_with(b"\n") || complete.is_empty() {
+        out.pop();
     }
-    lines
+    if let Some(first) = out.first_mut() {
+        let bom = "\u{feff}".as_bytes();
+        if first.1.starts_with(bom) {
+            first.1 = &first.1[bom.len()..];
+            first.0 += bom.len();
+        }
+    }
+    out
+}
+
+/// The fields of a record as the delimiter splits them: with runs of whitespace, the empty
+/// fields between spaces dropped and tabs split too.
+#[derive(Debug, Default)]
+struct Split {
+    /// (field, start, end) of each field within the record's fields.
+    spans: Vec<(usize, usize, usize)>,
+}
+
+impl Split {
+    /// Split the record read; the number of fields (trailing empty fields beyond `width` not
+    /// counted).
+    fn of<R: BufRead>(&mut self, rec: &Records<R>, d: Delimiter, width: Option<usize>) -> usize {
+        self.spans.clear();
+        if d == Delimiter::Whitespace {
+            for i in 0..rec.len() {
+                let f = rec.field(i);
+                let mut start = 0usize;
+                for (k, &b) in f.iter().chain(std::iter::once(&b'\t')).enumerate() {
+                    if b == b'\t' {
+                        if k > start {
+                            self.spans.push((i, start, k));
+                        }
+                        start = k + 1;
+                    }
+                }
+            }
+            return self.spans.len();
+        }
+        let mut n = rec.len();
+        let keep = width.unwrap_or(0).max(1);
+        while n > keep && rec.field(n - 1).trim_ascii().is_empty() {
+            n -= 1;
+        }
+        if width.is_none() {
+            while n > 1 && rec.field(n - 1).trim_ascii().is_empty() {
+                n -= 1;
+            }
+        }
+        n
+    }
+
+    fn get<'a, R: BufRead>(&self, rec: &'a Records<R>, d: Delimiter, i: usize) -> &'a [u8] {
+        if d == Delimiter::Whitespace {
+            return match self.spans.get(i) {
+                Some(&(f, a, b)) => &rec.field(f)[a..b],
+                None => b"",
+            };
+        }
+        rec.field(i)
+    }
+}
+
+/// A row's fields as text, for the head analysis.
+fn row_fields<R: BufRead>(rec: &Records<R>, d: Delimiter, width: Option<usize>) -> Vec<Vec<u8>> {
+    let mut split = Split::default();
+    let n = split.of(rec, d, width);
+    (0..n).map(|i| split.get(rec, d, i).to_vec()).collect()
+}
+
+/// The first records of the head from byte `at` (line `line`, 1-based), split at `d`.
+fn first_records(
+    head: &[u8],
+    at: usize,
+    line: usize,
+    d: Delimiter,
+    count: usize,
+) -> Vec<(usize, Vec<Vec<u8>>)> {
+    let mut r = Records::new(&head[at..], d.byte(), true, line, false);
+    let mut out = Vec::new();
+    while out.len() < count {
+        match r.next() {
+            Ok(true) => {
+                let f = row_fields(&r, d, None);
+                if f.len() == 1 && f[0].trim_ascii().is_empty() {
+                    continue;
+                }
+                out.push((r.line(), f));
+            }
+            _ => break,
+        }
+    }
+    out
+}
+
+/// Whether a row holds data: at least three numbers, or numbers only.
+fn is_data(fields: &[Vec<u8>], comma_ok: bool) -> bool {
+    let numbers = fields
+        .iter()
+        .filter(|f| number(f, comma_ok).is_some())
+        .count();
+    !fields.is_empty() && (numbers == fields.len() || numbers >= 3)
+}
+
+fn all_numbers(fields: &[Vec<u8>], comma_ok: bool) -> bool {
+    !fields.is_empty() && fields.iter().all(|f| number(f, comma_ok).is_some())
+}
+
+/// The fields of one line alone (a header or a `#` comment line), split at `d`.
+fn line_fields(line: &[u8], d: Delimiter, width: usize) -> Vec<Vec<u8>> {
+    let mut r = Records::new(line, d.byte(), false, 1, false);
+    match r.next() {
+        Ok(true) => row_fields(&r, d, Some(width)),
+        _ => Vec::new(),
+    }
+}
+
+/// What the head analysis found: the layout, where the data starts (byte offset in the head
+/// and 1-based line) and which columns of the first data row are numbers.
+struct Head {
+    layout: Layout,
+    data_at: usize,
+    numeric: Vec<bool>,
 }
 
 /// Find the layout of a text recording from its head (the first [`HEAD_BYTES`] or the whole
 /// file when shorter): the lines are read once; the reader goes on from there.
-fn analyse(head: &[u8], label: &str, format: &TextFormat, eof: bool) -> Result<TextLayout> {
-    format.validate()?;
-    let lines = head_lines(head);
-    if lines.is_empty() || lines.iter().all(|l| is_skippable(l)) {
+fn analyse(head: &[u8], label: &str, options: &ReadOptions, eof: bool) -> Result<Head> {
+    options.validate()?;
+    if !crate::recording::sniff::looks_like_text(head) {
         return Err(parse_err(
             label,
             None,
             None,
-            "the recording is empty; expected a header with a time column and three accelerometer columns, or numeric rows".into(),
+            format!(
+                "this is not a text recording: its first bytes (`{}`) hold NUL or control bytes; {}",
+                quote_bytes(&head[..head.len().min(16)]),
+                match crate::recording::sniff::sniff(head, Path::new(label)) {
+                    crate::recording::sniff::Sniffed::Format(f) if f != FileFormat::Text =>
+                        format!(
+                            "it is {}: read it as such (--format {})",
+                            f.describe(),
+                            f.name()
+                        ),
+                    crate::recording::sniff::Sniffed::Unsupported(what) => format!("it is {what}"),
+                    _ =>
+                        "give its format with --format (f32, f64, mat, npy, npz, mcap, ulog)".into(),
+                }
+            ),
         ));
     }
-    if !eof && !head.contains(&b'\n') {
+    let lines = head_lines(head, eof);
+    if lines.is_empty() && !eof {
         return Err(parse_err(
             label,
             Some(1),
@@ -564,7 +412,15 @@ fn analyse(head: &[u8], label: &str, format: &TextFormat, eof: bool) -> Result<T
             ),
         ));
     }
-    let start = format.skip_rows.unwrap_or(0);
+    if lines.iter().all(|(_, l)| is_skippable(l)) {
+        return Err(parse_err(
+            label,
+            None,
+            None,
+            "the recording is empty; expected a header with a time column and three accelerometer columns, or numeric rows".into(),
+        ));
+    }
+    let start = options.skip_rows.unwrap_or(0);
     if start >= lines.len() {
         return Err(parse_err(
             label,
@@ -576,30 +432,42 @@ fn analyse(head: &[u8], label: &str, format: &TextFormat, eof: bool) -> Result<T
             ),
         ));
     }
-    let delim_of = |line: &[u8]| format.delimiter.unwrap_or_else(|| Delimiter::of_line(line));
+    let complete_end = lines.last().map_or(0, |(at, l)| at + l.len());
+    let body = &head[..(complete_end + 1).min(head.len())];
+    let delim_of = |line: &[u8]| {
+        options
+            .delimiter
+            .unwrap_or_else(|| Delimiter::of_line(line))
+    };
     let comma_ok = |d: Delimiter| d != Delimiter::Comma;
-    // The first line from which on the rows are numeric (two in a row, or the last line of the
-    // head), all with the same number of fields.
     let candidates: Vec<usize> = (start..lines.len())
-        .filter(|&i| !is_skippable(lines[i]))
+        .filter(|&i| !is_skippable(lines[i].1))
         .collect();
-    let mut data_at: Option<(usize, Delimiter, usize)> = None;
-    for (k, &i) in candidates.iter().enumerate() {
-        let d = delim_of(lines[i]);
-        let f = split(lines[i], d);
-        if !is_numeric_row(&f, comma_ok(d)) {
+    // The first record from which on the rows hold data (two in a row of the same width, or
+    // the last record of the head).
+    let mut found: Option<(usize, Delimiter, usize, Vec<bool>)> = None;
+    for &i in &candidates {
+        let d = delim_of(lines[i].1);
+        let recs = first_records(body, lines[i].0, i + 1, d, 2);
+        let Some((line, first)) = recs.first() else {
+            continue;
+        };
+        if *line != i + 1 || !is_data(first, comma_ok(d)) {
             continue;
         }
-        let follow: Vec<usize> = candidates[k + 1..].iter().copied().take(1).collect();
-        if follow.iter().all(|&j| {
-            let g = split(lines[j], d);
-            g.len() == f.len() && is_numeric_row(&g, comma_ok(d))
-        }) {
-            data_at = Some((i, d, f.len()));
-            break;
+        if let Some((_, second)) = recs.get(1)
+            && !(second.len() == first.len() && is_data(second, comma_ok(d)))
+        {
+            continue;
         }
+        let numeric = first
+            .iter()
+            .map(|f| number(f, comma_ok(d)).is_some())
+            .collect();
+        found = Some((i, d, first.len(), numeric));
+        break;
     }
-    let Some((data, delimiter, width)) = data_at else {
+    let Some((data, delimiter, width, numeric)) = found else {
         return Err(parse_err(
             label,
             None,
@@ -607,20 +475,41 @@ fn analyse(head: &[u8], label: &str, format: &TextFormat, eof: bool) -> Result<T
             format!(
                 "no numeric rows found in the first {} lines (the first is `{}`); check the delimiter (--delimiter) and the lines to skip (--skip-rows)",
                 lines.len(),
-                quote_bytes(lines[start])
+                quote_bytes(lines[start].1)
             ),
         ));
     };
-    // The header: the non-skippable line before the data, with as many fields.
+    // The header: the line before the data with as many fields, not all numbers; else a `#`
+    // comment line before the data with as many fields.
     let before = candidates.iter().copied().take_while(|&i| i < data).last();
-    let header_line = match format.header {
-        Some(false) => None,
-        _ => before.filter(|&h| {
-            let f = split(lines[h], delimiter);
-            f.len() == width && !is_numeric_row(&f, comma_ok(delimiter))
-        }),
-    };
-    if format.header == Some(true) && header_line.is_none() {
+    let mut header_line: Option<(usize, bool)> = None;
+    if options.header != Some(false) {
+        if let Some(h) = before {
+            let f = line_fields(lines[h].1, delimiter, width);
+            if f.len() == width && !all_numbers(&f, comma_ok(delimiter)) {
+                header_line = Some((h, false));
+            }
+        }
+        if header_line.is_none() {
+            let from = before.map_or(start, |b| b + 1);
+            for j in (from..data).rev() {
+                let t = lines[j].1.trim_ascii();
+                let Some(rest) = t.strip_prefix(b"#") else {
+                    continue;
+                };
+                let mut rest = rest;
+                while let Some(r) = rest.strip_prefix(b"#") {
+                    rest = r;
+                }
+                let f = line_fields(rest, delimiter, width);
+                if f.len() == width && !all_numbers(&f, comma_ok(delimiter)) {
+                    header_line = Some((j, true));
+                    break;
+                }
+            }
+        }
+    }
+    if options.header == Some(true) && header_line.is_none() {
         return Err(parse_err(
             label,
             Some(data + 1),
@@ -632,222 +521,205 @@ fn analyse(head: &[u8], label: &str, format: &TextFormat, eof: bool) -> Result<T
             ),
         ));
     }
-    let header: Option<Vec<String>> = header_line.map(|h| {
-        split(lines[h], delimiter)
+    let header: Option<Vec<String>> = header_line.map(|(h, comment)| {
+        let line = lines[h].1;
+        let line = if comment {
+            line.trim_ascii()
+                .strip_prefix(b"#")
+                .unwrap_or(line)
+                .trim_ascii_start()
+        } else {
+            line
+        };
+        let line = if comment {
+            let mut l = line;
+            while let Some(r) = l.strip_prefix(b"#") {
+                l = r.trim_ascii_start();
+            }
+            l
+        } else {
+            line
+        };
+        line_fields(line, delimiter, width)
             .iter()
             .map(|f| normalise_name(&String::from_utf8_lossy(f)))
             .collect()
     });
-    let preamble_end = header_line.unwrap_or(data);
+    let preamble_end = match header_line {
+        Some((h, false)) => h,
+        _ => data,
+    };
     let metadata: Vec<(String, String)> = (0..preamble_end)
-        .filter_map(|i| metadata_pair(lines[i]))
+        .filter(|&i| header_line.map(|(h, _)| h) != Some(i))
+        .filter_map(|i| metadata_pair(lines[i].1))
         .collect();
     let (stated_rate_hz, stated_start_s) = stated(&metadata);
-    let find_name = |name: &str| -> Option<usize> {
-        let n = normalise_name(name);
-        header.as_ref()?.iter().position(|h| *h == n)
+    let mut layout = Layout::new(FileFormat::Text);
+    layout.delimiter = Some(delimiter);
+    layout.skipped_lines = preamble_end;
+    layout.header = header;
+    layout.comment_header_line = header_line.filter(|h| h.1).map(|h| h.0 + 1);
+    layout.width = width;
+    layout.first_data_line = data + 1;
+    layout.metadata = metadata;
+    layout.stated_rate_hz = stated_rate_hz;
+    layout.stated_start_s = stated_start_s;
+    let defaults = Defaults {
+        rate_hz: stated_rate_hz,
+        start_s: stated_start_s,
+        line: Some(header_line.map_or(data + 1, |h| h.0 + 1)),
+        data_line: Some(data + 1),
+        text: true,
+        ..Defaults::default()
     };
-    let header_text = || match &header {
-        Some(h) => format!("the header has `{}`", quote_header(h)),
-        None => format!("the file has no header and {width} columns"),
-    };
-    let resolve = |c: &Column, what: &str| -> Result<usize> {
-        match c {
-            Column::Index(i) if *i < width => Ok(*i),
-            Column::Index(i) => Err(parse_err(
-                label,
-                Some(data + 1),
-                None,
-                format!(
-                    "{what} column index {i} is beyond the {width} columns of a row (indices from 0 to {})",
-                    width - 1
-                ),
-            )),
-            Column::Name(n) => find_name(n).ok_or_else(|| {
-                let hint = match &header {
-                    Some(h) => {
-                        let present: Vec<&str> = h.iter().map(|s| s.as_str()).collect();
-                        crate::io::columns::suggest_missing(&normalise_name(n), &present)
-                    }
-                    None => " (give the columns by index from 0)".into(),
-                };
-                parse_err(
-                    label,
-                    Some(preamble_end + 1),
-                    None,
-                    format!("no {what} column `{}`{hint}; {}", quote(n), header_text()),
-                )
-            }),
-        }
-    };
-    let triads: Vec<Triad> = if format.triads.is_empty() {
-        let found = ACCEL_NAMES
-            .iter()
-            .find(|names| names.iter().all(|n| find_name(n).is_some()));
-        match found {
-            Some(names) => vec![Triad::accel(
-                "accel",
-                names.map(|n| Column::Name(n.to_string())),
-            )],
-            None => {
-                return Err(parse_err(
-                    label,
-                    Some(preamble_end + 1),
-                    None,
-                    format!(
-                        "no accelerometer columns found (looked for a1,a2,a3 / ax,ay,az / acc_x,acc_y,acc_z / accel_x,accel_y,accel_z / acc_1,acc_2,acc_3); {}; name them{}",
-                        header_text(),
-                        if header.is_some() {
-                            " with --accel-columns A,B,C"
-                        } else {
-                            " by index, for example --time-column 0 --accel-columns 1,2,3"
-                        }
-                    ),
-                ));
-            }
-        }
-    } else {
-        format.triads.clone()
-    };
-    let mut resolved = Vec::with_capacity(triads.len());
-    for t in &triads {
-        let what = match t.kind {
-            SensorKind::Accelerometer => format!("accelerometer `{}`", quote(&t.name)),
-            SensorKind::Gyro => format!("gyro `{}`", quote(&t.name)),
-        };
-        let idx = [
-            resolve(&t.columns[0], &what)?,
-            resolve(&t.columns[1], &what)?,
-            resolve(&t.columns[2], &what)?,
-        ];
-        resolved.push((t.clone(), idx));
-    }
-    let rate = format.rate_hz.or(stated_rate_hz);
-    let time_col = match &format.time_column {
-        Some(c) => Some(resolve(c, "time")?),
-        None if format.index_column.is_some() => None,
-        None => TIME_NAMES.iter().find_map(|n| find_name(n)),
-    };
-    let index_col = match (&format.index_column, time_col) {
-        (Some(c), _) => Some(resolve(c, "sample-index")?),
-        (None, Some(_)) => None,
-        (None, None) => INDEX_NAMES.iter().find_map(|n| find_name(n)),
-    };
-    let name_of = |i: usize| -> String {
-        header
-            .as_ref()
-            .map_or_else(|| format!("column {i}"), |h| format!("`{}`", quote(&h[i])))
-    };
-    let (time_source, time_unit, rate_used) = match (time_col, index_col) {
-        (Some(t), _) => {
-            let unit = format
-                .time_unit
-                .or_else(|| header.as_ref().and_then(|h| TimeUnit::of_name(&h[t])))
-                .unwrap_or(TimeUnit::S);
-            (
-                format!("time column {} ({})", name_of(t), unit.name()),
-                Some(unit),
-                None,
-            )
-        }
-        (None, Some(i)) => {
-            let r = rate.ok_or_else(|| {
-                parse_err(
-                    label,
-                    Some(preamble_end + 1),
-                    None,
-                    format!(
-                        "the column {} is a sample index, not a time; give the sample rate (--rate HZ)",
-                        name_of(i)
-                    ),
-                )
-            })?;
-            (
-                format!(
-                    "sample-index column {} at {} Hz{}",
-                    name_of(i),
-                    check_rate(r)?,
-                    if format.rate_hz.is_none() {
-                        " (the rate a metadata line states)"
-                    } else {
-                        ""
-                    }
-                ),
-                None,
-                Some(r),
-            )
-        }
-        (None, None) => {
-            let r = rate.ok_or_else(|| {
-                parse_err(
-                    label,
-                    Some(preamble_end + 1),
-                    None,
-                    format!(
-                        "no time column (t, time, time_s, timestamp) and no sample rate; {}; give the rate (--rate HZ) or the time column (--time-column NAME or INDEX)",
-                        header_text()
-                    ),
-                )
-            })?;
-            (
-                format!(
-                    "row number at {} Hz{}",
-                    check_rate(r)?,
-                    if format.rate_hz.is_none() {
-                        " (the rate a metadata line states)"
-                    } else {
-                        ""
-                    }
-                ),
-                None,
-                Some(r),
-            )
-        }
-    };
-    Ok(TextLayout {
-        delimiter,
-        skipped_lines: preamble_end,
-        header,
-        width,
-        first_data_line: data + 1,
-        metadata,
-        stated_rate_hz,
-        stated_start_s,
-        time_source,
-        time_unit,
-        rate_hz: rate_used,
-        time_field: time_col.or(index_col),
-        triads: resolved,
+    resolve(label, &mut layout, options, &defaults)?;
+    let selected = layout.selection();
+    layout.ignored_columns = (0..width)
+        .filter(|i| !numeric[*i] && !selected.contains(i))
+        .map(|i| match &layout.header {
+            Some(h) if !h[i].is_empty() => h[i].clone(),
+            _ => format!("column {i}"),
+        })
+        .collect();
+    Ok(Head {
+        layout,
+        data_at: lines[data].0,
+        numeric,
     })
 }
 
-/// A streaming reader of one text recording.
-pub(crate) struct TextReader<R: BufRead> {
-    rdr: R,
+/// The rows of a text table: records from the first data row on.
+struct TextRows<R: BufRead> {
+    records: Records<R>,
+    split: Split,
     label: String,
-    layout: TextLayout,
-    time: TimeFrom,
-    line: usize,
-    row: usize,
-    buf: Vec<u8>,
-    /// Which field index goes to which output slot (triad * 3 + axis), sorted by field.
-    wanted: Vec<(usize, usize)>,
-    max_field: usize,
+    delimiter: Delimiter,
     comma_ok: bool,
-    tc: TimeCheck,
-    int_base: Option<i64>,
-    steps: Vec<f64>,
-    prev_t: f64,
-    rate_checked: bool,
-    slots: Vec<f64>,
+    width: usize,
+    selection: Vec<usize>,
+    names: Option<Vec<String>>,
+    header_present: bool,
 }
 
-/// The stream of a file after its head was read: the head again, then the rest.
+impl<R: BufRead> TextRows<R> {
+    fn new(records: Records<R>, label: &str, layout: &Layout) -> TextRows<R> {
+        let d = layout.delimiter.unwrap_or(Delimiter::Comma);
+        TextRows {
+            records,
+            split: Split::default(),
+            label: label.to_string(),
+            delimiter: d,
+            comma_ok: d != Delimiter::Comma,
+            width: layout.width,
+            selection: layout.selection(),
+            names: layout.header.clone(),
+            header_present: layout.header.is_some(),
+        }
+    }
+
+    fn err(&self, column: Option<usize>, message: String) -> Error {
+        parse_err(&self.label, Some(self.records.line()), column, message)
+    }
+
+    fn record_error(&self, e: RecordError) -> Error {
+        match e {
+            RecordError::Io(e) => Error::io(Path::new(&self.label), e, "cannot read the recording"),
+            other => parse_err(&self.label, None, None, other.message()),
+        }
+    }
+
+    /// The next record that is a row (blank and comment lines skipped); its field count.
+    fn next_record(&mut self) -> Result<Option<usize>> {
+        loop {
+            if !self.records.next().map_err(|e| self.record_error(e))? {
+                return Ok(None);
+            }
+            let n = self
+                .split
+                .of(&self.records, self.delimiter, Some(self.width));
+            let first = self
+                .split
+                .get(&self.records, self.delimiter, 0)
+                .trim_ascii();
+            if n == 0 || (n == 1 && first.is_empty()) || first.starts_with(b"#") {
+                continue;
+            }
+            return Ok(Some(n));
+        }
+    }
+
+    fn width_error(&self, count: usize) -> Error {
+        let fields: Vec<&[u8]> = (0..count)
+            .map(|i| self.split.get(&self.records, self.delimiter, i))
+            .collect();
+        let shown = fields.join(&self.delimiter.byte());
+        self.err(
+            None,
+            format!(
+                "the row has {count} fields, the {} {}: the file is truncated mid-row or a row is damaged (`{}`)",
+                if self.header_present {
+                    "header"
+                } else {
+                    "first row"
+                },
+                self.width,
+                quote_bytes(&shown)
+            ),
+        )
+    }
+
+    fn field(&self, i: usize) -> &[u8] {
+        self.split.get(&self.records, self.delimiter, i)
+    }
+
+    fn value_error(&self, i: usize) -> Error {
+        let field = self.field(i);
+        let name = self.names.as_ref().map_or_else(
+            || format!("column {i}"),
+            |h| format!("column `{}`", quote(&h[i])),
+        );
+        let what = match number(field, self.comma_ok) {
+            Some(_) => "is not finite",
+            None => "is not a number",
+        };
+        self.err(
+            Some(i + 1),
+            format!("{name}: `{}` {what}", quote_bytes(field.trim_ascii())),
+        )
+    }
+}
+
+impl<R: BufRead> Rows for TextRows<R> {
+    fn next_row(&mut self, out: &mut [f64]) -> Result<bool> {
+        let Some(n) = self.next_record()? else {
+            return Ok(false);
+        };
+        if n != self.width {
+            return Err(self.width_error(n));
+        }
+        for (k, &i) in self.selection.iter().enumerate() {
+            match number(self.field(i), self.comma_ok) {
+                Some(v) if v.is_finite() => out[k] = v,
+                _ => return Err(self.value_error(i)),
+            }
+        }
+        Ok(true)
+    }
+
+    fn exact(&self, k: usize) -> Option<i64> {
+        integer(self.field(*self.selection.get(k)?))
+    }
+
+    fn place(&self) -> Option<usize> {
+        Some(self.records.line())
+    }
+}
+
+/// The stream of a file after its head was read: the head from the data on, then the rest.
 type FileStream = std::io::BufReader<std::io::Chain<std::io::Cursor<Vec<u8>>, std::fs::File>>;
 
-/// Open a text recording and read its layout (the head once; no second pass).
-pub(crate) fn open(path: &Path, format: &TextFormat) -> Result<TextReader<FileStream>> {
-    let label = path.display().to_string();
+/// Read the head of a file (at most [`HEAD_BYTES`]); whether the file ended within it.
+fn read_head(path: &Path) -> Result<(std::fs::File, Vec<u8>, bool)> {
     let mut file =
         std::fs::File::open(path).map_err(|e| Error::io(path, e, "cannot open the recording"))?;
     if file.metadata().map(|m| m.is_dir()).unwrap_or(false) {
@@ -869,366 +741,63 @@ pub(crate) fn open(path: &Path, format: &TextFormat) -> Result<TextReader<FileSt
         filled += n;
     }
     head.truncate(filled);
-    let eof = filled < HEAD_BYTES;
-    let layout = analyse(&head, &label, format, eof)?;
-    let rdr = std::io::BufReader::with_capacity(1 << 20, std::io::Cursor::new(head).chain(file));
-    Ok(TextReader::new(rdr, label, layout))
+    Ok((file, head, filled < HEAD_BYTES))
 }
 
-/// A reader over bytes in memory (tests and fuzzing).
+/// Open a text recording as a table (the head once; no second pass).
+pub(crate) fn open(path: &Path, options: &ReadOptions) -> Result<Table<'static>> {
+    let label = path.display().to_string();
+    let (file, head, eof) = read_head(path)?;
+    let h = analyse(&head, &label, options, eof)?;
+    let stream = std::io::BufReader::with_capacity(
+        1 << 20,
+        std::io::Cursor::new(head[h.data_at..].to_vec()).chain(file),
+    );
+    let records: Records<FileStream> = Records::new(
+        stream,
+        h.layout.delimiter.unwrap_or(Delimiter::Comma).byte(),
+        true,
+        h.layout.first_data_line,
+        false,
+    );
+    let rows = TextRows::new(records, &label, &h.layout);
+    Ok(Table::new(label, h.layout, Box::new(rows)))
+}
+
+/// A reader over bytes in memory (tests and fuzzing): every row's time and triads to `f`.
 pub fn read_bytes(
     bytes: &[u8],
     label: &str,
-    format: &TextFormat,
+    options: &ReadOptions,
     mut f: impl FnMut(f64, &[[f64; 3]]) -> Result<bool>,
-) -> Result<TextLayout> {
+) -> Result<Layout> {
     let head = &bytes[..bytes.len().min(HEAD_BYTES)];
-    let layout = analyse(head, label, format, bytes.len() <= HEAD_BYTES)?;
-    let mut r = TextReader::new(bytes, label.to_string(), layout.clone());
-    let mut out = vec![[0.0; 3]; layout.triads.len()];
-    while let Some(t) = r.next(&mut out)? {
+    let h = analyse(head, label, options, bytes.len() <= HEAD_BYTES)?;
+    let records = Records::new(
+        &bytes[h.data_at..],
+        h.layout.delimiter.unwrap_or(Delimiter::Comma).byte(),
+        true,
+        h.layout.first_data_line,
+        false,
+    );
+    let rows = TextRows::new(records, label, &h.layout);
+    let mut table = Table::new(label.to_string(), h.layout.clone(), Box::new(rows));
+    let mut out = vec![[0.0; 3]; h.layout.triads.len()];
+    while let Some(t) = table.next(&mut out)? {
         if !f(t, &out)? {
-            break;
+            return Ok(h.layout);
         }
     }
-    r.finish()?;
-    Ok(layout)
+    table.finish()?;
+    Ok(h.layout)
 }
 
 /// The layout of a text recording, from its head alone (no pass over the file).
-pub fn inspect(path: &Path, format: &TextFormat) -> Result<TextLayout> {
-    open(path, format).map(|r| r.layout)
+pub fn inspect(path: &Path, options: &ReadOptions) -> Result<Layout> {
+    let label = path.display().to_string();
+    let (_, head, eof) = read_head(path)?;
+    analyse(&head, &label, options, eof).map(|h| h.layout)
 }
-
-impl<R: BufRead> TextReader<R> {
-    fn new(rdr: R, label: String, layout: TextLayout) -> TextReader<R> {
-        let start = layout.stated_start_s.unwrap_or(0.0);
-        let time = match (layout.time_unit, layout.rate_hz, layout.time_field) {
-            (Some(u), _, Some(i)) => TimeFrom::Column(i, u.seconds()),
-            (None, Some(r), Some(i)) => TimeFrom::Index(i, start, r),
-            (_, Some(r), _) => TimeFrom::Row(start, r),
-            _ => TimeFrom::Row(0.0, 1.0),
-        };
-        let mut wanted: Vec<(usize, usize)> = Vec::new();
-        for (k, (_, idx)) in layout.triads.iter().enumerate() {
-            for (a, &i) in idx.iter().enumerate() {
-                wanted.push((i, k * 3 + a));
-            }
-        }
-        let slots = layout.triads.len() * 3;
-        if let TimeFrom::Column(i, _) | TimeFrom::Index(i, _, _) = time {
-            wanted.push((i, slots));
-        }
-        wanted.sort();
-        TextReader {
-            rdr,
-            label,
-            time,
-            line: 0,
-            row: 0,
-            buf: Vec::with_capacity(256),
-            max_field: wanted.iter().map(|w| w.0).max().unwrap_or(0),
-            wanted,
-            comma_ok: layout.delimiter != Delimiter::Comma,
-            tc: TimeCheck { last: None },
-            int_base: None,
-            steps: Vec::new(),
-            prev_t: f64::NAN,
-            rate_checked: false,
-            slots: vec![0.0; slots + 1],
-            layout,
-        }
-    }
-
-    fn err(&self, column: Option<usize>, message: String) -> Error {
-        parse_err(&self.label, Some(self.line), column, message)
-    }
-
-    /// The next row: its time, and the triads written into `out`; `None` at the end.
-    pub(crate) fn next(&mut self, out: &mut [[f64; 3]]) -> Result<Option<f64>> {
-        loop {
-            self.buf.clear();
-            let n = read_line(&mut self.rdr, &mut self.buf)
-                .map_err(|e| Error::io(Path::new(&self.label), e, "cannot read the recording"))?;
-            if n == 0 {
-                return Ok(None);
-            }
-            self.line += 1;
-            let mut line: &[u8] = &self.buf;
-            while let Some((&last, rest)) = line.split_last() {
-                if last == b'\n' || last == b'\r' {
-                    line = rest;
-                } else {
-                    break;
-                }
-            }
-            if self.line < self.layout.first_data_line {
-                continue;
-            }
-            if is_skippable(line) {
-                continue;
-            }
-            let len = line.len();
-            let buf = std::mem::take(&mut self.buf);
-            let t = self.parse_row(&buf[..len], out);
-            self.buf = buf;
-            self.row += 1;
-            return t.map(Some);
-        }
-    }
-
-    fn parse_row(&mut self, line: &[u8], out: &mut [[f64; 3]]) -> Result<f64> {
-        let width = self.layout.width;
-        let delim = self.layout.delimiter;
-        let mut count = 0usize;
-        let mut w = 0usize;
-        let wanted = &self.wanted;
-        let mut on_field = |i: usize,
-                            field: &[u8],
-                            slots: &mut [f64]|
-         -> std::result::Result<(), (usize, Vec<u8>)> {
-            while w < wanted.len() && wanted[w].0 == i {
-                let v = match number(field, self.comma_ok) {
-                    Some(v) if v.is_finite() => v,
-                    _ => return Err((i, field.to_vec())),
-                };
-                slots[wanted[w].1] = v;
-                w += 1;
-            }
-            Ok(())
-        };
-        let mut slots = std::mem::take(&mut self.slots);
-        let mut failed: Option<(usize, Vec<u8>)> = None;
-        match delim {
-            Delimiter::Whitespace => {
-                for field in line
-                    .split(|b| *b == b' ' || *b == b'\t')
-                    .filter(|f| !f.is_empty())
-                {
-                    if failed.is_none()
-                        && let Err(e) = on_field(count, field, &mut slots)
-                    {
-                        failed = Some(e);
-                    }
-                    count += 1;
-                }
-            }
-            _ => {
-                let c = delim_byte(delim);
-                let mut start = 0usize;
-                for p in memchr::memchr_iter(c, line).chain(std::iter::once(line.len())) {
-                    let field = &line[start..p];
-                    if failed.is_none()
-                        && count <= self.max_field
-                        && let Err(e) = on_field(count, field, &mut slots)
-                    {
-                        failed = Some(e);
-                    }
-                    count += 1;
-                    start = p + 1;
-                }
-            }
-        }
-        self.slots = slots;
-        if count != width {
-            return Err(self.err(
-                None,
-                format!(
-                    "the row has {count} fields, the {} {width}: the file is truncated mid-row or a row is damaged (`{}`)",
-                    if self.layout.header.is_some() {
-                        "header"
-                    } else {
-                        "first row"
-                    },
-                    quote_bytes(line)
-                ),
-            ));
-        }
-        if let Some((i, field)) = failed {
-            let name = self.layout.header.as_ref().map_or_else(
-                || format!("column {i}"),
-                |h| format!("column `{}`", quote(&h[i])),
-            );
-            let what = match number(&field, self.comma_ok) {
-                Some(_) => "is not finite",
-                None => "is not a number",
-            };
-            return Err(self.err(
-                Some(i + 1),
-                format!("{name}: `{}` {what}", quote_bytes(&field)),
-            ));
-        }
-        for (k, o) in out.iter_mut().enumerate().take(self.layout.triads.len()) {
-            *o = [
-                self.slots[3 * k],
-                self.slots[3 * k + 1],
-                self.slots[3 * k + 2],
-            ];
-        }
-        let tv = self.slots[self.layout.triads.len() * 3];
-        let t = match self.time {
-            // index × (1 / rate), exactly as the binary and in-memory readers make times.
-            TimeFrom::Row(start, rate) => start + self.row as f64 * (1.0 / rate),
-            TimeFrom::Index(i, start, rate) => {
-                let v = self.exact(line, i, tv);
-                start + v * (1.0 / rate)
-            }
-            TimeFrom::Column(i, scale) => self.exact(line, i, tv) * scale,
-        };
-        if !matches!(self.time, TimeFrom::Row(..)) {
-            let line_no = Some(self.line);
-            self.tc.check(t, &self.label, line_no)?;
-            self.check_rate_step(t)?;
-        }
-        Ok(t)
-    }
-
-    /// The value of the time (or index) field, exact for whole numbers: relative to the first
-    /// row's, plus the first row's.
-    fn exact(&mut self, line: &[u8], i: usize, parsed: f64) -> f64 {
-        if parsed.abs() < 9.0e15 {
-            return parsed;
-        }
-        let field = nth_field(line, i, self.layout.delimiter);
-        match (integer(field), self.int_base) {
-            (Some(v), Some(b)) => b as f64 + (v - b) as f64,
-            (Some(v), None) => {
-                self.int_base = Some(v);
-                v as f64
-            }
-            (None, _) => parsed,
-        }
-    }
-
-    fn check_rate_step(&mut self, t: f64) -> Result<()> {
-        if self.rate_checked {
-            return Ok(());
-        }
-        if self.row > 0 {
-            self.steps.push(t - self.prev_t);
-        }
-        self.prev_t = t;
-        if self.steps.len() >= RATE_STEPS {
-            self.rate_verdict()?;
-        }
-        Ok(())
-    }
-
-    /// The plausibility of the rate the time column implies: the median
-    /// step of the first rows.
-    fn rate_verdict(&mut self) -> Result<()> {
-        self.rate_checked = true;
-        if self.steps.is_empty() {
-            return Ok(());
-        }
-        let mut s = std::mem::take(&mut self.steps);
-        s.sort_by(|a, b| a.total_cmp(b));
-        let step = s[s.len() / 2];
-        let TimeFrom::Column(_, scale) = self.time else {
-            return Ok(());
-        };
-        let rate = 1.0 / step;
-        let (lo, hi) = PLAUSIBLE_RATE_HZ;
-        if rate >= lo && rate <= hi {
-            return Ok(());
-        }
-        let unit = self.layout.time_unit.unwrap_or(TimeUnit::S);
-        let raw_step = step / scale;
-        let likely = TimeUnit::ALL
-            .iter()
-            .copied()
-            .filter(|u| {
-                let r = 1.0 / (raw_step * u.seconds());
-                r >= lo && r <= hi
-            })
-            .min_by(|a, b| {
-                let ra = (1.0 / (raw_step * a.seconds())).log10() - 2.0;
-                let rb = (1.0 / (raw_step * b.seconds())).log10() - 2.0;
-                ra.abs().total_cmp(&rb.abs())
-            });
-        let hint = match likely {
-            Some(u) => format!(
-                "the times are probably in {} (that gives {:.4} Hz); give --time-unit {}",
-                u.name(),
-                1.0 / (raw_step * u.seconds()),
-                u.name()
-            ),
-            None => "check the time column and its unit (--time-unit s|ms|us|ns)".into(),
-        };
-        Err(parse_err(
-            &self.label,
-            None,
-            None,
-            format!(
-                "the {} implies a sample rate of {rate:.4e} Hz (median step {raw_step} {}), outside the plausible {lo} Hz to {hi:.0} Hz: {hint}",
-                self.layout.time_source,
-                unit.name()
-            ),
-        ))
-    }
-
-    /// At the end of the file: the rate check of a short file.
-    pub(crate) fn finish(&mut self) -> Result<()> {
-        if !self.rate_checked && !matches!(self.time, TimeFrom::Row(..)) {
-            self.rate_verdict()?;
-        }
-        Ok(())
-    }
-
-    /// What the reader found.
-    pub(crate) fn layout(&self) -> &TextLayout {
-        &self.layout
-    }
-}
-
-fn nth_field(line: &[u8], i: usize, d: Delimiter) -> &[u8] {
-    match d {
-        Delimiter::Whitespace => line
-            .split(|b| *b == b' ' || *b == b'\t')
-            .filter(|f| !f.is_empty())
-            .nth(i)
-            .unwrap_or(b""),
-        _ => line.split(|b| *b == delim_byte(d)).nth(i).unwrap_or(b""),
-    }
-}
-
-/// One line into `buf`, at most [`MAX_LINE`] bytes (a longer line is an error, not an
-/// allocation of the whole file).
-fn read_line<R: BufRead>(r: &mut R, buf: &mut Vec<u8>) -> std::io::Result<usize> {
-    let mut total = 0;
-    loop {
-        let available = r.fill_buf()?;
-        if available.is_empty() {
-            return Ok(total);
-        }
-        match memchr::memchr(b'\n', available) {
-            Some(p) => {
-                buf.extend_from_slice(&available[..=p]);
-                r.consume(p + 1);
-                return Ok(total + p + 1);
-            }
-            None => {
-                let n = available.len();
-                buf.extend_from_slice(available);
-                r.consume(n);
-                total += n;
-                if buf.len() > MAX_LINE {
-                    return Err(std::io::Error::new(
-                        std::io::ErrorKind::InvalidData,
-                        format!(
-                            "a line is longer than {} MiB (`{}`): not a recording row",
-                            MAX_LINE >> 20,
-                            quote_bytes(buf)
-                        ),
-                    ));
-                }
-            }
-        }
-    }
-}
-
-/// The longest line accepted (bytes).
-const MAX_LINE: usize = 1 << 20;
 
 /// Read a text source (the main file and its companions in step) and pass every row's time and
 /// triads to `push` until it returns `Ok(false)`.
@@ -1241,8 +810,8 @@ pub(crate) fn read_source(
     for (p, f) in &source.companions {
         others.push(open(p, f)?);
     }
-    let counts: Vec<usize> = std::iter::once(main.layout().triads.len())
-        .chain(others.iter().map(|o| o.layout().triads.len()))
+    let counts: Vec<usize> = std::iter::once(main.layout.triads.len())
+        .chain(others.iter().map(|o| o.layout.triads.len()))
         .collect();
     let total: usize = counts.iter().sum();
     let mut out = vec![[0.0; 3]; total];
@@ -1250,15 +819,13 @@ pub(crate) fn read_source(
         let (head, mut rest) = out.split_at_mut(counts[0]);
         let Some(t) = main.next(head)? else {
             for o in others.iter_mut() {
-                let mut scratch = vec![[0.0; 3]; o.layout().triads.len()];
+                let mut scratch = vec![[0.0; 3]; o.layout.triads.len()];
                 if o.next(&mut scratch)?.is_some() {
-                    return Err(o.err(
-                        None,
-                        format!(
-                            "this file has more rows than `{}` ({} rows): the files of one session must have one row per sample each",
-                            main.label, main.row
-                        ),
-                    ));
+                    return Err(o.err(format!(
+                        "this file has more rows than `{}` ({} rows): the files of one session must have one row per sample each",
+                        main.label,
+                        main.rows_read()
+                    )));
                 }
             }
             break;
@@ -1268,22 +835,18 @@ pub(crate) fn read_source(
             rest = tail;
             match o.next(mine)? {
                 None => {
-                    return Err(main.err(
-                        None,
-                        format!(
-                            "`{}` ends after {} rows, this file goes on: the files of one session must have one row per sample each",
-                            o.label, o.row
-                        ),
-                    ));
+                    return Err(main.err(format!(
+                        "`{}` ends after {} rows, this file goes on: the files of one session must have one row per sample each",
+                        o.label,
+                        o.rows_read()
+                    )));
                 }
                 Some(u) if (u - t).abs() > 1e-9 * t.abs().max(1.0) => {
-                    return Err(o.err(
-                        None,
-                        format!(
-                            "time {u} s, but row {} of `{}` is at {t} s: the files of one session must have the same time stamps",
-                            main.row, main.label
-                        ),
-                    ));
+                    return Err(o.err(format!(
+                        "time {u} s, but row {} of `{}` is at {t} s: the files of one session must have the same time stamps",
+                        main.rows_read(),
+                        main.label
+                    )));
                 }
                 Some(_) => {}
             }
@@ -1299,13 +862,92 @@ pub(crate) fn read_source(
     Ok(())
 }
 
+/// A text table read row by row together with each row's bytes as written, for a command that
+/// copies its input through (`accalib apply`): the same layout, quoting and checks as every
+/// reader, the times not needed.
+pub struct PassThrough {
+    rows: TextRows<FileStream>,
+    layout: Layout,
+    values: Vec<f64>,
+}
+
+impl PassThrough {
+    /// Open `path`: its layout (the triads asked for in `options`, or the conventional
+    /// accelerometer; no time column is needed) and the bytes of every line before the first
+    /// data row (the header and anything above it), as written.
+    pub fn open(path: &Path, options: &ReadOptions) -> Result<(PassThrough, Vec<u8>)> {
+        let label = path.display().to_string();
+        let (file, head, eof) = read_head(path)?;
+        // The times are not needed: the row number serves when there is no time column.
+        let mut options = options.clone();
+        if options.rate_hz.is_none() {
+            options.rate_hz = Some(1.0);
+        }
+        let h = analyse(&head, &label, &options, eof)?;
+        let mut layout = h.layout;
+        // Only the triads are read: a time column is not checked.
+        layout.time_field = None;
+        layout.time_unit = None;
+        layout.rate_hz = Some(1.0);
+        let preamble = head[..h.data_at].to_vec();
+        let stream = std::io::BufReader::with_capacity(
+            1 << 20,
+            std::io::Cursor::new(head[h.data_at..].to_vec()).chain(file),
+        );
+        let records = Records::new(
+            stream,
+            layout.delimiter.unwrap_or(Delimiter::Comma).byte(),
+            true,
+            layout.first_data_line,
+            true,
+        );
+        let rows = TextRows::new(records, &label, &layout);
+        let _ = h.numeric;
+        Ok((
+            PassThrough {
+                values: vec![0.0; layout.selection().len().max(1)],
+                rows,
+                layout,
+            },
+            preamble,
+        ))
+    }
+
+    /// The layout read.
+    pub fn layout(&self) -> &Layout {
+        &self.layout
+    }
+
+    /// The next row: its triads into `out` and its bytes as written (without the line
+    /// terminator); `None` at the end.
+    pub fn next(&mut self, out: &mut [[f64; 3]]) -> Result<Option<&[u8]>> {
+        if !self.rows.next_row(&mut self.values)? {
+            return Ok(None);
+        }
+        for (k, o) in out.iter_mut().enumerate().take(self.layout.triads.len()) {
+            *o = [
+                self.values[3 * k],
+                self.values[3 * k + 1],
+                self.values[3 * k + 2],
+            ];
+        }
+        Ok(Some(self.rows.records.raw()))
+    }
+
+    /// The 1-based line of the row just read.
+    pub fn line(&self) -> usize {
+        self.rows.records.line()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::recording::table::{Column, TimeUnit, Triad};
 
     type Rows = Vec<(f64, Vec<[f64; 3]>)>;
 
-    fn read(text: &str, format: &TextFormat) -> Result<(TextLayout, Rows)> {
+    fn read(text: &str, format: &ReadOptions) -> Result<(Layout, Rows)> {
         let mut rows = Vec::new();
         let layout = read_bytes(text.as_bytes(), "t.csv", format, |t, a| {
             rows.push((t, a.to_vec()));
@@ -1334,20 +976,20 @@ mod tests {
                 "  t   ax ay  az\n 0 1 2 3\n 0.01  1 2 3\n0.02 1 2 3\n",
             ),
         ] {
-            let (l, rows) = read(text, &TextFormat::default()).unwrap();
-            assert_eq!(l.delimiter, d, "{text}");
+            let (l, rows) = read(text, &ReadOptions::default()).unwrap();
+            assert_eq!(l.delimiter, Some(d), "{text}");
             assert_eq!(rows.len(), 3);
             assert!((rows[1].0 - 0.01).abs() < 1e-12);
         }
         let (_, rows) = read(
             "t;ax;ay;az\n0;1,5;2;3\n0,01;1;2;3\n0,02;1;2;3\n",
-            &TextFormat::default(),
+            &ReadOptions::default(),
         )
         .unwrap();
         assert_eq!(rows[0].1[0], [1.5, 2.0, 3.0]);
         let e = read(
             "t;ax;ay;az\n0;1;2;3\n1;1;2;3\n2;1;2;3\n",
-            &TextFormat::default().delimiter(Some(Delimiter::Comma)),
+            &ReadOptions::default().delimiter(Some(Delimiter::Comma)),
         )
         .unwrap_err();
         assert!(e.to_string().contains("--delimiter"), "{e}");
@@ -1356,19 +998,19 @@ mod tests {
     #[test]
     fn metadata_lines_and_headerless_files() {
         let text = "Fs,100\nInitialization time,36.5\n\nax,ay,az\n1,2,3\n1,2,3\n1,2,3\n";
-        let (l, rows) = read(text, &TextFormat::default()).unwrap();
+        let (l, rows) = read(text, &ReadOptions::default()).unwrap();
         assert_eq!(l.stated_rate_hz, Some(100.0));
         assert_eq!(l.stated_start_s, Some(36.5));
         assert_eq!(l.skipped_lines, 3);
         assert!((rows[2].0 - 36.52).abs() < 1e-12, "{}", rows[2].0);
         let text = "   2.98e-02   3.31e+04   3.33e+04   3.64e+04\n   3.98e-02   3.31e+04   3.33e+04   3.64e+04\n   4.98e-02   3.31e+04   3.33e+04   3.64e+04\n";
-        let e = read(text, &TextFormat::default()).unwrap_err();
+        let e = read(text, &ReadOptions::default()).unwrap_err();
         assert!(
             e.to_string()
                 .contains("--time-column 0 --accel-columns 1,2,3"),
             "{e}"
         );
-        let f = TextFormat::default()
+        let f = ReadOptions::default()
             .time_column(Some(Column::Index(0)))
             .triads(vec![Triad::accel(
                 "accel",
@@ -1388,18 +1030,18 @@ mod tests {
                 1_700_000_000_000_000_000u64 + i * 10_000_000
             ));
         }
-        let e = read(&text, &TextFormat::default()).unwrap_err();
+        let e = read(&text, &ReadOptions::default()).unwrap_err();
         assert!(e.to_string().contains("--time-unit ns"), "{e}");
-        let (_, rows) = read(&text, &TextFormat::default().time_unit(Some(TimeUnit::Ns))).unwrap();
+        let (_, rows) = read(&text, &ReadOptions::default().time_unit(Some(TimeUnit::Ns))).unwrap();
         assert!(
             (rows[1].0 - rows[0].0 - 0.01).abs() < 1e-6,
             "{}",
             rows[1].0 - rows[0].0
         );
         let text = "n_samples,acc_x,acc_y,acc_z\n0,1,2,3\n1,1,2,3\n2,1,2,3\n";
-        let e = read(text, &TextFormat::default()).unwrap_err();
+        let e = read(text, &ReadOptions::default()).unwrap_err();
         assert!(e.to_string().contains("sample index"), "{e}");
-        let (l, rows) = read(text, &TextFormat::default().rate_hz(Some(102.4))).unwrap();
+        let (l, rows) = read(text, &ReadOptions::default().rate_hz(Some(102.4))).unwrap();
         assert!(l.time_source.contains("n_samples"));
         assert!((rows[2].0 - 2.0 / 102.4).abs() < 1e-12);
     }
@@ -1408,7 +1050,7 @@ mod tests {
     fn several_triads_in_one_pass_and_extra_columns() {
         let text = "id,ts,x,t1,a4,ax,ay,az,bx,by,bz,gx,gy,gz\n1,0,0,0,0,1,2,3,4,5,6,7,8,9\n2,1,0,0,0,1,2,3,4,5,6,7,8,9\n3,2,0,0,0,1,2,3,4,5,6,7,8,9\n";
         let name = |s: &str| Column::Name(s.into());
-        let f = TextFormat::default()
+        let f = ReadOptions::default()
             .rate_hz(Some(10.0))
             .time_column(None)
             .triads(vec![
@@ -1438,14 +1080,48 @@ mod tests {
     #[test]
     fn bad_rows_are_quoted_briefly() {
         let garbage = "z".repeat(300_000);
-        let e = read(&garbage, &TextFormat::default()).unwrap_err();
+        let e = read(&garbage, &ReadOptions::default()).unwrap_err();
         assert!(e.to_string().len() < 600, "{}", e.to_string().len());
         let text = format!(
             "t,ax,ay,az\n0,1,2,3\n1,1,2,3\n2,{},2,3\n",
             "q".repeat(10_000)
         );
-        let e = read(&text, &TextFormat::default()).unwrap_err();
+        let e = read(&text, &ReadOptions::default()).unwrap_err();
         assert!(e.to_string().len() < 600, "{e}");
         assert!(e.to_string().starts_with("t.csv:4:2: column `ax`"), "{e}");
+    }
+
+    #[test]
+    fn text_columns_comment_headers_quotes_and_trailing_delimiters() {
+        // A MAC address and a sensor name among the numbers.
+        let text = "mac,sensor,t,ax,ay,az\n00:1a:7d:da:71:13,imu9,0.00,1,2,3\n00:1a:7d:da:71:13,imu9,0.01,1,2,3\n00:1a:7d:da:71:13,imu9,0.02,1,2,3\n";
+        let (l, rows) = read(text, &ReadOptions::default()).unwrap();
+        assert_eq!(rows.len(), 3);
+        assert_eq!(l.ignored_columns, ["mac", "sensor"]);
+        // A `#` header line and rows with a trailing space.
+        let text = "# time tx ty tz gx gy gz\n1700000000.00 0.1 0.2 9.8 0.01 0.02 0.03 \n1700000000.01 0.1 0.2 9.8 0.01 0.02 0.03 \n";
+        let f = ReadOptions::default().triads(vec![Triad::accel(
+            "accel",
+            ["tx", "ty", "tz"].map(|n| Column::Name(n.into())),
+        )]);
+        let (l, rows) = read(text, &f).unwrap();
+        assert_eq!(l.comment_header_line, Some(1));
+        assert_eq!(rows[1].1[0], [0.1, 0.2, 9.8]);
+        assert!((rows[1].0 - rows[0].0 - 0.01).abs() < 1e-6);
+        // Quoted fields with the delimiter and a line break inside, a trailing comma.
+        let text = "t,ax,note,ay,az,\n0,1,\"a, b\",2,3,\n0.01,1,\"c\nd\",2,3,\n0.02,1,x,2,3,\n";
+        let (_, rows) = read(text, &ReadOptions::default()).unwrap();
+        assert_eq!(rows.len(), 3);
+        assert_eq!(rows[2].1[0], [1.0, 2.0, 3.0]);
+        // A duplicated column name that is used is refused with its columns.
+        let e = read(
+            "time,a1,a2,a3,a1\n0,1,2,3,4\n1,1,2,3,4\n",
+            &ReadOptions::default(),
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("columns 1 and 4"), "{e}");
+        // Binary bytes are not lines.
+        let e = read("\u{0}\u{1}\u{2}NUMPY", &ReadOptions::default()).unwrap_err();
+        assert!(e.to_string().contains("not a text recording"), "{e}");
     }
 }

@@ -1,0 +1,318 @@
+//! Delimited records with the csv crate's quoting (`csv-core`: quoted fields, doubled quotes,
+//! line breaks inside quotes, CRLF, blank and `#` comment lines skipped), in bounded memory (a
+//! record of more than [`MAX_RECORD`] bytes, such as a quote left open, is an error, not an
+//! allocation of the whole file), with the line each record starts on and, on request, its raw
+//! bytes (the `apply` command copies them through). docs/method.md 8.1.
+//!
+//! Entry points: [`Records`], [`RecordError`].
+
+use std::io::BufRead;
+
+/// The longest record accepted (bytes).
+pub const MAX_RECORD: usize = 1 << 20;
+
+/// The most fields of a record.
+const MAX_FIELDS: usize = 1 << 16;
+
+/// Why a record could not be read.
+#[derive(Debug)]
+pub enum RecordError {
+    /// The input failed.
+    Io(std::io::Error),
+    /// A record longer than [`MAX_RECORD`] (an unclosed quote, or not text at all), with the
+    /// line it starts on and its first bytes.
+    TooLong {
+        /// The 1-based line the record starts on.
+        line: usize,
+        /// Its first bytes.
+        head: Vec<u8>,
+        /// Whether a quoted field is open.
+        quoted: bool,
+    },
+    /// More than 65 536 fields in one record.
+    TooManyFields {
+        /// The 1-based line the record starts on.
+        line: usize,
+    },
+}
+
+impl RecordError {
+    /// The message, naming the line.
+    pub fn message(&self) -> String {
+        match self {
+            RecordError::Io(e) => e.to_string(),
+            RecordError::TooLong { line, head, quoted } => {
+                if *quoted {
+                    format!(
+                        "a quoted field opened on line {line} is not closed within {} MiB (`{}`); close the quote (`\"`) of that field",
+                        MAX_RECORD >> 20,
+                        crate::io::columns::quote_bytes(head)
+                    )
+                } else {
+                    format!(
+                        "line {line} is longer than {} MiB (`{}`): not a recording row",
+                        MAX_RECORD >> 20,
+                        crate::io::columns::quote_bytes(head)
+                    )
+                }
+            }
+            RecordError::TooManyFields { line } => {
+                format!("line {line} has more than {MAX_FIELDS} fields: not a recording row")
+            }
+        }
+    }
+}
+
+/// A reader of delimited records.
+pub struct Records<R: BufRead> {
+    core: csv_core::Reader,
+    input: R,
+    out: Vec<u8>,
+    ends: Vec<usize>,
+    fields: usize,
+    raw: Vec<u8>,
+    keep_raw: bool,
+    /// Lines fully consumed so far (the count of `\n` read), plus the base.
+    lines: usize,
+    start_line: usize,
+    /// Where the record proper starts in `raw` (after skipped blank and comment lines).
+    record_at: usize,
+    done: bool,
+}
+
+impl<R: BufRead> Records<R> {
+    /// Records split at `delimiter`, the first byte of `input` on line `first_line` (1-based);
+    /// `comments`: lines starting with `#` are skipped; `keep_raw`: each record's raw bytes are
+    /// kept ([`Records::raw`]).
+    pub fn new(
+        input: R,
+        delimiter: u8,
+        comments: bool,
+        first_line: usize,
+        keep_raw: bool,
+    ) -> Records<R> {
+        let core = csv_core::ReaderBuilder::new()
+            .delimiter(delimiter)
+            .comment(comments.then_some(b'#'))
+            .build();
+        Records {
+            core,
+            input,
+            out: vec![0; 1024],
+            ends: vec![0; 64],
+            fields: 0,
+            raw: Vec::new(),
+            keep_raw,
+            lines: first_line.saturating_sub(1),
+            start_line: first_line,
+            record_at: 0,
+            done: false,
+        }
+    }
+
+    /// Read the next record; `Ok(false)` at the end.
+    pub fn next(&mut self) -> Result<bool, RecordError> {
+        if self.done {
+            return Ok(false);
+        }
+        let line_before = self.lines;
+        let mut nout = 0usize;
+        let mut nend = 0usize;
+        self.raw.clear();
+        // Every byte consumed for this record is counted (and kept for the start line).
+        let mut first_bytes: Vec<u8> = Vec::new();
+        let mut newlines_before_record: Option<usize> = None;
+        let mut leading = LeadScan::default();
+        loop {
+            let buf = self.input.fill_buf().map_err(RecordError::Io)?;
+            let (res, nin, o, e) =
+                self.core
+                    .read_record(buf, &mut self.out[nout..], &mut self.ends[nend..]);
+            let consumed = &buf[..nin];
+            let nl = memchr::memchr_iter(b'\n', consumed).count();
+            if newlines_before_record.is_none() {
+                if let Some(k) = leading.scan(consumed) {
+                    newlines_before_record = Some(k);
+                }
+            }
+            if self.keep_raw {
+                self.raw.extend_from_slice(consumed);
+            } else if first_bytes.len() < 256 {
+                let take = (256 - first_bytes.len()).min(consumed.len());
+                first_bytes.extend_from_slice(&consumed[..take]);
+            }
+            self.lines += nl;
+            self.input.consume(nin);
+            nout += o;
+            nend += e;
+            let size = if self.keep_raw { self.raw.len() } else { nout };
+            match res {
+                csv_core::ReadRecordResult::InputEmpty => {}
+                csv_core::ReadRecordResult::OutputFull => {
+                    if self.out.len() >= MAX_RECORD {
+                        return Err(self.too_long(line_before, &first_bytes, &leading));
+                    }
+                    let n = (self.out.len() * 2).min(MAX_RECORD);
+                    self.out.resize(n, 0);
+                }
+                csv_core::ReadRecordResult::OutputEndsFull => {
+                    if self.ends.len() >= MAX_FIELDS {
+                        return Err(RecordError::TooManyFields {
+                            line: line_before + 1 + newlines_before_record.unwrap_or(0),
+                        });
+                    }
+                    let n = self.ends.len() * 2;
+                    self.ends.resize(n, 0);
+                }
+                csv_core::ReadRecordResult::Record => {
+                    self.fields = nend;
+                    self.start_line = line_before + 1 + newlines_before_record.unwrap_or(0);
+                    self.record_at = if self.keep_raw { leading.record_at } else { 0 };
+                    return Ok(true);
+                }
+                csv_core::ReadRecordResult::End => {
+                    self.done = true;
+                    return Ok(false);
+                }
+            }
+            if size > MAX_RECORD {
+                return Err(self.too_long(line_before, &first_bytes, &leading));
+            }
+        }
+    }
+
+    fn too_long(&self, line_before: usize, first: &[u8], leading: &LeadScan) -> RecordError {
+        let head = if self.keep_raw {
+            self.raw[..self.raw.len().min(256)].to_vec()
+        } else {
+            first.to_vec()
+        };
+        // csv-core does not expose its state: a record this long that holds a quote and spans
+        // lines has a quote left open.
+        let body = &head[leading.record_at.min(head.len())..];
+        let quoted =
+            memchr::memchr(b'"', body).is_some_and(|q| memchr::memchr(b'\n', &body[q..]).is_some());
+        RecordError::TooLong {
+            line: line_before + 1 + leading.newlines,
+            head: body.to_vec(),
+            quoted,
+        }
+    }
+
+    /// The number of fields of the record read.
+    pub fn len(&self) -> usize {
+        self.fields
+    }
+
+    /// Whether the record has no fields.
+    pub fn is_empty(&self) -> bool {
+        self.fields == 0
+    }
+
+    /// Field `i` of the record read (unquoted), empty beyond its last.
+    pub fn field(&self, i: usize) -> &[u8] {
+        if i >= self.fields {
+            return b"";
+        }
+        let start = if i == 0 { 0 } else { self.ends[i - 1] };
+        &self.out[start..self.ends[i]]
+    }
+
+    /// The 1-based line the record starts on.
+    pub fn line(&self) -> usize {
+        self.start_line
+    }
+
+    /// The raw bytes of the record (as in the file, without its line terminator), when kept.
+    pub fn raw(&self) -> &[u8] {
+        let mut r = &self.raw[self.record_at.min(self.raw.len())..];
+        while let Some((&last, rest)) = r.split_last() {
+            if last == b'\n' || last == b'\r' {
+                r = rest;
+            } else {
+                break;
+            }
+        }
+        r
+    }
+}
+
+/// Finds where a record proper starts after the blank and comment lines csv-core skips: the
+/// number of line breaks before it and its offset in the consumed bytes.
+#[derive(Debug, Default)]
+struct LeadScan {
+    newlines: usize,
+    offset: usize,
+    record_at: usize,
+    in_comment: bool,
+    at_line_start: bool,
+    started: bool,
+}
+
+impl LeadScan {
+    /// Scan more consumed bytes; `Some(newlines)` once the record's first byte is seen.
+    fn scan(&mut self, bytes: &[u8]) -> Option<usize> {
+        if !self.started {
+            self.started = true;
+            self.at_line_start = true;
+        }
+        for &b in bytes {
+            if self.in_comment {
+                if b == b'\n' {
+                    self.in_comment = false;
+                    self.newlines += 1;
+                    self.at_line_start = true;
+                }
+            } else if b == b'\n' {
+                self.newlines += 1;
+                self.at_line_start = true;
+            } else if b == b'\r' {
+            } else if b == b'#' && self.at_line_start {
+                self.in_comment = true;
+            } else {
+                self.record_at = self.offset;
+                return Some(self.newlines);
+            }
+            self.offset += 1;
+        }
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn all(text: &str, comments: bool) -> Vec<(usize, Vec<String>, String)> {
+        let mut r = Records::new(text.as_bytes(), b',', comments, 1, true);
+        let mut out = Vec::new();
+        while r.next().unwrap() {
+            let f = (0..r.len())
+                .map(|i| String::from_utf8_lossy(r.field(i)).to_string())
+                .collect();
+            out.push((r.line(), f, String::from_utf8_lossy(r.raw()).to_string()));
+        }
+        out
+    }
+
+    #[test]
+    fn quotes_lines_and_comments() {
+        let r = all("a,b\r\n\n# note\n1,\"x,\ny\"\n\"q\"\"\",2", true);
+        assert_eq!(r.len(), 3);
+        assert_eq!(r[0], (1, vec!["a".into(), "b".into()], "a,b".into()));
+        assert_eq!(r[1].0, 4);
+        assert_eq!(r[1].1, vec!["1".to_string(), "x,\ny".into()]);
+        assert_eq!(r[1].2, "1,\"x,\ny\"");
+        assert_eq!(r[2].0, 6);
+        assert_eq!(r[2].1, vec!["q\"".to_string(), "2".into()]);
+    }
+
+    #[test]
+    fn an_open_quote_is_bounded() {
+        let text = format!("1,\"2\n{}", "3,4\n".repeat(400_000));
+        let mut r = Records::new(text.as_bytes(), b',', true, 1, false);
+        let e = r.next().unwrap_err();
+        assert!(e.message().contains("line 1"), "{}", e.message());
+        assert!(e.message().contains("not closed"), "{}", e.message());
+    }
+}
