@@ -6,6 +6,8 @@
 //! Regenerate with `bash scripts/regenerate-golden.sh` (only when the method changes on
 //! purpose; say so in the commit). No test rewrites them.
 
+pub mod formats;
+
 use accalib_core::io::{read_plan, read_samples, write_atomic, write_samples_csv};
 use accalib_core::{
     BudgetSpec, CalibrateRequest, Calibration, Estimator, IterationOptions, Noise, Observations,
