@@ -22,7 +22,7 @@ use crate::gyro::options::GyroOptions;
 use crate::gyro::result::GyroCalibration;
 use crate::method::plan::PlanChoice;
 use crate::pipeline::{CalibrateRequest, Calibration};
-use crate::recording::annotations::{Annotations, Bound, Interval, KnownMotion};
+use crate::recording::annotations::{Bound, Interval, KnownMotion};
 use crate::recording::chain::{Intervals, RecordingCalibration, calibrate_sensors};
 use crate::recording::detect::Progress;
 use crate::recording::source::{RecordingSource, for_each_record, inspect};
@@ -57,141 +57,7 @@ impl AccelReference {
     }
 }
 
-/// One end of a row range: a row number from 0, or a percentage of the recording's rows.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum RowBound {
-    /// A row number from 0 (the first data row is 0).
-    Row(usize),
-    /// A percentage of the rows (0 to 100), rounded down to a row.
-    Percent(f64),
-}
-
-impl RowBound {
-    fn resolve(self, total: usize) -> usize {
-        match self {
-            RowBound::Row(r) => r,
-            RowBound::Percent(p) => ((p / 100.0) * total as f64).floor() as usize,
-        }
-    }
-
-    fn parse(s: &str, what: &str) -> Result<RowBound> {
-        let bad = |why: String| Error::InvalidOption {
-            option: "rows".into(),
-            reason: format!(
-                "the {what} `{s}` {why}; write A..B with row numbers from 0 (`0..30705`) or percentages (`..60%`, `60%..`)"
-            ),
-        };
-        if let Some(p) = s.strip_suffix('%') {
-            let v: f64 = p
-                .trim()
-                .parse()
-                .map_err(|_| bad("is not a percentage".into()))?;
-            if !(v.is_finite() && (0.0..=100.0).contains(&v)) {
-                return Err(bad("is not between 0% and 100%".into()));
-            }
-            Ok(RowBound::Percent(v))
-        } else {
-            s.trim()
-                .parse::<usize>()
-                .map(RowBound::Row)
-                .map_err(|_| bad("is not a row number".into()))
-        }
-    }
-}
-
-/// The rows of a recording to use, `start ≤ row < end` (`A..B`; either end may be left out,
-/// or given as a percentage: `..60%` is the first 60 %).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct RowRange {
-    /// The first row (default the first of the recording).
-    pub start: Option<RowBound>,
-    /// The row after the last (default the end of the recording).
-    pub end: Option<RowBound>,
-}
-
-impl RowRange {
-    /// Rows `start ≤ row < end`, by number.
-    pub fn rows(start: usize, end: usize) -> RowRange {
-        RowRange {
-            start: Some(RowBound::Row(start)),
-            end: Some(RowBound::Row(end)),
-        }
-    }
-
-    /// The first `percent` % of the rows.
-    pub fn first_percent(percent: f64) -> RowRange {
-        RowRange {
-            start: None,
-            end: Some(RowBound::Percent(percent)),
-        }
-    }
-
-    /// Whether a bound is a percentage (the number of rows is needed).
-    fn needs_total(&self) -> bool {
-        matches!(self.start, Some(RowBound::Percent(_)))
-            || matches!(self.end, Some(RowBound::Percent(_)))
-    }
-
-    /// The rows as numbers for a recording of `total` rows, checked: a nonempty range inside
-    /// the recording.
-    pub fn resolve(&self, total: usize) -> Result<(usize, usize)> {
-        let a = self.start.map_or(0, |b| b.resolve(total));
-        let b = self.end.map_or(total, |b| b.resolve(total));
-        if a >= b || a >= total {
-            return Err(Error::InvalidOption {
-                option: "rows".into(),
-                reason: format!(
-                    "the rows {a}..{b} hold no row of the recording ({total} rows, numbered from 0); give a range A..B with A < B ≤ {total}"
-                ),
-            });
-        }
-        Ok((a, b.min(total)))
-    }
-}
-
-impl std::str::FromStr for RowRange {
-    type Err = Error;
-    /// `A..B`, `A..`, `..B`, with row numbers from 0 or percentages (`..60%`).
-    fn from_str(s: &str) -> Result<RowRange> {
-        let Some((a, b)) = s.split_once("..") else {
-            return Err(Error::InvalidOption {
-                option: "rows".into(),
-                reason: format!(
-                    "`{s}` is not a row range; write A..B with row numbers from 0 (`0..30705`) or percentages (`..60%`, `60%..`)"
-                ),
-            });
-        };
-        let bound = |x: &str, what: &str| -> Result<Option<RowBound>> {
-            if x.trim().is_empty() {
-                Ok(None)
-            } else {
-                RowBound::parse(x.trim(), what).map(Some)
-            }
-        };
-        let r = RowRange {
-            start: bound(a, "start")?,
-            end: bound(b, "end")?,
-        };
-        if let (Some(RowBound::Row(x)), Some(RowBound::Row(y))) = (r.start, r.end)
-            && x >= y
-        {
-            return Err(Error::InvalidOption {
-                option: "rows".into(),
-                reason: format!("the range `{s}` is empty: the start must be below the end"),
-            });
-        }
-        if let (Some(RowBound::Percent(x)), Some(RowBound::Percent(y))) = (r.start, r.end)
-            && x >= y
-        {
-            return Err(Error::InvalidOption {
-                option: "rows".into(),
-                reason: format!("the range `{s}` is empty: the start must be below the end"),
-            });
-        }
-        Ok(r)
-    }
-}
+pub use crate::recording::rows::{RowBound, RowRange};
 
 /// Options of the gyro stage in the recording pipeline.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -511,28 +377,6 @@ impl ImuCalibration {
     }
 }
 
-/// Annotations with their sample bounds moved to the rows kept (row `first` becomes 0).
-fn shift(a: &Annotations, first: usize) -> Annotations {
-    let mv = |b: Bound| match b {
-        Bound::Sample(s) => Bound::Sample(s.saturating_sub(first)),
-        t => t,
-    };
-    let f = |v: &Vec<Interval>| {
-        v.iter()
-            .map(|i| Interval {
-                start: mv(i.start),
-                end: mv(i.end),
-                ..i.clone()
-            })
-            .collect()
-    };
-    Annotations {
-        format: a.format,
-        statics: f(&a.statics),
-        rotations: f(&a.rotations),
-    }
-}
-
 /// The whole IMU from one recording: read the accelerometer and gyro triads (the rows of
 /// `options.rows`), calibrate the accelerometer by the recording chain on those rows
 /// ([`calibrate_sensors`]: the static intervals detected or annotated, matched to `plan`),
@@ -575,7 +419,7 @@ pub fn calibrate_imu_samples(
         Intervals::Given(a) => Some(a),
         Intervals::Detect(_) => None,
     };
-    let shifted = given.map(|a| Intervals::Given(shift(a, samples.first_row)));
+    let shifted = given.map(|a| Intervals::Given(a.shifted(samples.first_row)));
     if let Some(a) = given {
         // Annotated statics outside the rows kept would be moved onto row 0: refuse them.
         let end = samples.first_row + samples.times.len();

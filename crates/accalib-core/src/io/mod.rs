@@ -18,4 +18,7 @@ pub use atomic::{
 pub use calibration_file::{CALIBRATION_FORMAT, CORRECTION_TEXT, CalibrationFile};
 pub use plan_file::{infer_plan, parse_plan, read_plan, read_plan_choice};
 pub use recording_file::{RECORDING_HEADER, write_recording_csv};
-pub use samples::{parse_samples_csv, parse_samples_json, read_samples, write_samples_csv};
+pub use samples::{
+    POSITION_NAMES, SampleTable, parse_samples_csv, parse_samples_json, read_sample_table,
+    read_samples, write_samples_csv,
+};

@@ -1,13 +1,19 @@
 //! The observation file: per-sample or per-position readings with their position labels, as
-//! CSV or JSON, read by the CLI and the Python package alike.
+//! CSV or JSON, read by the CLI and the Python package alike; and any other table of samples or
+//! poses (docs/method.md 8.3) through the recording layer's readers.
 //!
 //! CSV: a header with `position,a1,a2,a3` and optionally `n1,n2,n3` (the measured direction
 //! of the specific force in stand coordinates, pointing up); one row per sample or per
-//! averaged position; other columns are ignored. Positions are numbered from 1 in plan order.
-//! JSON: an array of objects with the same fields.
+//! averaged position; other columns are ignored (a duplicated name among these is refused).
+//! Positions are numbered from 1 in plan order. JSON: an array of objects with the same fields.
 //!
-//! Entry points: [`read_samples`], [`parse_samples_csv`], [`parse_samples_json`],
-//! [`write_samples_csv`].
+//! Any other table ([`read_sample_table`]: another delimiter or header, `#` comment headers,
+//! text columns, MAT or NumPy files): the readings by the conventional accelerometer names or
+//! the columns named, an optional position column ([`POSITION_NAMES`]; without one, each row is
+//! a pose) and optional `n1,n2,n3`.
+//!
+//! Entry points: [`read_samples`], [`read_sample_table`], [`parse_samples_csv`],
+//! [`parse_samples_json`], [`write_samples_csv`].
 
 use crate::error::{Error, Result};
 use crate::io::columns::{normalise_name, quote, quote_header, suggest_missing};
@@ -88,6 +94,30 @@ pub fn parse_samples_csv(reader: impl Read, label: &str) -> Result<Vec<Sample>> 
     }
     let find = |want: &str| names.iter().position(|n| n == want);
     let known: BTreeSet<&str> = REQUIRED.iter().chain(DIRECTION.iter()).copied().collect();
+    // A column that is read must be named once: which of two is meant cannot be told.
+    for want in REQUIRED.iter().chain(DIRECTION.iter()) {
+        let hits: Vec<usize> = names
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| n == want)
+            .map(|(i, _)| i)
+            .collect();
+        if hits.len() > 1 {
+            return Err(parse_error(
+                label,
+                Some(1),
+                None,
+                format!(
+                    "the column name `{want}` appears {} times (columns {}, numbered from 0): the one meant cannot be told; rename the others",
+                    hits.len(),
+                    hits.iter()
+                        .map(|i| i.to_string())
+                        .collect::<Vec<_>>()
+                        .join(" and ")
+                ),
+            ));
+        }
+    }
     let unknown: Vec<&String> = names
         .iter()
         .filter(|n| !known.contains(n.as_str()))
@@ -229,6 +259,156 @@ pub fn parse_samples_csv(reader: impl Read, label: &str) -> Result<Vec<Sample>> 
     Ok(out)
 }
 
+/// Conventional names of a position column in a table of samples.
+pub const POSITION_NAMES: [&str; 5] = ["position", "pose", "pos", "position_index", "label"];
+
+/// A table of samples as read, and how.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SampleTable {
+    /// The samples, positions from 1 (each row its own position when the table has no position
+    /// column).
+    pub samples: Vec<Sample>,
+    /// Whether the rows carry position numbers (labelled samples); else each row is a pose.
+    pub labelled: bool,
+    /// How the file was read (`None` for accalib's own observation file and JSON).
+    pub layout: Option<crate::recording::Layout>,
+}
+
+/// Whether a text file's header (its first line that is not blank or a comment) names a
+/// `position` column: accalib's own observation file.
+fn is_observation_file(path: &Path) -> bool {
+    let Ok(f) = std::fs::File::open(path) else {
+        return false;
+    };
+    let mut head = Vec::new();
+    if std::io::Read::read_to_end(&mut std::io::Read::take(f, 65_536), &mut head).is_err() {
+        return false;
+    }
+    let Some(line) = head
+        .split(|&b| b == b'\n')
+        .find(|l| !l.trim_ascii().is_empty() && l.trim_ascii()[0] != b'#')
+    else {
+        return false;
+    };
+    let text = String::from_utf8_lossy(line);
+    text.split([',', ';', '\t'])
+        .any(|f| normalise_name(f) == "position")
+        && text
+            .split([',', ';', '\t'])
+            .any(|f| normalise_name(f) == "a1")
+}
+
+/// Read a table of samples or poses from `path` (docs/method.md 8.3): accalib's observation
+/// file (`.json`, or CSV with `position,a1,a2,a3`) by its own parser when no column is named;
+/// any other table, in any format the recording layer reads (text, MAT, NumPy), by those
+/// readers: the readings by `options` (the first accelerometer triad; conventional names by
+/// default), the position by a column of [`POSITION_NAMES`] (without one each row is a pose),
+/// the directions by `n1,n2,n3` when present.
+pub fn read_sample_table(
+    path: &Path,
+    options: &crate::recording::ReadOptions,
+) -> Result<SampleTable> {
+    let plain = *options == crate::recording::ReadOptions::default();
+    let is_json = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    let format = crate::recording::source::file_format(path, options.format);
+    if plain
+        && (is_json
+            || (matches!(format, Ok(crate::recording::FileFormat::Text))
+                && is_observation_file(path)))
+    {
+        return Ok(SampleTable {
+            samples: read_samples(path)?,
+            labelled: true,
+            layout: None,
+        });
+    }
+    let format = format?;
+    let label = path.display().to_string();
+    let mut opts = options.clone();
+    opts.no_time = true;
+    opts.extra = POSITION_NAMES
+        .iter()
+        .chain(DIRECTION.iter())
+        .map(|s| s.to_string())
+        .collect();
+    let mut table = crate::recording::source::open_table(path, format, &opts)?;
+    let extra = table.layout.extra.clone();
+    let positions = POSITION_NAMES.len();
+    let position_at = extra[..positions].iter().position(|e| e.is_some());
+    let dirs: Vec<bool> = extra[positions..].iter().map(|e| e.is_some()).collect();
+    let n_dirs = dirs.iter().filter(|d| **d).count();
+    if n_dirs != 0 && n_dirs != 3 {
+        let absent: Vec<&str> = DIRECTION
+            .iter()
+            .zip(&dirs)
+            .filter(|(_, d)| !**d)
+            .map(|(n, _)| *n)
+            .collect();
+        return Err(parse_error(
+            &label,
+            None,
+            None,
+            format!(
+                "the direction columns must come as all of n1, n2, n3 or none; missing {}",
+                absent.join(", ")
+            ),
+        ));
+    }
+    let mut out = vec![[0.0; 3]; table.layout.triads.len()];
+    let mut samples = Vec::new();
+    while table.next(&mut out)?.is_some() {
+        let e = table.extras();
+        let row = samples.len();
+        let position = match position_at {
+            None => row + 1,
+            Some(k) => {
+                let v = e[k].unwrap_or(f64::NAN);
+                if !(v >= 1.0 && v.fract() == 0.0 && v < 1e9) {
+                    return Err(parse_error(
+                        &label,
+                        None,
+                        None,
+                        format!(
+                            "row {} (from 1): the position `{v}` is not a position number (1, 2, ...)",
+                            row + 1
+                        ),
+                    ));
+                }
+                v as usize
+            }
+        };
+        let direction = (n_dirs == 3).then(|| {
+            [
+                e[positions].unwrap_or(f64::NAN),
+                e[positions + 1].unwrap_or(f64::NAN),
+                e[positions + 2].unwrap_or(f64::NAN),
+            ]
+        });
+        samples.push(Sample {
+            position,
+            reading: out[0],
+            direction,
+        });
+    }
+    table.finish()?;
+    if samples.is_empty() {
+        return Err(parse_error(
+            &label,
+            None,
+            None,
+            "the table has no rows; expected one row per sample or pose".into(),
+        ));
+    }
+    Ok(SampleTable {
+        samples,
+        labelled: position_at.is_some(),
+        layout: Some(table.layout),
+    })
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct JsonRow {
@@ -365,6 +545,17 @@ mod tests {
         let e = parse_samples_csv("position|a1|a2|a3\n1|1|2|3\n".as_bytes(), "in.csv").unwrap_err();
         assert!(
             e.to_string().contains("the header (comma-separated)"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_duplicated_column_is_refused_with_its_numbers() {
+        let e = parse_samples_csv("position,a1,a2,a3,a1\n1,1,2,3,4\n".as_bytes(), "in.csv")
+            .unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("`a1` appears 2 times (columns 1 and 4, numbered from 0)"),
             "{e}"
         );
     }

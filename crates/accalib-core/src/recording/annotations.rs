@@ -142,6 +142,63 @@ pub struct Annotations {
     pub rotations: Vec<Interval>,
 }
 
+impl Annotations {
+    /// The same annotations with their sample bounds moved to a range of rows starting at
+    /// `first` (row `first` becomes 0; times are kept).
+    pub fn shifted(&self, first: usize) -> Annotations {
+        let mv = |b: Bound| match b {
+            Bound::Sample(s) => Bound::Sample(s.saturating_sub(first)),
+            t => t,
+        };
+        let f = |v: &Vec<Interval>| {
+            v.iter()
+                .map(|i| Interval {
+                    start: mv(i.start),
+                    end: mv(i.end),
+                    ..i.clone()
+                })
+                .collect()
+        };
+        Annotations {
+            format: self.format,
+            statics: f(&self.statics),
+            rotations: f(&self.rotations),
+        }
+    }
+
+    /// The plan the annotation implies, with why: imucal's six faces (`x_p`, `x_a`, `y_p`,
+    /// `y_a`, `z_p`, `z_a`, each once) are the six-position plan; anything else implies none.
+    pub fn implied_plan(&self) -> Option<(crate::method::plan::Plan, String)> {
+        const FACES: [&str; 6] = ["x_p", "x_a", "y_p", "y_a", "z_p", "z_a"];
+        let labels: Vec<&str> = self
+            .statics
+            .iter()
+            .filter(|i| !i.rejected)
+            .filter_map(|i| i.label.as_deref())
+            .collect();
+        let all = FACES
+            .iter()
+            .all(|f| labels.iter().filter(|l| l.eq_ignore_ascii_case(f)).count() == 1);
+        (all && labels.len() == 6).then(|| {
+            (
+                crate::method::plan::Plan::six(),
+                format!(
+                    "plan six inferred: the section list names imucal's six faces ({}){}; give --plan to use another",
+                    FACES.join(", "),
+                    if self.rotations.is_empty() {
+                        String::new()
+                    } else {
+                        format!(
+                            ", and its {} rotation(s) are the gyro's annotated motions",
+                            self.rotations.len()
+                        )
+                    }
+                ),
+            )
+        })
+    }
+}
+
 const STATIC_LABELS: [&str; 6] = ["x_p", "x_a", "y_p", "y_a", "z_p", "z_a"];
 const ROTATION_LABELS: [&str; 3] = ["x_rot", "y_rot", "z_rot"];
 

@@ -18,7 +18,7 @@ use crate::recording::annotations::{
 };
 use crate::recording::detect::{Progress, SegmentOptions, detect_with_progress};
 use crate::recording::detect::{SegmentStatus, Segmentation};
-use crate::recording::matching::{Matched, match_segments};
+use crate::recording::matching::{Matched, match_segments_in};
 use crate::recording::source::{RecordingSource, inspect};
 use crate::recording::table::{SensorKind, Triad};
 use crate::recording::units::RawUnits;
@@ -78,6 +78,39 @@ pub fn segmentations(
     progress: &mut dyn FnMut(Progress),
 ) -> Result<(Vec<Triad>, Vec<Segmentation>)> {
     let triads = inspect(source)?.triads;
+    // Annotated sample bounds count the whole recording's rows: moved to the rows read.
+    let moved;
+    let intervals = match (intervals, source) {
+        (Intervals::Given(a), RecordingSource::Rows { first, end, .. }) => {
+            for i in &a.statics {
+                let outside = match (i.start, i.end) {
+                    (Bound::Sample(s), Bound::Sample(e)) => s < *first || e > *end,
+                    (Bound::Sample(s), _) => s < *first || s >= *end,
+                    _ => false,
+                };
+                if outside && !i.rejected {
+                    return Err(crate::error::Error::InvalidOption {
+                        option: "rows".into(),
+                        reason: format!(
+                            "the annotated interval {} lies outside the rows used ({first}..{}); check that the section list belongs to this recording, or widen the rows",
+                            i.label.as_ref().map_or_else(
+                                || "without a label".to_string(),
+                                |l| format!("`{}`", crate::io::columns::quote(l))
+                            ),
+                            if *end == usize::MAX {
+                                String::new()
+                            } else {
+                                end.to_string()
+                            }
+                        ),
+                    });
+                }
+            }
+            moved = Intervals::Given(a.shifted(*first));
+            &moved
+        }
+        _ => intervals,
+    };
     match intervals {
         Intervals::Detect(options) => {
             let seg = detect_with_progress(source, options, progress)?;
@@ -205,8 +238,21 @@ pub fn calibrate_segmentation(
     g: f64,
     request: &crate::pipeline::CalibrateRequest,
 ) -> Result<RecordingCalibration> {
+    calibrate_segmentation_in(seg, &[], plan, units, g, request)
+}
+
+/// [`calibrate_segmentation`] of the segments of several recordings in one segmentation
+/// (`starts`: where each recording after the first begins, [`combine_segmentations`]).
+fn calibrate_segmentation_in(
+    seg: Segmentation,
+    starts: &[usize],
+    plan: &PlanChoice,
+    units: RawUnits,
+    g: f64,
+    request: &crate::pipeline::CalibrateRequest,
+) -> Result<RecordingCalibration> {
     let units = units.resolve(&seg, g);
-    let matched = match_segments(seg, plan, units, g)?;
+    let matched = match_segments_in(seg, starts, plan, units, g)?;
     let mut request = request.clone();
     if matches!(plan, PlanChoice::Auto) {
         // The data's own directions, refined at every iteration; no closed form, so the
@@ -241,4 +287,153 @@ pub fn calibrate_segmentation(
         calibration: cal,
         matched,
     })
+}
+
+/// The segmentations of several recordings as one, their segments renumbered one after another
+/// (each keeps the times of its own recording), with where each recording's segments begin
+/// (0-based indices of the second, third, ... recording's first segment). The detector's
+/// floor and threshold are the first recording's; counts and durations add up.
+pub fn combine_segmentations(parts: Vec<Segmentation>) -> (Segmentation, Vec<usize>) {
+    let mut it = parts.into_iter();
+    let Some(mut all) = it.next() else {
+        return (
+            Segmentation {
+                segments: Vec::new(),
+                noise_floor: 0.0,
+                floor_source: crate::recording::detect::FloorSource::Annotated,
+                threshold: 0.0,
+                windows: 0,
+                samples: 0,
+                duration_s: 0.0,
+                norm_trace: Vec::new(),
+            },
+            Vec::new(),
+        );
+    };
+    let mut starts = Vec::new();
+    for p in it {
+        starts.push(all.segments.len());
+        for mut s in p.segments {
+            s.index = all.segments.len() + 1;
+            all.segments.push(s);
+        }
+        all.samples += p.samples;
+        all.windows += p.windows;
+        all.duration_s += p.duration_s;
+        all.norm_trace.extend(p.norm_trace);
+    }
+    (all, starts)
+}
+
+/// One calibration per accelerometer from several recordings of one unit (docs/method.md 8.2):
+/// each recording's static intervals are found on its own (a segment never straddles two
+/// files, each file keeps its own time base), then all their kept segments are matched to the
+/// plan together (a position recorded in several files is averaged) and calibrated. With one
+/// recording this is [`calibrate_sensors`]. Annotated intervals belong to one recording: with
+/// several, they are refused. `labels` name the recordings in the notes.
+#[allow(clippy::too_many_arguments)]
+pub fn calibrate_recordings(
+    sources: &[RecordingSource<'_>],
+    labels: &[String],
+    intervals: &Intervals,
+    plan: &PlanChoice,
+    units: RawUnits,
+    g: f64,
+    request: &crate::pipeline::CalibrateRequest,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<Vec<SensorCalibration>> {
+    use crate::error::Error;
+    match sources {
+        [] => {
+            return Err(Error::Empty {
+                what: "the recordings".into(),
+                hint: "give at least one recording".into(),
+            });
+        }
+        [one] => return calibrate_sensors(one, intervals, plan, units, g, request, progress),
+        _ => {}
+    }
+    if matches!(intervals, Intervals::Given(_)) {
+        return Err(Error::InvalidOption {
+            option: "sections".into(),
+            reason: "a section list or segments file annotates one recording; with several recordings the static intervals are detected in each".into(),
+        });
+    }
+    let label = |k: usize| {
+        labels
+            .get(k)
+            .cloned()
+            .unwrap_or_else(|| format!("recording {}", k + 1))
+    };
+    let mut per_file = Vec::with_capacity(sources.len());
+    let mut triads0: Option<Vec<Triad>> = None;
+    for (k, src) in sources.iter().enumerate() {
+        let (triads, segs) = segmentations(src, intervals, progress)?;
+        let names: Vec<(&str, SensorKind)> =
+            triads.iter().map(|t| (t.name.as_str(), t.kind)).collect();
+        if let Some(t0) = &triads0 {
+            let names0: Vec<(&str, SensorKind)> =
+                t0.iter().map(|t| (t.name.as_str(), t.kind)).collect();
+            if names != names0 {
+                return Err(Error::InvalidOption {
+                    option: "recordings".into(),
+                    reason: format!(
+                        "`{}` has the sensors {:?}, but `{}` has {:?}: the recordings of one calibration must carry the same sensors",
+                        crate::io::columns::quote(&label(k)),
+                        names.iter().map(|n| n.0).collect::<Vec<_>>(),
+                        crate::io::columns::quote(&label(0)),
+                        names0.iter().map(|n| n.0).collect::<Vec<_>>()
+                    ),
+                });
+            }
+        } else {
+            triads0 = Some(triads.clone());
+        }
+        per_file.push(segs);
+    }
+    let triads = triads0.expect("two recordings or more");
+    let several = triads
+        .iter()
+        .filter(|t| t.kind == SensorKind::Accelerometer)
+        .count()
+        > 1;
+    let mut out = Vec::new();
+    for (j, triad) in triads.into_iter().enumerate() {
+        if triad.kind != SensorKind::Accelerometer {
+            continue;
+        }
+        let parts: Vec<Segmentation> = per_file.iter().map(|segs| segs[j].clone()).collect();
+        let counts: Vec<usize> = parts.iter().map(|p| p.segments.len()).collect();
+        let (seg, starts) = combine_segmentations(parts);
+        let mut result =
+            calibrate_segmentation_in(seg, &starts, plan, units, g, request).map_err(|e| {
+                if several {
+                    name_sensor(e, &triad.name)
+                } else {
+                    e
+                }
+            })?;
+        let mut first = 1usize;
+        let mut lines = Vec::new();
+        for (k, c) in counts.iter().enumerate() {
+            lines.push(format!(
+                "recording `{}`: candidate segments {}",
+                crate::io::columns::quote(&label(k)),
+                if *c == 0 {
+                    "none".to_string()
+                } else {
+                    format!("{first}–{}", first + c - 1)
+                }
+            ));
+            first += c;
+        }
+        lines.push(format!(
+            "{} recordings calibrated together: each one's static intervals found on its own (none straddles two files; each keeps its own time base)",
+            sources.len()
+        ));
+        lines.append(&mut result.matched.notes);
+        result.matched.notes = lines;
+        out.push(SensorCalibration { triad, result });
+    }
+    Ok(out)
 }

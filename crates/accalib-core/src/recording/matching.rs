@@ -141,11 +141,26 @@ pub const MATCH_ANGLE: f64 = 0.35;
 
 /// Match the kept segments to a plan and build the observations.
 pub fn match_segments(
-    mut seg: Segmentation,
+    seg: Segmentation,
     plan: &PlanChoice,
     units: RawUnits,
     g: f64,
 ) -> Result<Matched> {
+    match_segments_in(seg, &[], plan, units, g)
+}
+
+/// [`match_segments`] on the segments of several recordings one after another: `starts` are
+/// the indices (0-based, into `seg.segments`) where the second, third, ... recording's segments
+/// begin. A plan position may come again in another recording (its dwells are averaged); within
+/// one recording it may not, unless its dwells follow each other.
+pub(crate) fn match_segments_in(
+    mut seg: Segmentation,
+    starts: &[usize],
+    plan: &PlanChoice,
+    units: RawUnits,
+    g: f64,
+) -> Result<Matched> {
+    let recording_of = |i: usize| starts.iter().filter(|&&s| s <= i).count();
     let kept: Vec<usize> = seg
         .segments
         .iter()
@@ -271,8 +286,16 @@ pub fn match_segments(
         }
         PlanChoice::Plan(p) => {
             let mut assigned: Vec<Vec<usize>> = vec![Vec::new(); p.len()];
+            // The recording each position was last seen in.
+            let mut seen_in: Vec<Option<usize>> = vec![None; p.len()];
             let mut last_position: Option<usize> = None;
+            let mut last_recording = 0usize;
             for (k, &i) in kept.iter().enumerate() {
+                let rec = recording_of(i);
+                if rec != last_recording {
+                    last_position = None;
+                    last_recording = rec;
+                }
                 let u = norm_dirs[k];
                 let mut angles: Vec<(f64, usize)> = p
                     .unit_vectors()
@@ -312,7 +335,7 @@ pub fn match_segments(
                         ),
                     });
                 }
-                if !assigned[s].is_empty() && last_position != Some(s) {
+                if seen_in[s] == Some(rec) && last_position != Some(s) {
                     let first = assigned[s][0];
                     return Err(Error::BadPosition {
                         position: s + 1,
@@ -326,8 +349,13 @@ pub fn match_segments(
                     });
                 }
                 if !assigned[s].is_empty() {
-                    notes.push(format!("position {}: segments {:?} and {} averaged (one dwell split by the detector)", s + 1, assigned[s], i + 1));
+                    if seen_in[s] == Some(rec) {
+                        notes.push(format!("position {}: segments {:?} and {} averaged (one dwell split by the detector)", s + 1, assigned[s], i + 1));
+                    } else {
+                        notes.push(format!("position {}: segments {:?} and {} averaged (the position recorded again in another recording)", s + 1, assigned[s], i + 1));
+                    }
                 }
+                seen_in[s] = Some(rec);
                 assigned[s].push(i + 1);
                 seg.segments[i].position = Some(s + 1);
                 last_position = Some(s);

@@ -21,7 +21,9 @@ pub mod mcap;
 pub(crate) mod memory;
 #[cfg(feature = "npy")]
 pub mod npy;
+pub mod poses;
 pub mod records;
+pub mod rows;
 pub mod sniff;
 pub mod source;
 pub mod table;
@@ -33,7 +35,8 @@ pub mod units;
 pub use annotations::{Annotations, Interval, interval_statistics, read_sections, read_segments};
 pub use chain::{
     Intervals, RecordingCalibration, SensorCalibration, calibrate_recording,
-    calibrate_recording_with_progress, calibrate_segmentation, calibrate_sensors, segmentations,
+    calibrate_recording_with_progress, calibrate_recordings, calibrate_segmentation,
+    calibrate_sensors, combine_segmentations, segmentations,
 };
 pub use detect::{
     FloorSource, Progress, RejectReason, Segment, SegmentOptions, SegmentStatus, Segmentation,
@@ -44,6 +47,8 @@ pub use matching::{
     DEFAULT_RECORDING_PLAN, FactorWarning, MATCH_ANGLE, Matched, WEAK_FACTOR, match_segments,
     weak_parameters,
 };
+pub use poses::{TableCalibration, calibrate_table, pose_segmentation};
+pub use rows::{RowBound, RowRange};
 pub use source::{
     BinaryType, RecordingInfo, RecordingSource, SourceInfo, for_each_record, for_each_sample,
     inspect, source_for_path,

@@ -82,6 +82,16 @@ pub enum RecordingSource<'a> {
         /// The sample rate (Hz).
         rate_hz: f64,
     },
+    /// Rows `first..end` of another source (row numbers from 0, end excluded; the times as
+    /// that source gives them); made by [`RecordingSource::rows`].
+    Rows {
+        /// The whole recording.
+        source: Box<RecordingSource<'a>>,
+        /// The first row read.
+        first: usize,
+        /// The row after the last read (`usize::MAX`: to the end).
+        end: usize,
+    },
     /// Samples in memory, with optional times (s) or a rate.
     Memory {
         /// The readings.
@@ -160,6 +170,35 @@ pub struct SourceInfo {
     pub layouts: Vec<Layout>,
 }
 
+impl<'a> RecordingSource<'a> {
+    /// Only the rows `range` of this source (row numbers from 0; a percentage counts the rows
+    /// first, one more pass). The range is checked against the recording when it is read.
+    pub fn rows(self, range: &crate::recording::rows::RowRange) -> Result<RecordingSource<'a>> {
+        let (first, end) = if range.needs_total() {
+            let total = for_each_record(&self, |_, _| Ok(true))?.samples;
+            range.resolve(total)?
+        } else {
+            (
+                range.start.map_or(0, |b| b.resolve(0)),
+                range.end.map_or(usize::MAX, |b| b.resolve(0)),
+            )
+        };
+        Ok(RecordingSource::Rows {
+            source: Box::new(self),
+            first,
+            end,
+        })
+    }
+
+    /// The first row of the recording this source reads (0 unless it is a range of rows).
+    pub fn first_row(&self) -> usize {
+        match self {
+            RecordingSource::Rows { first, .. } => *first,
+            _ => 0,
+        }
+    }
+}
+
 impl RecordingSource<'_> {
     /// The text source a [`RecordingSource::Csv`] stands for.
     fn csv_as_text(&self) -> Option<TextSource> {
@@ -216,6 +255,7 @@ pub fn inspect(source: &RecordingSource<'_>) -> Result<SourceInfo> {
                 layouts: vec![layout],
             })
         }
+        RecordingSource::Rows { source, .. } => inspect(source),
         RecordingSource::Frames { triads, .. } => Ok(SourceInfo {
             triads: triads.clone(),
             layouts: Vec::new(),
@@ -235,6 +275,15 @@ pub fn inspect(source: &RecordingSource<'_>) -> Result<SourceInfo> {
 pub fn for_each_record(
     source: &RecordingSource<'_>,
     mut f: impl FnMut(f64, &[[f64; 3]]) -> Result<bool>,
+) -> Result<RecordingInfo> {
+    records(source, &mut f)
+}
+
+/// [`for_each_record`] with the callback behind a reference (one instantiation, so a range of
+/// rows can read its source through it).
+fn records(
+    source: &RecordingSource<'_>,
+    f: &mut dyn FnMut(f64, &[[f64; 3]]) -> Result<bool>,
 ) -> Result<RecordingInfo> {
     let mut info = RecordingInfo {
         samples: 0,
@@ -286,6 +335,41 @@ pub fn for_each_record(
             crate::recording::text::read_source(&source.csv_as_text().expect("csv"), &mut push)?
         }
         RecordingSource::Text(t) => crate::recording::text::read_source(t, &mut push)?,
+        RecordingSource::Rows { source, first, end } => {
+            let mut row = 0usize;
+            let mut total = 0usize;
+            let inner = records(source, &mut |t, a| {
+                let r = row;
+                row += 1;
+                total = row;
+                if r < *first {
+                    return Ok(true);
+                }
+                if r >= *end {
+                    return Ok(false);
+                }
+                push(t, a)
+            });
+            match inner {
+                Ok(_) => {}
+                // No row at all in the whole recording is the whole recording's error.
+                Err(e) if total == 0 => return Err(e),
+                Err(e) => return Err(e),
+            }
+            if info.samples == 0 {
+                return Err(Error::InvalidOption {
+                    option: "rows".into(),
+                    reason: format!(
+                        "the rows {first}..{} hold no row of the recording ({total} rows, numbered from 0); give a range A..B with A < B ≤ {total}",
+                        if *end == usize::MAX {
+                            String::new()
+                        } else {
+                            end.to_string()
+                        }
+                    ),
+                });
+            }
+        }
         RecordingSource::File {
             path,
             format,

@@ -338,6 +338,13 @@ pub struct ReadOptions {
     pub channels: Option<usize>,
     /// Raw binary: the channel of the first of the three accelerometer values (default 0).
     pub first_accel: Option<usize>,
+    /// Further columns read beside the triads when the file has them, by name (a table of
+    /// poses: its position and direction columns); not a user choice.
+    #[serde(skip)]
+    pub(crate) extra: Vec<String>,
+    /// No time is needed (a table of poses, the rows `apply` corrects): the row number serves.
+    #[serde(skip)]
+    pub(crate) no_time: bool,
 }
 
 setters!(ReadOptions {
@@ -442,6 +449,9 @@ pub struct Layout {
     pub units: Vec<(String, String)>,
     /// What was decided without being asked (a default column set, a topic picked).
     pub notes: Vec<String>,
+    /// The further columns of [`ReadOptions`]'s `extra`, where present.
+    #[serde(skip)]
+    pub(crate) extra: Vec<Option<usize>>,
 }
 
 impl Layout {
@@ -468,6 +478,7 @@ impl Layout {
             tables: Vec::new(),
             units: Vec::new(),
             notes: Vec::new(),
+            extra: Vec::new(),
         }
     }
 
@@ -811,6 +822,7 @@ pub(crate) fn resolve(
         .as_ref()
         .and_then(|(n, u)| find_name(n).ok().flatten().map(|i| (i, *u)));
     let time_col: Option<(usize, Option<TimeUnit>)> = match &options.time_column {
+        _ if options.no_time => None,
         Some(c) => Some((resolve_col(c, "time")?, None)),
         None if options.index_column.is_some() => None,
         None => match own_time {
@@ -828,6 +840,7 @@ pub(crate) fn resolve(
         },
     };
     let index_col = match (&options.index_column, time_col) {
+        _ if options.no_time => None,
         (Some(c), _) => Some(resolve_col(c, "sample-index")?),
         (None, Some(_)) => None,
         (None, None) => {
@@ -891,6 +904,12 @@ pub(crate) fn resolve(
                 Some(i),
             )
         }
+        (None, None) if options.no_time => (
+            "row number (no time needed)".to_string(),
+            None,
+            Some(1.0),
+            None,
+        ),
         (None, None) => {
             let r = rate.ok_or_else(|| {
                 parse_err(
@@ -921,6 +940,11 @@ pub(crate) fn resolve(
     layout.time_unit = time_unit;
     layout.rate_hz = rate_used;
     layout.time_field = field;
+    let mut extra = Vec::with_capacity(options.extra.len());
+    for n in &options.extra {
+        extra.push(find_name(n)?);
+    }
+    layout.extra = extra;
     layout.triads = resolved;
     layout.units = units;
     layout.notes.extend(notes);
@@ -932,13 +956,14 @@ impl Layout {
     /// time or sample-index column when there is one.
     pub(crate) fn selection(&self) -> Vec<usize> {
         let mut s: Vec<usize> = self.triads.iter().flat_map(|(_, i)| *i).collect();
+        s.extend(self.extra.iter().flatten());
         s.extend(self.time_field);
         s
     }
 
     /// Where the times come from, in terms of the selection's slots.
     pub(crate) fn time_from(&self) -> TimeFrom {
-        let slot = self.triads.len() * 3;
+        let slot = self.triads.len() * 3 + self.extra.iter().flatten().count();
         let start = self.stated_start_s.unwrap_or(0.0);
         match (self.time_unit, self.rate_hz, self.time_field) {
             (Some(u), _, Some(_)) => TimeFrom::Column(slot, u.seconds()),
@@ -995,6 +1020,21 @@ impl<'r> Table<'r> {
             prev_t: f64::NAN,
             rate_checked: false,
         }
+    }
+
+    /// The further columns of the row just read (`None` where the file has none).
+    pub(crate) fn extras(&self) -> Vec<Option<f64>> {
+        let mut k = self.layout.triads.len() * 3;
+        self.layout
+            .extra
+            .iter()
+            .map(|e| {
+                e.map(|_| {
+                    k += 1;
+                    self.values[k - 1]
+                })
+            })
+            .collect()
     }
 
     /// Rows read so far.

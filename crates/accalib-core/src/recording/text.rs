@@ -878,17 +878,11 @@ impl PassThrough {
     pub fn open(path: &Path, options: &ReadOptions) -> Result<(PassThrough, Vec<u8>)> {
         let label = path.display().to_string();
         let (file, head, eof) = read_head(path)?;
-        // The times are not needed: the row number serves when there is no time column.
+        // The times are not needed: a time column is neither looked for nor checked.
         let mut options = options.clone();
-        if options.rate_hz.is_none() {
-            options.rate_hz = Some(1.0);
-        }
+        options.no_time = true;
         let h = analyse(&head, &label, &options, eof)?;
-        let mut layout = h.layout;
-        // Only the triads are read: a time column is not checked.
-        layout.time_field = None;
-        layout.time_unit = None;
-        layout.rate_hz = Some(1.0);
+        let layout = h.layout;
         let preamble = head[..h.data_at].to_vec();
         let stream = std::io::BufReader::with_capacity(
             1 << 20,
