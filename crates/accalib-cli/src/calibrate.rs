@@ -20,12 +20,16 @@ use crate::recording::{
     render_matching, render_reading, render_segments,
 };
 use crate::text_report::{check_failures, render_report};
-use accalib_core::io::{infer_plan, read_plan, read_samples};
-use accalib_core::recording::calibrate_sensors;
+use accalib_core::io::{infer_plan, read_sample_table};
+use accalib_core::recording::{
+    HoldoutScore, Intervals, RecordingSource, RowRange, calibrate_recordings, calibrate_table,
+    holdout_error,
+};
 use accalib_core::{BudgetSpec, PerAxis};
 use accalib_core::{
     CalibrateRequest, Calibration, Estimator, IterationOptions, Observations, STANDARD_GRAVITY_MPS2,
 };
+use accalib_core::{PlanChoice, TriadModel};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -68,16 +72,26 @@ impl From<Estimator> for EstimatorArg {
 /// direction of the specific force in stand coordinates, pointing up; needed for user plans and
 /// table angle sensors), one row per sample or per averaged position, positions numbered from 1
 /// in plan order; or JSON, an array of objects with the same fields (file name ending in
-/// `.json`). The samples of each position are averaged.
+/// `.json`). The samples of each position are averaged. Any other table of samples or poses
+/// (another delimiter or header, a MAT or NumPy file; --accel-columns names the readings) is
+/// read too: with a position column (position, pose, pos) labelled samples, without one each
+/// row is a pose. `--plan auto` calibrates a table without directions (pre-averaged poses or
+/// labelled samples) by the norm relation with the data's own directions, readings in ADC
+/// counts brought into range as for a recording (--raw-auto, --raw-offset/--raw-scale).
 ///
-/// --raw RECORDING instead takes the whole log of a calibration session (delimited text as
-/// devices write it, or raw binary .f32/.f64; see the Recording options): the static intervals
-/// are found (or taken from --sections / --segments), matched to the plan (default optimal18;
-/// `auto` uses the data's own directions, for a hand-held session), readings in ADC counts or
-/// with large offsets are brought into range (--raw-auto, or --raw-offset/--raw-scale), and the
-/// report adds the segment table. Several accelerometers (--sensor NAME=A,B,C, or
-/// --accel-columns more than once) give one calibration each, -o OUT.json writing OUT.NAME.json
-/// for each (all or none).
+/// --raw RECORDING... instead takes the whole log of a calibration session (delimited text as
+/// devices write it, raw binary .f32/.f64, MATLAB MAT v5, NumPy .npy/.npz, ROS 2 bags in MCAP,
+/// PX4 ULog; see the Recording options): the static intervals are found (or taken from
+/// --sections / --segments), matched to the plan (default optimal18, or six for imucal's
+/// section list; `auto` uses the data's own directions, for a hand-held session), readings in
+/// ADC counts or with large offsets are brought into range (--raw-auto, or
+/// --raw-offset/--raw-scale), and the report adds the segment table. Several recordings of one
+/// unit (`--raw a.csv b.csv c.csv`, one file per log or per pose) are calibrated together, each
+/// file's intervals found on its own; --holdout FILE (or --holdout-rows, rows of the same file)
+/// scores the result on a recording it did not see: the RMS over its static windows of
+/// |c|/g' - 1, c = M⁻¹(a - b). Several accelerometers (--sensor NAME=A,B,C, or --accel-columns
+/// more than once) give one calibration each, -o OUT.json writing OUT.NAME.json for each (all or
+/// none).
 ///
 /// With gyro columns (--gyro-columns gx,gy,gz beside --accel-columns, or --gyro-file FILE)
 /// the gyro triad is calibrated too, in the accelerometer's calibrated frame, from the same
@@ -103,19 +117,30 @@ impl From<Estimator> for EstimatorArg {
 /// axes, wrong labels are named).
 #[derive(Debug, clap::Args)]
 pub struct CalibrateArgs {
-    /// Observation file (.csv, or .json).
-    #[arg(value_name = "INPUT", required_unless_present = "raw", conflicts_with_all = ["raw", "ReaderArgs", "DetectorArgs", "UnitsArgs", "GyroArgs"])]
+    /// Observation file (.csv, or .json), or any table of samples or poses.
+    #[arg(value_name = "INPUT", required_unless_present = "raw", conflicts_with_all = ["raw", "DetectorArgs", "GyroArgs", "holdout", "holdout_rows"])]
     pub input: Option<PathBuf>,
 
-    /// Calibrate from a continuous recording of the whole session instead of INPUT (CSV, or
-    /// binary .f32/.f64 with --rate); see the Recording, detection and raw-unit options.
-    #[arg(long, value_name = "RECORDING")]
-    pub raw: Option<PathBuf>,
+    /// Calibrate from continuous recordings of the session instead of INPUT (one or several
+    /// files of one unit, each its own recording); see the Recording, detection and raw-unit
+    /// options.
+    #[arg(long, value_name = "RECORDING", num_args = 1..)]
+    pub raw: Vec<PathBuf>,
 
-    /// The plan that was run: optimal18, six, twelve, fourteen, or a plan file (CSV with the
-    /// header `n1,n2,n3`, or JSON `{"directions": [[n1, n2, n3], ...]}`). Default: optimal18
-    /// for 18 positions, six for 6, otherwise the measured directions n1,n2,n3. With --raw:
-    /// default optimal18, and `auto` takes the directions the recording shows.
+    /// Score the calibration on this recording (read with the same options): the hold-out
+    /// error, the RMS over its static windows of |c|/g' - 1.
+    #[arg(long, value_name = "FILE")]
+    pub holdout: Option<PathBuf>,
+
+    /// Score the calibration on these rows (A..B, or `rest`: the rows --rows leaves out) of the
+    /// --holdout file, or of the (first) recording without one.
+    #[arg(long, value_name = "A..B|rest")]
+    pub holdout_rows: Option<String>,
+
+    /// The plan that was run: optimal18, six, twelve, fourteen, a plan file (CSV with the
+    /// header `n1,n2,n3`, or JSON `{"directions": [[n1, n2, n3], ...]}`), or `auto` (the
+    /// directions the data show). Default: optimal18 for 18 positions, six for 6, otherwise the
+    /// measured directions n1,n2,n3. With --raw: six with imucal's section list, else optimal18.
     #[arg(long, value_name = "NAME|FILE|auto")]
     pub plan: Option<String>,
 
@@ -225,62 +250,213 @@ impl CalibrateArgs {
 
 /// Run `accalib calibrate`.
 pub fn run(args: &CalibrateArgs) -> Result<ExitCode> {
-    if let Some(raw) = &args.raw {
-        return run_raw(args, raw);
+    if !args.raw.is_empty() {
+        return run_raw(args);
     }
     let Some(input_path) = &args.input else {
         return Err(CliError::Input(
             "give the observation file INPUT, or a recording with --raw RECORDING".into(),
         ));
     };
+    for (given, flag) in [
+        (args.reader.sections.is_some(), "--sections"),
+        (args.reader.segments.is_some(), "--segments"),
+        (args.reader.gyro_file.is_some(), "--gyro-file"),
+        (args.reader.rows.is_some(), "--rows"),
+    ] {
+        if given {
+            return Err(CliError::Input(format!(
+                "{flag} is for a recording (--raw RECORDING), not for a table of samples or poses"
+            )));
+        }
+    }
     let input = input_path.display().to_string();
     if let Some(out) = &args.output {
         crate::io::not_an_input(out, &[input_path.as_path()])?;
     }
-    let samples =
-        read_samples(input_path).context(|| "cannot read the observations".to_string())?;
-    let plan = match &args.plan {
-        Some(p) => read_plan(p).context(|| format!("cannot use the plan `{p}`"))?,
-        None => infer_plan(&samples)
-            .context(|| "cannot tell which plan the data follow; name it with --plan".into())?,
+    let table = read_sample_table(input_path, &args.reader.options(false))
+        .context(|| "cannot read the observations".to_string())?;
+    let reading = table
+        .layout
+        .as_ref()
+        .map(|l| {
+            l.describe()
+                .iter()
+                .map(|x| format!("  {x}\n"))
+                .collect::<String>()
+        })
+        .unwrap_or_default();
+    let choice = match &args.plan {
+        Some(p) => plan_choice(p)?,
+        None => PlanChoice::Plan(infer_plan(&table.samples).context(|| {
+            "cannot tell which plan the data follow; name it with --plan (or --plan auto for the data's own directions)".into()
+        })?),
     };
-    let obs = Observations::from_samples(&plan, &samples, args.g).context(|| {
+    let request = args.request();
+    let plan = match choice {
+        PlanChoice::Plan(p) => p,
+        PlanChoice::Auto => {
+            let tc = calibrate_table(
+                &table.samples,
+                Some(&PlanChoice::Auto),
+                args.units.units(),
+                args.g,
+                &request,
+            )
+            .context(|| format!("cannot calibrate from `{input}` with plan `auto`"))?;
+            let cal = &tc.calibration;
+            return finish(args, cal, &request, || {
+                let mut text = render_report(&input, &tc.observations, cal, &request);
+                let _ = writeln!(
+                    text,
+                    "\nThe table ({} rows, {})",
+                    table.samples.len(),
+                    if table.labelled {
+                        "labelled samples"
+                    } else {
+                        "one row per pose"
+                    }
+                );
+                text.push_str(&reading);
+                for n in &tc.notes {
+                    let _ = writeln!(text, "  note: {n}");
+                }
+                text
+            });
+        }
+    };
+    let obs = Observations::from_samples(&plan, &table.samples, args.g).context(|| {
         format!(
             "the observations in `{input}` do not fit plan `{}` with g' = {}",
             plan.name(),
             args.g
         )
     })?;
-    let request = args.request();
     let cal = accalib_core::calibrate(&obs, &request)
         .context(|| format!("cannot calibrate from `{input}`"))?;
     finish(args, &cal, &request, || {
-        render_report(&input, &obs, &cal, &request)
+        let mut text = render_report(&input, &obs, &cal, &request);
+        if !reading.is_empty() {
+            let _ = writeln!(text, "\nThe table ({} rows)", table.samples.len());
+            text.push_str(&reading);
+        }
+        text
     })
 }
 
-/// `calibrate --raw`: the whole chain on a continuous recording (one calibration per
+/// The hold-out asked for (`--holdout FILE`, `--holdout-rows A..B|rest`): the source and its
+/// label, or `None`.
+fn holdout_source(args: &CalibrateArgs) -> Result<Option<(RecordingSource<'static>, String)>> {
+    if args.holdout.is_none() && args.holdout_rows.is_none() {
+        return Ok(None);
+    }
+    let path = args.holdout.as_ref().unwrap_or(&args.raw[0]);
+    let src = args.reader.whole_source(path, false)?;
+    let label = path.display().to_string();
+    let Some(rows) = &args.holdout_rows else {
+        return Ok(Some((src, label)));
+    };
+    let range: RowRange = if rows.trim().eq_ignore_ascii_case("rest") {
+        args.reader
+            .rows
+            .as_ref()
+            .and_then(RowRange::complement)
+            .ok_or_else(|| {
+                CliError::Input(
+                    "--holdout-rows rest scores the rows --rows leaves out, which needs --rows with one open end (`..60%` or `30000..`)".into(),
+                )
+            })?
+    } else {
+        rows.parse::<RowRange>()
+            .map_err(|e| CliError::Input(format!("--holdout-rows: {e}")))?
+    };
+    let src = src
+        .rows(&range)
+        .context(|| format!("cannot use the rows {range} of `{label}`"))?;
+    Ok(Some((src, format!("{label} rows {range}"))))
+}
+
+/// The hold-out score of one accelerometer's calibration, as report lines.
+fn score(
+    holdout: &Option<(RecordingSource<'static>, String)>,
+    sensor: Option<&str>,
+    model: &TriadModel<f64>,
+    g: f64,
+    detector: &DetectorArgs,
+) -> Result<Option<HoldoutScore>> {
+    let Some((src, label)) = holdout else {
+        return Ok(None);
+    };
+    let (bar, mut progress) = detection_progress("scoring on the hold-out recording");
+    let done = holdout_error(
+        src,
+        label,
+        sensor,
+        model,
+        g,
+        &Intervals::Detect(detector.options()),
+        &mut progress,
+    );
+    bar.finish_and_clear();
+    done.map(Some)
+        .context(|| format!("cannot score the calibration on `{label}`"))
+}
+
+/// `calibrate --raw`: the whole chain on continuous recordings (one calibration per
 /// accelerometer when the recording has several, [`crate::sensors`]).
-fn run_raw(args: &CalibrateArgs, raw: &Path) -> Result<ExitCode> {
-    let input = raw.display().to_string();
+fn run_raw(args: &CalibrateArgs) -> Result<ExitCode> {
+    let raws: Vec<&Path> = args.raw.iter().map(|p| p.as_path()).collect();
+    let input = raws
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect::<Vec<_>>()
+        .join(", ");
+    let mut inputs = args.reader.inputs(&raws);
+    inputs.extend(args.holdout.as_deref());
     if let Some(out) = &args.output {
-        crate::io::not_an_input(out, &args.reader.inputs(raw))?;
+        crate::io::not_an_input(out, &inputs)?;
     }
-    let source = args.reader.source(raw)?;
+    // The gyro stage is asked for by its columns, a second file, or any gyro flag (its columns
+    // then found by their conventional names).
+    let gyro_asked = args.gyro.given().is_some();
+    let has_gyro =
+        args.reader.gyro_columns.is_some() || args.reader.gyro_file.is_some() || gyro_asked;
+    let imu = args.gyro.options(has_gyro, args.reader.rows)?;
     let intervals = args.reader.intervals(&args.detector)?;
-    let plan = plan_choice(
-        args.plan
-            .as_deref()
-            .unwrap_or(accalib_core::recording::DEFAULT_RECORDING_PLAN),
-    )?;
+    let mut notes = Vec::new();
+    let plan = match (&args.plan, &intervals) {
+        (Some(p), _) => plan_choice(p)?,
+        (None, Intervals::Given(a)) => match a.implied_plan() {
+            Some((p, why)) => {
+                notes.push(why);
+                PlanChoice::Plan(p)
+            }
+            None => plan_choice(accalib_core::recording::DEFAULT_RECORDING_PLAN)?,
+        },
+        (None, _) => plan_choice(accalib_core::recording::DEFAULT_RECORDING_PLAN)?,
+    };
     let request = args.request();
-    let has_gyro = args.reader.gyro_columns.is_some() || args.reader.gyro_file.is_some();
-    if let Some(options) = args.gyro.options(has_gyro)? {
-        return run_imu(args, &input, &source, &intervals, &plan, &request, &options);
+    let holdout = holdout_source(args)?;
+    if let Some(options) = imu {
+        if raws.len() > 1 {
+            return Err(CliError::Input(
+                "the gyro stage integrates the motions between the poses of one recording: give one recording with the gyro (the others can score the accelerometer with --holdout, or be calibrated without the gyro flags)".into(),
+            ));
+        }
+        let source = args.reader.whole_source(raws[0], gyro_asked)?;
+        return run_imu(
+            args, &input, &source, &intervals, &plan, &request, &options, &notes, &holdout,
+        );
     }
+    let sources: Vec<RecordingSource<'static>> = raws
+        .iter()
+        .map(|p| args.reader.source(p, false))
+        .collect::<Result<_>>()?;
+    let labels: Vec<String> = raws.iter().map(|p| p.display().to_string()).collect();
     let (bar, mut progress) = detection_progress("calibrating from the recording");
-    let done = calibrate_sensors(
-        &source,
+    let done = calibrate_recordings(
+        &sources,
+        &labels,
         &intervals,
         &plan,
         args.units.units(),
@@ -291,23 +467,47 @@ fn run_raw(args: &CalibrateArgs, raw: &Path) -> Result<ExitCode> {
     bar.finish_and_clear();
     let mut sensors = done.context(|| {
         format!(
-            "cannot calibrate from the recording `{input}` with plan `{}`",
+            "cannot calibrate from the recording{} `{input}` with plan `{}`",
+            if raws.len() > 1 { "s" } else { "" },
             plan_name(&plan)
         )
     })?;
-    let reading = render_reading(&source);
+    let mut reading: String = sources.iter().map(render_reading).collect();
+    for n in &notes {
+        let _ = writeln!(reading, "  note: {n}");
+    }
     if sensors.len() > 1 {
+        for s in sensors.iter() {
+            if let Some(sc) = score(
+                &holdout,
+                Some(&s.triad.name),
+                &s.result.calibration.model,
+                s.result.calibration.g,
+                &args.detector,
+            )? {
+                let _ = writeln!(
+                    reading,
+                    "  accelerometer {}: {}",
+                    s.triad.name,
+                    sc.describe()
+                );
+            }
+        }
         let out = crate::sensors::SensorsOutput {
             output: args.output.as_deref(),
-            inputs: args.reader.inputs(raw),
+            inputs,
             json: args.json,
         };
         return crate::sensors::finish(&out, &input, &reading, &plan, &sensors, &request);
     }
     let rc = sensors.remove(0).result;
     let cal = &rc.calibration;
+    let scored = score(&holdout, None, &cal.model, cal.g, &args.detector)?;
     finish(args, cal, &request, || {
         let mut text = render_report(&input, &rc.matched.observations, cal, &request);
+        if let Some(sc) = &scored {
+            let _ = writeln!(text, "\nHold-out\n  {}", sc.describe());
+        }
         let _ = writeln!(
             text,
             "
@@ -328,14 +528,17 @@ Coverage of plan {}",
 
 /// `calibrate --raw` with gyro columns: both sensors ([`accalib_core::gyro::calibrate_imu`]),
 /// the report with the gyro section.
+#[allow(clippy::too_many_arguments)]
 fn run_imu(
     args: &CalibrateArgs,
     input: &str,
-    source: &accalib_core::recording::RecordingSource<'_>,
-    intervals: &accalib_core::recording::Intervals,
-    plan: &accalib_core::PlanChoice,
+    source: &RecordingSource<'_>,
+    intervals: &Intervals,
+    plan: &PlanChoice,
     request: &CalibrateRequest,
     options: &accalib_core::gyro::ImuOptions,
+    notes: &[String],
+    holdout: &Option<(RecordingSource<'static>, String)>,
 ) -> Result<ExitCode> {
     let (bar, mut progress) = detection_progress("calibrating from the recording");
     let done = accalib_core::gyro::calibrate_imu(
@@ -355,11 +558,18 @@ fn run_imu(
             plan_name(plan)
         )
     })?;
-    let reading = render_reading(source);
+    let mut reading = render_reading(source);
+    for n in notes {
+        let _ = writeln!(reading, "  note: {n}");
+    }
     let rc = &imu.accel;
     let cal = &rc.calibration;
+    let scored = score(holdout, None, &cal.model, cal.g, &args.detector)?;
     finish(args, cal, request, || {
         let mut text = render_report(input, &rc.matched.observations, cal, request);
+        if let Some(sc) = &scored {
+            let _ = writeln!(text, "\nHold-out (accelerometer)\n  {}", sc.describe());
+        }
         let _ = writeln!(text, "\nGyro (docs/method.md 10)");
         text.push_str(&crate::gyro::render_gyro(
             imu.gyro(),

@@ -1,5 +1,5 @@
 //! The gyro side of `accalib calibrate --raw` (docs/method.md 10.11): the flags (`--gyro-unit`,
-//! `--gyro-raw-scale`, `--rotation-angle`, `--latitude`, `--rows`) turned into the core's
+//! `--gyro-raw-scale`, `--rotation-angle`, `--latitude`, and the recording's `--rows`) turned into the core's
 //! [`ImuOptions`], and the gyro section of the text report: the parameters with their
 //! first-order guaranteed intervals and white-noise standard errors, the method, the budget
 //! with its sources, the residuals and the guarantee statement. Every number comes from
@@ -22,19 +22,14 @@ fn gyro_unit(s: &str) -> std::result::Result<GyroUnit, String> {
     })
 }
 
-fn row_range(s: &str) -> std::result::Result<RowRange, String> {
-    s.parse::<RowRange>().map_err(|e| match e {
-        accalib_core::Error::InvalidOption { reason, .. } => reason,
-        other => other.to_string(),
-    })
-}
-
-/// The gyro stage's options (with --gyro-columns or --gyro-file).
+/// The gyro stage's options (with --gyro-columns, --gyro-file, or the gyro found by its
+/// conventional column names when one of these is given).
 #[derive(Debug, Clone, clap::Args)]
 #[command(next_help_heading = "Gyro")]
 pub struct GyroArgs {
     /// The unit of the raw gyro readings: rad/s or deg/s. One of --gyro-unit and
-    /// --gyro-raw-scale is needed with gyro columns.
+    /// --gyro-raw-scale is needed with gyro columns; without --gyro-columns they are found by
+    /// their conventional names (gx,gy,gz, gyr_x,gyr_y,gyr_z, ...; MCAP and ULog have their own).
     #[arg(long, value_name = "rad/s|deg/s", value_parser = gyro_unit, conflicts_with = "gyro_raw_scale")]
     pub gyro_unit: Option<GyroUnit>,
 
@@ -52,22 +47,16 @@ pub struct GyroArgs {
     /// gyro bias and only the horizontal part is left to the guarantee.
     #[arg(long, value_name = "DEG", value_parser = crate::args::finite)]
     pub latitude: Option<f64>,
-
-    /// Use only these rows of the recording for both sensors, A..B (row numbers from 0, end
-    /// excluded) or percentages (`..60%` fits on the first 60 %).
-    #[arg(long, value_name = "A..B", value_parser = row_range)]
-    pub rows: Option<RowRange>,
 }
 
 impl GyroArgs {
     /// The flags given that only the gyro stage uses.
-    fn given(&self) -> Option<&'static str> {
+    pub fn given(&self) -> Option<&'static str> {
         [
             ("--gyro-unit", self.gyro_unit.is_some()),
             ("--gyro-raw-scale", self.gyro_raw_scale.is_some()),
             ("--rotation-angle", self.rotation_angle.is_some()),
             ("--latitude", self.latitude.is_some()),
-            ("--rows", self.rows.is_some()),
         ]
         .iter()
         .find(|(_, g)| *g)
@@ -75,8 +64,9 @@ impl GyroArgs {
     }
 
     /// The core's options when the recording has gyro columns (`Some`), checked: the unit is
-    /// given; without gyro columns, no gyro flag may be (`None`).
-    pub fn options(&self, has_gyro: bool) -> Result<Option<ImuOptions>> {
+    /// given; without gyro columns, no gyro flag may be (`None`). `rows`: the recording's rows
+    /// for both sensors.
+    pub fn options(&self, has_gyro: bool, rows: Option<RowRange>) -> Result<Option<ImuOptions>> {
         if !has_gyro {
             if let Some(flag) = self.given() {
                 return Err(CliError::Input(format!(
@@ -96,7 +86,7 @@ impl GyroArgs {
         };
         let options = ImuOptions::new(GyroOptions::new(unit).latitude_deg(self.latitude))
             .rotation_angle_deg(self.rotation_angle.unwrap_or(DEFAULT_ROTATION_ANGLE_DEG))
-            .rows(self.rows);
+            .rows(rows);
         options
             .validate()
             .map_err(|e| CliError::Input(format!("invalid gyro option: {e}")))?;

@@ -10,9 +10,9 @@
 use crate::error::{CliError, Context, Result};
 use crate::render::{Align, Table, sci};
 use accalib_core::PlanChoice;
-use accalib_core::recording::source::source_for_path;
 use accalib_core::recording::{
-    BinaryType, Column, Delimiter, Intervals, RecordingSource, TextFormat, TimeUnit, Triad,
+    Column, Delimiter, FileFormat, Intervals, ReadOptions, RecordingSource, RowRange, TimeUnit,
+    Triad, source_for_path,
 };
 use accalib_core::recording::{
     Matched, Progress, RawUnits, SegmentOptions, SegmentStatus, Segmentation,
@@ -31,21 +31,26 @@ pub enum BinaryArg {
     F64,
 }
 
-impl From<BinaryArg> for BinaryType {
-    fn from(b: BinaryArg) -> BinaryType {
+impl From<BinaryArg> for FileFormat {
+    fn from(b: BinaryArg) -> FileFormat {
         match b {
-            BinaryArg::F32 => BinaryType::F32,
-            BinaryArg::F64 => BinaryType::F64,
+            BinaryArg::F32 => FileFormat::F32,
+            BinaryArg::F64 => FileFormat::F64,
         }
+    }
+}
+
+/// A core parse error as the flag parser's message.
+fn reason(e: accalib_core::Error) -> String {
+    match e {
+        accalib_core::Error::InvalidOption { reason, .. } => reason,
+        other => other.to_string(),
     }
 }
 
 /// Three comma-separated columns, names or indices from 0 (`ax,ay,az` or `1,2,3`).
 fn three_columns(s: &str) -> std::result::Result<[Column; 3], String> {
-    accalib_core::recording::text::parse_columns(s).map_err(|e| match e {
-        accalib_core::Error::InvalidOption { reason, .. } => reason,
-        other => other.to_string(),
-    })
+    accalib_core::recording::parse_columns(s).map_err(reason)
 }
 
 /// `NAME=A,B,C`: a named accelerometer and its three columns.
@@ -88,43 +93,60 @@ fn column(s: &str) -> std::result::Result<Column, String> {
 }
 
 fn delimiter(s: &str) -> std::result::Result<Delimiter, String> {
-    s.parse::<Delimiter>().map_err(|e| match e {
-        accalib_core::Error::InvalidOption { reason, .. } => reason,
-        other => other.to_string(),
-    })
+    s.parse::<Delimiter>().map_err(reason)
 }
 
 fn time_unit(s: &str) -> std::result::Result<TimeUnit, String> {
-    s.parse::<TimeUnit>().map_err(|e| match e {
-        accalib_core::Error::InvalidOption { reason, .. } => reason,
-        other => other.to_string(),
-    })
+    s.parse::<TimeUnit>().map_err(reason)
 }
 
-/// How to read a recording: delimited text by default (CSV, semicolons, tabs or spaces, with
-/// or without a header), raw binary by `--binary` or the file extension.
-#[derive(Debug, Clone, clap::Args)]
+fn file_format(s: &str) -> std::result::Result<FileFormat, String> {
+    s.parse::<FileFormat>().map_err(reason)
+}
+
+fn row_range(s: &str) -> std::result::Result<RowRange, String> {
+    s.parse::<RowRange>().map_err(reason)
+}
+
+/// How to read a recording: the format from the file itself (delimited text, raw binary,
+/// MATLAB MAT v5, NumPy .npy/.npz, ROS 2 bags in MCAP, PX4 ULog), the columns, topic and time
+/// from the file or these flags; the core decides (docs/method.md 8.1).
+#[derive(Debug, Clone, Default, clap::Args)]
 #[command(next_help_heading = "Recording")]
 pub struct ReaderArgs {
-    /// Text: the time column, by name or index from 0. Default: the first of t, time, time_s,
-    /// timestamp, t_s, seconds, time_ms; without one, a sample-index column (n_samples,
-    /// sample, index) or the row number, with --rate.
+    /// The file's format: text, f32, f64, mat, npy, npz, mcap or ulog. Default: from its first
+    /// bytes, then its extension, else text.
+    #[arg(long, value_name = "NAME", value_parser = file_format)]
+    pub format: Option<FileFormat>,
+
+    /// MCAP: the sensor_msgs/msg/Imu topic (default: the only one; several are listed); ULog:
+    /// the message (default sensor_accel, or sensor_combined with a gyro; sensor_accel.1 for
+    /// instance 1); MAT and NPZ: the variable.
+    #[arg(long, value_name = "NAME")]
+    pub topic: Option<String>,
+
+    /// The time column, by name or index from 0. Default: the format's own (ULog timestamp,
+    /// MCAP header stamp), else the first of t, time, time_s, timestamp, t_s, seconds, time_ms;
+    /// without one, a sample-index column (n_samples, sample, index) or the row number, with
+    /// --rate.
     #[arg(long, value_name = "NAME|INDEX", value_parser = column)]
     pub time_column: Option<Column>,
 
-    /// Text: the unit of the time column (default: the unit its name states, as in time_ms,
-    /// else s). Integer time stamps are read exactly.
+    /// The unit of the time column (default: the format's, the unit its name states, as in
+    /// time_ms, else s). Integer time stamps are read exactly.
     #[arg(long, value_name = "s|ms|us|ns", value_parser = time_unit)]
     pub time_unit: Option<TimeUnit>,
 
-    /// Text: a sample-index column (times are index / --rate), by name or index.
+    /// A sample-index column (times are index / --rate), by name or index.
     #[arg(long, value_name = "NAME|INDEX", value_parser = column)]
     pub index_column: Option<Column>,
 
-    /// The three accelerometer columns (text: names or indices from 0; binary: channel
-    /// indices). Give it more than once for several accelerometers in one file (named accel1,
-    /// accel2, ...; or use --sensor). Default: a1,a2,a3, ax,ay,az, acc_x,acc_y,acc_z,
-    /// accel_x,accel_y,accel_z or acc_1,acc_2,acc_3; other columns are ignored.
+    /// The three accelerometer columns (names or indices from 0; binary: channel indices).
+    /// Give it more than once for several accelerometers in one file (named accel1, accel2,
+    /// ...; or use --sensor). Default: the format's own (MCAP linear_acceleration, ULog
+    /// accelerometer_m_s2 or x,y,z), else a1,a2,a3, ax,ay,az, acc_x,acc_y,acc_z,
+    /// accel_x,accel_y,accel_z, acc_1,acc_2,acc_3 or accx,accy,accz; other columns (text ones too)
+    /// are ignored.
     #[arg(long, value_name = "A,B,C", value_parser = three_columns, action = clap::ArgAction::Append)]
     pub accel_columns: Vec<[Column; 3]>,
 
@@ -134,8 +156,8 @@ pub struct ReaderArgs {
     #[arg(long, value_name = "NAME=A,B,C", value_parser = sensor, action = clap::ArgAction::Append, conflicts_with = "accel_columns")]
     pub sensor: Vec<(String, [Column; 3])>,
 
-    /// The three gyro columns (names or indices), read alongside (for the gyro stage; not used
-    /// by the accelerometer calibration).
+    /// The three gyro columns (names or indices), read alongside (for the gyro stage). Without
+    /// --accel-columns the accelerometer is found by its conventional names.
     #[arg(long, value_name = "A,B,C", value_parser = three_columns)]
     pub gyro_columns: Option<[Column; 3]>,
 
@@ -145,8 +167,8 @@ pub struct ReaderArgs {
     #[arg(long, value_name = "FILE")]
     pub gyro_file: Option<PathBuf>,
 
-    /// Text: the delimiter. Default: found from the first data rows and the header line (a tab, else a semicolon, else
-    /// a comma, else runs of spaces).
+    /// Text: the delimiter. Default: found from the first data rows and the header line (a
+    /// tab, else a semicolon, else a comma, else runs of spaces).
     #[arg(long, value_name = "comma|semicolon|tab|whitespace", value_parser = delimiter)]
     pub delimiter: Option<Delimiter>,
 
@@ -157,7 +179,8 @@ pub struct ReaderArgs {
     pub skip_rows: Option<usize>,
 
     /// Text: the file has no header line (default: decided from the lines; a file whose first
-    /// line is numeric has none, and its columns are given by index).
+    /// line is numeric has none, and its columns are given by index; a `#` comment line with
+    /// as many names as the rows have fields is a header).
     #[arg(long)]
     pub no_header: bool,
 
@@ -166,23 +189,29 @@ pub struct ReaderArgs {
     #[arg(long, value_name = "HZ", value_parser = crate::args::positive)]
     pub rate: Option<f64>,
 
-    /// Read raw little-endian binary of this type (interleaved frames of --channels values).
-    /// Also chosen by the extension .f32 or .f64 (.bin needs this flag).
-    #[arg(long, value_enum, value_name = "f32|f64")]
+    /// Read raw little-endian binary of this type (interleaved frames of --channels values);
+    /// the same as --format f32|f64. Also chosen by the extension .f32 or .f64 (.bin needs it).
+    #[arg(long, value_enum, value_name = "f32|f64", conflicts_with = "format")]
     pub binary: Option<BinaryArg>,
 
-    /// Binary: values per frame.
-    #[arg(long, value_name = "N", default_value_t = 3)]
-    pub channels: usize,
+    /// Binary: values per frame (default 3).
+    #[arg(long, value_name = "N")]
+    pub channels: Option<usize>,
 
-    /// Binary: index (from 0) of the first of the three accelerometer channels in a frame.
-    #[arg(long, value_name = "K", default_value_t = 0)]
-    pub first_accel: usize,
+    /// Binary: index (from 0) of the first of the three accelerometer channels in a frame
+    /// (default 0).
+    #[arg(long, value_name = "K")]
+    pub first_accel: Option<usize>,
+
+    /// Use only these rows of the recording, A..B (row numbers from 0, end excluded) or
+    /// percentages (`..60%` uses the first 60 %); for both sensors with a gyro.
+    #[arg(long, value_name = "A..B", value_parser = row_range)]
+    pub rows: Option<RowRange>,
 
     /// Use imucal's section list (its `*_session_list.json`, or the CSV form) as the static
     /// intervals instead of detecting them: start and end samples (row numbers from 0, end
-    /// excluded) of x_p, x_a, y_p, y_a, z_p, z_a; the rotations x_rot, y_rot, z_rot are read
-    /// and kept for the gyro stage.
+    /// excluded) of x_p, x_a, y_p, y_a, z_p, z_a (which imply plan six when --plan is not
+    /// given); the rotations x_rot, y_rot, z_rot are read and kept for the gyro stage.
     #[arg(long, value_name = "FILE", conflicts_with = "segments")]
     pub sections: Option<PathBuf>,
 
@@ -194,9 +223,9 @@ pub struct ReaderArgs {
 }
 
 impl ReaderArgs {
-    /// The accelerometer and gyro triads asked for (empty: the reader's conventional names).
+    /// The accelerometer triads asked for (empty: the reader's conventional names).
     fn triads(&self) -> Vec<Triad> {
-        let mut t: Vec<Triad> = if !self.sensor.is_empty() {
+        if !self.sensor.is_empty() {
             self.sensor
                 .iter()
                 .map(|(n, c)| Triad::accel(n, c.clone()))
@@ -209,27 +238,28 @@ impl ReaderArgs {
                 .enumerate()
                 .map(|(i, c)| Triad::accel(&format!("accel{}", i + 1), c.clone()))
                 .collect()
-        };
-        if let (Some(g), None) = (&self.gyro_columns, &self.gyro_file) {
-            if t.is_empty() {
-                // The gyro needs the accelerometer named too (no conventional guess then).
-                return t;
-            }
-            t.push(Triad::gyro("gyro", g.clone()));
         }
-        t
     }
 
-    fn text_format(&self, triads: Vec<Triad>) -> TextFormat {
-        TextFormat::default()
+    /// The user's choices as the core takes them; `find_gyro`: read a gyro by its
+    /// conventional columns when none are named (the gyro stage is asked for).
+    pub fn options(&self, find_gyro: bool) -> ReadOptions {
+        ReadOptions::default()
+            .format(self.format.or(self.binary.map(Into::into)))
+            .topic(self.topic.clone())
             .delimiter(self.delimiter)
             .skip_rows(self.skip_rows)
             .header(self.no_header.then_some(false))
             .time_column(self.time_column.clone())
             .time_unit(self.time_unit)
             .index_column(self.index_column.clone())
-            .triads(triads)
+            .triads(self.triads())
+            .gyro_columns(self.gyro_columns.clone())
+            .find_gyro(find_gyro && self.gyro_columns.is_none() && self.gyro_file.is_none())
+            .gyro_file(self.gyro_file.clone())
             .rate_hz(self.rate)
+            .channels(self.channels)
+            .first_accel(self.first_accel)
     }
 
     /// Where the static intervals come from: the annotation file, or detection.
@@ -248,62 +278,65 @@ impl ReaderArgs {
     }
 
     /// Every input file the reader opens (for the output-is-not-an-input check).
-    pub fn inputs<'a>(&'a self, recording: &'a Path) -> Vec<&'a Path> {
-        let mut v = vec![recording];
+    pub fn inputs<'a>(&'a self, recordings: &[&'a Path]) -> Vec<&'a Path> {
+        let mut v: Vec<&Path> = recordings.to_vec();
         v.extend(self.gyro_file.as_deref());
         v.extend(self.sections.as_deref());
         v.extend(self.segments.as_deref());
         v
     }
 
-    /// The core's source for the recording at `path`: the core decides how a path is read
-    /// ([`accalib_core::recording::source::source_for_path`], as for Python); its refusals
-    /// are said here in the flags' words.
-    pub fn source(&self, path: &Path) -> Result<RecordingSource<'static>> {
-        let triads = self.triads();
-        if self.gyro_columns.is_some() && self.gyro_file.is_none() && triads.is_empty() {
-            return Err(CliError::Input(
-                "--gyro-columns needs the accelerometer columns too (--accel-columns or --sensor)"
-                    .into(),
-            ));
+    /// The core's source for the recording at `path` (all its rows): the core decides how a
+    /// path is read ([`source_for_path`], as for Python); its refusals are said here in the
+    /// flags' words.
+    pub fn whole_source(&self, path: &Path, find_gyro: bool) -> Result<RecordingSource<'static>> {
+        source_for_path(path, &self.options(find_gyro)).map_err(|e| flag_error(e, path))
+    }
+
+    /// [`ReaderArgs::whole_source`] cut to `--rows` when given.
+    pub fn source(&self, path: &Path, find_gyro: bool) -> Result<RecordingSource<'static>> {
+        let src = self.whole_source(path, find_gyro)?;
+        match &self.rows {
+            None => Ok(src),
+            Some(r) => src
+                .rows(r)
+                .context(|| format!("cannot use the rows {r} of `{}`", path.display())),
         }
-        let companions = match &self.gyro_file {
-            None => Vec::new(),
-            Some(g) => {
-                let cols = self.gyro_columns.clone().unwrap_or([
-                    Column::Index(1),
-                    Column::Index(2),
-                    Column::Index(3),
-                ]);
-                vec![(g.clone(), self.text_format(vec![Triad::gyro("gyro", cols)]))]
-            }
-        };
-        source_for_path(
-            path,
-            self.binary.map(Into::into),
-            self.text_format(triads),
-            companions,
-            self.channels,
-            self.first_accel,
-        )
-        .map_err(|e| flag_error(e, path))
     }
 }
 
-/// A refusal of [`source_for_path`] in the command line's words (its option names are the
-/// library's).
+/// The core's option names (the fields of [`ReadOptions`]) as the command line's flags.
+const FLAGS: [(&str, &str); 14] = [
+    ("format", "--format"),
+    ("topic", "--topic"),
+    ("delimiter", "--delimiter"),
+    ("skip_rows", "--skip-rows"),
+    ("header", "--no-header"),
+    ("time_column", "--time-column"),
+    ("time_unit", "--time-unit"),
+    ("index_column", "--index-column"),
+    ("gyro_columns", "--gyro-columns"),
+    ("gyro_file", "--gyro-file"),
+    ("rate_hz", "--rate"),
+    ("channels", "--channels"),
+    ("first_accel", "--first-accel"),
+    ("rows", "--rows"),
+];
+
+/// A refusal of the core in the command line's words: its option names (the fields of
+/// [`ReadOptions`]) said as the flags.
 fn flag_error(e: accalib_core::Error, path: &Path) -> CliError {
     let shown = path.display();
-    let accalib_core::Error::InvalidOption { option, .. } = &e else {
+    let accalib_core::Error::InvalidOption { option, reason } = &e else {
         return CliError::Input(e.to_string());
     };
-    let flag = match option.as_str() {
-        "binary" => {
+    match option.as_str() {
+        "format" if reason.contains("unknown element type") => {
             return CliError::Input(format!(
-                "`{shown}` is a binary recording (.bin) of unknown element type; give --binary f32 or --binary f64, with --rate HZ and --channels N"
+                "`{shown}` is a binary recording (.bin) of unknown element type; give --binary f32 or --binary f64 (or --format), with --rate HZ and --channels N"
             ));
         }
-        "rate_hz" => {
+        "rate_hz" if reason.contains("raw binary") => {
             return CliError::Input(format!(
                 "`{shown}` is a raw binary recording, which has no time column; give the sample rate with --rate HZ"
             ));
@@ -313,70 +346,25 @@ fn flag_error(e: accalib_core::Error, path: &Path) -> CliError {
                 "give the accelerometer of a binary frame either by --first-accel or by --accel-columns with channel indices, not both".into(),
             );
         }
-        "time_column" => "--time-column",
-        "time_unit" => "--time-unit",
-        "index_column" => "--index-column",
-        "delimiter" => "--delimiter",
-        "skip_rows" => "--skip-rows",
-        "header" => "--no-header",
-        "gyro_path" => "--gyro-file",
-        _ => return CliError::Input(e.to_string()),
-    };
-    CliError::Input(format!(
-        "`{shown}` is read as raw binary, which has no columns or lines; {flag} is for text recordings (use --channels, --first-accel or --accel-columns with channel indices)"
-    ))
+        _ => {}
+    }
+    let mut text = e.to_string();
+    for (field, flag) in FLAGS {
+        text = text.replace(&format!("`{field}`"), flag);
+    }
+    CliError::Input(text)
 }
 
-/// What the reader found in a text recording (delimiter, header, metadata, time source), as
-/// report lines; empty for binary and arrays.
+/// What the reader found in a recording (format, delimiter, header, metadata, time source,
+/// columns), as report lines; empty for arrays and raw binary.
 pub fn render_reading(source: &RecordingSource<'_>) -> String {
     let Ok(info) = accalib_core::recording::inspect(source) else {
         return String::new();
     };
     let mut s = String::new();
     for l in &info.layouts {
-        let _ = writeln!(
-            s,
-            "  read as {} separated text, {}, {} columns, data from line {}; times from the {}",
-            l.delimiter.name(),
-            match &l.header {
-                Some(_) => "with a header".to_string(),
-                None => "no header".to_string(),
-            },
-            l.width,
-            l.first_data_line,
-            l.time_source
-        );
-        if l.skipped_lines > 0 {
-            let _ = writeln!(
-                s,
-                "  {} line(s) before the {} skipped{}",
-                l.skipped_lines,
-                if l.header.is_some() { "header" } else { "data" },
-                if l.metadata.is_empty() {
-                    String::new()
-                } else {
-                    format!(
-                        "; metadata: {}",
-                        l.metadata
-                            .iter()
-                            .take(8)
-                            .map(|(k, v)| format!(
-                                "{} = {}",
-                                accalib_core::io::columns::quote(k),
-                                accalib_core::io::columns::quote(v)
-                            ))
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    )
-                }
-            );
-        }
-        if let Some(r) = l.stated_rate_hz {
-            let _ = writeln!(s, "  the file states a sample rate of {r} Hz");
-        }
-        if let Some(t) = l.stated_start_s {
-            let _ = writeln!(s, "  the file states a start time of {t} s");
+        for line in l.describe() {
+            let _ = writeln!(s, "  {line}");
         }
     }
     s
@@ -619,37 +607,20 @@ mod tests {
     #[test]
     fn binary_is_chosen_by_flag_or_extension() {
         let args = ReaderArgs {
-            time_column: None,
-            time_unit: None,
-            index_column: None,
-            accel_columns: Vec::new(),
-            sensor: Vec::new(),
-            gyro_columns: None,
-            gyro_file: None,
-            delimiter: None,
-            skip_rows: None,
-            no_header: false,
             rate: Some(100.0),
-            binary: None,
-            channels: 6,
-            first_accel: 0,
-            sections: None,
-            segments: None,
+            channels: Some(6),
+            ..ReaderArgs::default()
         };
         assert!(matches!(
-            args.source(Path::new("x.csv")).unwrap(),
-            RecordingSource::Text(_)
-        ));
-        assert!(matches!(
-            args.source(Path::new("x.F64")).unwrap(),
+            args.source(Path::new("x.F64"), false).unwrap(),
             RecordingSource::Binary {
-                dtype: BinaryType::F64,
+                dtype: accalib_core::recording::BinaryType::F64,
                 channels: 6,
                 ..
             }
         ));
         assert!(
-            args.source(Path::new("x.bin"))
+            args.source(Path::new("x.bin"), false)
                 .unwrap_err()
                 .to_string()
                 .contains("--binary f32")
@@ -660,10 +631,20 @@ mod tests {
         };
         assert!(
             no_rate
-                .source(Path::new("x.f32"))
+                .source(Path::new("x.f32"), false)
                 .unwrap_err()
                 .to_string()
                 .contains("--rate HZ")
+        );
+        let text = ReaderArgs {
+            delimiter: Some(Delimiter::Tab),
+            ..args
+        };
+        assert!(
+            text.source(Path::new("x.f32"), false)
+                .unwrap_err()
+                .to_string()
+                .contains("--delimiter is for text recordings")
         );
     }
 }

@@ -71,9 +71,9 @@ pub struct SegmentsArgs {
 pub fn run(args: &SegmentsArgs) -> Result<ExitCode> {
     let label = args.recording.display().to_string();
     if let Some(svg) = &args.svg {
-        crate::io::not_an_input(svg, &args.reader.inputs(&args.recording))?;
+        crate::io::not_an_input(svg, &args.reader.inputs(&[args.recording.as_path()]))?;
     }
-    let source = args.reader.source(&args.recording)?;
+    let source = args.reader.source(&args.recording, false)?;
     let plan = args.plan.as_deref().map(plan_choice).transpose()?;
     let intervals = args.reader.intervals(&args.detector)?;
     let (bar, mut progress) = detection_progress("detecting static intervals");

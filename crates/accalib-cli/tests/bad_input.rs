@@ -315,7 +315,7 @@ fn apply_stops_on_a_bad_row_without_partial_output() {
     file(&dir, "short.csv", "t,a1,a2,a3\n0,9.8,0\n");
     accalib_in(&dir, &["apply", "cal.json", "short.csv", "-o", "out.csv"])
         .expect_code(2)
-        .expect_stderr("short.csv:2: malformed CSV");
+        .expect_stderr("short.csv:2: the row has 3 fields, the header (line 1) 4");
     file(&dir, "cols.csv", "t,a1,a2,a4\n0,9.8,0,0\n");
     accalib_in(&dir, &["apply", "cal.json", "cols.csv", "-o", "out.csv"])
         .expect_code(2)
@@ -331,8 +331,21 @@ fn apply_stops_on_a_bad_row_without_partial_output() {
     file(&dir, "open.csv", &open);
     accalib_in(&dir, &["apply", "cal.json", "open.csv", "-o", "out.csv"])
         .expect_code(2)
-        .expect_stderr("cannot read the input `open.csv` after line 1")
-        .expect_stderr("a quoted field is not closed");
+        .expect_stderr("cannot read the input `open.csv`")
+        .expect_stderr("open.csv:2: the row has 2 fields, the header (line 1) 4: a damaged row, or a quote left open");
+    // A quote left open further down, past the head read to find the layout, is bounded too.
+    let mut late = String::from("t,a1,a2,a3\n");
+    for k in 0..20_000 {
+        late.push_str(&format!("{k},9.8,0.01,-0.02\n"));
+    }
+    late.push_str("20000,\"9.8,0,0\n");
+    for k in 0..400_000 {
+        late.push_str(&format!("{k},9.8,0.01,-0.02\n"));
+    }
+    file(&dir, "late.csv", &late);
+    accalib_in(&dir, &["apply", "cal.json", "late.csv", "-o", "out.csv"])
+        .expect_code(2)
+        .expect_stderr("a quoted field opened on line 20002 is not closed within 1 MiB");
     file(&dir, "empty.csv", "");
     accalib_in(&dir, &["apply", "cal.json", "empty.csv", "-o", "out.csv"])
         .expect_code(2)
@@ -347,6 +360,7 @@ fn apply_stops_on_a_bad_row_without_partial_output() {
             "cols.csv",
             "done.csv",
             "empty.csv",
+            "late.csv",
             "open.csv",
             "raw.csv",
             "short.csv",

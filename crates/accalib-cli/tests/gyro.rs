@@ -121,7 +121,7 @@ fn simulate_calibrate_apply_with_a_gyro() {
         ],
     )
     .expect_code(2)
-    .expect_stderr("missing gyro column(s) `gz`");
+    .expect_stderr("no gyro `gyro` column `gz`");
     assert!(!dir.join("out2.csv").exists());
 }
 
@@ -321,13 +321,11 @@ fn bad_gyro_input_is_refused_with_its_message() {
     with(&["--gyro-columns", "gx,gy,gz", "--gyro-unit", "deg/s"])
         .expect_code(2)
         .expect_stderr("no gyro `gyro` column `gx`; the header has `n_samples,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z`");
-    // A gyro flag without gyro columns.
-    with(&["--gyro-unit", "deg/s"])
-        .expect_code(2)
-        .expect_stderr("--gyro-unit is for the gyro stage, but no gyro columns are named");
+    // A gyro flag without gyro columns: they are found by their conventional names (gyr_x,
+    // gyr_y, gyr_z here), and the unit is still needed.
     with(&["--latitude", "48"])
         .expect_code(2)
-        .expect_stderr("--latitude is for the gyro stage");
+        .expect_stderr("the gyro unit is missing");
     // A latitude out of range, a zero rotation angle, a bad row range.
     with(&[
         "--gyro-columns",

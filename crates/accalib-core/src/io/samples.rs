@@ -308,6 +308,8 @@ pub fn read_sample_table(
     path: &Path,
     options: &crate::recording::ReadOptions,
 ) -> Result<SampleTable> {
+    // The file must open (said as for the observation file).
+    std::fs::File::open(path).map_err(|e| Error::io(path, e, "cannot open the input file"))?;
     let plain = *options == crate::recording::ReadOptions::default();
     let is_json = path
         .extension()

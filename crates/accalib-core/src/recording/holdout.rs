@@ -174,13 +174,14 @@ impl StaticNorms {
         self.sum2 = [0.0; 3];
     }
 
-    /// The median of |c|/g' over the quietest blocks (None without a reading).
+    /// The median of |c|/g' over the quietest blocks (None with fewer readings than one block:
+    /// too few to tell static readings from a few arbitrary ones).
     pub fn median_ratio(&mut self) -> Option<f64> {
-        if self.blocks.is_empty() || self.n >= BLOCK / 2 {
-            self.close();
-        }
         if self.blocks.is_empty() {
             return None;
+        }
+        if self.n >= BLOCK / 2 {
+            self.close();
         }
         let mut spreads: Vec<f32> = self.blocks.iter().map(|b| b.1).collect();
         spreads.sort_by(|a, b| a.total_cmp(b));

@@ -7,9 +7,9 @@
 //! statistics, which the notes say (the budget then takes the noise from the model error the
 //! poses show, docs/method.md 4.8, unless it is given).
 //!
-//! [`calibrate_table`] is the one decision for a table of samples: the plan named, else the
-//! plan the table implies (18 or 6 positions, measured directions), else `auto` when the table
-//! has no directions; the result says what was inferred.
+//! [`calibrate_table`] is the one decision for a table of samples: the plan named (`auto`: the
+//! data's own directions), else the plan the table implies (18 or 6 positions, measured
+//! directions; the error names `auto` when none fits); the result says what was inferred.
 //!
 //! Entry points: [`pose_segmentation`], [`calibrate_table`], [`TableCalibration`].
 
@@ -146,8 +146,7 @@ pub struct TableCalibration {
 
 /// Calibrate from a table of samples (labelled samples or one row per pose): with `plan`, that
 /// plan (`auto`: the data's own directions); without, the plan the table implies (18 positions:
-/// optimal18, 6: six, measured directions: a user plan), else `auto` for a table without
-/// directions. `units` apply to `auto` (readings in counts or with large offsets are brought
+/// optimal18, 6: six, measured directions: a user plan), else an error that names `auto`. `units` apply to `auto` (readings in counts or with large offsets are brought
 /// into range); a stand plan takes the readings in the unit of `g`.
 pub fn calibrate_table(
     samples: &[Sample],
@@ -172,13 +171,10 @@ pub fn calibrate_table(
                 ));
                 PlanChoice::Plan(p)
             }
-            Err(Error::InvalidPlan(why)) if samples.iter().all(|s| s.direction.is_none()) => {
-                let _ = why;
-                let poses = samples.iter().map(|s| s.position).max().unwrap_or(0);
-                notes.push(format!(
-                    "plan auto inferred: {poses} poses without directions, calibrated by the norm relation with the data's own directions (docs/method.md 3.5); give --plan NAME when the poses follow a plan"
-                ));
-                PlanChoice::Auto
+            Err(Error::InvalidPlan(why)) => {
+                return Err(Error::InvalidPlan(format!(
+                    "{why}; or take the poses' directions from the data with the plan `auto` (the norm relation, docs/method.md 3.5)"
+                )));
             }
             Err(e) => return Err(e),
         },

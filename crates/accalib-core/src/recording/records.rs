@@ -78,6 +78,7 @@ pub struct Records<R: BufRead> {
     /// Where the record proper starts in `raw` (after skipped blank and comment lines).
     record_at: usize,
     done: bool,
+    consumed: u64,
 }
 
 impl<R: BufRead> Records<R> {
@@ -107,7 +108,13 @@ impl<R: BufRead> Records<R> {
             start_line: first_line,
             record_at: 0,
             done: false,
+            consumed: 0,
         }
+    }
+
+    /// The bytes of the input consumed so far.
+    pub fn consumed(&self) -> u64 {
+        self.consumed
     }
 
     /// Read the next record; `Ok(false)` at the end.
@@ -142,6 +149,7 @@ impl<R: BufRead> Records<R> {
                 first_bytes.extend_from_slice(&consumed[..take]);
             }
             self.lines += nl;
+            self.consumed += nin as u64;
             self.input.consume(nin);
             nout += o;
             nend += e;

@@ -576,6 +576,7 @@ pub fn source_for_path(path: &Path, options: &ReadOptions) -> Result<RecordingSo
                     f.gyro_columns = None;
                     f.gyro_file = None;
                     f.find_gyro = false;
+                    f.companion = true;
                     vec![(g.clone(), f)]
                 }
             };

@@ -345,6 +345,10 @@ pub struct ReadOptions {
     /// No time is needed (a table of poses, the rows `apply` corrects): the row number serves.
     #[serde(skip)]
     pub(crate) no_time: bool,
+    /// A companion file of a session (a gyro log beside the accelerometer's): only its triads
+    /// are read, no accelerometer is looked for.
+    #[serde(skip)]
+    pub(crate) companion: bool,
 }
 
 setters!(ReadOptions {
@@ -488,7 +492,7 @@ impl Layout {
         let header = match (&self.header, self.comment_header_line) {
             (Some(_), Some(l)) => format!("column names from the comment line {l}"),
             (Some(_), None) => "with a header".to_string(),
-            (None, _) => "no column names".to_string(),
+            (None, _) => "no header".to_string(),
         };
         match self.format {
             FileFormat::Text => out.push(format!(
@@ -681,7 +685,9 @@ pub(crate) fn resolve(
         header.as_ref().is_some_and(|h| h.iter().any(|x| *x == n))
     };
     let header_text = || match &header {
+        Some(h) if defaults.text => format!("the header has `{}`", quote_header(h)),
         Some(h) => format!("the columns are `{}`", quote_header(h)),
+        None if defaults.text => format!("the file has no header and {width} columns"),
         None => format!("the file names no columns and has {width}"),
     };
     let resolve_col = |c: &Column, what: &str| -> Result<usize> {
@@ -716,7 +722,7 @@ pub(crate) fn resolve(
     // The triads: those asked for, an accelerometer found when none is, the gyro.
     let mut triads = options.asked_triads();
     let mut notes = Vec::new();
-    if !triads.iter().any(|t| t.kind == SensorKind::Accelerometer) {
+    if !options.companion && !triads.iter().any(|t| t.kind == SensorKind::Accelerometer) {
         let own = defaults
             .accel
             .as_ref()
@@ -729,6 +735,41 @@ pub(crate) fn resolve(
                 .map(|names| names.map(str::to_string))
         });
         let Some(names) = found else {
+            // A conventional triple with all but some of its names: say which are missing, with
+            // the near misses.
+            if let Some(h) = header.as_ref() {
+                let best = ACCEL_NAMES
+                    .iter()
+                    .max_by_key(|names| names.iter().filter(|n| has(n)).count())
+                    .filter(|names| names.iter().filter(|n| has(n)).count() >= 2);
+                if let Some(names) = best {
+                    let missing: Vec<&str> = names.iter().copied().filter(|n| !has(n)).collect();
+                    let others: Vec<&str> = h
+                        .iter()
+                        .map(|s| s.as_str())
+                        .filter(|s| !names.contains(s))
+                        .collect();
+                    let hints: String = missing
+                        .iter()
+                        .map(|m| crate::io::columns::suggest_missing(m, &others))
+                        .collect();
+                    return Err(parse_err(
+                        label,
+                        header_line,
+                        None,
+                        format!(
+                            "missing column(s) {}{hints} of the accelerometer columns {}; {}; name them with --accel-columns A,B,C (Python: accel_columns=)",
+                            missing
+                                .iter()
+                                .map(|m| format!("`{m}`"))
+                                .collect::<Vec<_>>()
+                                .join(", "),
+                            names.join(","),
+                            header_text()
+                        ),
+                    ));
+                }
+            }
             return Err(parse_err(
                 label,
                 header_line,
@@ -857,7 +898,7 @@ pub(crate) fn resolve(
     let name_of = |i: usize| -> String {
         header
             .as_ref()
-            .map_or_else(|| format!("column {i}"), |h| format!("`{}`", quote(&h[i])))
+            .map_or_else(|| format!("{i}"), |h| format!("`{}`", quote(&h[i])))
     };
     let stated = |given: bool| {
         if given {

@@ -417,7 +417,7 @@ fn analyse(head: &[u8], label: &str, options: &ReadOptions, eof: bool) -> Result
             label,
             None,
             None,
-            "the recording is empty; expected a header with a time column and three accelerometer columns, or numeric rows".into(),
+            "the file is empty; expected a header with a time column and three accelerometer columns, or numeric rows".into(),
         ));
     }
     let start = options.skip_rows.unwrap_or(0);
@@ -507,6 +507,53 @@ fn analyse(head: &[u8], label: &str, options: &ReadOptions, eof: bool) -> Result
                     break;
                 }
             }
+        }
+    }
+    // No header fits the data: a line with the data's width further up that names columns
+    // means the lines between are damaged rows (a quote left open); a header right above the
+    // data with another width means the first row is.
+    if header_line.is_none() && options.header != Some(false) {
+        let named = |i: usize| {
+            let f = line_fields(lines[i].1, delimiter, width);
+            (f.len(), !all_numbers(&f, comma_ok(delimiter)))
+        };
+        let first = candidates.first().copied().filter(|&c| c < data);
+        if let Some(h) = candidates
+            .iter()
+            .copied()
+            .take_while(|&i| i < data)
+            .find(|&i| named(i) == (width, true))
+            && let Some(bad) = candidates.iter().copied().find(|&i| i > h && i < data)
+        {
+            return Err(parse_err(
+                label,
+                Some(bad + 1),
+                None,
+                format!(
+                    "the row has {} fields, the header (line {}) {width}: a damaged row, or a quote left open (`{}`)",
+                    named(bad).0,
+                    h + 1,
+                    quote_bytes(lines[bad].1)
+                ),
+            ));
+        }
+        if let (Some(b), Some(f)) = (before, first)
+            && b == f
+            && b + 1 == data
+            && named(b).1
+            && options.skip_rows.is_none()
+        {
+            return Err(parse_err(
+                label,
+                Some(data + 1),
+                None,
+                format!(
+                    "the row has {width} fields, the header (line {}) {}: a short or damaged row (`{}`); give one value per header column",
+                    b + 1,
+                    named(b).0,
+                    quote_bytes(lines[data].1)
+                ),
+            ));
         }
     }
     if options.header == Some(true) && header_line.is_none() {
@@ -679,7 +726,7 @@ impl<R: BufRead> TextRows<R> {
             |h| format!("column `{}`", quote(&h[i])),
         );
         let what = match number(field, self.comma_ok) {
-            Some(_) => "is not finite",
+            Some(_) => "is not a finite number",
             None => "is not a number",
         };
         self.err(
@@ -869,6 +916,7 @@ pub struct PassThrough {
     rows: TextRows<FileStream>,
     layout: Layout,
     values: Vec<f64>,
+    data_at: u64,
 }
 
 impl PassThrough {
@@ -902,6 +950,7 @@ impl PassThrough {
                 values: vec![0.0; layout.selection().len().max(1)],
                 rows,
                 layout,
+                data_at: h.data_at as u64,
             },
             preamble,
         ))
@@ -931,6 +980,11 @@ impl PassThrough {
     /// The 1-based line of the row just read.
     pub fn line(&self) -> usize {
         self.rows.records.line()
+    }
+
+    /// The bytes of the file read so far.
+    pub fn bytes_read(&self) -> u64 {
+        self.data_at + self.rows.records.consumed()
     }
 }
 
