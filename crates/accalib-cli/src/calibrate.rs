@@ -503,6 +503,10 @@ fn run_raw(args: &CalibrateArgs) -> Result<ExitCode> {
     let rc = sensors.remove(0).result;
     let cal = &rc.calibration;
     let scored = score(&holdout, None, &cal.model, cal.g, &args.detector)?;
+    if let (true, Some(sc)) = (args.json, &scored) {
+        // The JSON is the calibration file; the hold-out goes beside it.
+        eprintln!("{}", sc.describe());
+    }
     finish(args, cal, &request, || {
         let mut text = render_report(&input, &rc.matched.observations, cal, &request);
         if let Some(sc) = &scored {
@@ -565,6 +569,9 @@ fn run_imu(
     let rc = &imu.accel;
     let cal = &rc.calibration;
     let scored = score(holdout, None, &cal.model, cal.g, &args.detector)?;
+    if let (true, Some(sc)) = (args.json, &scored) {
+        eprintln!("{}", sc.describe());
+    }
     finish(args, cal, request, || {
         let mut text = render_report(input, &rc.matched.observations, cal, request);
         if let Some(sc) = &scored {

@@ -241,7 +241,7 @@ fn apply_unit_hint(ratio: f64, g: f64) -> String {
     ];
     let what = guesses
         .iter()
-        .find(|(r, _)| (ratio / r - 1.0).abs() < 0.1)
+        .find(|(r, _)| (ratio / r - 1.0).abs() < 0.25)
         .map_or(
             "these are the corrected static readings: the readings are not in the unit the calibration was made in (or not from this sensor)",
             |(_, t)| t,
