@@ -1,10 +1,15 @@
-//! A reader for the subset of YAML the IMU calibration files of OpenVINS, Kalibr and ROS
-//! `imu_calib` use (docs/method.md 9.9): block mappings and sequences by indentation, flow
-//! sequences (`[1.0, 0.0, 0.0]`, nested, over several lines), plain and quoted scalars,
-//! comments, and OpenCV's `%YAML:1.0` header. Anything else (anchors, tags, flow mappings,
-//! multi-line strings) is refused with the line it is on.
+//! The YAML of the IMU calibration files of OpenVINS, Kalibr and ROS `imu_calib`
+//! (docs/method.md 9.9), read by a maintained YAML 1.2 parser (`yaml-rust2`) into a small tree
+//! whose nodes carry their line, so that every error says where. OpenCV's `%YAML:1.0` first line
+//! (not a YAML 1.2 directive) is blanked first; OpenCV matrices (`!!opencv-matrix` with `rows`,
+//! `cols` and `data`) read as matrices; anchors and aliases are resolved; a duplicated key is
+//! refused with its line.
+//!
+//! Entry points: `parse` and the accessors of `Node`.
 
 use crate::error::{Error, Result};
+use yaml_rust2::parser::{Event, MarkedEventReceiver, Parser};
+use yaml_rust2::scanner::Marker;
 
 /// A parsed value with the 1-based line it starts on.
 #[derive(Debug, Clone, PartialEq)]
@@ -12,12 +17,6 @@ pub(crate) enum Node {
     Scalar(String, usize),
     Seq(Vec<Node>, usize),
     Map(Vec<(String, Node)>, usize),
-}
-
-struct Line {
-    number: usize,
-    indent: usize,
-    text: String,
 }
 
 fn error(label: &str, line: usize, message: String) -> Error {
@@ -29,354 +28,158 @@ fn error(label: &str, line: usize, message: String) -> Error {
     }
 }
 
-/// The line without its comment (a `#` at the start or after a blank, outside quotes).
-fn strip_comment(s: &str) -> &str {
-    let mut quote: Option<char> = None;
-    let mut prev_blank = true;
-    for (i, c) in s.char_indices() {
-        match quote {
-            Some(q) if c == q => quote = None,
-            Some(_) => {}
-            None if c == '"' || c == '\'' => quote = Some(c),
-            None if c == '#' && prev_blank => return &s[..i],
-            None => {}
-        }
-        prev_blank = c == ' ' || c == '\t';
-    }
-    s
-}
-
-/// Bracket depth change of a line, outside quotes.
-fn depth(s: &str) -> i64 {
-    let mut quote: Option<char> = None;
-    let mut d = 0;
-    for c in s.chars() {
-        match quote {
-            Some(q) if c == q => quote = None,
-            Some(_) => {}
-            None if c == '"' || c == '\'' => quote = Some(c),
-            None if c == '[' => d += 1,
-            None if c == ']' => d -= 1,
-            None => {}
-        }
-    }
-    d
-}
-
-fn lines(text: &str, label: &str) -> Result<Vec<Line>> {
-    let mut out: Vec<Line> = Vec::new();
-    let mut open: i64 = 0;
-    for (k, raw) in text.lines().enumerate() {
-        let number = k + 1;
-        if raw.contains('\t') && raw.trim_start().len() != raw.trim_start_matches('\t').len() {
-            return Err(error(
-                label,
-                number,
-                "a tab in the indentation; YAML indents with spaces".into(),
-            ));
-        }
-        let body = strip_comment(raw).trim_end();
-        if open > 0 {
-            let last = out.last_mut().expect("an open flow sequence has a line");
-            last.text.push(' ');
-            last.text.push_str(body.trim());
-            open += depth(body);
-            continue;
-        }
-        let trimmed = body.trim_start();
-        if trimmed.is_empty() || (k == 0 || out.is_empty()) && trimmed.starts_with('%') {
-            continue;
-        }
-        if trimmed == "---" || trimmed == "..." {
-            continue;
-        }
-        if trimmed.starts_with('%') {
-            return Err(error(
-                label,
-                number,
-                "a directive after the start of the document".into(),
-            ));
-        }
-        open = depth(trimmed);
-        out.push(Line {
-            number,
-            indent: body.len() - trimmed.len(),
-            text: trimmed.to_string(),
-        });
-    }
-    if open > 0 {
-        let n = out.last().map_or(1, |l| l.number);
-        return Err(error(label, n, "a `[` is not closed".into()));
-    }
-    Ok(out)
-}
-
-fn is_item(s: &str) -> bool {
-    s == "-" || s.starts_with("- ")
-}
-
-/// The position of the `:` that ends a mapping key (followed by a blank or the end), outside
-/// quotes and brackets.
-fn key_colon(s: &str) -> Option<usize> {
-    let mut quote: Option<char> = None;
-    let bytes: Vec<(usize, char)> = s.char_indices().collect();
-    for (n, &(i, c)) in bytes.iter().enumerate() {
-        match quote {
-            Some(q) if c == q => quote = None,
-            Some(_) => {}
-            None if c == '"' || c == '\'' => quote = Some(c),
-            None if c == '[' || c == '{' => return None,
-            None if c == ':' => {
-                let next = bytes.get(n + 1).map(|&(_, c)| c);
-                if next.is_none() || next == Some(' ') {
-                    return Some(i);
-                }
-            }
-            None => {}
-        }
-    }
-    None
-}
-
-fn unquote(s: &str) -> String {
-    let t = s.trim();
-    if t.len() >= 2
-        && ((t.starts_with('"') && t.ends_with('"')) || (t.starts_with('\'') && t.ends_with('\'')))
-    {
-        t[1..t.len() - 1].to_string()
-    } else {
-        t.to_string()
-    }
-}
-
-struct Parser<'a> {
-    lines: Vec<Line>,
-    pos: usize,
+/// Builds the tree from the parser's events.
+struct Builder<'a> {
     label: &'a str,
+    /// Open collections: a sequence or a mapping (with its pending key), its line, its anchor.
+    stack: Vec<(Open, usize, usize)>,
+    anchors: std::collections::HashMap<usize, Node>,
+    root: Option<Node>,
+    error: Option<Error>,
+    documents: usize,
 }
 
-impl Parser<'_> {
-    fn block(&mut self, indent: usize) -> Result<Node> {
-        let line = &self.lines[self.pos];
-        if is_item(&line.text) {
-            self.sequence(indent)
-        } else {
-            self.mapping(indent)
+enum Open {
+    Seq(Vec<Node>),
+    Map(Vec<(String, Node)>, Option<String>),
+}
+
+impl Builder<'_> {
+    fn fail(&mut self, line: usize, message: String) {
+        if self.error.is_none() {
+            self.error = Some(error(self.label, line, message));
         }
     }
 
-    fn nested(
-        &mut self,
-        indent: usize,
-        allow_same_indent_seq: bool,
-        number: usize,
-    ) -> Result<Node> {
-        match self.lines.get(self.pos) {
-            Some(next)
-                if next.indent > indent
-                    || (allow_same_indent_seq && next.indent == indent && is_item(&next.text)) =>
-            {
-                let i = next.indent;
-                self.block(i)
-            }
-            _ => Ok(Node::Scalar(String::new(), number)),
+    /// Hand a finished node to its parent (or make it the document).
+    fn add(&mut self, node: Node, anchor: usize) {
+        if anchor > 0 {
+            self.anchors.insert(anchor, node.clone());
         }
-    }
-
-    fn mapping(&mut self, indent: usize) -> Result<Node> {
-        let start = self.lines[self.pos].number;
-        let mut entries: Vec<(String, Node)> = Vec::new();
-        while let Some(line) = self.lines.get(self.pos) {
-            if line.indent < indent {
-                break;
-            }
-            let number = line.number;
-            if line.indent > indent {
-                return Err(error(self.label, number, "unexpected indentation".into()));
-            }
-            if is_item(&line.text) {
-                break;
-            }
-            let text = line.text.clone();
-            let colon = key_colon(&text).ok_or_else(|| {
-                error(
-                    self.label,
-                    number,
-                    format!("expected `key: value`, found `{text}`"),
-                )
-            })?;
-            let key = unquote(&text[..colon]);
-            let value = text[colon + 1..].trim().to_string();
-            self.pos += 1;
-            let node = if value.is_empty() {
-                self.nested(indent, true, number)?
-            } else {
-                self.inline(&value, number)?
-            };
-            if entries.iter().any(|(k, _)| *k == key) {
-                return Err(error(
-                    self.label,
-                    number,
-                    format!("the key `{key}` appears twice"),
-                ));
-            }
-            entries.push((key, node));
-        }
-        Ok(Node::Map(entries, start))
-    }
-
-    fn sequence(&mut self, indent: usize) -> Result<Node> {
-        let start = self.lines[self.pos].number;
-        let mut items = Vec::new();
-        while let Some(line) = self.lines.get(self.pos) {
-            if line.indent != indent || !is_item(&line.text) {
-                if line.indent > indent {
-                    return Err(error(
-                        self.label,
-                        line.number,
-                        "unexpected indentation".into(),
-                    ));
+        match self.stack.last_mut() {
+            None => {
+                if self.root.is_some() {
+                    let l = node_line(&node);
+                    self.fail(l, "a second YAML document; give one document".into());
                 }
-                break;
+                self.root = Some(node);
             }
-            let number = line.number;
-            let rest = line.text[1..].trim().to_string();
-            self.pos += 1;
-            if rest.is_empty() {
-                items.push(self.nested(indent, false, number)?);
-            } else if key_colon(&rest).is_some() {
-                return Err(error(
-                    self.label,
-                    number,
-                    "a mapping inside a sequence is not supported here; write matrices as lists of rows".into(),
-                ));
-            } else {
-                items.push(self.inline(&rest, number)?);
-            }
-        }
-        Ok(Node::Seq(items, start))
-    }
-
-    fn inline(&self, s: &str, number: usize) -> Result<Node> {
-        let t = s.trim();
-        if t.starts_with('!') || t.starts_with('&') || t.starts_with('*') {
-            return Err(error(
-                self.label,
-                number,
-                format!(
-                    "`{t}`: tags, anchors and aliases are not supported; write the matrix as a list of three rows, e.g. [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]"
-                ),
-            ));
-        }
-        if t.starts_with('{') || t.starts_with('|') || t.starts_with('>') {
-            return Err(error(
-                self.label,
-                number,
-                format!("`{t}`: flow mappings and block strings are not supported"),
-            ));
-        }
-        if t.starts_with('[') {
-            let chars: Vec<char> = t.chars().collect();
-            let mut i = 0;
-            let node = self.flow(&chars, &mut i, number)?;
-            if chars[i..].iter().any(|c| !c.is_whitespace()) {
-                return Err(error(
-                    self.label,
-                    number,
-                    format!("unexpected text after `]` in `{t}`"),
-                ));
-            }
-            return Ok(node);
-        }
-        Ok(Node::Scalar(unquote(t), number))
-    }
-
-    fn flow(&self, c: &[char], i: &mut usize, number: usize) -> Result<Node> {
-        debug_assert_eq!(c[*i], '[');
-        *i += 1;
-        let mut items = Vec::new();
-        loop {
-            while *i < c.len() && c[*i].is_whitespace() {
-                *i += 1;
-            }
-            if *i >= c.len() {
-                return Err(error(self.label, number, "a `[` is not closed".into()));
-            }
-            if c[*i] == ']' {
-                *i += 1;
-                return Ok(Node::Seq(items, number));
-            }
-            if c[*i] == '[' {
-                items.push(self.flow(c, i, number)?);
-            } else {
-                let start = *i;
-                let mut quote: Option<char> = None;
-                while *i < c.len() {
-                    let ch = c[*i];
-                    match quote {
-                        Some(q) if ch == q => quote = None,
-                        Some(_) => {}
-                        None if ch == '"' || ch == '\'' => quote = Some(ch),
-                        None if ch == ',' || ch == ']' => break,
-                        None if ch == '[' || ch == '{' => {
-                            return Err(error(
-                                self.label,
-                                number,
-                                "unexpected `[` or `{` inside a value".into(),
-                            ));
+            Some((Open::Seq(items), _, _)) => items.push(node),
+            Some((Open::Map(entries, key), _, _)) => match key.take() {
+                None => match node {
+                    Node::Scalar(k, line) => {
+                        if entries.iter().any(|(e, _)| *e == k) {
+                            let message = format!("the key `{k}` is given twice");
+                            self.fail(line, message);
+                        } else {
+                            *key = Some(k);
                         }
-                        None => {}
                     }
-                    *i += 1;
-                }
-                let s: String = c[start..*i].iter().collect();
-                items.push(Node::Scalar(unquote(&s), number));
-            }
-            while *i < c.len() && c[*i].is_whitespace() {
-                *i += 1;
-            }
-            match c.get(*i) {
-                Some(',') => *i += 1,
-                Some(']') => {}
-                _ => {
-                    return Err(error(
-                        self.label,
-                        number,
-                        "expected `,` or `]` in a list".into(),
-                    ));
-                }
-            }
+                    other => {
+                        let l = node_line(&other);
+                        self.fail(l, "a key that is not a plain value".into());
+                    }
+                },
+                Some(k) => entries.push((k, node)),
+            },
         }
     }
 }
 
-/// Parse a document of the supported subset.
+fn node_line(n: &Node) -> usize {
+    match n {
+        Node::Scalar(_, l) | Node::Seq(_, l) | Node::Map(_, l) => *l,
+    }
+}
+
+impl MarkedEventReceiver for Builder<'_> {
+    fn on_event(&mut self, ev: Event, mark: Marker) {
+        if self.error.is_some() {
+            return;
+        }
+        let line = mark.line().max(1);
+        match ev {
+            Event::DocumentStart => {
+                self.documents += 1;
+            }
+            Event::Scalar(value, _, anchor, _) => self.add(Node::Scalar(value, line), anchor),
+            Event::SequenceStart(anchor, _) => {
+                self.stack.push((Open::Seq(Vec::new()), line, anchor))
+            }
+            Event::MappingStart(anchor, _) => {
+                self.stack.push((Open::Map(Vec::new(), None), line, anchor))
+            }
+            Event::SequenceEnd | Event::MappingEnd => {
+                let Some((open, l, anchor)) = self.stack.pop() else {
+                    return;
+                };
+                let node = match open {
+                    Open::Seq(items) => Node::Seq(items, l),
+                    Open::Map(entries, _) => Node::Map(entries, l),
+                };
+                self.add(node, anchor);
+            }
+            Event::Alias(id) => match self.anchors.get(&id).cloned() {
+                Some(n) => self.add(n, 0),
+                None => self.fail(line, "an alias to an anchor not defined before it".into()),
+            },
+            Event::StreamStart | Event::StreamEnd | Event::DocumentEnd | Event::Nothing => {}
+        }
+    }
+}
+
+/// Parse a YAML document into a tree of nodes with their lines.
 pub(crate) fn parse(text: &str, label: &str) -> Result<Node> {
-    let lines = lines(text, label)?;
-    if lines.is_empty() {
-        return Err(Error::Empty {
+    // OpenCV writes `%YAML:1.0` (not a YAML 1.2 directive) on the first line: blanked, so
+    // that the lines keep their numbers.
+    let text: std::borrow::Cow<'_, str> = match text.trim_start_matches('\u{feff}').split_once('\n')
+    {
+        Some((first, rest)) if first.trim_start().starts_with("%YAML:") => {
+            format!("\n{rest}").into()
+        }
+        None if text.trim_start().starts_with("%YAML:") => "".into(),
+        _ => text.into(),
+    };
+    let mut b = Builder {
+        label,
+        stack: Vec::new(),
+        anchors: std::collections::HashMap::new(),
+        root: None,
+        error: None,
+        documents: 0,
+    };
+    let mut parser = Parser::new_from_str(&text);
+    if let Err(e) = parser.load(&mut b, true) {
+        return Err(error(
+            label,
+            e.marker().line().max(1),
+            format!("not valid YAML: {}", e.info()),
+        ));
+    }
+    if let Some(e) = b.error {
+        return Err(e);
+    }
+    match b.root {
+        Some(n @ Node::Map(..)) => Ok(n),
+        Some(Node::Scalar(s, _)) if s.is_empty() => Err(Error::Empty {
             what: label.to_string(),
             hint: "the file holds no YAML mapping; give the calibration file".into(),
-        });
+        }),
+        None => Err(Error::Empty {
+            what: label.to_string(),
+            hint: "the file holds no YAML mapping; give the calibration file".into(),
+        }),
+        Some(other) => Err(error(
+            label,
+            node_line(&other),
+            "the document is not a mapping of keys to values; give the calibration file".into(),
+        )),
     }
-    let indent = lines[0].indent;
-    let mut p = Parser {
-        lines,
-        pos: 0,
-        label,
-    };
-    let node = p.block(indent)?;
-    if let Some(l) = p.lines.get(p.pos) {
-        return Err(error(label, l.number, "unexpected indentation".into()));
-    }
-    Ok(node)
 }
 
 impl Node {
     pub(crate) fn line(&self) -> usize {
-        match self {
-            Node::Scalar(_, l) | Node::Seq(_, l) | Node::Map(_, l) => *l,
-        }
+        node_line(self)
     }
 
     /// The value of `key` in a mapping.
@@ -398,6 +201,7 @@ impl Node {
     pub(crate) fn number(&self, what: &str, label: &str) -> Result<f64> {
         match self {
             Node::Scalar(s, l) => s
+                .trim()
                 .parse::<f64>()
                 .ok()
                 .filter(|v| v.is_finite())
@@ -410,11 +214,28 @@ impl Node {
         }
     }
 
-    /// A flat list of `n` numbers.
+    /// The data of an OpenCV matrix (`!!opencv-matrix`: `rows`, `cols`, `data`), when this is one.
+    fn opencv(&self) -> Option<(usize, usize, &[Node])> {
+        let rows = self.get("rows")?.as_str()?.trim().parse().ok()?;
+        let cols = self.get("cols")?.as_str()?.trim().parse().ok()?;
+        match self.get("data")? {
+            Node::Seq(d, _) => Some((rows, cols, d)),
+            _ => None,
+        }
+    }
+
+    /// A flat list of `n` numbers (a list, or an OpenCV matrix of `n` values).
     pub(crate) fn numbers(&self, n: usize, what: &str, label: &str) -> Result<Vec<f64>> {
         match self {
-            Node::Seq(items, l) if items.len() == n => {
+            Node::Seq(items, _) if items.len() == n => {
                 items.iter().map(|v| v.number(what, label)).collect()
+            }
+            m @ Node::Map(..)
+                if m.opencv()
+                    .is_some_and(|(r, c, d)| r * c == n && d.len() == n) =>
+            {
+                let (_, _, d) = m.opencv().expect("checked");
+                d.iter().map(|v| v.number(what, label)).collect()
             }
             other => Err(error(
                 label,
@@ -424,7 +245,7 @@ impl Node {
         }
     }
 
-    /// A 3 × 3 matrix written as a list of three rows.
+    /// A 3 × 3 matrix written as a list of three rows (or an OpenCV 3 × 3 matrix).
     pub(crate) fn matrix3(&self, what: &str, label: &str) -> Result<[[f64; 3]; 3]> {
         match self {
             Node::Seq(rows, _) if rows.len() == 3 => {
@@ -434,6 +255,13 @@ impl Node {
                     m[i] = [v[0], v[1], v[2]];
                 }
                 Ok(m)
+            }
+            m @ Node::Map(..)
+                if m.opencv()
+                    .is_some_and(|(r, c, d)| r == 3 && c == 3 && d.len() == 9) =>
+            {
+                let v = m.numbers(9, what, label)?;
+                Ok([[v[0], v[1], v[2]], [v[3], v[4], v[5]], [v[6], v[7], v[8]]])
             }
             other => Err(error(
                 label,
@@ -456,6 +284,7 @@ mod tests {
         let n = parse(text, "t").unwrap();
         let imu = n.get("imu0").unwrap();
         assert_eq!(imu.get("model").unwrap().as_str(), Some("kalibr"));
+        assert_eq!(imu.get("Ta").unwrap().line(), 9);
         assert_eq!(
             imu.get("Ta").unwrap().matrix3("Ta", "t").unwrap()[1][1],
             1.0
@@ -481,15 +310,38 @@ mod tests {
     }
 
     #[test]
-    fn unsupported_yaml_is_refused_with_its_line() {
-        let e = parse("a: 1\nTa: !!opencv-matrix\n  rows: 3\n", "f.yaml").unwrap_err();
-        assert!(matches!(e, Error::Parse { line: Some(2), .. }), "{e:?}");
+    fn what_the_old_subset_refused_reads_now() {
+        // OpenCV matrices, anchors and aliases, flow mappings, block strings.
+        let text = "%YAML:1.0\nTa: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: d\n  data: [1, 0, 0, 0, 2, 0, 0, 0, 3]\nbase: &b [0.5, 0.25, 0.125]\nbias: *b\nmeta: {a: 1, b: 2}\nnote: |\n  two\n  lines\n";
+        let n = parse(text, "c.yaml").unwrap();
+        assert_eq!(n.get("Ta").unwrap().matrix3("Ta", "c").unwrap()[2][2], 3.0);
+        assert_eq!(
+            n.get("bias").unwrap().numbers(3, "bias", "c").unwrap()[2],
+            0.125
+        );
+        assert_eq!(n.get("meta").unwrap().get("b").unwrap().as_str(), Some("2"));
+        assert_eq!(n.get("note").unwrap().as_str(), Some("two\nlines\n"));
+    }
+
+    #[test]
+    fn bad_yaml_is_refused_with_its_line() {
+        let e = parse("a: 1\nTa: !!opencv-matrix\n  rows: 3\n", "f.yaml").unwrap();
+        let e = e.get("Ta").unwrap().matrix3("Ta", "f.yaml").unwrap_err();
+        assert!(matches!(e, Error::Parse { line: Some(3), .. }), "{e:?}");
         assert!(e.to_string().contains("list of three rows"), "{e}");
         let e = parse("a: [1, 2\n", "f.yaml").unwrap_err();
-        assert!(e.to_string().contains("not closed"), "{e}");
+        assert!(e.to_string().contains("not valid YAML"), "{e}");
         let e = parse("a: 1\na: 2\n", "f.yaml").unwrap_err();
+        assert!(matches!(e, Error::Parse { line: Some(2), .. }), "{e:?}");
         assert!(e.to_string().contains("twice"), "{e}");
         let e = parse("a: 1\n   b: 2\n", "f.yaml").unwrap_err();
-        assert!(e.to_string().contains("indentation"), "{e}");
+        assert!(e.to_string().contains("not valid YAML"), "{e}");
+        assert!(matches!(parse("", "f.yaml"), Err(Error::Empty { .. })));
+        assert!(
+            parse("- 1\n- 2\n", "f.yaml")
+                .unwrap_err()
+                .to_string()
+                .contains("not a mapping")
+        );
     }
 }
