@@ -499,7 +499,8 @@ def test_signatures_show_the_real_defaults() -> None:
         "floor_quantile": 0.1,
         "drift_factor": 2.0,
     }
-    assert defaults(accalib.Recording.read)["channels"] == 3
+    # Binary frames hold 3 values unless told; a text file takes no frame size at all.
+    assert defaults(accalib.Recording.read)["channels"] is None
     assert defaults(accalib.Recording.read)["raw_units"] == "physical"
     assert defaults(accalib.Recording.from_arrays)["raw_units"] == "physical"
     for f in (accalib.calibrate, accalib.calibrate_recording, accalib.segment, accalib.simulate):

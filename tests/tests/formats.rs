@@ -521,3 +521,104 @@ fn px4_ulog_sensor_accel_sensor_combined_and_a_log_cut_short() {
         "{e}"
     );
 }
+
+/// Write the fuzz seeds of the new readers (small files of each format, the first byte the
+/// harness's options): `cargo test -p accalib-tests --test formats write_fuzz_seeds -- --ignored`.
+#[test]
+#[ignore]
+fn write_fuzz_seeds() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fuzz")
+        .join("seeds");
+    assert!(root.is_dir(), "{}", root.display());
+    let s = session(12_000, 2);
+    let n = 120;
+    let rows: Vec<[f64; 10]> = ten_columns(&s).into_iter().step_by(97).take(n).collect();
+    let col_major: Vec<f64> = (0..10)
+        .flat_map(|c| rows.iter().map(move |r| r[c]))
+        .collect();
+    let dir = scratch("seeds");
+    let put = |target: &str, name: &str, opt: u8, bytes: &[u8]| {
+        let d = root.join(target);
+        std::fs::create_dir_all(&d).unwrap();
+        let mut v = vec![opt];
+        v.extend_from_slice(bytes);
+        std::fs::write(d.join(name), v).unwrap();
+    };
+    for (compressed, name) in [(false, "v6"), (true, "v7")] {
+        let p = dir.join(format!("{name}.mat"));
+        write_mat(&p, &[("data", n, 10, &col_major)], compressed).unwrap();
+        put(
+            "mat",
+            &format!("{name}-index"),
+            2,
+            &std::fs::read(&p).unwrap(),
+        );
+        let t: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+        let acc: Vec<f64> = (1..4)
+            .flat_map(|c| rows.iter().map(move |r| r[c]))
+            .collect();
+        write_mat(&p, &[("t", n, 1, &t), ("acc", n, 3, &acc)], compressed).unwrap();
+        put(
+            "mat",
+            &format!("{name}-vars"),
+            0,
+            &std::fs::read(&p).unwrap(),
+        );
+    }
+    let flat: Vec<f64> = rows.iter().flat_map(|r| r.iter().copied()).collect();
+    put(
+        "npy",
+        "plain",
+        2,
+        &npy_bytes("'<f8'", false, &[n, 10], &npy_f64(&flat)),
+    );
+    put(
+        "npy",
+        "fortran",
+        2,
+        &npy_bytes("'<f8'", true, &[n, 10], &npy_f64(&col_major)),
+    );
+    let mut rec = Vec::new();
+    for r in &rows {
+        rec.extend_from_slice(&((r[0] * 1e9) as i64).to_le_bytes());
+        for v in &r[1..4] {
+            rec.extend_from_slice(&(*v as f32).to_le_bytes());
+        }
+    }
+    put(
+        "npy",
+        "records",
+        0,
+        &npy_bytes(
+            "[('time', '<M8[ns]'), ('ax', '<f4'), ('ay', '<f4'), ('az', '<f4')]",
+            false,
+            &[n],
+            &rec,
+        ),
+    );
+    for (compressed, name) in [(false, "stored"), (true, "deflated")] {
+        let p = dir.join(format!("{name}.npz"));
+        let t: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+        let acc: Vec<f64> = rows.iter().flat_map(|r| r[1..4].to_vec()).collect();
+        write_npz(
+            &p,
+            &[
+                ("t", npy_bytes("'<f8'", false, &[n], &npy_f64(&t))),
+                ("acc", npy_bytes("'<f8'", false, &[n, 3], &npy_f64(&acc))),
+            ],
+            compressed,
+        )
+        .unwrap();
+        put("npy", name, 8, &std::fs::read(&p).unwrap());
+    }
+    let imu: Vec<ImuSample> = imu_samples(&s).into_iter().step_by(97).take(n).collect();
+    let mut bag = std::io::Cursor::new(Vec::new());
+    write_mcap(&mut bag, "/imu", &imu, 1_733_050_000_000_000_000, &[]).unwrap();
+    put("mcap", "bag", 0, bag.get_ref());
+    put("mcap", "bag-gyro", 1 | 4, bag.get_ref());
+    let u = ulog_bytes(&imu, 1_000_000, 0);
+    put("ulog", "log", 0, &u);
+    put("ulog", "combined", 1 | 4, &u);
+    put("ulog", "cut", 0, &ulog_bytes(&imu, 1_000_000, 30));
+}

@@ -424,16 +424,13 @@ fn run_raw(args: &CalibrateArgs) -> Result<ExitCode> {
     let imu = args.gyro.options(has_gyro, args.reader.rows)?;
     let intervals = args.reader.intervals(&args.detector)?;
     let mut notes = Vec::new();
-    let plan = match (&args.plan, &intervals) {
-        (Some(p), _) => plan_choice(p)?,
-        (None, Intervals::Given(a)) => match a.implied_plan() {
-            Some((p, why)) => {
-                notes.push(why);
-                PlanChoice::Plan(p)
-            }
-            None => plan_choice(accalib_core::recording::DEFAULT_RECORDING_PLAN)?,
-        },
-        (None, _) => plan_choice(accalib_core::recording::DEFAULT_RECORDING_PLAN)?,
+    let plan = match &args.plan {
+        Some(p) => plan_choice(p)?,
+        None => {
+            let (plan, why) = accalib_core::recording::default_plan(&intervals);
+            notes.extend(why);
+            plan
+        }
     };
     let request = args.request();
     let holdout = holdout_source(args)?;

@@ -272,6 +272,7 @@ impl PyBudget {
 pub struct PyCalibration {
     inner: Calibration,
     segmentation: Option<Py<PySegmentation>>,
+    holdout: Option<accalib_core::recording::HoldoutScore>,
 }
 
 impl PyCalibration {
@@ -284,6 +285,7 @@ impl PyCalibration {
         PyCalibration {
             inner,
             segmentation: None,
+            holdout: None,
         }
     }
 
@@ -296,7 +298,17 @@ impl PyCalibration {
         Ok(PyCalibration {
             inner,
             segmentation: Some(Py::new(py, seg)?),
+            holdout: None,
         })
+    }
+
+    /// The same calibration with its hold-out score (docs/method.md 8.2).
+    pub(crate) fn with_holdout(
+        mut self,
+        score: Option<accalib_core::recording::HoldoutScore>,
+    ) -> PyResult<Self> {
+        self.holdout = score;
+        Ok(self)
     }
 }
 
@@ -485,6 +497,18 @@ impl PyCalibration {
     #[getter]
     fn segmentation(&self, py: Python<'_>) -> Option<Py<PySegmentation>> {
         self.segmentation.as_ref().map(|s| s.clone_ref(py))
+    }
+
+    /// The hold-out score when the calibration was scored on a recording it did not see
+    /// (``calibrate_recording(..., holdout=...)``): a dict with ``recording``, ``sensor``,
+    /// ``windows``, ``rms`` and ``worst`` (|c|/g' - 1 over its static windows, in units of g'),
+    /// ``residuals`` (start s, end s, residual per window) and ``description``; else None.
+    #[getter]
+    fn holdout<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        self.holdout
+            .as_ref()
+            .map(|h| crate::recording::holdout_dict(py, h))
+            .transpose()
     }
 
     /// Correct raw readings: ``f = inv(matrix) @ (a - bias)`` for every row, computed in Rust

@@ -1,8 +1,9 @@
-//! `accalib.Recording` and `accalib.read_recording` (docs/method.md 8): a recording in memory,
+//! `accalib.Recording` and `accalib.read_recording` (docs/method.md 8.1): a recording in memory,
 //! from arrays, a pandas DataFrame (named columns) or a file read whole through the core's
-//! own path-to-source decision ([`source_for_path`]) and readers
+//! own path-to-source decision ([`source_for_path`]: every format it reads, every choice the
+//! keyword arguments make passed as they are, [`ReadOptions`]) and readers
 //! ([`accalib_core::recording::for_each_record`], [`accalib_core::recording::inspect`]), with
-//! what the reader inferred (delimiter, header, metadata lines, stated rate and start, where
+//! what the reader inferred (format, delimiter, header, metadata, stated rate and start, where
 //! the times come from). Every triad is kept: the accelerometers and, when read, the gyro.
 //!
 //! Entry points: [`PyRecording`], [`read_recording`], [`dataframe_columns`], [`is_dataframe`].
@@ -11,10 +12,9 @@ use crate::args::UnitsArg;
 use crate::convert::{array_n3, rows3, vector};
 use crate::errors::{CoreError, input_error};
 use accalib_core::io::columns::{ACCEL_NAMES, INDEX_NAMES, TIME_NAMES, normalise_name, quote};
-use accalib_core::recording::source::source_for_path;
 use accalib_core::recording::{
-    BinaryType, Column, Delimiter, RawUnits, RecordingSource, SensorKind, TextFormat, TextLayout,
-    TimeUnit, Triad, for_each_record, inspect,
+    Column, Delimiter, FileFormat, Layout, RawUnits, ReadOptions, RecordingSource, RowRange,
+    SensorKind, TimeUnit, Triad, for_each_record, inspect, source_for_path,
 };
 use numpy::IntoPyArray;
 use pyo3::prelude::*;
@@ -36,7 +36,7 @@ fn column_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Column> {
 
 fn columns_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<[Column; 3]> {
     if obj.is_instance_of::<PyString>() {
-        return accalib_core::recording::text::parse_columns(&obj.extract::<String>()?)
+        return accalib_core::recording::parse_columns(&obj.extract::<String>()?)
             .map_err(|e| CoreError(e).into());
     }
     let items: Vec<Bound<'_, PyAny>> = match obj.try_iter() {
@@ -151,7 +151,7 @@ pub struct PyRecording {
     rate_hz: Option<f64>,
     sensors: Vec<(String, SensorKind, Vec<[f64; 3]>)>,
     pub(crate) raw_units: RawUnits,
-    layouts: Vec<TextLayout>,
+    layouts: Vec<Layout>,
     path: Option<PathBuf>,
 }
 
@@ -385,11 +385,13 @@ impl PyRecording {
 
     /// Read a recording file whole (``read_recording`` is the same function).
     ///
-    /// The same readers as the CLI: delimited text (comma, semicolon, tab or spaces, found
-    /// from the header line; metadata lines before the header skipped, a rate or start time
-    /// they state used when ``rate_hz`` is not given; header-less files by column index), or
-    /// raw little-endian binary, chosen by ``binary`` or the extension ``.f32`` / ``.f64``
-    /// (a ``.bin`` file needs ``binary``).
+    /// The same readers as the CLI, chosen by the file's first bytes, then its extension
+    /// (docs/method.md 8.1): delimited text (comma, semicolon, tab or spaces, found from the header
+    /// line or a ``#`` comment header; metadata lines before the header skipped, a rate or start
+    /// time they state used when ``rate_hz`` is not given; text columns ignored; header-less
+    /// files by column index), raw little-endian binary (``binary`` or the extension ``.f32`` /
+    /// ``.f64``; a ``.bin`` file needs ``binary``), MATLAB MAT v5, NumPy ``.npy`` / ``.npz``,
+    /// ROS 2 bags in MCAP (``sensor_msgs/msg/Imu``) and PX4 ULog logs.
     ///
     /// Parameters
     /// ----------
@@ -422,9 +424,19 @@ impl PyRecording {
     /// binary : str, optional
     ///     ``"f32"`` or ``"f64"``: raw binary frames of ``channels`` values.
     /// channels : int, optional
-    ///     Values per binary frame (3 to 4096) [3].
+    ///     Values per binary frame (3 to 4096); None: 3.
     /// first_accel : int, optional
-    ///     Binary: index of the first of the three accelerometer channels [0].
+    ///     Binary: index of the first of the three accelerometer channels; None: 0.
+    /// format : str, optional
+    ///     ``"text"``, ``"f32"``, ``"f64"``, ``"mat"``, ``"npy"``, ``"npz"``, ``"mcap"`` or
+    ///     ``"ulog"`` (default: from the file).
+    /// topic : str, optional
+    ///     MCAP: the ``sensor_msgs/msg/Imu`` topic (default: the only one); ULog: the message
+    ///     (default ``sensor_accel``, or ``sensor_combined`` with a gyro; ``sensor_accel.1`` for
+    ///     instance 1); MAT and NPZ: the variable.
+    /// rows : str, optional
+    ///     Only these rows, ``"A..B"`` (row numbers from 0, end excluded) or percentages
+    ///     (``"..60%"``).
     /// raw_units : str or tuple, optional
     ///     As for ``from_arrays``.
     ///
@@ -440,9 +452,9 @@ impl PyRecording {
     ///     When its content cannot be read (the message names the line and column) or an
     ///     option does not fit the file.
     #[staticmethod]
-    #[pyo3(signature = (path, *, time_column = None, time_unit = None, index_column = None, accel_columns = None, sensors = None, gyro_columns = None, gyro_path = None, delimiter = None, skip_rows = None, header = None, rate_hz = None, binary = None, channels = 3, first_accel = 0, raw_units = UnitsArg(RawUnits::Physical)))]
+    #[pyo3(signature = (path, *, time_column = None, time_unit = None, index_column = None, accel_columns = None, sensors = None, gyro_columns = None, gyro_path = None, delimiter = None, skip_rows = None, header = None, rate_hz = None, binary = None, channels = None, first_accel = None, format = None, topic = None, rows = None, raw_units = UnitsArg(RawUnits::Physical)))]
     #[pyo3(
-        text_signature = "(path, *, time_column=None, time_unit=None, index_column=None, accel_columns=None, sensors=None, gyro_columns=None, gyro_path=None, delimiter=None, skip_rows=None, header=None, rate_hz=None, binary=None, channels=3, first_accel=0, raw_units='physical')"
+        text_signature = "(path, *, time_column=None, time_unit=None, index_column=None, accel_columns=None, sensors=None, gyro_columns=None, gyro_path=None, delimiter=None, skip_rows=None, header=None, rate_hz=None, binary=None, channels=None, first_accel=None, format=None, topic=None, rows=None, raw_units='physical')"
     )]
     #[allow(clippy::too_many_arguments)]
     fn read(
@@ -460,86 +472,33 @@ impl PyRecording {
         header: Option<bool>,
         rate_hz: Option<f64>,
         binary: Option<&str>,
-        channels: usize,
-        first_accel: usize,
+        channels: Option<usize>,
+        first_accel: Option<usize>,
+        format: Option<&str>,
+        topic: Option<String>,
+        rows: Option<&str>,
         raw_units: UnitsArg,
     ) -> PyResult<PyRecording> {
-        let units = raw_units.0;
-        let mut triads = triads_arg(accel_columns, sensors)?;
-        let gyro = gyro_columns
-            .map(|g| columns_arg(g, "gyro_columns"))
-            .transpose()?;
-        let dtype = parse::<BinaryType>(binary)?;
-        let format = TextFormat::default()
-            .delimiter(parse::<Delimiter>(delimiter)?)
-            .skip_rows(skip_rows)
-            .header(header)
-            .time_column(
-                time_column
-                    .map(|c| column_arg(c, "time_column"))
-                    .transpose()?,
-            )
-            .time_unit(parse::<TimeUnit>(time_unit)?)
-            .index_column(
-                index_column
-                    .map(|c| column_arg(c, "index_column"))
-                    .transpose()?,
-            )
-            .rate_hz(rate_hz);
-        let companions = match &gyro_path {
-            Some(p) => vec![(
-                p.clone(),
-                format.clone().triads(vec![Triad::gyro(
-                    "gyro",
-                    gyro.clone()
-                        .unwrap_or([Column::Index(1), Column::Index(2), Column::Index(3)]),
-                )]),
-            )],
-            None => Vec::new(),
-        };
-        if let (Some(g), None) = (&gyro, &gyro_path) {
-            if triads.is_empty() {
-                let binary_file = dtype.is_some() || BinaryType::from_extension(&path).is_some();
-                if !binary_file {
-                    return Err(input_error(
-                        "gyro_columns needs the accelerometer columns too (accel_columns= or sensors=)",
-                    ));
-                }
-                let k = first_accel;
-                triads.push(Triad::accel(
-                    "accel",
-                    [
-                        Column::Index(k),
-                        Column::Index(k.saturating_add(1)),
-                        Column::Index(k.saturating_add(2)),
-                    ],
-                ));
-                if k != 0 {
-                    // The triad now carries the channels; the core takes one or the other.
-                    return read_source(
-                        py,
-                        &path,
-                        dtype,
-                        format.triads(with_gyro(triads, g)),
-                        companions,
-                        channels,
-                        0,
-                        units,
-                    );
-                }
-            }
-            triads.push(Triad::gyro("gyro", g.clone()));
-        }
-        read_source(
-            py,
-            &path,
-            dtype,
-            format.triads(triads),
-            companions,
+        let options = read_options(
+            time_column,
+            time_unit,
+            index_column,
+            accel_columns,
+            sensors,
+            gyro_columns,
+            gyro_path,
+            delimiter,
+            skip_rows,
+            header,
+            rate_hz,
+            binary,
             channels,
             first_accel,
-            units,
-        )
+            format,
+            topic,
+        )?;
+        let rows = parse::<RowRange>(rows)?;
+        read_source(py, &path, &options, rows, raw_units.0)
     }
 
     /// The same recording with other units.
@@ -630,7 +589,8 @@ impl PyRecording {
         let layouts = PyList::empty(py);
         for l in &self.layouts {
             let d = PyDict::new(py);
-            d.set_item("delimiter", l.delimiter.name())?;
+            d.set_item("format", l.format.name())?;
+            d.set_item("delimiter", l.delimiter.map(|x| x.name()))?;
             d.set_item("header", l.header.clone())?;
             d.set_item("skipped_lines", l.skipped_lines)?;
             d.set_item("first_data_line", l.first_data_line)?;
@@ -644,6 +604,11 @@ impl PyRecording {
             d.set_item("stated_start_s", l.stated_start_s)?;
             d.set_item("time_source", &l.time_source)?;
             d.set_item("rate_hz", l.rate_hz)?;
+            d.set_item("table", l.table.clone())?;
+            d.set_item("ignored_columns", l.ignored_columns.clone())?;
+            d.set_item("units", l.units.clone())?;
+            d.set_item("notes", l.notes.clone())?;
+            d.set_item("description", l.describe())?;
             layouts.append(d)?;
         }
         Ok(layouts)
@@ -679,26 +644,89 @@ impl PyRecording {
     }
 }
 
-fn with_gyro(mut triads: Vec<Triad>, g: &[Column; 3]) -> Vec<Triad> {
-    triads.push(Triad::gyro("gyro", g.clone()));
-    triads
+/// The keyword arguments of `Recording.read` as the core's reading options, as they are (the
+/// core decides what they mean for the file).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn read_options(
+    time_column: Option<&Bound<'_, PyAny>>,
+    time_unit: Option<&str>,
+    index_column: Option<&Bound<'_, PyAny>>,
+    accel_columns: Option<&Bound<'_, PyAny>>,
+    sensors: Option<&Bound<'_, PyDict>>,
+    gyro_columns: Option<&Bound<'_, PyAny>>,
+    gyro_path: Option<PathBuf>,
+    delimiter: Option<&str>,
+    skip_rows: Option<usize>,
+    header: Option<bool>,
+    rate_hz: Option<f64>,
+    binary: Option<&str>,
+    channels: Option<usize>,
+    first_accel: Option<usize>,
+    format: Option<&str>,
+    topic: Option<String>,
+) -> PyResult<ReadOptions> {
+    if binary.is_some() && format.is_some() {
+        return Err(input_error(
+            "give the format either as binary= (\"f32\" or \"f64\") or as format=, not both",
+        ));
+    }
+    let format = match (format, binary) {
+        (Some(f), _) => Some(f),
+        (None, Some(b)) => {
+            if !matches!(b.trim().to_ascii_lowercase().as_str(), "f32" | "f64") {
+                return Err(input_error(format!(
+                    "unknown binary type `{}`; choose f32 (little-endian float32) or f64 (little-endian float64)",
+                    quote(b)
+                )));
+            }
+            Some(b)
+        }
+        (None, None) => None,
+    };
+    Ok(ReadOptions::default()
+        .format(parse::<FileFormat>(format)?)
+        .topic(topic)
+        .delimiter(parse::<Delimiter>(delimiter)?)
+        .skip_rows(skip_rows)
+        .header(header)
+        .time_column(
+            time_column
+                .map(|c| column_arg(c, "time_column"))
+                .transpose()?,
+        )
+        .time_unit(parse::<TimeUnit>(time_unit)?)
+        .index_column(
+            index_column
+                .map(|c| column_arg(c, "index_column"))
+                .transpose()?,
+        )
+        .triads(triads_arg(accel_columns, sensors)?)
+        .gyro_columns(
+            gyro_columns
+                .map(|g| columns_arg(g, "gyro_columns"))
+                .transpose()?,
+        )
+        .gyro_file(gyro_path)
+        .rate_hz(rate_hz)
+        .channels(channels)
+        .first_accel(first_accel))
 }
 
-/// Read the file through the core's path-to-source decision, whole, with the GIL released.
-#[allow(clippy::too_many_arguments)]
+/// Read the file through the core's path-to-source decision (its `rows` only, when given),
+/// whole, with the GIL released.
 fn read_source(
     py: Python<'_>,
     path: &std::path::Path,
-    dtype: Option<BinaryType>,
-    format: TextFormat,
-    companions: Vec<(PathBuf, TextFormat)>,
-    channels: usize,
-    first_accel: usize,
+    options: &ReadOptions,
+    rows: Option<RowRange>,
     raw_units: RawUnits,
 ) -> PyResult<PyRecording> {
     let (info, times, data) = py
         .detach(|| -> accalib_core::Result<_> {
-            let source = source_for_path(path, dtype, format, companions, channels, first_accel)?;
+            let mut source = source_for_path(path, options)?;
+            if let Some(r) = &rows {
+                source = source.rows(r)?;
+            }
             let info = inspect(&source)?;
             let mut times = Vec::new();
             let mut data: Vec<Vec<[f64; 3]>> = vec![Vec::new(); info.triads.len()];
@@ -734,9 +762,9 @@ fn read_source(
 /// -------
 /// Recording
 #[pyfunction]
-#[pyo3(signature = (path, *, time_column = None, time_unit = None, index_column = None, accel_columns = None, sensors = None, gyro_columns = None, gyro_path = None, delimiter = None, skip_rows = None, header = None, rate_hz = None, binary = None, channels = 3, first_accel = 0, raw_units = UnitsArg(RawUnits::Physical)))]
+#[pyo3(signature = (path, *, time_column = None, time_unit = None, index_column = None, accel_columns = None, sensors = None, gyro_columns = None, gyro_path = None, delimiter = None, skip_rows = None, header = None, rate_hz = None, binary = None, channels = None, first_accel = None, format = None, topic = None, rows = None, raw_units = UnitsArg(RawUnits::Physical)))]
 #[pyo3(
-    text_signature = "(path, *, time_column=None, time_unit=None, index_column=None, accel_columns=None, sensors=None, gyro_columns=None, gyro_path=None, delimiter=None, skip_rows=None, header=None, rate_hz=None, binary=None, channels=3, first_accel=0, raw_units='physical')"
+    text_signature = "(path, *, time_column=None, time_unit=None, index_column=None, accel_columns=None, sensors=None, gyro_columns=None, gyro_path=None, delimiter=None, skip_rows=None, header=None, rate_hz=None, binary=None, channels=None, first_accel=None, format=None, topic=None, rows=None, raw_units='physical')"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn read_recording(
@@ -754,8 +782,11 @@ pub fn read_recording(
     header: Option<bool>,
     rate_hz: Option<f64>,
     binary: Option<&str>,
-    channels: usize,
-    first_accel: usize,
+    channels: Option<usize>,
+    first_accel: Option<usize>,
+    format: Option<&str>,
+    topic: Option<String>,
+    rows: Option<&str>,
     raw_units: UnitsArg,
 ) -> PyResult<PyRecording> {
     PyRecording::read(
@@ -775,6 +806,9 @@ pub fn read_recording(
         binary,
         channels,
         first_accel,
+        format,
+        topic,
+        rows,
         raw_units,
     )
 }

@@ -12,15 +12,14 @@ use crate::args::{ChoiceArg, PySegmentOptions};
 use crate::calibration::{PyCalibration, request};
 use crate::convert::GravityArg;
 use crate::errors::{CoreError, input_error};
-use crate::plan::PlanArg;
 use crate::read::PyRecording;
 use crate::segmentation::PySegmentation;
 use accalib_core::CalibrateRequest;
-use accalib_core::recording::source::source_for_path;
 use accalib_core::recording::{
-    Intervals, Matched, RawUnits, RecordingSource, SegmentOptions, Segmentation, SensorKind,
-    TextFormat, Triad, calibrate_segmentation, match_segments, read_sections, read_segments,
-    segmentations,
+    HoldoutScore, Intervals, Matched, RawUnits, ReadOptions, RecordingSource, RowRange,
+    SegmentOptions, Segmentation, SensorKind, Triad, calibrate_recordings, calibrate_segmentation,
+    default_plan, holdout_error, match_segments, read_sections, read_segments, segmentations,
+    source_for_path,
 };
 use pyo3::prelude::*;
 use pyo3::types::PyString;
@@ -70,8 +69,7 @@ fn recording_arg(obj: &Bound<'_, PyAny>) -> PyResult<RecordingArg> {
     }
     if obj.is_instance_of::<PyString>() || obj.hasattr("__fspath__").unwrap_or(false) {
         let path: PathBuf = obj.extract()?;
-        let src = source_for_path(&path, None, TextFormat::default(), Vec::new(), 3, 0)
-            .map_err(CoreError)?;
+        let src = source_for_path(&path, &ReadOptions::default()).map_err(CoreError)?;
         return Ok(RecordingArg::File(src));
     }
     Err(input_error(format!(
@@ -199,19 +197,61 @@ pub fn segment(
     }
 }
 
-/// Calibrate an accelerometer triad from a whole recording of the session: its static
-/// intervals are found (or given), matched to ``plan``, brought into the method's range when
-/// the recording is in raw units, and calibrated; the result's ``segmentation`` shows every
-/// decision, and its biases are in the recording's own unit.
+/// The recordings of a calibration: one, or a list of several of one unit.
+fn recordings_arg(obj: &Bound<'_, PyAny>) -> PyResult<Vec<RecordingArg>> {
+    let one = obj.cast::<PyRecording>().is_ok()
+        || obj.is_instance_of::<PyString>()
+        || obj.hasattr("__fspath__").unwrap_or(false);
+    if one {
+        return Ok(vec![recording_arg(obj)?]);
+    }
+    match obj.try_iter() {
+        Ok(items) => {
+            let v: Vec<RecordingArg> =
+                items.map(|i| recording_arg(&i?)).collect::<PyResult<_>>()?;
+            if v.is_empty() {
+                return Err(input_error("recording: the list of recordings is empty"));
+            }
+            Ok(v)
+        }
+        Err(_) => recording_arg(obj).map(|r| vec![r]),
+    }
+}
+
+/// The hold-out score as a dict.
+pub(crate) fn holdout_dict<'py>(
+    py: Python<'py>,
+    h: &HoldoutScore,
+) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+    let d = pyo3::types::PyDict::new(py);
+    d.set_item("recording", &h.recording)?;
+    d.set_item("sensor", &h.sensor)?;
+    d.set_item("windows", h.windows)?;
+    d.set_item("rms", h.rms)?;
+    d.set_item("worst", h.worst)?;
+    d.set_item("residuals", h.residuals.clone())?;
+    d.set_item("description", h.describe())?;
+    Ok(d)
+}
+
+/// Calibrate an accelerometer triad from a whole recording of the session (or several
+/// recordings of one unit): its static intervals are found (or given), matched to ``plan``,
+/// brought into the method's range when the recording is in raw units, and calibrated; the
+/// result's ``segmentation`` shows every decision, and its biases are in the recording's own
+/// unit. With ``holdout``, the result is scored on a recording it did not see
+/// (docs/method.md 8.2).
 ///
 /// Parameters
 /// ----------
-/// recording : Recording or str or os.PathLike
-///     The session (a path is read with ``Recording.read``'s defaults).
+/// recording : Recording or str or os.PathLike, or a list of them
+///     The session (a path is read with ``Recording.read``'s defaults); a list: several
+///     recordings of one unit, each its own recording (its static intervals found on its own,
+///     its own time base), calibrated together (not with the gyro).
 /// plan : Plan or str, optional
 ///     The plan run (a ``Plan`` or a built-in name), or ``"auto"``: the kept segments' own
 ///     directions are the plan (a hand-held session of arbitrary poses, at least 9, directions
-///     refined at every iteration). Default ``"optimal18"``, as ``accalib calibrate --raw``.
+///     refined at every iteration). Default ``"optimal18"``, as ``accalib calibrate --raw``
+///     (``"six"`` with imucal's section list).
 /// g : float, optional
 ///     g', the local gravity in the readings' unit (standard gravity, m/s²). For a recording
 ///     in raw units it only serves to notice that the readings are not near g.
@@ -219,11 +259,18 @@ pub fn segment(
 ///     As for ``calibrate``.
 /// options, sections, segments, sensor : optional
 ///     As for ``segment``.
+/// gyro_unit, gyro_raw_scale, latitude, rotation_angle : optional
+///     The gyro stage (one recording only).
+/// rows : str, optional
+///     Only these rows of the recording(s), ``"A..B"`` or percentages (``"..60%"``).
+/// holdout : Recording or str or os.PathLike, optional
+///     Score the calibration on this recording: ``cal.holdout`` is then the RMS over its static
+///     windows of |c|/g' - 1, c = M⁻¹(a - b).
 ///
 /// Returns
 /// -------
 /// Calibration
-///     With ``segmentation`` set.
+///     With ``segmentation`` set (and ``holdout`` with a hold-out recording).
 ///
 /// Raises
 /// ------
@@ -232,9 +279,9 @@ pub fn segment(
 /// IdentifiabilityError, ConvergenceError, SolverError
 ///     As for ``calibrate``.
 #[pyfunction]
-#[pyo3(signature = (recording, *, plan = None, g = GravityArg::STANDARD, iterations = None, estimator = "closed", budget = None, drop_inconsistent = false, options = None, sections = None, segments = None, sensor = None, gyro_unit = None, gyro_raw_scale = None, latitude = None, rotation_angle = None, rows = None))]
+#[pyo3(signature = (recording, *, plan = None, g = GravityArg::STANDARD, iterations = None, estimator = "closed", budget = None, drop_inconsistent = false, options = None, sections = None, segments = None, sensor = None, gyro_unit = None, gyro_raw_scale = None, latitude = None, rotation_angle = None, rows = None, holdout = None))]
 #[pyo3(
-    text_signature = "(recording, *, plan='optimal18', g=9.80665, iterations=None, estimator='closed', budget=None, drop_inconsistent=False, options=None, sections=None, segments=None, sensor=None, gyro_unit=None, gyro_raw_scale=None, latitude=None, rotation_angle=None, rows=None)"
+    text_signature = "(recording, *, plan='optimal18', g=9.80665, iterations=None, estimator='closed', budget=None, drop_inconsistent=False, options=None, sections=None, segments=None, sensor=None, gyro_unit=None, gyro_raw_scale=None, latitude=None, rotation_angle=None, rows=None, holdout=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn calibrate_recording(
@@ -255,28 +302,66 @@ pub fn calibrate_recording(
     latitude: Option<f64>,
     rotation_angle: Option<f64>,
     rows: Option<&str>,
+    holdout: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyCalibration> {
-    let rec = recording_arg(recording)?;
+    let recs = recordings_arg(recording)?;
+    let detect = options
+        .as_deref()
+        .map_or_else(SegmentOptions::default, |o| o.inner);
     let intervals = intervals(options.as_deref(), sections, segments)?;
     let imu = crate::gyro::gyro_options(gyro_unit, gyro_raw_scale, latitude, rotation_angle, rows)?;
-    if imu.is_none() && rows.is_some() {
-        return Err(input_error(
-            "rows selects the rows of both sensors for the gyro stage: give gyro_unit or gyro_raw_scale too",
-        ));
-    }
-    // The optimal 18-position plan unless told otherwise, as `accalib calibrate --raw`.
+    let rows_range = rows
+        .map(|r| r.parse::<RowRange>().map_err(CoreError))
+        .transpose()?;
+    // The plan named, else the one the annotation implies, else the optimal 18-position plan.
     let choice = match plan.filter(|p| !p.is_none()) {
-        Some(p) => ChoiceArg::extract(p)?,
-        None => ChoiceArg::Plan(PlanArg::Name(
-            accalib_core::recording::DEFAULT_RECORDING_PLAN.to_string(),
-        )),
+        Some(p) => Some(ChoiceArg::extract(p)?),
+        None => None,
+    };
+    let plan_choice: accalib_core::PlanChoice = match choice {
+        Some(c) => c.resolve().map_err(CoreError)?,
+        None => default_plan(&intervals).0,
     };
     let request: CalibrateRequest = request(iterations, estimator, budget, drop_inconsistent)?;
     let g = g.0;
+    let hold = holdout
+        .filter(|h| !h.is_none())
+        .map(recording_arg)
+        .transpose()?;
+    let score =
+        |py: Python<'_>, cal: &accalib_core::Calibration| -> PyResult<Option<HoldoutScore>> {
+            let Some(h) = &hold else { return Ok(None) };
+            let (src, _) = h.source(sensor.as_deref())?;
+            let label = src
+                .path()
+                .map_or("the hold-out recording".to_string(), |p| {
+                    p.display().to_string()
+                });
+            let model = cal.model;
+            let gp = cal.g;
+            py.detach(|| {
+                holdout_error(
+                    &src,
+                    &label,
+                    sensor.as_deref(),
+                    &model,
+                    gp,
+                    &Intervals::Detect(detect),
+                    &mut |_| {},
+                )
+            })
+            .map(Some)
+            .map_err(|e| CoreError(e).into())
+        };
     if let Some(imu) = imu {
+        if recs.len() > 1 {
+            return Err(input_error(
+                "the gyro stage integrates the motions between the poses of one recording: give one recording with gyro_unit (or calibrate the accelerometer from several without it)",
+            ));
+        }
         // The whole IMU (docs/method.md 10.11): the accelerometer on the rows kept, then the
         // gyro in its frame.
-        let out = match &rec {
+        let out = match &recs[0] {
             RecordingArg::Memory(r) => {
                 let r = r.get();
                 let samples = r.imu_samples(sensor.as_deref(), imu.rows.as_ref())?;
@@ -285,7 +370,7 @@ pub fn calibrate_recording(
                     accalib_core::gyro::calibrate_imu_samples(
                         &samples,
                         &intervals,
-                        &choice.resolve()?,
+                        &plan_choice,
                         units,
                         g,
                         &request,
@@ -294,31 +379,82 @@ pub fn calibrate_recording(
                     )
                 })
             }
-            RecordingArg::File(src) => py.detach(|| {
-                accalib_core::gyro::calibrate_imu(
-                    src,
-                    &intervals,
-                    &choice.resolve()?,
-                    RawUnits::Physical,
-                    g,
-                    &request,
-                    &imu,
-                    &mut |_| {},
-                )
-            }),
+            RecordingArg::File(src) => {
+                // The gyro by its conventional columns (the file's own in MCAP and ULog).
+                let src = match src {
+                    RecordingSource::File { path, .. }
+                    | RecordingSource::Text(accalib_core::recording::TextSource { path, .. }) => {
+                        source_for_path(path, &ReadOptions::default().find_gyro(true))
+                            .map_err(CoreError)?
+                    }
+                    other => other.clone(),
+                };
+                py.detach(|| {
+                    accalib_core::gyro::calibrate_imu(
+                        &src,
+                        &intervals,
+                        &plan_choice,
+                        RawUnits::Physical,
+                        g,
+                        &request,
+                        &imu,
+                        &mut |_| {},
+                    )
+                })
+            }
         }
         .map_err(CoreError)?;
+        let scored = score(py, &out.accel.calibration)?;
         let seg = PySegmentation::from_matched(py, out.accel.matched)?;
-        return PyCalibration::with_segmentation(py, out.accel.calibration, seg);
+        return PyCalibration::with_segmentation(py, out.accel.calibration, seg)?
+            .with_holdout(scored);
     }
-    let (source, units) = rec.source(sensor.as_deref())?;
+    if recs.len() > 1 {
+        let mut sources = Vec::new();
+        for r in &recs {
+            let (src, _) = r.source(sensor.as_deref())?;
+            sources.push(match &rows_range {
+                Some(rr) => src.rows(rr).map_err(CoreError)?,
+                None => src,
+            });
+        }
+        let units = recs[0].source(sensor.as_deref())?.1;
+        let mut cals = py
+            .detach(|| {
+                calibrate_recordings(
+                    &sources,
+                    &[],
+                    &intervals,
+                    &plan_choice,
+                    units,
+                    g,
+                    &request,
+                    &mut |_| {},
+                )
+            })
+            .map_err(CoreError)?;
+        let k = cals
+            .iter()
+            .position(|c| sensor.as_deref().is_none_or(|n| c.triad.name == n))
+            .ok_or_else(|| input_error("the recordings have no such accelerometer"))?;
+        let rc = cals.swap_remove(k).result;
+        let scored = score(py, &rc.calibration)?;
+        let seg = PySegmentation::from_matched(py, rc.matched)?;
+        return PyCalibration::with_segmentation(py, rc.calibration, seg)?.with_holdout(scored);
+    }
+    let (source, units) = recs[0].source(sensor.as_deref())?;
+    let source = match &rows_range {
+        Some(rr) => source.rows(rr).map_err(CoreError)?,
+        None => source,
+    };
     let rc = py
         .detach(|| {
             let (triads, segs) = segmentations(&source, &intervals, &mut |_| {})?;
             let seg = pick(triads, segs, sensor.as_deref())?;
-            calibrate_segmentation(seg, &choice.resolve()?, units, g, &request)
+            calibrate_segmentation(seg, &plan_choice, units, g, &request)
         })
         .map_err(CoreError)?;
+    let scored = score(py, &rc.calibration)?;
     let seg = PySegmentation::from_matched(py, rc.matched)?;
-    PyCalibration::with_segmentation(py, rc.calibration, seg)
+    PyCalibration::with_segmentation(py, rc.calibration, seg)?.with_holdout(scored)
 }

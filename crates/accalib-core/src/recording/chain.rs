@@ -437,3 +437,16 @@ pub fn calibrate_recordings(
     }
     Ok(out)
 }
+
+/// The plan of a recording when none is named: the plan the annotation implies (imucal's six
+/// faces: `six`), with why, else [`crate::recording::DEFAULT_RECORDING_PLAN`].
+pub fn default_plan(intervals: &Intervals) -> (PlanChoice, Option<String>) {
+    if let Intervals::Given(a) = intervals
+        && let Some((plan, why)) = a.implied_plan()
+    {
+        return (PlanChoice::Plan(plan), Some(why));
+    }
+    let plan = crate::method::plan::Plan::by_name(crate::recording::DEFAULT_RECORDING_PLAN)
+        .expect("the default recording plan is a built-in plan (invariant)");
+    (PlanChoice::Plan(plan), None)
+}

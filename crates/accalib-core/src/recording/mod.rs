@@ -36,7 +36,7 @@ pub use annotations::{Annotations, Interval, interval_statistics, read_sections,
 pub use chain::{
     Intervals, RecordingCalibration, SensorCalibration, calibrate_recording,
     calibrate_recording_with_progress, calibrate_recordings, calibrate_segmentation,
-    calibrate_sensors, combine_segmentations, segmentations,
+    calibrate_sensors, combine_segmentations, default_plan, segmentations,
 };
 pub use detect::{
     FloorSource, Progress, RejectReason, Segment, SegmentOptions, SegmentStatus, Segmentation,

@@ -190,6 +190,19 @@ impl<'a> RecordingSource<'a> {
         })
     }
 
+    /// The file this source reads (the main file of a text session), or `None` for arrays.
+    pub fn path(&self) -> Option<&Path> {
+        match self {
+            RecordingSource::Csv { path, .. }
+            | RecordingSource::Binary { path, .. }
+            | RecordingSource::Frames { path, .. }
+            | RecordingSource::File { path, .. } => Some(path),
+            RecordingSource::Text(t) => Some(&t.path),
+            RecordingSource::Rows { source, .. } => source.path(),
+            RecordingSource::Memory { .. } => None,
+        }
+    }
+
     /// The first row of the recording this source reads (0 unless it is a range of rows).
     pub fn first_row(&self) -> usize {
         match self {

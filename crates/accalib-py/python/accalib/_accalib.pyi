@@ -61,6 +61,7 @@ _RawUnits = Literal["physical", "auto"] | tuple[_ArrayLike, float]
 _Estimator = Literal["closed", "least-squares", "minimax"]
 _NoiseKind = Literal["uniform", "gaussian"]
 _BinaryType = Literal["f32", "f64"]
+_FileFormat = Literal["text", "csv", "f32", "f64", "mat", "npy", "npz", "mcap", "ulog"]
 _StopReason = Literal["converged", "fixed-count", "max-iterations"]
 _GuaranteeKind = Literal["a-priori", "a-posteriori"]
 
@@ -222,6 +223,10 @@ class Calibration:
     def segmentation(self) -> Segmentation | None:
         """For a calibration from a recording: its static intervals and their plan positions
         (not part of the calibration file, nor of ``==`` and pickling). None otherwise."""
+    @property
+    def holdout(self) -> dict[str, Any] | None:
+        """The hold-out score of ``calibrate_recording(..., holdout=...)``: ``recording``,
+        ``sensor``, ``windows``, ``rms``, ``worst``, ``residuals``, ``description``; else None."""
     @overload
     def apply(self, raw: _ArrayLike, gyro: None = None) -> npt.NDArray[np.float64]: ...
     @overload
@@ -511,7 +516,7 @@ def calibrate(
     gravity, m/s²)."""
 
 def calibrate_recording(
-    recording: Recording | _Path,
+    recording: Recording | _Path | Sequence[Recording | _Path],
     *,
     plan: Plan | str = "optimal18",
     g: float = 9.80665,
@@ -528,14 +533,17 @@ def calibrate_recording(
     latitude: float | None = None,
     rotation_angle: float | None = None,
     rows: str | None = None,
+    holdout: Recording | _Path | None = None,
 ) -> Calibration:
-    """Calibrate from a whole recording: static intervals found (or given), matched to
-    ``plan`` (``"auto"``: the data's own directions) and calibrated;
-    the result's ``segmentation`` is set. With ``gyro_unit`` or ``gyro_raw_scale`` (raw units
-    per rad/s) the recording's gyro triad is calibrated too, in the accelerometer's frame
-    (``cal.gyro``); ``sections`` rotations (imucal's x_rot, y_rot, z_rot) are taken as
-    ``rotation_angle`` degrees (default -360), ``latitude`` removes the vertical Earth rate, and
-    ``rows`` (``"A..B"``, ``"..60%"``) selects the rows of both sensors."""
+    """Calibrate from a whole recording (or a list of recordings of one unit, each its own):
+    static intervals found (or given), matched to ``plan`` (``"auto"``: the data's own
+    directions; default optimal18, six with imucal's section list) and calibrated; the result's
+    ``segmentation`` is set. With ``gyro_unit`` or ``gyro_raw_scale`` (raw units per rad/s) the
+    recording's gyro triad is calibrated too, in the accelerometer's frame (``cal.gyro``);
+    ``sections`` rotations (imucal's x_rot, y_rot, z_rot) are taken as ``rotation_angle`` degrees
+    (default -360), ``latitude`` removes the vertical Earth rate, and ``rows`` (``"A..B"``,
+    ``"..60%"``) selects the rows. ``holdout``: ``cal.holdout`` scores the result on that
+    recording (RMS over its static windows of |c|/g' - 1)."""
 
 def simulate(
     plan: Plan | str,
@@ -758,8 +766,11 @@ class Recording:
         header: bool | None = None,
         rate_hz: float | None = None,
         binary: _BinaryType | None = None,
-        channels: int = 3,
-        first_accel: int = 0,
+        channels: int | None = None,
+        first_accel: int | None = None,
+        format: _FileFormat | None = None,
+        topic: str | None = None,
+        rows: str | None = None,
         raw_units: _RawUnits = "physical",
     ) -> Recording: ...
     def with_raw_units(self, raw_units: _RawUnits) -> Recording: ...
@@ -824,8 +835,11 @@ def read_recording(
     header: bool | None = None,
     rate_hz: float | None = None,
     binary: _BinaryType | None = None,
-    channels: int = 3,
-    first_accel: int = 0,
+    channels: int | None = None,
+    first_accel: int | None = None,
+    format: _FileFormat | None = None,
+    topic: str | None = None,
+    rows: str | None = None,
     raw_units: _RawUnits = "physical",
 ) -> Recording:
     """Read a recording file whole: the same as ``Recording.read``."""
