@@ -98,11 +98,11 @@ fn both(t: &[f64], a: &[[f64; 3]], g: &[[f64; 3]]) -> f64 {
 
 /// imu_tk's two logs, read in step by column index.
 fn xsens_source() -> RecordingSource<'static> {
-    use accalib_core::recording::{Column, TextFormat, TextSource, Triad};
+    use accalib_core::recording::{Column, ReadOptions, TextSource, Triad};
     let dir = format!("{}/../tests/data/real", env!("CARGO_MANIFEST_DIR"));
     let idx = Column::Index;
     let fmt = |t: Triad| {
-        TextFormat::default()
+        ReadOptions::default()
             .time_column(Some(idx(0)))
             .triads(vec![t])
     };

@@ -20,7 +20,7 @@ pub struct ImuSample {
 }
 
 fn pad8(v: &mut Vec<u8>) {
-    while v.len() % 8 != 0 {
+    while !v.len().is_multiple_of(8) {
         v.push(0);
     }
 }
@@ -287,10 +287,10 @@ pub fn write_mcap<W: Write + Seek>(
 }
 
 /// A ULog record: size (u16), type, payload.
-fn ulog_record(out: &mut Vec<u8>, kind: u8, payload: &[u8]) {
-    out.extend_from_slice(&(payload.len() as u16).to_le_bytes());
-    out.push(kind);
-    out.extend_from_slice(payload);
+fn ulog_record(out: &mut impl Write, kind: u8, payload: &[u8]) -> std::io::Result<()> {
+    out.write_all(&(payload.len() as u16).to_le_bytes())?;
+    out.write_all(&[kind])?;
+    out.write_all(payload)
 }
 
 /// `sensor_combined` as PX4's logger defines it.
@@ -307,36 +307,47 @@ pub const SENSOR_GYRO: &str = "sensor_gyro:uint64_t timestamp;uint64_t timestamp
 /// instance 0 (msg_id 2) for every sample, timestamps in µs from `t0_us`; interleaved as PX4's
 /// logger writes them. `cut`: bytes removed from the end (a log cut short by a power loss).
 pub fn ulog_bytes(samples: &[ImuSample], t0_us: u64, cut: usize) -> Vec<u8> {
-    let mut out = b"ULog\x01\x12\x35".to_vec();
-    out.push(1);
-    out.extend_from_slice(&t0_us.to_le_bytes());
-    let mut flags = vec![0u8; 40];
-    flags[0] = 0;
-    ulog_record(&mut out, b'B', &flags);
+    let mut out = Vec::new();
+    write_ulog(&mut out, samples.iter().copied(), t0_us).expect("writing to memory");
+    let keep = out.len().saturating_sub(cut);
+    out.truncate(keep);
+    out
+}
+
+/// [`ulog_bytes`] streamed to a writer (for logs too large to hold in memory).
+pub fn write_ulog(
+    out: &mut impl Write,
+    samples: impl Iterator<Item = ImuSample>,
+    t0_us: u64,
+) -> std::io::Result<()> {
+    let mut head = b"ULog\x01\x12\x35".to_vec();
+    head.push(1);
+    head.extend_from_slice(&t0_us.to_le_bytes());
+    out.write_all(&head)?;
+    ulog_record(out, b'B', &[0u8; 40])?;
     let mut info = vec![b"char[3] sys_name".len() as u8];
     info.extend_from_slice(b"char[3] sys_name");
     info.extend_from_slice(b"PX4");
-    ulog_record(&mut out, b'I', &info);
+    ulog_record(out, b'I', &info)?;
     for f in [SENSOR_COMBINED, SENSOR_ACCEL, SENSOR_GYRO] {
-        ulog_record(&mut out, b'F', f.as_bytes());
+        ulog_record(out, b'F', f.as_bytes())?;
     }
     let mut param = vec![b"int32_t SYS_AUTOSTART".len() as u8];
     param.extend_from_slice(b"int32_t SYS_AUTOSTART");
     param.extend_from_slice(&4001i32.to_le_bytes());
-    ulog_record(&mut out, b'P', &param);
-    for (id, name) in [
-        (0u16, "sensor_combined"),
-        (1, "sensor_accel"),
-        (2, "sensor_gyro"),
-    ] {
+    ulog_record(out, b'P', &param)?;
+    for (id, name) in [(0u16, "sensor_combined"), (1, "sensor_accel"), (2, "sensor_gyro")] {
         let mut a = vec![0u8];
         a.extend_from_slice(&id.to_le_bytes());
         a.extend_from_slice(name.as_bytes());
-        ulog_record(&mut out, b'A', &a);
+        ulog_record(out, b'A', &a)?;
     }
+    let mut c = Vec::with_capacity(64);
+    let mut d = Vec::with_capacity(64);
     for s in samples {
         let ts = t0_us + (s.t * 1e6).round() as u64;
-        let mut c = 0u16.to_le_bytes().to_vec();
+        c.clear();
+        c.extend_from_slice(&0u16.to_le_bytes());
         c.extend_from_slice(&ts.to_le_bytes());
         for g in s.gyro {
             c.extend_from_slice(&(g as f32).to_le_bytes());
@@ -348,9 +359,10 @@ pub fn ulog_bytes(samples: &[ImuSample], t0_us: u64, cut: usize) -> Vec<u8> {
         }
         c.extend_from_slice(&4000u32.to_le_bytes());
         c.extend_from_slice(&[0, 0, 1, 1]);
-        ulog_record(&mut out, b'D', &c);
+        ulog_record(out, b'D', &c)?;
         for (id, v) in [(1u16, s.accel), (2, s.gyro)] {
-            let mut d = id.to_le_bytes().to_vec();
+            d.clear();
+            d.extend_from_slice(&id.to_le_bytes());
             d.extend_from_slice(&(ts + 100).to_le_bytes());
             d.extend_from_slice(&ts.to_le_bytes());
             d.extend_from_slice(&(0x00_2d_01_11u32 + id as u32).to_le_bytes());
@@ -360,10 +372,8 @@ pub fn ulog_bytes(samples: &[ImuSample], t0_us: u64, cut: usize) -> Vec<u8> {
             d.extend_from_slice(&41.5f32.to_le_bytes());
             d.extend_from_slice(&0u32.to_le_bytes());
             d.extend_from_slice(&[0, 0, 0, 1]);
-            ulog_record(&mut out, b'D', &d);
+            ulog_record(out, b'D', &d)?;
         }
     }
-    let keep = out.len().saturating_sub(cut);
-    out.truncate(keep);
-    out
+    Ok(())
 }

@@ -162,13 +162,10 @@ fn produce(
     let mut norms = StaticNorms::new(corrector.g);
     let mut rows: u64 = 0;
     let mut out = vec![[0.0; 3]; layout.triads.len()];
-    loop {
-        let Some(raw) = pass
-            .next(&mut out)
-            .context(|| format!("cannot read the input `{label}`"))?
-        else {
-            break;
-        };
+    while let Some(raw) = pass
+        .next(&mut out)
+        .context(|| format!("cannot read the input `{label}`"))?
+    {
         let raw = raw.trim_ascii_end().to_vec();
         let f = corrector.accel.correct(out[0]);
         let mut values = [f[0], f[1], f[2], 0.0, 0.0, 0.0];

@@ -8,7 +8,7 @@ use accalib_core::gyro::{
     calibrate_imu, evaluate_motions, read_imu_samples,
 };
 use accalib_core::recording::{
-    Column, Intervals, RawUnits, RecordingSource, SegmentOptions, TextFormat, TextSource, Triad,
+    Column, Intervals, RawUnits, RecordingSource, SegmentOptions, ReadOptions, TextSource, Triad,
     detect, read_sections,
 };
 use accalib_core::{CalibrateRequest, Calibration, Plan, PlanChoice};
@@ -28,7 +28,7 @@ fn idx(i: usize) -> Column {
 /// imu_tk's two logs (`t x y z`, no header) read in step.
 fn xsens_source() -> RecordingSource<'static> {
     let fmt = |t: Triad| {
-        TextFormat::default()
+        ReadOptions::default()
             .time_column(Some(idx(0)))
             .triads(vec![t])
     };
@@ -99,7 +99,7 @@ fn imucal_source() -> RecordingSource<'static> {
     let name = |n: &str| Column::Name(n.into());
     RecordingSource::Text(TextSource {
         path: real("imucal_example_ferraris_session.csv"),
-        format: TextFormat::default()
+        format: ReadOptions::default()
             .index_column(Some(name("n_samples")))
             .rate_hz(Some(102.4))
             .triads(vec![
@@ -308,7 +308,7 @@ fn row_ranges_parse_and_are_checked() {
 fn a_recording_without_gyro_or_with_bad_options_is_refused() {
     let src = RecordingSource::Text(TextSource {
         path: real("imucal_example_ferraris_session.csv"),
-        format: TextFormat::default()
+        format: ReadOptions::default()
             .index_column(Some(Column::Name("n_samples".into())))
             .rate_hz(Some(102.4))
             .triads(vec![Triad::accel(

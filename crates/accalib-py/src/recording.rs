@@ -47,7 +47,7 @@ fn intervals(
 /// with their default options (the file is never held whole in memory).
 enum RecordingArg {
     Memory(Py<PyRecording>),
-    File(RecordingSource<'static>),
+    File(Box<RecordingSource<'static>>),
 }
 
 impl RecordingArg {
@@ -58,7 +58,7 @@ impl RecordingArg {
                 let r = r.get();
                 Ok((r.source(sensor)?, r.raw_units))
             }
-            RecordingArg::File(src) => Ok((src.clone(), RawUnits::Physical)),
+            RecordingArg::File(src) => Ok(((**src).clone(), RawUnits::Physical)),
         }
     }
 }
@@ -70,7 +70,7 @@ fn recording_arg(obj: &Bound<'_, PyAny>) -> PyResult<RecordingArg> {
     if obj.is_instance_of::<PyString>() || obj.hasattr("__fspath__").unwrap_or(false) {
         let path: PathBuf = obj.extract()?;
         let src = source_for_path(&path, &ReadOptions::default()).map_err(CoreError)?;
-        return Ok(RecordingArg::File(src));
+        return Ok(RecordingArg::File(Box::new(src)));
     }
     Err(input_error(format!(
         "recording must be an accalib.Recording (Recording.read(path, ...), Recording.from_arrays(raw, times=... or rate_hz=...), Recording.from_dataframe(df)) or a path; got a value of type {}",
@@ -381,13 +381,10 @@ pub fn calibrate_recording(
             }
             RecordingArg::File(src) => {
                 // The gyro by its conventional columns (the file's own in MCAP and ULog).
-                let src = match src {
-                    RecordingSource::File { path, .. }
-                    | RecordingSource::Text(accalib_core::recording::TextSource { path, .. }) => {
-                        source_for_path(path, &ReadOptions::default().find_gyro(true))
-                            .map_err(CoreError)?
-                    }
-                    other => other.clone(),
+                let src = match src.path() {
+                    Some(path) => source_for_path(path, &ReadOptions::default().find_gyro(true))
+                        .map_err(CoreError)?,
+                    None => (**src).clone(),
                 };
                 py.detach(|| {
                     accalib_core::gyro::calibrate_imu(

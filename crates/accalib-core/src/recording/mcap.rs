@@ -231,17 +231,16 @@ fn topics<R: Read + Seek>(mut file: R, label: &str) -> Result<Vec<Topic>> {
     for m in mcap::io::MessageReader::new_with_options(BufReader::new(file), options()) {
         let m = m.map_err(|e| mcap_error(label, e))?;
         let c = &m.channel;
-        seen.entry(c.id)
-            .or_insert_with(|| Topic {
-                id: c.id,
-                name: c.topic.clone(),
-                schema: c.schema.as_ref().map_or(String::new(), |s| s.name.clone()),
-                encoding: c.message_encoding.clone(),
-                count: Some(0),
-            })
-            .count
-            .as_mut()
-            .map(|n| *n += 1);
+        let topic = seen.entry(c.id).or_insert_with(|| Topic {
+            id: c.id,
+            name: c.topic.clone(),
+            schema: c.schema.as_ref().map_or(String::new(), |s| s.name.clone()),
+            encoding: c.message_encoding.clone(),
+            count: Some(0),
+        });
+        if let Some(n) = topic.count.as_mut() {
+            *n += 1;
+        }
     }
     Ok(seen.into_values().collect())
 }

@@ -340,6 +340,9 @@ impl<R: Read> Read for Counted<R> {
     }
 }
 
+/// A decoded value, and the whole number it is for 64-bit integer types.
+type Value = (f64, Option<i64>);
+
 /// One array of the table being read.
 struct Part {
     stream: Option<Box<dyn Read>>,
@@ -347,7 +350,7 @@ struct Part {
     /// (slot, column) of the selection taken from this array.
     slots: Vec<(usize, Col)>,
     /// Read whole: the selected columns' values, one vector per slot of `slots`.
-    whole: Vec<Vec<(f64, Option<i64>)>>,
+    whole: Vec<Vec<Value>>,
 }
 
 /// The rows of a NumPy table.
@@ -423,7 +426,7 @@ fn read_whole(
     block: &Block,
     cols: &[(usize, Col)],
     label: &str,
-) -> Result<Vec<Vec<(f64, Option<i64>)>>> {
+) -> Result<Vec<Vec<Value>>> {
     let total = block
         .shape
         .iter()

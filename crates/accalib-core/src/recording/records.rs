@@ -118,7 +118,7 @@ impl<R: BufRead> Records<R> {
     }
 
     /// Read the next record; `Ok(false)` at the end.
-    pub fn next(&mut self) -> Result<bool, RecordError> {
+    pub fn read(&mut self) -> Result<bool, RecordError> {
         if self.done {
             return Ok(false);
         }
@@ -137,10 +137,10 @@ impl<R: BufRead> Records<R> {
                     .read_record(buf, &mut self.out[nout..], &mut self.ends[nend..]);
             let consumed = &buf[..nin];
             let nl = memchr::memchr_iter(b'\n', consumed).count();
-            if newlines_before_record.is_none() {
-                if let Some(k) = leading.scan(consumed) {
-                    newlines_before_record = Some(k);
-                }
+            if newlines_before_record.is_none()
+                && let Some(k) = leading.scan(consumed)
+            {
+                newlines_before_record = Some(k);
             }
             if self.keep_raw {
                 self.raw.extend_from_slice(consumed);
@@ -294,7 +294,7 @@ mod tests {
     fn all(text: &str, comments: bool) -> Vec<(usize, Vec<String>, String)> {
         let mut r = Records::new(text.as_bytes(), b',', comments, 1, true);
         let mut out = Vec::new();
-        while r.next().unwrap() {
+        while r.read().unwrap() {
             let f = (0..r.len())
                 .map(|i| String::from_utf8_lossy(r.field(i)).to_string())
                 .collect();
@@ -319,7 +319,7 @@ mod tests {
     fn an_open_quote_is_bounded() {
         let text = format!("1,\"2\n{}", "3,4\n".repeat(400_000));
         let mut r = Records::new(text.as_bytes(), b',', true, 1, false);
-        let e = r.next().unwrap_err();
+        let e = r.read().unwrap_err();
         assert!(e.message().contains("line 1"), "{}", e.message());
         assert!(e.message().contains("not closed"), "{}", e.message());
     }

@@ -292,12 +292,12 @@ pub fn for_each_record(
     records(source, &mut f)
 }
 
+/// The callback of [`for_each_record`]: a sample's time and triads, `Ok(false)` to stop.
+type RecordFn<'f> = dyn FnMut(f64, &[[f64; 3]]) -> Result<bool> + 'f;
+
 /// [`for_each_record`] with the callback behind a reference (one instantiation, so a range of
 /// rows can read its source through it).
-fn records(
-    source: &RecordingSource<'_>,
-    f: &mut dyn FnMut(f64, &[[f64; 3]]) -> Result<bool>,
-) -> Result<RecordingInfo> {
+fn records(source: &RecordingSource<'_>, f: &mut RecordFn<'_>) -> Result<RecordingInfo> {
     let mut info = RecordingInfo {
         samples: 0,
         start_s: f64::NAN,

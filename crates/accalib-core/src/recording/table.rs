@@ -682,7 +682,7 @@ pub(crate) fn resolve(
     // Whether a name is present at all (a duplicated one is refused when it is used).
     let has = |name: &str| -> bool {
         let n = normalise_name(name);
-        header.as_ref().is_some_and(|h| h.iter().any(|x| *x == n))
+        header.as_ref().is_some_and(|h| h.contains(&n))
     };
     let header_text = || match &header {
         Some(h) if defaults.text => format!("the header has `{}`", quote_header(h)),

@@ -329,7 +329,7 @@ fn first_records(
     let mut r = Records::new(&head[at..], d.byte(), true, line, false);
     let mut out = Vec::new();
     while out.len() < count {
-        match r.next() {
+        match r.read() {
             Ok(true) => {
                 let f = row_fields(&r, d, None);
                 if f.len() == 1 && f[0].trim_ascii().is_empty() {
@@ -359,7 +359,7 @@ fn all_numbers(fields: &[Vec<u8>], comma_ok: bool) -> bool {
 /// The fields of one line alone (a header or a `#` comment line), split at `d`.
 fn line_fields(line: &[u8], d: Delimiter, width: usize) -> Vec<Vec<u8>> {
     let mut r = Records::new(line, d.byte(), false, 1, false);
-    match r.next() {
+    match r.read() {
         Ok(true) => row_fields(&r, d, Some(width)),
         _ => Vec::new(),
     }
@@ -678,7 +678,7 @@ impl<R: BufRead> TextRows<R> {
     /// The next record that is a row (blank and comment lines skipped); its field count.
     fn next_record(&mut self) -> Result<Option<usize>> {
         loop {
-            if !self.records.next().map_err(|e| self.record_error(e))? {
+            if !self.records.read().map_err(|e| self.record_error(e))? {
                 return Ok(None);
             }
             let n = self

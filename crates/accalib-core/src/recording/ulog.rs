@@ -129,7 +129,7 @@ fn sound(rec: &Record) -> bool {
     let p = &rec.payload;
     match rec.kind {
         b'A' => p.len() >= 3,
-        b'P' => !p.is_empty() && 1 + p[0] as usize <= p.len(),
+        b'P' => !p.is_empty() && (p[0] as usize) < p.len(),
         _ => true,
     }
 }
@@ -379,11 +379,14 @@ fn spawn(
     Ok((rx, handle))
 }
 
+/// What the decoding thread needs: the log, the fields (offset, type) and the instance.
+type Pending = (Src, Vec<(usize, FlattenedFieldType)>, u8);
+
 /// The rows of a ULog table, from the decoding thread.
 struct UlogRows {
     /// The decoding thread's input until the first row is asked for (an inspection of the
     /// layout starts no thread).
-    pending: Option<(Src, Vec<(usize, FlattenedFieldType)>, u8)>,
+    pending: Option<Pending>,
     rx: Option<Receiver<Batch>>,
     thread: Option<std::thread::JoinHandle<()>>,
     values: Vec<f64>,
