@@ -336,7 +336,11 @@ pub fn write_ulog(
     param.extend_from_slice(b"int32_t SYS_AUTOSTART");
     param.extend_from_slice(&4001i32.to_le_bytes());
     ulog_record(out, b'P', &param)?;
-    for (id, name) in [(0u16, "sensor_combined"), (1, "sensor_accel"), (2, "sensor_gyro")] {
+    for (id, name) in [
+        (0u16, "sensor_combined"),
+        (1, "sensor_accel"),
+        (2, "sensor_gyro"),
+    ] {
         let mut a = vec![0u8];
         a.extend_from_slice(&id.to_le_bytes());
         a.extend_from_slice(name.as_bytes());

@@ -24,10 +24,10 @@ use accalib_core::PlanChoice;
 use accalib_core::recording::{
     BinaryType, Column, ReadOptions, RecordingSource, Triad, for_each_record, source_for_path,
 };
-use accalib_tests::formats::{ImuSample, write_mat, write_mcap, write_npy, write_ulog};
 use accalib_core::recording::{RawUnits, SegmentOptions, calibrate_recording};
 use accalib_core::simulate::{SessionOptions, simulate_session};
 use accalib_core::{CalibrateRequest, Noise, Plan, PriorBudget, Simulation};
+use accalib_tests::formats::{ImuSample, write_mat, write_mcap, write_npy, write_ulog};
 use std::io::Write;
 use std::time::Instant;
 
@@ -122,13 +122,15 @@ fn main() {
                         _ => gyro(i)[c - 4],
                     };
                     if kind == "mat" {
-                        let data: Vec<f64> =
-                            (0..7).flat_map(|c| (0..m).map(move |i| col(c, i))).collect();
+                        let data: Vec<f64> = (0..7)
+                            .flat_map(|c| (0..m).map(move |i| col(c, i)))
+                            .collect();
                         write_mat(&dir.join("session.mat"), &[("data", m, 7, &data)], true)
                             .unwrap();
                     } else {
-                        let data: Vec<f64> =
-                            (0..m).flat_map(|i| (0..7).map(move |c| col(c, i))).collect();
+                        let data: Vec<f64> = (0..m)
+                            .flat_map(|i| (0..7).map(move |c| col(c, i)))
+                            .collect();
                         write_npy(&dir.join("session.npy"), m, 7, &data).unwrap();
                     }
                 }
@@ -140,7 +142,11 @@ fn main() {
                             gyro: gyro(i),
                         })
                         .collect();
-                    let name = if kind == "mcap" { "session.mcap" } else { "session.ulg" };
+                    let name = if kind == "mcap" {
+                        "session.mcap"
+                    } else {
+                        "session.ulg"
+                    };
                     let f = std::io::BufWriter::with_capacity(
                         1 << 20,
                         std::fs::File::create(dir.join(name)).unwrap(),

@@ -8,7 +8,7 @@ use accalib_core::gyro::{
     calibrate_imu, evaluate_motions, read_imu_samples,
 };
 use accalib_core::recording::{
-    Column, Intervals, RawUnits, RecordingSource, SegmentOptions, ReadOptions, TextSource, Triad,
+    Column, Intervals, RawUnits, ReadOptions, RecordingSource, SegmentOptions, TextSource, Triad,
     detect, read_sections,
 };
 use accalib_core::{CalibrateRequest, Calibration, Plan, PlanChoice};

@@ -273,13 +273,22 @@ fn pre_averaged_poses_in_counts_and_labelled_samples_calibrate_with_auto() {
     let table = read_sample_table(&p, &ReadOptions::default()).unwrap();
     assert!(!table.labelled);
     assert_eq!(table.samples.len(), 30);
-    let tc = calibrate_table(&table.samples, None, RawUnits::Physical, 1.0, &request()).unwrap();
-    assert_eq!(tc.plan, "auto");
+    let e = calibrate_table(&table.samples, None, RawUnits::Physical, 1.0, &request())
+        .unwrap_err()
+        .to_string();
     assert!(
-        tc.notes[0].contains("plan auto inferred: 30 poses"),
-        "{:?}",
-        tc.notes
+        e.contains("30 positions") && e.contains("plan `auto`"),
+        "{e}"
     );
+    let tc = calibrate_table(
+        &table.samples,
+        Some(&PlanChoice::Auto),
+        RawUnits::Physical,
+        1.0,
+        &request(),
+    )
+    .unwrap();
+    assert_eq!(tc.plan, "auto");
     assert!(
         tc.notes.iter().any(|n| n.contains("only means are given")),
         "{:?}",

@@ -249,7 +249,9 @@ pub fn inspect(source: &RecordingSource<'_>) -> Result<SourceInfo> {
         RecordingSource::Text(t) => {
             let mut layouts = vec![crate::recording::text::inspect(&t.path, &t.format)?];
             for (p, f) in &t.companions {
-                layouts.push(crate::recording::text::inspect(p, f)?);
+                let mut f = f.clone();
+                f.companion = true;
+                layouts.push(crate::recording::text::inspect(p, &f)?);
             }
             let triads = layouts
                 .iter()

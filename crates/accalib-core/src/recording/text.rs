@@ -855,7 +855,10 @@ pub(crate) fn read_source(
     let mut main = open(&source.path, &source.format)?;
     let mut others = Vec::with_capacity(source.companions.len());
     for (p, f) in &source.companions {
-        others.push(open(p, f)?);
+        // A companion carries only its own triads (no accelerometer is looked for).
+        let mut f = f.clone();
+        f.companion = true;
+        others.push(open(p, &f)?);
     }
     let counts: Vec<usize> = std::iter::once(main.layout.triads.len())
         .chain(others.iter().map(|o| o.layout.triads.len()))
