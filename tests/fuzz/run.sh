@@ -2,6 +2,9 @@
 # Run fuzz targets one after another (nightly toolchain, cargo-fuzz), each for SECONDS
 # (default 600) on one core, seeding its corpus from seeds/TARGET, then minimise the corpus.
 # Usage: bash tests/fuzz/run.sh [SECONDS] TARGET...
+# FUZZ_FLAGS adds libFuzzer flags (the mcap target runs with -malloc_limit_mb=8192: the mcap crate
+# reserves the length a string declares before reading it, virtual memory it never touches; the
+# resident memory stays bounded by -rss_limit_mb).
 # Logs go to tests/fuzz/logs/TARGET.log (not committed); the corpus to tests/fuzz/corpus/TARGET.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
@@ -14,7 +17,7 @@ for t in "$@"; do
   cp -n tests/fuzz/seeds/"$t"/* "$corpus"/ 2>/dev/null || true
   start=$(date +%s)
   nice -n 10 cargo +nightly fuzz run --fuzz-dir tests/fuzz -O "$t" "$corpus" -- \
-    -max_total_time="$secs" -jobs=1 -workers=1 -max_len=65536 -rss_limit_mb=2048 \
+    -max_total_time="$secs" -jobs=1 -workers=1 -max_len=65536 -rss_limit_mb=2048 ${FUZZ_FLAGS:-} \
     > tests/fuzz/logs/"$t".log 2>&1
   rc=$?
   end=$(date +%s)

@@ -317,10 +317,39 @@ fn skip(r: &mut impl Read, n: u64) -> std::io::Result<()> {
     Ok(())
 }
 
-/// The header of an array in a stream, and the data's offset after it.
+/// The longest header accepted (bytes): numpy writes a few hundred.
+const MAX_HEADER: usize = 1 << 20;
+
+/// The header of an array in a stream, and the data's offset after it. Its stated length is
+/// checked first (the `npyz` crate allocates it before reading it).
 fn header_of(mut r: impl Read) -> std::io::Result<(NpyHeader, u64)> {
+    let mut prefix = [0u8; 12];
+    let mut got = 0;
+    while got < prefix.len() {
+        let n = r.read(&mut prefix[got..])?;
+        if n == 0 {
+            break;
+        }
+        got += n;
+    }
+    let prefix = &prefix[..got];
+    if got >= 10 && prefix.starts_with(b"\x93NUMPY") {
+        let len = match prefix[6] {
+            1 => u16::from_le_bytes([prefix[8], prefix[9]]) as usize,
+            _ if got >= 12 => {
+                u32::from_le_bytes([prefix[8], prefix[9], prefix[10], prefix[11]]) as usize
+            }
+            _ => 0,
+        };
+        if len > MAX_HEADER {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                format!("its header claims {len} bytes (numpy writes a few hundred)"),
+            ));
+        }
+    }
     let mut counted = Counted {
-        inner: &mut r,
+        inner: std::io::Cursor::new(prefix.to_vec()).chain(&mut r),
         n: 0,
     };
     let header = NpyHeader::from_reader(&mut counted)?;

@@ -63,9 +63,19 @@ impl RecordError {
     }
 }
 
+/// What [`Records::plain_line`] found.
+enum Plain {
+    Record,
+    Skipped,
+    End,
+    Quoted,
+}
+
 /// A reader of delimited records.
 pub struct Records<R: BufRead> {
     core: csv_core::Reader,
+    delimiter: u8,
+    comments: bool,
     input: R,
     out: Vec<u8>,
     ends: Vec<usize>,
@@ -79,6 +89,8 @@ pub struct Records<R: BufRead> {
     record_at: usize,
     done: bool,
     consumed: u64,
+    first: [u8; 256],
+    first_len: usize,
 }
 
 impl<R: BufRead> Records<R> {
@@ -98,6 +110,8 @@ impl<R: BufRead> Records<R> {
             .build();
         Records {
             core,
+            delimiter,
+            comments,
             input,
             out: vec![0; 1024],
             ends: vec![0; 64],
@@ -109,6 +123,8 @@ impl<R: BufRead> Records<R> {
             record_at: 0,
             done: false,
             consumed: 0,
+            first: [0; 256],
+            first_len: 0,
         }
     }
 
@@ -122,12 +138,25 @@ impl<R: BufRead> Records<R> {
         if self.done {
             return Ok(false);
         }
+        // Lines without a quote, whole in the buffer, split by the delimiter directly: csv-core
+        // would split them the same way (no quoting in them to follow), at a third of the cost.
+        loop {
+            match self.plain_line()? {
+                Plain::Record => return Ok(true),
+                Plain::Skipped => continue,
+                Plain::End => {
+                    self.done = true;
+                    return Ok(false);
+                }
+                Plain::Quoted => break,
+            }
+        }
         let line_before = self.lines;
         let mut nout = 0usize;
         let mut nend = 0usize;
         self.raw.clear();
-        // Every byte consumed for this record is counted (and kept for the start line).
-        let mut first_bytes: Vec<u8> = Vec::new();
+        // The first bytes of the record are kept for a message (without a copy of the whole).
+        self.first_len = 0;
         let mut newlines_before_record: Option<usize> = None;
         let mut leading = LeadScan::default();
         loop {
@@ -144,9 +173,11 @@ impl<R: BufRead> Records<R> {
             }
             if self.keep_raw {
                 self.raw.extend_from_slice(consumed);
-            } else if first_bytes.len() < 256 {
-                let take = (256 - first_bytes.len()).min(consumed.len());
-                first_bytes.extend_from_slice(&consumed[..take]);
+            } else if self.first_len < self.first.len() {
+                let take = (self.first.len() - self.first_len).min(consumed.len());
+                self.first[self.first_len..self.first_len + take]
+                    .copy_from_slice(&consumed[..take]);
+                self.first_len += take;
             }
             self.lines += nl;
             self.consumed += nin as u64;
@@ -158,7 +189,7 @@ impl<R: BufRead> Records<R> {
                 csv_core::ReadRecordResult::InputEmpty => {}
                 csv_core::ReadRecordResult::OutputFull => {
                     if self.out.len() >= MAX_RECORD {
-                        return Err(self.too_long(line_before, &first_bytes, &leading));
+                        return Err(self.too_long(line_before, &leading));
                     }
                     let n = (self.out.len() * 2).min(MAX_RECORD);
                     self.out.resize(n, 0);
@@ -184,16 +215,16 @@ impl<R: BufRead> Records<R> {
                 }
             }
             if size > MAX_RECORD {
-                return Err(self.too_long(line_before, &first_bytes, &leading));
+                return Err(self.too_long(line_before, &leading));
             }
         }
     }
 
-    fn too_long(&self, line_before: usize, first: &[u8], leading: &LeadScan) -> RecordError {
+    fn too_long(&self, line_before: usize, leading: &LeadScan) -> RecordError {
         let head = if self.keep_raw {
             self.raw[..self.raw.len().min(256)].to_vec()
         } else {
-            first.to_vec()
+            self.first[..self.first_len].to_vec()
         };
         // csv-core does not expose its state: a record this long that holds a quote and spans
         // lines has a quote left open.
@@ -205,6 +236,66 @@ impl<R: BufRead> Records<R> {
             head: body.to_vec(),
             quoted,
         }
+    }
+
+    /// The next line when it needs no quoting: a record (split into the fields), a blank or
+    /// comment line (skipped), the end; or `Quoted` when csv-core must read it.
+    fn plain_line(&mut self) -> Result<Plain, RecordError> {
+        let buf = self.input.fill_buf().map_err(RecordError::Io)?;
+        if buf.is_empty() {
+            return Ok(Plain::End);
+        }
+        let Some(p) = memchr::memchr(b'\n', buf) else {
+            return Ok(Plain::Quoted);
+        };
+        let mut line = &buf[..p];
+        if let Some(l) = line.strip_suffix(b"\r") {
+            line = l;
+        }
+        if memchr::memchr2(b'"', b'\r', line).is_some() || p > MAX_RECORD {
+            return Ok(Plain::Quoted);
+        }
+        let skip = line.is_empty() || (self.comments && line[0] == b'#');
+        if !skip {
+            if line.len() > self.out.len() {
+                self.out.resize(line.len().next_power_of_two(), 0);
+            }
+            // The fields one after another, without their delimiters (as csv-core writes them).
+            let mut n = 0usize;
+            let mut at = 0usize;
+            let mut start = 0usize;
+            for d in memchr::memchr_iter(self.delimiter, line).chain(std::iter::once(line.len())) {
+                if n >= self.ends.len() {
+                    if self.ends.len() >= MAX_FIELDS {
+                        return Err(RecordError::TooManyFields {
+                            line: self.lines + 1,
+                        });
+                    }
+                    let k = self.ends.len() * 2;
+                    self.ends.resize(k, 0);
+                }
+                let len = d - start;
+                self.out[at..at + len].copy_from_slice(&line[start..d]);
+                at += len;
+                self.ends[n] = at;
+                n += 1;
+                start = d + 1;
+            }
+            self.fields = n;
+            if self.keep_raw {
+                self.raw.clear();
+                self.raw.extend_from_slice(line);
+                self.record_at = 0;
+            }
+        }
+        self.input.consume(p + 1);
+        self.consumed += (p + 1) as u64;
+        self.lines += 1;
+        if skip {
+            return Ok(Plain::Skipped);
+        }
+        self.start_line = self.lines;
+        Ok(Plain::Record)
     }
 
     /// The number of fields of the record read.

@@ -399,6 +399,17 @@ struct UlogRows {
     count: usize,
 }
 
+impl Drop for UlogRows {
+    /// The decoding thread stops at its next batch once the receiver is gone; it is waited for,
+    /// so that no thread outlives the table.
+    fn drop(&mut self) {
+        drop(self.rx.take());
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
 impl Rows for UlogRows {
     fn next_row(&mut self, out: &mut [f64]) -> Result<bool> {
         if let Some((src, fields, instance)) = self.pending.take() {
