@@ -51,7 +51,7 @@ def test_text_columns_and_a_comment_header(tmp_path):
     p = tmp_path / "mac.csv"
     with open(p, "w") as f:
         f.write("mac,sensor,time,ax,ay,az\n")
-        for ti, ai in zip(t, a):
+        for ti, ai in zip(t.tolist(), a.tolist()):
             f.write(f"00:1a:7d:da:71:13,imu9,{ti!r},{ai[0]!r},{ai[1]!r},{ai[2]!r}\n")
     rec = accalib.Recording.read(p)
     np.testing.assert_array_equal(rec.accel, a)
@@ -59,7 +59,7 @@ def test_text_columns_and_a_comment_header(tmp_path):
     q = tmp_path / "hash.txt"
     with open(q, "w") as f:
         f.write("# time tx ty tz\n")
-        for ti, ai in zip(t, a):
+        for ti, ai in zip(t.tolist(), a.tolist()):
             f.write(f"{ti!r} {ai[0]!r} {ai[1]!r} {ai[2]!r} \n")
     rec = accalib.Recording.read(q, accel_columns=("tx", "ty", "tz"))
     np.testing.assert_array_equal(rec.accel, a)
@@ -97,7 +97,7 @@ def test_several_recordings_rows_and_a_hold_out(tmp_path):
         p = tmp_path / f"log{k}.csv"
         with open(p, "w") as f:
             f.write("timestamp,ax,ay,az\n")
-            for ti, ai in zip(t, a):
+            for ti, ai in zip(t.tolist(), a.tolist()):
                 f.write(f"{epoch + ti:.4f},{ai[0]!r},{ai[1]!r},{ai[2]!r}\n")
         files.append(p)
     cal = accalib.calibrate_recording(files[:2], plan="auto", g=truth.g_assumed, holdout=files[2])

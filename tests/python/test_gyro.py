@@ -88,7 +88,9 @@ def test_gyro_refusals_name_what_is_wrong() -> None:
         accalib.calibrate_recording(rec, gyro_raw_scale=-1.0)
     with pytest.raises(accalib.InputError, match="latitude is for the gyro stage"):
         accalib.calibrate_recording(rec, latitude=45.0)
-    with pytest.raises(accalib.InputError, match="rows selects the rows of both sensors"):
+    # Rows without the gyro select the accelerometer's rows (issue 19); these 60 constant
+    # samples hold no static interval long enough.
+    with pytest.raises(accalib.InputError, match="static"):
         accalib.calibrate_recording(rec, rows="..60%")
     with pytest.raises(accalib.InputError, match="gyro unit|rad/s"):
         accalib.calibrate_recording(rec, gyro_unit="furlongs")

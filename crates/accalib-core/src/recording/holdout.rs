@@ -120,6 +120,12 @@ pub const BLOCK: usize = 32;
 /// The fraction of the quietest blocks taken as static.
 const STATIC_FRACTION: f64 = 0.2;
 
+/// A block is static when its spread is at most this fraction of its mean's norm.
+const STATIC_SPREAD: f32 = 0.05;
+
+/// The fewest static blocks for a verdict.
+const MIN_STATIC_BLOCKS: usize = 3;
+
 /// The norms of corrected readings over their quietest blocks, gathered one reading at a time
 /// (for `apply`, which streams rows without time stamps): the check that the readings are in
 /// the calibration's unit, and their hold-out figure.
@@ -183,6 +189,9 @@ impl StaticNorms {
         if self.n >= BLOCK / 2 {
             self.close();
         }
+        // Static blocks: among the quietest, those whose spread is small against their norm
+        // (readings at rest, in whatever unit); arbitrary readings (motion, noise) give none,
+        // and then there is no verdict.
         let mut spreads: Vec<f32> = self.blocks.iter().map(|b| b.1).collect();
         spreads.sort_by(|a, b| a.total_cmp(b));
         let q = spreads[((spreads.len() as f64 * STATIC_FRACTION) as usize).min(spreads.len() - 1)];
@@ -190,9 +199,12 @@ impl StaticNorms {
         let mut norms: Vec<f64> = self
             .blocks
             .iter()
-            .filter(|b| b.1 <= limit)
+            .filter(|b| b.1 <= limit && b.1 <= STATIC_SPREAD * b.0)
             .map(|b| b.0 as f64 / self.g)
             .collect();
+        if norms.len() < MIN_STATIC_BLOCKS {
+            return None;
+        }
         norms.sort_by(|a, b| a.total_cmp(b));
         Some(norms[norms.len() / 2])
     }
@@ -265,6 +277,14 @@ mod tests {
             bad.push([1.029 + w, w, 0.0]);
         }
         ok.check().unwrap();
+        // Arbitrary readings (no block at rest) give no verdict.
+        let mut noise = StaticNorms::new(STANDARD_GRAVITY_MPS2);
+        for i in 0..1000 {
+            let x = (i as f64 * 1.37).sin() * 9.8;
+            noise.push([x, -x * 0.5, (i as f64 * 0.91).cos() * 9.8]);
+        }
+        assert_eq!(noise.median_ratio(), None);
+        noise.check().unwrap();
         let e = bad.check().unwrap_err().to_string();
         assert!(
             e.contains("in g while the calibration was made in m/s²"),
