@@ -1,12 +1,14 @@
 //! Files: the observation input, plan files, the calibration file, the recording CSV accalib
 //! writes, CSV column names, exports to and imports from other tools' formats ([`export`]) and
-//! writes that land whole or not at all. Everything the CLI and the Python package read or
+//! writes that land whole or not at all, and the one format of every printed number
+//! ([`number`]: bounds round up, interval ends outward). Everything the CLI and the Python package read or
 //! write goes through here, so both read and write the same formats.
 
 pub mod atomic;
 pub mod calibration_file;
 pub mod columns;
 pub mod export;
+pub mod number;
 pub mod plan_file;
 pub mod recording_file;
 pub mod samples;
