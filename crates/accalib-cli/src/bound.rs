@@ -5,7 +5,7 @@
 //! Entry points: [`BoundArgs`], [`run`].
 
 use crate::error::{CliError, Context, Result};
-use crate::render::{Align, Format, Table, csv_line, sci, sci_opt, short};
+use crate::render::{Align, Format, Table, bound_opt, csv_line, sci, short};
 use accalib_core::io::read_plan;
 use accalib_core::{Param, PlanBounds, PlanBudget, plan_bounds};
 use std::fmt::Write as _;
@@ -123,12 +123,12 @@ fn render_csv(bounds: &PlanBounds, args: &BoundArgs) -> String {
     for b in &bounds.params {
         let mut row = vec![
             b.param.name().to_string(),
-            sci_opt(b.bound, 9, ""),
-            sci_opt(f[b.param.index()], 9, ""),
+            bound_opt(b.bound, 9, ""),
+            bound_opt(f[b.param.index()], 9, ""),
         ];
         if let Some(g) = args.g {
             row.push(if b.param.index() < 3 {
-                sci_opt(b.bound.map(|v| v * g), 9, "")
+                bound_opt(b.bound.map(|v| v * g), 9, "")
             } else {
                 String::new()
             });
@@ -185,13 +185,13 @@ fn render_table(bounds: &PlanBounds, args: &BoundArgs, positions: usize) -> Stri
         };
         let mut row = vec![
             b.param.name().to_string(),
-            sci_opt(b.bound, 4, "not identified"),
+            bound_opt(b.bound, 4, "not identified"),
             unit.into(),
-            sci_opt(f[b.param.index()], 4, "-"),
+            bound_opt(f[b.param.index()], 4, "-"),
         ];
         if let Some(g) = args.g {
             row.push(if b.param.index() < 3 {
-                sci_opt(b.bound.map(|v| v * g), 4, "-")
+                bound_opt(b.bound.map(|v| v * g), 4, "-")
             } else {
                 String::new()
             });

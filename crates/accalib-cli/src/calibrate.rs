@@ -19,13 +19,13 @@ use crate::recording::{
     DetectorArgs, ReaderArgs, UnitsArgs, detection_progress, plan_choice, plan_name,
     render_matching, render_reading, render_segments,
 };
-use crate::text_report::{check_failures, render_report};
 use accalib_core::io::{infer_plan, read_plan, read_samples};
 use accalib_core::recording::calibrate_sensors;
 use accalib_core::{BudgetSpec, PerAxis};
 use accalib_core::{
     CalibrateRequest, Calibration, Estimator, IterationOptions, Observations, STANDARD_GRAVITY_MPS2,
 };
+use accalib_report::{ReportContext, calibration_report, check_failures};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -255,7 +255,16 @@ pub fn run(args: &CalibrateArgs) -> Result<ExitCode> {
     let cal = accalib_core::calibrate(&obs, &request)
         .context(|| format!("cannot calibrate from `{input}`"))?;
     finish(args, &cal, &request, || {
-        render_report(&input, &obs, &cal, &request)
+        calibration_report(
+            &cal,
+            &ReportContext {
+                source: Some(&input),
+                observations: Some(&obs),
+                request: Some(&request),
+                gyro_rows: None,
+            },
+        )
+        .to_text()
     })
 }
 
@@ -307,20 +316,20 @@ fn run_raw(args: &CalibrateArgs, raw: &Path) -> Result<ExitCode> {
     let rc = sensors.remove(0).result;
     let cal = &rc.calibration;
     finish(args, cal, &request, || {
-        let mut text = render_report(&input, &rc.matched.observations, cal, &request);
-        let _ = writeln!(
-            text,
-            "
-Segments of the recording"
-        );
+        let mut text = calibration_report(
+            cal,
+            &ReportContext {
+                source: Some(&input),
+                observations: Some(&rc.matched.observations),
+                request: Some(&request),
+                gyro_rows: None,
+            },
+        )
+        .to_text();
+        let _ = writeln!(text, "\nSegments of the recording");
         text.push_str(&reading);
         text.push_str(&render_segments(&rc.matched.segmentation));
-        let _ = writeln!(
-            text,
-            "
-Coverage of plan {}",
-            plan_name(&plan)
-        );
+        let _ = writeln!(text, "\nCoverage of plan {}", plan_name(&plan));
         text.push_str(&render_matching(&rc.matched));
         text
     })
@@ -359,13 +368,17 @@ fn run_imu(
     let rc = &imu.accel;
     let cal = &rc.calibration;
     finish(args, cal, request, || {
-        let mut text = render_report(input, &rc.matched.observations, cal, request);
-        let _ = writeln!(text, "\nGyro (docs/method.md 10)");
-        text.push_str(&crate::gyro::render_gyro(
-            imu.gyro(),
-            imu.rows,
-            imu.total_rows,
-        ));
+        // The gyro section is part of the report of a calibration with a gyro.
+        let mut text = calibration_report(
+            cal,
+            &ReportContext {
+                source: Some(input),
+                observations: Some(&rc.matched.observations),
+                request: Some(request),
+                gyro_rows: Some((imu.rows.0, imu.rows.1, imu.total_rows)),
+            },
+        )
+        .to_text();
         let _ = writeln!(text, "\nSegments of the recording");
         text.push_str(&reading);
         text.push_str(&render_segments(&rc.matched.segmentation));
@@ -398,10 +411,8 @@ fn finish(
         }
         crate::io::print(&text)?;
     }
-    let mut failures = check_failures(cal, request.options.tolerance);
-    if let Some(g) = &cal.gyro {
-        failures.extend(crate::gyro::gyro_failures(g));
-    }
+    // The gyro's checks are among them when the calibration has a gyro.
+    let failures = check_failures(cal, Some(request.options.tolerance));
     if failures.is_empty() {
         Ok(ExitCode::SUCCESS)
     } else {

@@ -21,7 +21,6 @@ mod report;
 mod segments;
 mod sensors;
 mod simulate;
-mod text_report;
 
 use std::process::ExitCode;
 

@@ -6,7 +6,7 @@
 //! Entry points: [`PlanArgs`], [`run`].
 
 use crate::error::{Context, Result};
-use crate::render::{Align, Format, Table, csv_line, fixed6, sci_opt};
+use crate::render::{Align, Format, Table, bound_opt, csv_line, fixed6};
 use accalib_core::io::read_plan;
 use accalib_core::{Param, Plan, PlanBudget, plan_bounds};
 use serde::Serialize;
@@ -114,8 +114,8 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
                     s,
                     "# {} {} {}",
                     p.name(),
-                    sci_opt(fa[p.index()], 6, "not-identified"),
-                    sci_opt(fs[p.index()], 6, "not-identified")
+                    bound_opt(fa[p.index()], 6, "not-identified"),
+                    bound_opt(fs[p.index()], 6, "not-identified")
                 );
             }
             s.push_str(&csv_line(&[
@@ -180,8 +180,8 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
             for p in Param::ALL {
                 t.row(vec![
                     p.name().into(),
-                    sci_opt(fa[p.index()], 4, "not identified"),
-                    sci_opt(fs[p.index()], 4, "not identified"),
+                    bound_opt(fa[p.index()], 4, "not identified"),
+                    bound_opt(fs[p.index()], 4, "not identified"),
                 ]);
             }
             s.push_str(&t.render(2));

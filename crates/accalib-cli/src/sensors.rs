@@ -8,10 +8,10 @@
 
 use crate::error::{CliError, Context, EXIT_CHECK_FAILED, Result};
 use crate::recording::{plan_name, render_matching, render_segments};
-use crate::text_report::{check_failures, render_report};
 use accalib_core::PlanChoice;
 use accalib_core::io::{AtomicFile, commit_all};
 use accalib_core::recording::SensorCalibration;
+use accalib_report::{ReportContext, calibration_report, check_failures};
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -97,12 +97,19 @@ pub fn finish(
                 cols.join(",")
             );
             let rc = &s.result;
-            text.push_str(&render_report(
-                &format!("{input} [{}]", s.triad.name),
-                &rc.matched.observations,
-                &rc.calibration,
-                request,
-            ));
+            let source = format!("{input} [{}]", s.triad.name);
+            text.push_str(
+                &calibration_report(
+                    &rc.calibration,
+                    &ReportContext {
+                        source: Some(&source),
+                        observations: Some(&rc.matched.observations),
+                        request: Some(request),
+                        gyro_rows: None,
+                    },
+                )
+                .to_text(),
+            );
             let _ = writeln!(text, "\nSegments of the recording");
             text.push_str(&render_segments(&rc.matched.segmentation));
             let _ = writeln!(text, "\nCoverage of plan {}", plan_name(plan));
@@ -115,7 +122,7 @@ pub fn finish(
     }
     let mut failed = false;
     for s in sensors {
-        for f in check_failures(&s.result.calibration, request.options.tolerance) {
+        for f in check_failures(&s.result.calibration, Some(request.options.tolerance)) {
             eprintln!("check failed: accelerometer {}: {f}", s.triad.name);
             failed = true;
         }

@@ -81,7 +81,8 @@ fn bound_reports_the_lp_values() {
         .find(|l| l.trim_start().starts_with("skew_12"))
         .unwrap();
     assert!(skew.contains("not identified"), "{}", table.stdout);
-    assert!(table.stdout.contains("9.8000e-05"), "{}", table.stdout);
+    // The bias bound in the reading unit, rounded up: 1e-5 (as an f64, a little above) times 9.8.
+    assert!(table.stdout.contains("9.8001e-05"), "{}", table.stdout);
     assert!(table.stdout.contains("Optimal weights"));
     let csv = accalib(&[
         "bound",

@@ -710,81 +710,37 @@ impl PyCalibration {
         )
     }
 
-    /// An HTML table for notebooks: every parameter with its estimate and, with a guarantee,
-    /// its guaranteed half-width; the verdict beneath, and the report picture (the SVG of
+    /// The report, as ``accalib calibrate`` prints it (the verdict, the parameters with
+    /// their guaranteed intervals, the budget, the residuals, the iteration trace, the gyro):
+    /// one rendering of [`accalib_report::calibration_report`].
+    fn __str__(&self) -> String {
+        self.report().to_text()
+    }
+
+    /// The same report as HTML for notebooks, with the report picture (the SVG of
     /// `accalib report`, [`accalib_report::render_svg`]) folded under it.
     fn _repr_html_(&self) -> String {
         let c = &self.inner;
-        let p = &c.parameters;
-        let values: Vec<Option<f64>> = p
-            .bias
-            .iter()
-            .map(|v| Some(*v))
-            .chain(p.scale_error.iter().map(|v| Some(*v)))
-            .chain(p.skew_rad.iter().copied())
-            .collect();
-        let half: Vec<Option<f64>> = match &c.guaranteed {
-            Some(g) => g
-                .bias
-                .iter()
-                .chain(&g.scale_error)
-                .chain(&g.skew_rad)
-                .copied()
-                .collect(),
-            None => vec![None; 9],
-        };
-        let units = [
-            "reading unit",
-            "reading unit",
-            "reading unit",
-            "",
-            "",
-            "",
-            "rad",
-            "rad",
-            "rad",
-        ];
-        let mut rows = String::new();
-        for (i, param) in accalib_core::Param::ALL.iter().enumerate() {
-            let v = values[i].map_or("not identified".to_string(), |v| format!("{v:.6e}"));
-            let h = half[i].map_or("—".to_string(), |h| format!("± {h:.3e}"));
-            rows.push_str(&format!(
-                "<tr><td>{}</td><td style=\"text-align:right\">{v}</td><td style=\"text-align:right\">{h}</td><td>{}</td></tr>",
-                param.name(),
-                units[i]
-            ));
-        }
-        // The report picture (the one `accalib report` writes), folded under the table.
         let picture = match accalib_report::render_svg(c, &format!("plan {}", c.plan)) {
             Ok(svg) => format!(
                 "<details><summary>report picture</summary><div style=\"max-width:100%;overflow:auto\">{svg}</div></details>"
             ),
-            Err(e) => format!("<p>(no picture: {})</p>", html_escape(&e.0)),
+            Err(e) => format!("<p>(no picture: {})</p>", accalib_report::escape(&e.0)),
         };
-        format!(
-            "<div><p><b>Calibration</b> plan <code>{}</code>, estimator <code>{}</code>, {} iterations ({}), g' = {}</p><table><thead><tr><th>parameter</th><th>estimate</th><th>guaranteed</th><th>unit</th></tr></thead><tbody>{rows}</tbody></table><p>{}</p>{picture}</div>",
-            html_escape(&c.plan),
-            c.estimator.as_str(),
-            c.iterations.len(),
-            html_escape(&stop_name(c.stop)),
-            c.g,
-            html_escape(&c.verdict())
-        )
+        let html = self.report().to_html();
+        match html.strip_suffix("</div>") {
+            Some(body) => format!("{body}{picture}</div>"),
+            None => format!("{html}{picture}"),
+        }
     }
 }
 
-fn html_escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
-
-fn stop_name(stop: accalib_core::Stop) -> String {
-    serde_json::to_value(stop)
-        .ok()
-        .and_then(|v| v.as_str().map(str::to_string))
-        .unwrap_or_default()
+impl PyCalibration {
+    /// The report of this calibration (the one `accalib calibrate` prints; the observations
+    /// and the request are not kept, so the samples per position are not shown).
+    fn report(&self) -> accalib_report::Report {
+        accalib_report::calibration_report(&self.inner, &accalib_report::ReportContext::default())
+    }
 }
 
 /// Samples from per-position means: position s + 1 for row s.

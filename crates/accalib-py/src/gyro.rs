@@ -123,12 +123,12 @@ impl PyGyroCalibration {
     fn __repr__(&self) -> String {
         let s = &self.inner.scale_error;
         format!(
-            "<GyroCalibration {} unit={} scale_error=[{:.3e}, {:.3e}, {:.3e}] converged={}>",
+            "<GyroCalibration {} unit={} scale_error=[{}, {}, {}] converged={}>",
             self.inner.method.as_str(),
             self.inner.unit.as_str(),
-            s[0],
-            s[1],
-            s[2],
+            crate::results::compact_estimate(s[0]),
+            crate::results::compact_estimate(s[1]),
+            crate::results::compact_estimate(s[2]),
             if self.inner.converged {
                 "True"
             } else {

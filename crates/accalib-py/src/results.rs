@@ -18,6 +18,18 @@ use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+/// A bound in a repr: four significant digits, rounded up (`accalib_report::number`).
+pub(crate) fn compact_bound(v: f64) -> String {
+    use accalib_report::number::{Notation, Rounding, format};
+    format(v, Notation::Compact, 3, Rounding::Up)
+}
+
+/// An estimate in a repr: four significant digits, to the nearest.
+pub(crate) fn compact_estimate(v: f64) -> String {
+    use accalib_report::number::{Notation, Rounding, format};
+    format(v, Notation::Compact, 3, Rounding::Nearest)
+}
+
 /// Rows of 9 optional values as a (K, 9) float64 array, NaN for None.
 fn rows9<'py>(py: Python<'py>, rows: &[[Option<f64>; PARAM_COUNT]]) -> Bound<'py, PyArray2<f64>> {
     let flat: Vec<f64> = rows
@@ -135,10 +147,11 @@ impl PyGuaranteed {
         to_value(py, &self.inner)
     }
     fn __repr__(&self) -> String {
+        // Half-widths rounded up (accalib_report::number).
         let f = |v: &[Option<f64>; 3]| {
             let s: Vec<String> = v
                 .iter()
-                .map(|x| x.map_or("nan".into(), |x| format!("{x:.3e}")))
+                .map(|x| x.map_or("nan".into(), |x| compact_bound(x)))
                 .collect();
             format!("[{}]", s.join(", "))
         };
@@ -224,8 +237,10 @@ impl PyIterationRecord {
     }
     fn __repr__(&self) -> String {
         format!(
-            "IterationRecord(iteration={}, update={:.3e}, z_rms={:.3e})",
-            self.inner.iteration, self.inner.update, self.inner.z_rms
+            "IterationRecord(iteration={}, update={}, z_rms={})",
+            self.inner.iteration,
+            compact_estimate(self.inner.update),
+            compact_estimate(self.inner.z_rms)
         )
     }
 }
@@ -545,7 +560,7 @@ impl PyPlanBounds {
             .inner
             .params
             .iter()
-            .map(|p| p.bound.map_or("nan".into(), |v| format!("{v:.3e}")))
+            .map(|p| p.bound.map_or("nan".into(), compact_bound))
             .collect();
         format!(
             "PlanBounds(plan={:?}, bound=[{}])",
@@ -681,7 +696,14 @@ impl PyTruth {
         Ok(d)
     }
     fn __repr__(&self) -> String {
-        let f = |v: &[f64; 3]| format!("[{:.3e}, {:.3e}, {:.3e}]", v[0], v[1], v[2]);
+        let f = |v: &[f64; 3]| {
+            format!(
+                "[{}, {}, {}]",
+                compact_estimate(v[0]),
+                compact_estimate(v[1]),
+                compact_estimate(v[2])
+            )
+        };
         format!(
             "Truth(bias={}, scale_error={}, skew_rad={}, g_true={}, g_assumed={})",
             f(&self.inner.bias),
@@ -746,10 +768,10 @@ impl PyInconsistentPosition {
     fn __repr__(&self) -> String {
         let i = &self.inner;
         format!(
-            "InconsistentPosition(position={}, residual={:.3e}, bound={:.3e}, dropped={})",
+            "InconsistentPosition(position={}, residual={}, bound={}, dropped={})",
             i.position,
-            i.residual,
-            i.bound,
+            compact_estimate(i.residual),
+            compact_bound(i.bound),
             if i.dropped { "True" } else { "False" }
         )
     }
