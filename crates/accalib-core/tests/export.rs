@@ -238,17 +238,13 @@ fn imucal_of_readings_in_g_and_counts_outputs_mps2() {
 
 // ---------------------------------------------------------------- C header
 
-fn run_c_driver(header: &str, inputs: &[[f64; 3]], dir: &Path) -> Vec<[f64; 6]> {
+/// Compile `header` with a driver whose `main` body is `body` (gcc, warnings denied) and run
+/// it: its stdout, one line of numbers per printed line.
+fn run_c(header: &str, body: &str, dir: &Path) -> Vec<Vec<f64>> {
     std::fs::write(dir.join("accel.h"), header).unwrap();
-    let mut driver =
-        String::from("#include <stdio.h>\n#include \"accel.h\"\nstatic const double IN[][3] = {\n");
-    for r in inputs {
-        driver.push_str(&format!("    {{ {:e}, {:e}, {:e} }},\n", r[0], r[1], r[2]));
-    }
-    driver.push_str(&format!(
-        "}};\nint main(void)\n{{\n    int i;\n    for (i = 0; i < {}; i++) {{\n        double f[3];\n        float a[3], g[3];\n        accel_correct(IN[i], f);\n        a[0] = (float)IN[i][0]; a[1] = (float)IN[i][1]; a[2] = (float)IN[i][2];\n        accel_correct_f(a, g);\n        printf(\"%.17g %.17g %.17g %.9g %.9g %.9g\\n\", f[0], f[1], f[2], (double)g[0], (double)g[1], (double)g[2]);\n    }}\n    return 0;\n}}\n",
-        inputs.len()
-    ));
+    let driver = format!(
+        "#include <stdio.h>\n#include \"accel.h\"\nint main(void)\n{{\n{body}    return 0;\n}}\n"
+    );
     std::fs::write(dir.join("driver.c"), driver).unwrap();
     let out = Command::new("gcc")
         .args([
@@ -275,10 +271,25 @@ fn run_c_driver(header: &str, inputs: &[[f64; 3]], dir: &Path) -> Vec<[f64; 6]> 
     String::from_utf8(run.stdout)
         .unwrap()
         .lines()
-        .map(|l| {
-            let v: Vec<f64> = l.split(' ').map(|x| x.parse().unwrap()).collect();
-            std::array::from_fn(|i| v[i])
-        })
+        .map(|l| l.split(' ').map(|x| x.parse().unwrap()).collect())
+        .collect()
+}
+
+fn run_c_driver(header: &str, inputs: &[[f64; 3]], dir: &Path) -> Vec<[f64; 6]> {
+    let mut body = String::from("    static const double IN[][3] = {\n");
+    for r in inputs {
+        body.push_str(&format!(
+            "        {{ {:e}, {:e}, {:e} }},\n",
+            r[0], r[1], r[2]
+        ));
+    }
+    body.push_str(&format!(
+        "    }};\n    int i;\n    for (i = 0; i < {}; i++) {{\n        double f[3];\n        float a[3], g[3];\n        accel_correct(IN[i], f);\n        a[0] = (float)IN[i][0]; a[1] = (float)IN[i][1]; a[2] = (float)IN[i][2];\n        accel_correct_f(a, g);\n        printf(\"%.17g %.17g %.17g %.9g %.9g %.9g\\n\", f[0], f[1], f[2], (double)g[0], (double)g[1], (double)g[2]);\n    }}\n",
+        inputs.len()
+    ));
+    run_c(header, &body, dir)
+        .into_iter()
+        .map(|v| std::array::from_fn(|i| v[i]))
         .collect()
 }
 
@@ -314,11 +325,9 @@ fn c_header_compiles_warning_free_and_matches_apply() {
 
 // ---------------------------------------------------------------- Rust
 
-#[test]
-fn rust_export_compiles_against_accalib_model_and_matches_apply() {
-    let cal = example();
-    let e = export(&cal, Format::Rust, &ExportOptions::default()).unwrap();
-    let dir = scratch("rust");
+/// Paste `code` into a scratch crate depending on accalib-model, with `main_body` as its
+/// `main` (warnings denied), run it and return its stdout.
+fn run_pasted_rust(code: &str, main_body: &str, dir: &Path) -> String {
     std::fs::create_dir_all(dir.join("src")).unwrap();
     let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("../accalib-model");
     std::fs::write(
@@ -329,22 +338,13 @@ fn rust_export_compiles_against_accalib_model_and_matches_apply() {
         ),
     )
     .unwrap();
-    let inputs = readings(&cal, 50, 6);
-    let mut main = format!("#![deny(warnings)]\n{}\nfn main() {{\n", e.text);
-    main.push_str("    ACCEL.check(1e-12).expect(\"a consistent model\");\n");
-    for r in &inputs {
-        main.push_str(&format!(
-            "    {{ let f = ACCEL.correct([{:e}, {:e}, {:e}]); let g = ACCEL_F32.correct([{:e}f32, {:e}f32, {:e}f32]); println!(\"{{:e}} {{:e}} {{:e}} {{:e}} {{:e}} {{:e}}\", f[0], f[1], f[2], g[0], g[1], g[2]); }}\n",
-            r[0], r[1], r[2], r[0], r[1], r[2]
-        ));
-    }
-    main.push_str("}\n");
+    let main = format!("#![deny(warnings)]\n{code}\nfn main() {{\n{main_body}}}\n");
     std::fs::write(dir.join("src/main.rs"), main).unwrap();
     let out = Command::new(env!("CARGO"))
         .args(["run", "--quiet", "--offline"])
         .env("CARGO_TARGET_DIR", dir.join("target"))
         .env_remove("RUSTFLAGS")
-        .current_dir(&dir)
+        .current_dir(dir)
         .output()
         .unwrap();
     assert!(
@@ -352,7 +352,22 @@ fn rust_export_compiles_against_accalib_model_and_matches_apply() {
         "the pasted Rust export does not build or run:\n{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let text = String::from_utf8(out.stdout).unwrap();
+    String::from_utf8(out.stdout).unwrap()
+}
+
+#[test]
+fn rust_export_compiles_against_accalib_model_and_matches_apply() {
+    let cal = example();
+    let e = export(&cal, Format::Rust, &ExportOptions::default()).unwrap();
+    let inputs = readings(&cal, 50, 6);
+    let mut main = String::from("    ACCEL.check(1e-12).expect(\"a consistent model\");\n");
+    for r in &inputs {
+        main.push_str(&format!(
+            "    {{ let f = ACCEL.correct([{:e}, {:e}, {:e}]); let g = ACCEL_F32.correct([{:e}f32, {:e}f32, {:e}f32]); println!(\"{{:e}} {{:e}} {{:e}} {{:e}} {{:e}} {{:e}}\", f[0], f[1], f[2], g[0], g[1], g[2]); }}\n",
+            r[0], r[1], r[2], r[0], r[1], r[2]
+        ));
+    }
+    let text = run_pasted_rust(&e.text, &main, &scratch("rust"));
     for (raw, line) in inputs.iter().zip(text.lines()) {
         let v: Vec<f64> = line.split(' ').map(|x| x.parse().unwrap()).collect();
         let want = cal.model.correct(*raw);
@@ -994,4 +1009,296 @@ fn bad_peer_files_are_refused_with_what_is_wrong() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("not a rotation"), "{e}");
+}
+
+// ---------------------------------------------------------------- stated bounds (issue 20)
+
+/// The numbers an export states after `marker` (`at most X g' (Y m/s^2)`), in its file text
+/// and its notes.
+fn stated_after(e: &accalib_core::io::export::Export, marker: &str) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    for line in e.text.lines().chain(e.notes.iter().map(String::as_str)) {
+        let mut rest = line;
+        while let Some(i) = rest.find(marker) {
+            rest = &rest[i + marker.len()..];
+            let first: String = rest.chars().take_while(|c| !c.is_whitespace()).collect();
+            let second = rest
+                .split_once("g' (")
+                .map(|(_, r)| {
+                    r.chars()
+                        .take_while(|c| !c.is_whitespace())
+                        .collect::<String>()
+                })
+                .unwrap_or_default();
+            out.push((first.parse().unwrap(), second.parse().unwrap()));
+        }
+    }
+    out
+}
+
+/// Every export (PX4, ArduPilot, C, Rust, imucal, OpenVINS, ROS): every bound it states, in
+/// its comments and its notes, is at least the value it stands for (rounded up, never to the
+/// nearest: 1.17621e-2 is stated as 1.177e-2, not 1.176e-2).
+#[test]
+fn every_stated_bound_is_at_least_its_value() {
+    for (what, cal) in [
+        ("example", example()),
+        ("seed 41", simulated(41).0),
+        ("seed 42", simulated(42).0),
+    ] {
+        let mps2 = AccelUnit::infer(cal.g).in_mps2().unwrap();
+        for format in Format::ALL {
+            let e = export(&cal, format, &ExportOptions::default()).unwrap();
+            let guaranteed = e.guaranteed_error.expect("a guaranteed calibration");
+            let stated = stated_after(&e, "correction is at most ");
+            assert!(
+                !stated.is_empty(),
+                "{what} {format}: no guaranteed bound stated"
+            );
+            for (g_units, si) in stated {
+                assert!(
+                    g_units >= guaranteed,
+                    "{what} {format}: {g_units:e} < {guaranteed:e}"
+                );
+                let want = guaranteed * cal.g * mps2;
+                assert!(si >= want, "{what} {format}: {si:e} m/s^2 < {want:e}");
+            }
+            if let Some(p) = &e.per_axis {
+                let stated = stated_after(&e, "costs at most ");
+                assert!(!stated.is_empty(), "{what} {format}: no worst case stated");
+                for (g_units, si) in stated {
+                    assert!(
+                        g_units >= p.worst_case,
+                        "{what} {format}: {g_units:e} < {:e}",
+                        p.worst_case
+                    );
+                    let want = p.worst_case * cal.g * mps2;
+                    assert!(si >= want, "{what} {format}: {si:e} m/s^2 < {want:e}");
+                }
+            }
+        }
+    }
+}
+
+// ---------------------------------------------------------------- the gyro in the exports
+
+fn real(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/data/real")
+        .join(name)
+}
+
+/// imucal's Ferraris session with its section list: an accelerometer and a gyro (deg/s) with
+/// an estimated g-sensitivity, readings in m/s².
+fn imu_calibration() -> Calibration {
+    use accalib_core::gyro::{GyroOptions, GyroUnit, ImuOptions, calibrate_imu};
+    use accalib_core::recording::{
+        Column, Intervals, RawUnits, RecordingSource, TextFormat, TextSource, Triad, read_sections,
+    };
+    let name = |n: &str| Column::Name(n.into());
+    let source = RecordingSource::Text(TextSource {
+        path: real("imucal_example_ferraris_session.csv"),
+        format: TextFormat::default()
+            .index_column(Some(name("n_samples")))
+            .rate_hz(Some(102.4))
+            .triads(vec![
+                Triad::accel("accel", [name("acc_x"), name("acc_y"), name("acc_z")]),
+                Triad::gyro("gyro", [name("gyr_x"), name("gyr_y"), name("gyr_z")]),
+            ]),
+        companions: Vec::new(),
+    });
+    let sections = read_sections(&real("imucal_example_ferraris_session_list.json")).unwrap();
+    let imu = calibrate_imu(
+        &source,
+        &Intervals::Given(sections),
+        &accalib_core::PlanChoice::Plan(Plan::six()),
+        RawUnits::Physical,
+        9.81,
+        &CalibrateRequest::default(),
+        &ImuOptions::new(GyroOptions::new(GyroUnit::DegPerSecond)),
+        &mut |_| {},
+    )
+    .unwrap();
+    let cal = imu.accel.calibration;
+    assert!(cal.gyro.as_ref().unwrap().model.g_sensitivity().is_some());
+    cal
+}
+
+/// Raw accelerometer and gyro readings of the calibration's model at random attitudes and
+/// rates (deg/s-sized).
+fn imu_readings(cal: &Calibration, n: usize, seed: u64) -> Vec<([f64; 3], [f64; 3])> {
+    let gyro = cal.gyro.as_ref().unwrap();
+    let mut rng = Rng(seed);
+    (0..n)
+        .map(|_| {
+            let f = rng.unit().map(|x| x * cal.g);
+            let w = [rng.next(), rng.next(), rng.next()];
+            (cal.model.predict(f), gyro.model.predict(w, f))
+        })
+        .collect()
+}
+
+/// The C header and the Rust code carry the gyro's g-sensitivity: their corrections, given
+/// the corrected specific force, reproduce accalib's ω = M⁻¹ (r − b − G f).
+#[test]
+fn code_exports_carry_the_gyro_g_sensitivity() {
+    let cal = imu_calibration();
+    let gyro = cal.gyro.as_ref().unwrap();
+    let inputs = imu_readings(&cal, 40, 9);
+    let c = export(&cal, Format::CHeader, &ExportOptions::default()).unwrap();
+    assert!(
+        c.text
+            .contains("static const double ACCEL_GYRO_G_SENSITIVITY[3][3]")
+    );
+    assert!(
+        !c.notes.iter().any(|n| n.contains("is not in it")),
+        "{:?}",
+        c.notes
+    );
+    let mut body = String::new();
+    for (a, r) in &inputs {
+        body.push_str(&format!(
+            "    {{\n        const double a[3] = {{ {:e}, {:e}, {:e} }};\n        const double r[3] = {{ {:e}, {:e}, {:e} }};\n        double f[3], w[3];\n        float af[3], rf[3], ff[3], wf[3];\n        int k;\n        accel_correct(a, f);\n        accel_gyro_correct(r, f, w);\n        for (k = 0; k < 3; k++) {{ af[k] = (float)a[k]; rf[k] = (float)r[k]; }}\n        accel_correct_f(af, ff);\n        accel_gyro_correct_f(rf, ff, wf);\n        printf(\"%.17g %.17g %.17g %.9g %.9g %.9g\\n\", w[0], w[1], w[2], (double)wf[0], (double)wf[1], (double)wf[2]);\n    }}\n",
+            a[0], a[1], a[2], r[0], r[1], r[2]
+        ));
+    }
+    let out = run_c(&c.text, &body, &scratch("c-gyro"));
+    assert_eq!(out.len(), inputs.len());
+    for ((a, r), o) in inputs.iter().zip(&out) {
+        let want = gyro.model.correct(*r, cal.model.correct(*a));
+        close([o[0], o[1], o[2]], want, 1e-10, "C gyro double");
+        close([o[3], o[4], o[5]], want, 1e-4, "C gyro float");
+    }
+
+    let rs = export(&cal, Format::Rust, &ExportOptions::default()).unwrap();
+    assert!(rs.text.contains("accalib_model::GyroModel<f64>"));
+    let mut main = String::from(
+        "    ACCEL_GYRO.check(1e-9).expect(\"a consistent gyro model\");\n    assert!(ACCEL_GYRO.g_sensitivity().is_some());\n",
+    );
+    for (a, r) in &inputs {
+        main.push_str(&format!(
+            "    {{ let w = ACCEL_GYRO.correct([{:e}, {:e}, {:e}], ACCEL.correct([{:e}, {:e}, {:e}])); println!(\"{{:e}} {{:e}} {{:e}}\", w[0], w[1], w[2]); }}\n",
+            r[0], r[1], r[2], a[0], a[1], a[2]
+        ));
+    }
+    let text = run_pasted_rust(&rs.text, &main, &scratch("rust-gyro"));
+    for ((a, r), line) in inputs.iter().zip(text.lines()) {
+        let v: Vec<f64> = line.split(' ').map(|x| x.parse().unwrap()).collect();
+        let want = gyro.model.correct(*r, cal.model.correct(*a));
+        close([v[0], v[1], v[2]], want, 1e-10, "Rust gyro");
+    }
+}
+
+fn transpose(m: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    std::array::from_fn(|i| std::array::from_fn(|j| m[j][i]))
+}
+
+fn lower(m: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    std::array::from_fn(|i| std::array::from_fn(|j| if j <= i { m[i][j] } else { 0.0 }))
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// OpenVINS's own equations (`VioManagerOptions::print_and_load_state`, `Propagator`):
+/// Dw = inv(Tw) and Da = inv(Ta), their lower triangles kept (model kalibr),
+/// R_GYROtoIMU = R_IMUtoGYROᵀ, R_ACCtoIMU = R_IMUtoACCᵀ, and
+/// a = R_ACCtoIMU Da (a_m − b_a), ω = R_GYROtoIMU Dw (ω_m − b_g − Tg a), ω_m in rad/s (the
+/// driver's conversion by the nominal scale). With a gyro frame rotated by 0.4 rad against the
+/// accelerometer's (so that R_IMUtoGYRO and its transpose differ by far more than the
+/// tolerance), the file reproduces accalib's corrected rate, the other convention does not,
+/// and the import carries the accelerometer back and says the gyro section is not imported.
+#[test]
+fn openvins_gyro_convention_follows_openvins_and_round_trips() {
+    let mut cal = imu_calibration();
+    let rotation = nalgebra::Rotation3::from_axis_angle(
+        &nalgebra::Unit::new_normalize(nalgebra::Vector3::new(1.0, -2.0, 0.5)),
+        0.4,
+    );
+    {
+        let g = cal.gyro.as_mut().unwrap();
+        let m = nalgebra::Matrix3::from_fn(|i, j| g.model.matrix()[i][j]);
+        let turned = rotation.matrix() * m;
+        let turned = std::array::from_fn(|i| std::array::from_fn(|j| turned[(i, j)]));
+        g.model =
+            accalib_core::gyro::GyroModel::new(g.model.bias(), turned, g.model.g_sensitivity())
+                .unwrap();
+    }
+    let gyro = cal.gyro.clone().unwrap();
+    let nominal = gyro.unit.per_rad_s();
+    let e = export(&cal, Format::Openvins, &ExportOptions::default()).unwrap();
+    let (ta, r_acc) = (yaml_rows(&e.text, "Ta"), yaml_rows(&e.text, "R_IMUtoACC"));
+    let (tw, r_gyro, tg) = (
+        yaml_rows(&e.text, "Tw"),
+        yaml_rows(&e.text, "R_IMUtoGYRO"),
+        yaml_rows(&e.text, "Tg"),
+    );
+    let b_a = yaml_list(&e.text, "accalib_accelerometer_bias");
+    let b_g = yaml_list(&e.text, "accalib_gyro_bias");
+    let (da, dw) = (lower(&inv(&ta)), lower(&inv(&tw)));
+    let mut worst_other: f64 = 0.0;
+    for (a_m, raw) in imu_readings(&cal, 50, 11) {
+        let a_hat = mul(
+            &transpose(&r_acc),
+            mul(&da, sub(a_m, [b_a[0], b_a[1], b_a[2]])),
+        );
+        let w_m = raw.map(|x| x / nominal);
+        let d = sub(sub(w_m, [b_g[0], b_g[1], b_g[2]]), mul(&tg, a_hat));
+        let w = mul(&transpose(&r_gyro), mul(&dw, d));
+        let want = gyro.model.correct(raw, cal.model.correct(a_m));
+        close(w, want, 1e-9, "OpenVINS gyro");
+        let other = mul(&r_gyro, mul(&dw, d));
+        let n = want.iter().map(|x| x * x).sum::<f64>().sqrt();
+        worst_other = worst_other.max(
+            (0..3)
+                .map(|k| (other[k] - want[k]).abs())
+                .fold(0.0, f64::max)
+                / n,
+        );
+    }
+    assert!(
+        worst_other > 0.1,
+        "the rotation does not tell R_IMUtoGYRO from its transpose ({worst_other:e})"
+    );
+    let back = import(
+        &e.text,
+        Format::Openvins,
+        &ImportOptions::default(),
+        "k.yaml",
+    )
+    .unwrap();
+    for (a, _) in imu_readings(&cal, 20, 12) {
+        close(
+            back.calibration.model.correct(a),
+            cal.model.correct(a),
+            1e-12,
+            "openvins import",
+        );
+    }
+    assert!(back.calibration.gyro.is_none());
+    let note = back
+        .notes
+        .iter()
+        .find(|n| n.contains("gyro calibration"))
+        .unwrap_or_else(|| panic!("no note on the gyro: {:?}", back.notes));
+    assert!(
+        note.contains("Tw") && note.contains("R_IMUtoGYRO") && note.contains("not imported"),
+        "{note}"
+    );
+    // A file with the identity gyro imports without that note.
+    let (plain, _) = simulated(31);
+    let e = export(&plain, Format::Openvins, &ExportOptions::default()).unwrap();
+    let back = import(
+        &e.text,
+        Format::Openvins,
+        &ImportOptions::default(),
+        "k.yaml",
+    )
+    .unwrap();
+    assert!(
+        !back.notes.iter().any(|n| n.contains("gyro calibration")),
+        "{:?}",
+        back.notes
+    );
 }

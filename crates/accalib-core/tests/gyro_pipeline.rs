@@ -412,14 +412,14 @@ fn exports_write_the_gyro() {
     let o = export(cal, Format::Openvins, &ExportOptions::default()).unwrap();
     assert!(o.text.contains("accalib_gyro_bias"), "{}", o.text);
     assert!(!o.text.contains("no gyro calibration"));
-    // The code exports: the gyro triad, and a note that the g-sensitivity is not in them.
+    // The code exports: the gyro triad with its g-sensitivity (tests/export.rs compiles them
+    // and checks their corrections).
     for f in [Format::CHeader, Format::Rust] {
         let c = export(cal, f, &ExportOptions::default()).unwrap();
         assert!(c.text.to_ascii_uppercase().contains("ACCEL_GYRO"), "{f:?}");
         assert!(
-            c.notes.iter().any(|n| n.contains("g-sensitivity")),
-            "{:?}",
-            c.notes
+            c.text.to_ascii_uppercase().contains("G_SENSITIVITY"),
+            "{f:?}: no g-sensitivity in the file"
         );
     }
     // Per-axis formats have no gyro section, and say the gyro is not in the file.

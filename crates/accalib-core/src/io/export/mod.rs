@@ -41,6 +41,7 @@ mod yaml;
 pub use per_axis::{PerAxisFit, correction_error_bound, fit_per_axis};
 
 use crate::error::{Error, Result};
+use crate::io::number::{Notation, Rounding, format as number};
 use crate::method::estimate::Estimator;
 use crate::method::observe::STANDARD_GRAVITY_MPS2;
 use crate::method::param::PARAM_COUNT;
@@ -538,12 +539,11 @@ pub(crate) struct GyroFormat {
 /// exports read the raw gyro and give rad/s; OpenVINS reads rad/s (its driver's conversion by
 /// the nominal scale) and gives rad/s, with the g-sensitivity per m/s² (its `Tg`).
 fn gyro_format(
-    cal: &Calibration,
     gyro: &crate::gyro::GyroCalibration,
     format: Format,
     units: &Units,
+    accel: &FormatModel,
     options: &ExportOptions,
-    notes: &mut Vec<String>,
 ) -> Result<GyroFormat> {
     let m = mat3(&gyro.model.matrix());
     let b = gyro.model.bias();
@@ -565,14 +565,10 @@ fn gyro_format(
     let g_sensitivity = gyro.model.g_sensitivity().map(|g| match format {
         // Per m/s² of the corrected acceleration.
         Format::Imucal | Format::Openvins => arr3(&(mat3(&g) * (scale_in / units.mps2))),
-        _ => g,
+        // Per unit of the accelerometer's corrected output as the code writes it (f_out =
+        // σ_f f, so G f = (G / σ_f) f_out).
+        _ => arr3(&(mat3(&g) * (scale_in / accel.output_factor))),
     });
-    if let (Some(g), Format::CHeader | Format::Rust) = (gyro.model.g_sensitivity(), format) {
-        let worst = g.iter().flatten().fold(0.0f64, |w, v| w.max(v.abs())) * cal.g / nominal;
-        notes.push(format!(
-            "{format}'s gyro section holds raw = matrix * w + bias only: the g-sensitivity (up to {worst:.3e} rad/s per g' per entry) is not in it; subtract g_sensitivity * f from the raw gyro reading first (the calibration file's gyro.g_sensitivity), or use imucal or openvins, which hold it"
-        ));
-    }
     Ok(GyroFormat {
         model: FormatModel {
             matrix: arr3(&a),
@@ -637,7 +633,7 @@ pub fn export(cal: &Calibration, format: Format, options: &ExportOptions) -> Res
     let model = format_model(cal, format, &units, options)?;
     let mut notes = Vec::new();
     let gyro = match (&cal.gyro, format.has_gyro_section()) {
-        (Some(g), true) => Some(gyro_format(cal, g, format, &units, options, &mut notes)?),
+        (Some(g), true) => Some(gyro_format(g, format, &units, &model, options)?),
         (Some(_), false) => {
             notes.push(format!(
                 "{format} has no gyro section: the calibration's gyro is not in the file"
@@ -665,18 +661,21 @@ pub fn export(cal: &Calibration, format: Format, options: &ExportOptions) -> Res
     // The offsets' f32 rounding adds its constant error to the guaranteed bound as well.
     let rounding = per_axis.map_or(0.0, |p| p.worst_case - p.matrix_part);
     let guaranteed_error = correction_error_bound(cal, &correction).map(|b| b + rounding);
+    // Every stated bound rounds up (docs/method.md 8, "Printed numbers").
+    let at_most = |v: f64| number(v, Notation::Compact, 3, Rounding::Up);
     if let Some(p) = &per_axis {
         notes.push(format!(
-            "{format} holds a per-axis offset and scale only: dropping the cross-axis terms and the skew costs at most {:.3e} g' ({:.3e} m/s^2) over all orientations (docs/method.md 9.2)",
-            p.worst_case,
-            p.worst_case * cal.g * units.mps2
+            "{format} holds a per-axis offset and scale only: dropping the cross-axis terms and the skew costs at most {} g' ({} m/s^2) over all orientations (docs/method.md 9.2)",
+            at_most(p.worst_case),
+            at_most(p.worst_case * cal.g * units.mps2)
         ));
     }
     match (&cal.guaranteed, guaranteed_error) {
         (Some(g), Some(e)) => notes.push(format!(
-            "guaranteed: under the calibration's budget ({} guarantee) the error of this correction is at most {e:.3e} g' ({:.3e} m/s^2) over all orientations{}",
+            "guaranteed: under the calibration's budget ({} guarantee) the error of this correction is at most {} g' ({} m/s^2) over all orientations{}",
             g.kind,
-            e * cal.g * units.mps2,
+            at_most(e),
+            at_most(e * cal.g * units.mps2),
             if per_axis.is_some() { ", the per-axis worst case included" } else { "" }
         )),
         (Some(_), None) => notes.push(

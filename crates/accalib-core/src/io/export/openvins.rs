@@ -96,7 +96,14 @@ pub(super) fn write(ctx: &mut Context<'_>) -> Result<String> {
                 format: "openvins".into(),
                 message: "the gyro matrix has no rotation-triangular factorisation".into(),
             })?;
-            let tw = gl.try_inverse().unwrap_or_else(Matrix3::identity);
+            let tw = gl.try_inverse().ok_or_else(|| Error::NotRepresentable {
+                format: "openvins".into(),
+                message:
+                    "the gyro's triangular factor is singular; the calibration file is corrupted"
+                        .into(),
+            })?;
+            // Lower triangular, so that its inverse is exactly the triangle OpenVINS keeps.
+            let tw = Matrix3::from_fn(|i, j| if j > i { 0.0 } else { tw[(i, j)] });
             out.push_str("  Tw:\n");
             out.push_str(&yaml_matrix(&tw));
             out.push_str("  R_IMUtoGYRO:\n");
@@ -200,6 +207,35 @@ pub(super) fn read(text: &str, label: &str) -> Result<Read> {
             "OpenVINS keeps only the {} triangle of inv(Ta) (model {}); the other entries (up to {dropped:.3e}) are dropped here as OpenVINS drops them",
             if lower { "lower" } else { "upper" },
             if lower { "kalibr" } else { "rpng" }
+        ));
+    }
+    // The gyro section is OpenVINS's, not carried by an import (an accalib calibration's gyro
+    // comes from a recording): say so when it holds anything but the identity model.
+    let identity = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    let mut gyro_parts = Vec::new();
+    for (key, nominal) in [
+        ("Tw", identity),
+        ("R_IMUtoGYRO", identity),
+        ("Tg", [[0.0; 3]; 3]),
+    ] {
+        if let Some(n) = imu.get(key) {
+            let m = n.matrix3(key, label)?;
+            let off = (0..3)
+                .flat_map(|i| (0..3).map(move |j| (i, j)))
+                .map(|(i, j)| (m[i][j] - nominal[i][j]).abs())
+                .fold(0.0f64, f64::max);
+            if off > 1e-12 {
+                gyro_parts.push(key);
+            }
+        }
+    }
+    if imu.get(OPENVINS_GYRO_BIAS_KEY).is_some() {
+        gyro_parts.push(OPENVINS_GYRO_BIAS_KEY);
+    }
+    if !gyro_parts.is_empty() {
+        notes.push(format!(
+            "the file's gyro calibration ({}) is not imported: an import carries the accelerometer only (calibrate the gyro from a recording with --gyro-columns)",
+            gyro_parts.join(", ")
         ));
     }
     let correction = r.transpose() * kept;
