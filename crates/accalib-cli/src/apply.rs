@@ -71,6 +71,9 @@ pub struct ApplyArgs {
     /// those columns.
     #[arg(long, value_name = "A,B,C", value_parser = three_names)]
     pub gyro_columns: Option<[String; 3]>,
+
+    #[command(flatten)]
+    pub force: crate::io::ForceArg,
 }
 
 /// Three comma-separated column names.
@@ -513,10 +516,8 @@ fn stream(corrector: &Corrector, input: &Path, output: &mut File, label: &str) -
 
 /// Run `accalib apply`.
 pub fn run(args: &ApplyArgs) -> Result<ExitCode> {
-    crate::io::not_an_input(
-        &args.output,
-        &[args.calibration.as_path(), args.input.as_path()],
-    )?;
+    let guard = crate::io::guard([&args.calibration, &args.input], args.force);
+    crate::io::check_outputs(&guard, &[&args.output])?;
     let (cal, warnings) = Calibration::load_checked(&args.calibration)
         .context(|| "cannot read the calibration file".into())?;
     for w in &warnings {
@@ -543,7 +544,7 @@ pub fn run(args: &ApplyArgs) -> Result<ExitCode> {
         accel: cal.model,
         gyro,
     };
-    let summary = crate::io::write_file_atomically(&args.output, |file| {
+    let summary = crate::io::write_file_atomically(&args.output, &guard, |file| {
         stream(&corrector, &args.input, file, &label)
     })?;
     let mut err = std::io::stderr().lock();

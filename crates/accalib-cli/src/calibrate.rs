@@ -19,7 +19,7 @@ use crate::recording::{
     DetectorArgs, ReaderArgs, UnitsArgs, detection_progress, plan_choice, plan_name,
     render_matching, render_reading, render_segments,
 };
-use accalib_core::io::{infer_plan, read_plan, read_samples};
+use accalib_core::io::{OutputGuard, infer_plan, read_plan, read_samples};
 use accalib_core::recording::calibrate_sensors;
 use accalib_core::{BudgetSpec, PerAxis};
 use accalib_core::{
@@ -188,9 +188,23 @@ pub struct CalibrateArgs {
 
     #[command(flatten)]
     pub gyro: crate::gyro::GyroArgs,
+
+    #[command(flatten)]
+    pub force: crate::io::ForceArg,
 }
 
 impl CalibrateArgs {
+    /// What `-o` may not overwrite: the observations or the recording with its sections,
+    /// segments and gyro file, and the plan file.
+    fn output_guard(&self) -> accalib_core::io::OutputGuard {
+        let mut inputs: Vec<PathBuf> = self.input.iter().cloned().collect();
+        if let Some(raw) = &self.raw {
+            inputs.extend(self.reader.inputs(raw).into_iter().map(Path::to_path_buf));
+        }
+        inputs.extend(crate::io::file_input(self.plan.as_deref()));
+        crate::io::guard(inputs, self.force)
+    }
+
     fn request(&self) -> CalibrateRequest {
         let mut options = match self.iterations {
             Some(n) => IterationOptions::fixed_iterations(n),
@@ -225,8 +239,12 @@ impl CalibrateArgs {
 
 /// Run `accalib calibrate`.
 pub fn run(args: &CalibrateArgs) -> Result<ExitCode> {
+    let guard = args.output_guard();
+    if let Some(out) = &args.output {
+        crate::io::check_outputs(&guard, &[out])?;
+    }
     if let Some(raw) = &args.raw {
-        return run_raw(args, raw);
+        return run_raw(args, raw, &guard);
     }
     let Some(input_path) = &args.input else {
         return Err(CliError::Input(
@@ -234,9 +252,6 @@ pub fn run(args: &CalibrateArgs) -> Result<ExitCode> {
         ));
     };
     let input = input_path.display().to_string();
-    if let Some(out) = &args.output {
-        crate::io::not_an_input(out, &[input_path.as_path()])?;
-    }
     let samples =
         read_samples(input_path).context(|| "cannot read the observations".to_string())?;
     let plan = match &args.plan {
@@ -254,7 +269,7 @@ pub fn run(args: &CalibrateArgs) -> Result<ExitCode> {
     let request = args.request();
     let cal = accalib_core::calibrate(&obs, &request)
         .context(|| format!("cannot calibrate from `{input}`"))?;
-    finish(args, &cal, &request, || {
+    finish(args, &guard, &cal, &request, || {
         calibration_report(
             &cal,
             &ReportContext {
@@ -270,11 +285,8 @@ pub fn run(args: &CalibrateArgs) -> Result<ExitCode> {
 
 /// `calibrate --raw`: the whole chain on a continuous recording (one calibration per
 /// accelerometer when the recording has several, [`crate::sensors`]).
-fn run_raw(args: &CalibrateArgs, raw: &Path) -> Result<ExitCode> {
+fn run_raw(args: &CalibrateArgs, raw: &Path, guard: &OutputGuard) -> Result<ExitCode> {
     let input = raw.display().to_string();
-    if let Some(out) = &args.output {
-        crate::io::not_an_input(out, &args.reader.inputs(raw))?;
-    }
     let source = args.reader.source(raw)?;
     let intervals = args.reader.intervals(&args.detector)?;
     let plan = plan_choice(
@@ -285,7 +297,9 @@ fn run_raw(args: &CalibrateArgs, raw: &Path) -> Result<ExitCode> {
     let request = args.request();
     let has_gyro = args.reader.gyro_columns.is_some() || args.reader.gyro_file.is_some();
     if let Some(options) = args.gyro.options(has_gyro)? {
-        return run_imu(args, &input, &source, &intervals, &plan, &request, &options);
+        return run_imu(
+            args, guard, &input, &source, &intervals, &plan, &request, &options,
+        );
     }
     let (bar, mut progress) = detection_progress("calibrating from the recording");
     let done = calibrate_sensors(
@@ -308,14 +322,14 @@ fn run_raw(args: &CalibrateArgs, raw: &Path) -> Result<ExitCode> {
     if sensors.len() > 1 {
         let out = crate::sensors::SensorsOutput {
             output: args.output.as_deref(),
-            inputs: args.reader.inputs(raw),
+            guard,
             json: args.json,
         };
         return crate::sensors::finish(&out, &input, &reading, &plan, &sensors, &request);
     }
     let rc = sensors.remove(0).result;
     let cal = &rc.calibration;
-    finish(args, cal, &request, || {
+    finish(args, guard, cal, &request, || {
         let mut text = calibration_report(
             cal,
             &ReportContext {
@@ -337,8 +351,10 @@ fn run_raw(args: &CalibrateArgs, raw: &Path) -> Result<ExitCode> {
 
 /// `calibrate --raw` with gyro columns: both sensors ([`accalib_core::gyro::calibrate_imu`]),
 /// the report with the gyro section.
+#[allow(clippy::too_many_arguments)]
 fn run_imu(
     args: &CalibrateArgs,
+    guard: &OutputGuard,
     input: &str,
     source: &accalib_core::recording::RecordingSource<'_>,
     intervals: &accalib_core::recording::Intervals,
@@ -367,7 +383,7 @@ fn run_imu(
     let reading = render_reading(source);
     let rc = &imu.accel;
     let cal = &rc.calibration;
-    finish(args, cal, request, || {
+    finish(args, guard, cal, request, || {
         // The gyro section is part of the report of a calibration with a gyro.
         let mut text = calibration_report(
             cal,
@@ -392,12 +408,13 @@ fn run_imu(
 /// exit status.
 fn finish(
     args: &CalibrateArgs,
+    guard: &OutputGuard,
     cal: &Calibration,
     request: &CalibrateRequest,
     report: impl FnOnce() -> String,
 ) -> Result<ExitCode> {
     if let Some(path) = &args.output {
-        cal.save(path)
+        cal.save_guarded(path, guard)
             .context(|| "cannot write the calibration file".into())?;
     }
     if args.json {

@@ -57,9 +57,12 @@ pub struct ExportArgs {
     #[arg(long, value_name = "IDENT")]
     pub name: Option<String>,
 
-    /// imucal: the unit of the (identity) gyro section: deg/s or rad/s [default: deg/s].
+    /// imucal: the output unit of the gyro section: deg/s or rad/s [default: deg/s].
     #[arg(long, value_name = "UNIT", value_parser = gyro_arg)]
     pub gyro_unit: Option<GyroUnit>,
+
+    #[command(flatten)]
+    pub force: crate::io::ForceArg,
 }
 
 /// A format name.
@@ -98,6 +101,10 @@ fn summary(e: &Export, out: Option<&PathBuf>) -> String {
 
 /// Run `accalib export`.
 pub fn run(args: &ExportArgs) -> Result<ExitCode> {
+    let guard = crate::io::guard([&args.calibration], args.force);
+    if let Some(path) = &args.output {
+        crate::io::check_outputs(&guard, &[path])?;
+    }
     let cal = Calibration::load(&args.calibration)
         .context(|| "cannot read the calibration file".into())?;
     let mut options = ExportOptions::default()
@@ -117,8 +124,12 @@ pub fn run(args: &ExportArgs) -> Result<ExitCode> {
         )
     })?;
     match &args.output {
-        Some(path) => accalib_core::io::write_atomic(path, e.text.as_bytes())
-            .context(|| format!("cannot write the {} export", args.to))?,
+        Some(path) => crate::io::write_file(
+            path,
+            e.text.as_bytes(),
+            &guard,
+            &format!("the {} export", args.to),
+        )?,
         None => crate::io::print(&e.text)?,
     }
     let mut err = std::io::stderr().lock();

@@ -42,10 +42,15 @@ pub struct ImportArgs {
     /// [default: standard gravity, 9.80665].
     #[arg(long, value_name = "M/S^2", value_parser = crate::args::positive)]
     pub gravity: Option<f64>,
+
+    #[command(flatten)]
+    pub force: crate::io::ForceArg,
 }
 
 /// Run `accalib import`.
 pub fn run(args: &ImportArgs) -> Result<ExitCode> {
+    let guard = crate::io::guard([&args.input], args.force);
+    crate::io::check_outputs(&guard, &[&args.output])?;
     let mut options = ImportOptions::default().unit(args.unit);
     if let Some(g) = args.gravity {
         options = options.gravity_mps2(g);
@@ -54,7 +59,7 @@ pub fn run(args: &ImportArgs) -> Result<ExitCode> {
         .context(|| format!("cannot import {} as {}", args.input.display(), args.from))?;
     imported
         .calibration
-        .save(&args.output)
+        .save_guarded(&args.output, &guard)
         .context(|| "cannot write the calibration file".into())?;
     let c = &imported.calibration;
     let mut text = String::new();

@@ -2,17 +2,61 @@
 //! the program quietly), progress bars on stderr that stay silent when stderr is not a
 //! terminal, and files written whole or not at all (the core's [`AtomicFile`]: a temporary file
 //! beside the target, synced, then renamed; removed again on any failure and on SIGINT, SIGTERM
-//! and SIGHUP), never over an input.
+//! and SIGHUP), never over an input and never over a read-only file unless `--force`: every
+//! command lists its inputs (data, plan, sections, calibration, gyro file) in one
+//! [`OutputGuard`] ([`guard`]), checks all its outputs against them before any work
+//! ([`check_outputs`]) and writes through it.
 //!
-//! Entry points: [`print()`], [`progress_bar`], [`write_file_atomically`], [`not_an_input`],
+//! Entry points: [`print()`], [`progress_bar`], [`ForceArg`], [`guard`], [`file_input`],
+//! [`check_outputs`], [`write_file_atomically`], [`write_file`],
 //! [`remove_temporaries_on_signals`].
 
 use crate::error::{Context, Result};
-use accalib_core::io::AtomicFile;
+use accalib_core::io::{AtomicFile, OutputGuard};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::fs::File;
 use std::io::{IsTerminal, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+/// `--force`, the flag of every command that writes files.
+#[derive(Debug, Clone, Copy, Default, clap::Args)]
+pub struct ForceArg {
+    /// Replace an output file even when it is read-only. An output that is one of the
+    /// command's inputs is refused whatever this says.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// The guard of a command's outputs: its inputs, and whether `--force` was given.
+pub fn guard<P: AsRef<Path>>(inputs: impl IntoIterator<Item = P>, force: ForceArg) -> OutputGuard {
+    OutputGuard::new(inputs).force(force.force)
+}
+
+/// A name-or-file argument (`--plan optimal18|FILE`) as an input file, when it names one.
+pub fn file_input(name: Option<&str>) -> Option<PathBuf> {
+    name.map(PathBuf::from).filter(|p| p.is_file())
+}
+
+/// Check every output of a command against its inputs, each other and their permissions,
+/// before anything is computed or written.
+pub fn check_outputs(guard: &OutputGuard, outputs: &[&Path]) -> Result<()> {
+    guard.check_all(outputs).context(|| {
+        format!(
+            "refusing to write `{}`",
+            outputs
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join("`, `")
+        )
+    })
+}
+
+/// Write `bytes` to `path` whole or not at all, once `guard` accepts it.
+pub fn write_file(path: &Path, bytes: &[u8], guard: &OutputGuard, what: &str) -> Result<()> {
+    accalib_core::io::write_atomic_guarded(path, bytes, guard)
+        .context(|| format!("cannot write {what}"))
+}
 
 /// Write text to stdout, ending its last line.
 pub fn print(text: &str) -> Result<()> {
@@ -55,9 +99,11 @@ pub fn progress_bar(total: u64, message: &str, bytes: bool) -> ProgressBar {
 /// so does a signal ([`remove_temporaries_on_signals`]).
 pub fn write_file_atomically<T>(
     path: &Path,
+    guard: &OutputGuard,
     fill: impl FnOnce(&mut File) -> Result<T>,
 ) -> Result<T> {
-    let mut out = AtomicFile::create(path).context(|| "cannot write the output".into())?;
+    let mut out =
+        AtomicFile::create_guarded(path, guard).context(|| "cannot write the output".into())?;
     let value = {
         let w = out.writer();
         w.flush()
@@ -66,12 +112,6 @@ pub fn write_file_atomically<T>(
     };
     out.commit().context(|| "cannot write the output".into())?;
     Ok(value)
-}
-
-/// Refuse an output path that is the same file as an input (device and inode compared).
-pub fn not_an_input(output: &Path, inputs: &[&Path]) -> Result<()> {
-    accalib_core::io::check_not_input(output, inputs)
-        .context(|| format!("refusing to write `{}`", output.display()))
 }
 
 /// On SIGINT, SIGTERM or SIGHUP: remove the temporary files of outputs being written, say so,

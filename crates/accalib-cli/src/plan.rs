@@ -12,24 +12,48 @@ use accalib_core::{Param, Plan, PlanBudget, plan_bounds};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Show a plan: its positions with operator instructions and its guaranteed noise factors.
 ///
 /// A noise factor is the guaranteed error of a parameter divided by the noise bound δ̄ (both in
-/// units of g'): "per-axis" when each accelerometer's noise is bounded by δ̄, "scalar" when the
-/// noise of each norm measurement is. The CSV output is itself a plan file (header
-/// `n1,n2,n3`); its summary lines are `#` comments.
+/// units of g'; rounded up): "per-axis" when each accelerometer's noise is bounded by δ̄,
+/// "scalar" when the noise of each norm measurement is. The CSV output is itself a plan file
+/// (header `n1,n2,n3`); its summary lines are `#` comments. The plan is given as the argument
+/// or, as for `bound`, with --plan.
 #[derive(Debug, clap::Args)]
 pub struct PlanArgs {
     /// A built-in plan (optimal18, six, twelve, fourteen) or a plan file (CSV with the header
-    /// `n1,n2,n3`, or JSON `{"directions": [[n1, n2, n3], ...]}`).
-    #[arg(value_name = "NAME|FILE", default_value = Plan::NAMES[0])]
-    pub plan: String,
+    /// `n1,n2,n3`, or JSON `{"directions": [[n1, n2, n3], ...]}`) [default: optimal18].
+    #[arg(value_name = "NAME|FILE")]
+    pub plan: Option<String>,
+
+    /// The plan, as `bound --plan` takes it (instead of the argument).
+    #[arg(long = "plan", value_name = "NAME|FILE", conflicts_with = "plan")]
+    pub plan_flag: Option<String>,
 
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
+
+    /// Write the output here (whole or not at all; never over the plan file) instead of
+    /// printing it.
+    #[arg(short, long, value_name = "OUT")]
+    pub output: Option<PathBuf>,
+
+    #[command(flatten)]
+    pub force: crate::io::ForceArg,
+}
+
+impl PlanArgs {
+    /// The plan asked for: --plan, the argument, or optimal18.
+    fn plan_name(&self) -> &str {
+        self.plan_flag
+            .as_deref()
+            .or(self.plan.as_deref())
+            .unwrap_or(Plan::NAMES[0])
+    }
 }
 
 /// One position of a plan, as printed.
@@ -56,7 +80,12 @@ fn strip_position_prefix(position: usize, text: &str) -> String {
 
 /// Run `accalib plan`.
 pub fn run(args: &PlanArgs) -> Result<ExitCode> {
-    let plan = read_plan(&args.plan).context(|| format!("cannot use the plan `{}`", args.plan))?;
+    let name = args.plan_name();
+    let guard = crate::io::guard(crate::io::file_input(Some(name)), args.force);
+    if let Some(out) = &args.output {
+        crate::io::check_outputs(&guard, &[out])?;
+    }
+    let plan = read_plan(name).context(|| format!("cannot use the plan `{name}`"))?;
     let what = || format!("cannot compute the noise factors of plan `{}`", plan.name());
     let per_axis = plan_bounds(&plan, None, &PlanBudget::per_axis(1.0)).context(what)?;
     let scalar = plan_bounds(&plan, None, &PlanBudget::scalar(1.0)).context(what)?;
@@ -188,6 +217,16 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
             s
         }
     };
-    crate::io::print(&text)?;
+    match &args.output {
+        Some(path) => {
+            crate::io::write_file(path, text.as_bytes(), &guard, "the plan")?;
+            crate::io::print(&format!(
+                "plan {} written to {}\n",
+                plan.name(),
+                path.display()
+            ))?;
+        }
+        None => crate::io::print(&text)?,
+    }
     Ok(ExitCode::SUCCESS)
 }

@@ -23,19 +23,23 @@ pub struct ReportArgs {
     #[arg(value_name = "CAL.json")]
     pub calibration: PathBuf,
 
-    /// Write the SVG here (whole or not at all).
+    /// Write the SVG here (whole or not at all; never over the calibration file).
     #[arg(short, long, value_name = "REPORT.svg")]
     pub output: PathBuf,
+
+    #[command(flatten)]
+    pub force: crate::io::ForceArg,
 }
 
 /// Run `accalib report`.
 pub fn run(args: &ReportArgs) -> Result<ExitCode> {
+    let guard = crate::io::guard([&args.calibration], args.force);
+    crate::io::check_outputs(&guard, &[&args.output])?;
     let cal = Calibration::load(&args.calibration)
         .context(|| "cannot read the calibration file".into())?;
     let svg = accalib_report::render_svg(&cal, &args.calibration.display().to_string())
         .map_err(|e| CliError::Render(e.0))?;
-    accalib_core::io::write_atomic(&args.output, svg.as_bytes())
-        .context(|| "cannot write the report".into())?;
+    crate::io::write_file(&args.output, svg.as_bytes(), &guard, "the report")?;
     crate::io::print(&format!("report written to {}\n", args.output.display()))?;
     Ok(ExitCode::SUCCESS)
 }

@@ -18,7 +18,7 @@ use accalib_core::recording::{
 };
 use plotters::prelude::*;
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// Find the static positions in a continuous recording and show every decision.
@@ -65,13 +65,24 @@ pub struct SegmentsArgs {
 
     #[command(flatten)]
     pub units: UnitsArgs,
+
+    #[command(flatten)]
+    pub force: crate::io::ForceArg,
 }
 
 /// Run `accalib segments`.
 pub fn run(args: &SegmentsArgs) -> Result<ExitCode> {
     let label = args.recording.display().to_string();
+    let mut inputs: Vec<PathBuf> = args
+        .reader
+        .inputs(&args.recording)
+        .into_iter()
+        .map(Path::to_path_buf)
+        .collect();
+    inputs.extend(crate::io::file_input(args.plan.as_deref()));
+    let guard = crate::io::guard(inputs, args.force);
     if let Some(svg) = &args.svg {
-        crate::io::not_an_input(svg, &args.reader.inputs(&args.recording))?;
+        crate::io::check_outputs(&guard, &[svg])?;
     }
     let source = args.reader.source(&args.recording)?;
     let plan = args.plan.as_deref().map(plan_choice).transpose()?;
@@ -118,7 +129,7 @@ pub fn run(args: &SegmentsArgs) -> Result<ExitCode> {
     let shown = matched.as_ref().map_or(&seg, |m| &m.segmentation);
     if let Some(path) = &args.svg {
         let svg = render_svg(shown, &label, plan.as_ref().map(plan_name).as_deref())?;
-        crate::io::write_file_atomically(path, |f| {
+        crate::io::write_file_atomically(path, &guard, |f| {
             std::io::Write::write_all(f, svg.as_bytes())
                 .context(|| "cannot write the segment picture".into())
         })?;

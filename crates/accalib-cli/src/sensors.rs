@@ -34,8 +34,8 @@ pub fn output_path(out: &Path, name: &str) -> PathBuf {
 pub struct SensorsOutput<'a> {
     /// `-o`: the calibration files' common name.
     pub output: Option<&'a Path>,
-    /// The input files (never overwritten).
-    pub inputs: Vec<&'a Path>,
+    /// The command's inputs (never overwritten) and `--force`.
+    pub guard: &'a accalib_core::io::OutputGuard,
     /// `--json`: print the calibrations as JSON.
     pub json: bool,
 }
@@ -52,11 +52,15 @@ pub fn finish(
 ) -> Result<ExitCode> {
     let mut written = Vec::new();
     if let Some(file) = out.output {
+        let paths: Vec<PathBuf> = sensors
+            .iter()
+            .map(|s| output_path(file, &s.triad.name))
+            .collect();
+        let refs: Vec<&Path> = paths.iter().map(PathBuf::as_path).collect();
+        crate::io::check_outputs(out.guard, &refs)?;
         let mut files = Vec::new();
-        for s in sensors {
-            let path = output_path(file, &s.triad.name);
-            crate::io::not_an_input(&path, &out.inputs)?;
-            let mut f = AtomicFile::create(&path)
+        for (s, path) in sensors.iter().zip(paths) {
+            let mut f = AtomicFile::create_guarded(&path, out.guard)
                 .context(|| "cannot write the calibration files".into())?;
             let mut text = s.result.calibration.to_json();
             text.push('\n');

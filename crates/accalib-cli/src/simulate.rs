@@ -161,6 +161,9 @@ pub struct SimulateArgs {
     /// g_assumed).
     #[arg(long, value_name = "TRUTH.json")]
     pub truth: Option<PathBuf>,
+
+    #[command(flatten)]
+    pub force: crate::io::ForceArg,
 }
 
 /// Counts the lines written, to drive the progress bar.
@@ -287,26 +290,18 @@ fn start_outputs_with(
     gyro: Option<&serde_json::Value>,
 ) -> Result<(AtomicFile, Option<AtomicFile>)> {
     let mut inputs: Vec<&Path> = vec![Path::new(&args.plan), Path::new(&args.block)];
-    inputs.retain(|p| p.exists());
-    crate::io::not_an_input(&args.output, &inputs)?;
-    if let Some(t) = &args.truth {
-        crate::io::not_an_input(t, &inputs)?;
-        let same = accalib_core::io::resolve_output(t).ok()
-            == accalib_core::io::resolve_output(&args.output).ok();
-        if same {
-            return Err(CliError::Input(format!(
-                "--truth `{}` is the same file as -o `{}`; give two different files",
-                t.display(),
-                args.output.display()
-            )));
-        }
-    }
-    let out = AtomicFile::create(&args.output).context(|| "cannot write the data".into())?;
+    inputs.retain(|p| p.is_file());
+    let guard = crate::io::guard(inputs, args.force);
+    let mut outputs: Vec<&Path> = vec![&args.output];
+    outputs.extend(args.truth.as_deref());
+    crate::io::check_outputs(&guard, &outputs)?;
+    let out = AtomicFile::create_guarded(&args.output, &guard)
+        .context(|| "cannot write the data".into())?;
     let truth_file = match &args.truth {
         None => None,
         Some(path) => {
-            let mut f =
-                AtomicFile::create(path).context(|| "cannot write the truth file".into())?;
+            let mut f = AtomicFile::create_guarded(path, &guard)
+                .context(|| "cannot write the truth file".into())?;
             f.write_all(truth_text(truth, adc, gyro)?.as_bytes())
                 .context(|| format!("cannot write `{}`", path.display()))?;
             Some(f)

@@ -394,3 +394,149 @@ fn negative_values_get_range_errors_not_usage_errors() {
     )
     .expect_code(0);
 }
+
+/// Issue 20, "no file lost": every input of a command (data, plan, sections, calibration, the
+/// peer's file) is compared with every output by identity (another name, a symbolic link), and
+/// a read-only output is refused unless `--force`. Each case is the issue's command; each file
+/// is unchanged afterwards.
+#[test]
+fn no_input_of_any_command_is_overwritten() {
+    let dir = scratch("issue20-inputs");
+    copy_example(&dir, "rough18.csv", "r18.csv");
+    accalib_in(&dir, &["calibrate", "r18.csv", "-o", "cal.json"]).expect_code(0);
+    accalib_in(
+        &dir,
+        &["plan", "optimal18", "--format", "csv", "-o", "plan18.csv"],
+    )
+    .expect_code(0);
+    accalib_in(
+        &dir,
+        &["export", "cal.json", "--to", "imucal", "-o", "x.imucal"],
+    )
+    .expect_code(0);
+    accalib_in(
+        &dir,
+        &[
+            "simulate",
+            "--plan",
+            "optimal18",
+            "--seed",
+            "1",
+            "--continuous",
+            "--noise",
+            "1e-4",
+            "-o",
+            "sess.csv",
+        ],
+    )
+    .expect_code(0);
+    #[cfg(unix)]
+    std::os::unix::fs::symlink("cal.json", dir.join("cal.link.svg")).unwrap();
+    let files = ["r18.csv", "cal.json", "plan18.csv", "x.imucal", "sess.csv"];
+    let before: Vec<Vec<u8>> = files
+        .iter()
+        .map(|f| std::fs::read(dir.join(f)).unwrap())
+        .collect();
+    let mut cases: Vec<Vec<&str>> = vec![
+        vec!["report", "cal.json", "-o", "cal.json"],
+        vec!["export", "cal.json", "--to", "imucal", "-o", "cal.json"],
+        vec!["export", "cal.json", "--to", "openvins", "-o", "cal.json"],
+        vec!["export", "cal.json", "--to", "c-header", "-o", "./cal.json"],
+        vec!["import", "x.imucal", "--from", "imucal", "-o", "x.imucal"],
+        vec![
+            "calibrate",
+            "r18.csv",
+            "--plan",
+            "plan18.csv",
+            "-o",
+            "plan18.csv",
+        ],
+        vec![
+            "calibrate",
+            "--raw",
+            "sess.csv",
+            "--plan",
+            "plan18.csv",
+            "-o",
+            "plan18.csv",
+        ],
+        vec![
+            "segments",
+            "sess.csv",
+            "--plan",
+            "plan18.csv",
+            "--svg",
+            "plan18.csv",
+        ],
+        vec!["plan", "plan18.csv", "--format", "csv", "-o", "plan18.csv"],
+        vec!["plan", "--plan", "plan18.csv", "-o", "./plan18.csv"],
+        vec![
+            "simulate",
+            "--plan",
+            "plan18.csv",
+            "--seed",
+            "2",
+            "-o",
+            "plan18.csv",
+        ],
+        vec!["apply", "cal.json", "r18.csv", "-o", "cal.json"],
+    ];
+    if cfg!(unix) {
+        cases.push(vec!["report", "cal.json", "-o", "cal.link.svg"]);
+        cases.push(vec![
+            "export",
+            "cal.json",
+            "--to",
+            "px4",
+            "-o",
+            "cal.link.svg",
+        ]);
+    }
+    for args in &cases {
+        let run = accalib_in(&dir, args);
+        run.expect_code(2).expect_stderr("same file as the input");
+        // --force replaces read-only files, never inputs.
+        let mut forced = args.clone();
+        forced.push("--force");
+        accalib_in(&dir, &forced)
+            .expect_code(2)
+            .expect_stderr("same file as the input");
+        for (f, b) in files.iter().zip(&before) {
+            assert_eq!(
+                &std::fs::read(dir.join(f)).unwrap(),
+                b,
+                "{args:?} changed {f}"
+            );
+        }
+    }
+    assert!(tmp_files(&dir).is_empty(), "{:?}", tmp_files(&dir));
+}
+
+#[cfg(unix)]
+#[test]
+fn a_read_only_output_is_kept_unless_forced() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = scratch("issue20-read-only");
+    copy_example(&dir, "rough18.csv", "r18.csv");
+    accalib_in(&dir, &["calibrate", "r18.csv", "-o", "cal.json"]).expect_code(0);
+    let ro = dir.join("ro.json");
+    std::fs::write(&ro, "keep me").unwrap();
+    std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o444)).unwrap();
+    for args in [
+        vec!["calibrate", "r18.csv", "-o", "ro.json"],
+        vec!["report", "cal.json", "-o", "ro.json"],
+        vec!["export", "cal.json", "--to", "px4", "-o", "ro.json"],
+        vec!["apply", "cal.json", "r18.csv", "-o", "ro.json"],
+        vec!["plan", "six", "-o", "ro.json"],
+        vec!["simulate", "--plan", "six", "--seed", "1", "-o", "ro.json"],
+    ] {
+        accalib_in(&dir, &args)
+            .expect_code(2)
+            .expect_stderr("is a read-only file");
+        assert_eq!(std::fs::read_to_string(&ro).unwrap(), "keep me", "{args:?}");
+    }
+    accalib_in(&dir, &["calibrate", "r18.csv", "-o", "ro.json", "--force"]).expect_code(0);
+    let text = std::fs::read_to_string(&ro).unwrap();
+    assert!(text.contains("accalib.calibration/1"));
+    assert!(tmp_files(&dir).is_empty(), "{:?}", tmp_files(&dir));
+}

@@ -9,13 +9,18 @@
 //!   *through*: its target file is replaced and the link is kept (a dangling link creates its
 //!   target).
 //! * An output that is the same file as an input (same device and inode, whatever the path
-//!   says) is refused before anything is written ([`check_not_input`]).
+//!   says: `./x`, a hard link and a symbolic link to the input are all the input) is refused
+//!   before anything is written ([`check_not_input`]); a command lists every input it reads
+//!   (data, plan, sections, calibration, gyro file) in an [`OutputGuard`], which checks every
+//!   output against all of them and the outputs against each other.
+//! * A read-only target (no write permission, `chmod 444`) is refused unless the guard is
+//!   forced (`--force`, `force=True`): replacing it by a rename would bypass its permission.
 //! * Several files of one command are written all or none ([`commit_all`]): every temporary
 //!   file is filled and synced first, then they are renamed in turn, and when a rename fails
 //!   the files already replaced are put back.
 //!
 //! Entry points: [`write_atomic`], [`write_atomic_with`], [`AtomicFile`], [`commit_all`],
-//! [`check_not_input`], [`remove_pending`].
+//! [`OutputGuard`], [`check_not_input`], [`remove_pending`].
 
 use crate::error::{Error, Result};
 use std::io::Write;
@@ -143,6 +148,116 @@ pub fn check_not_input(output: &Path, inputs: &[&Path]) -> Result<()> {
     Ok(())
 }
 
+/// The identity of an output, existing or not: the file's identity when it exists (after
+/// following links), else the canonical directory and the name it will have.
+fn output_identity(path: &Path) -> Option<(u64, u64, PathBuf)> {
+    if let Some(id) = identity(path) {
+        return Some(id);
+    }
+    let target = resolve_output(path).ok()?;
+    let name = target.file_name()?;
+    let dir = match target.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    Some((0, 0, std::fs::canonicalize(dir).ok()?.join(name)))
+}
+
+/// Refuse a read-only target (no write permission for anyone, or none for this process).
+fn check_writable(output: &Path) -> Result<()> {
+    let target = resolve_output(output)?;
+    let Ok(meta) = std::fs::metadata(&target) else {
+        return Ok(());
+    };
+    let denied = meta.permissions().readonly()
+        || matches!(
+            std::fs::OpenOptions::new().append(true).open(&target),
+            Err(e) if e.kind() == std::io::ErrorKind::PermissionDenied
+        );
+    if denied {
+        return Err(Error::io_other(
+            output,
+            std::io::ErrorKind::PermissionDenied,
+            "the output is a read-only file; accalib does not replace it (nothing was written): give another output path, or force it (--force on the command line, force=True in Python)".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// What a command may not write over: every input it reads (compared by identity, so another
+/// name, a hard link or a symbolic link is still the input), another of its own outputs, and a
+/// read-only file unless forced. Check every output before writing any ([`OutputGuard::check_all`]);
+/// [`AtomicFile::create_guarded`] checks again when the file is opened.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct OutputGuard {
+    inputs: Vec<PathBuf>,
+    force: bool,
+}
+
+impl OutputGuard {
+    /// A guard over these inputs (paths that do not exist are no file to protect).
+    pub fn new<P: AsRef<Path>>(inputs: impl IntoIterator<Item = P>) -> OutputGuard {
+        OutputGuard {
+            inputs: inputs
+                .into_iter()
+                .map(|p| p.as_ref().to_path_buf())
+                .collect(),
+            force: false,
+        }
+    }
+
+    /// Whether a read-only target may be replaced.
+    #[must_use]
+    pub fn force(mut self, force: bool) -> OutputGuard {
+        self.force = force;
+        self
+    }
+
+    /// One more input.
+    pub fn add_input(&mut self, input: impl AsRef<Path>) {
+        self.inputs.push(input.as_ref().to_path_buf());
+    }
+
+    /// The inputs.
+    pub fn inputs(&self) -> &[PathBuf] {
+        &self.inputs
+    }
+
+    /// Check one output: a regular file or nothing ([`resolve_output`]), not an input, and
+    /// writable unless forced.
+    pub fn check(&self, output: &Path) -> Result<()> {
+        resolve_output(output)?;
+        let inputs: Vec<&Path> = self.inputs.iter().map(PathBuf::as_path).collect();
+        check_not_input(output, &inputs)?;
+        if !self.force {
+            check_writable(output)?;
+        }
+        Ok(())
+    }
+
+    /// Check every output of a command, and that no two of them are the same file.
+    pub fn check_all(&self, outputs: &[&Path]) -> Result<()> {
+        for (k, out) in outputs.iter().enumerate() {
+            self.check(out)?;
+            let id = output_identity(out);
+            if let Some(first) = outputs[..k]
+                .iter()
+                .find(|o| id.is_some() && output_identity(o) == id)
+            {
+                return Err(Error::io_other(
+                    out,
+                    std::io::ErrorKind::AlreadyExists,
+                    format!(
+                        "the output is the same file as the output `{}`; one would overwrite the other (nothing was written): give each output its own path",
+                        first.display()
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// An output file being written: a temporary file beside the target, renamed over it by
 /// [`AtomicFile::commit`], removed when dropped uncommitted.
 #[derive(Debug)]
@@ -154,8 +269,15 @@ pub struct AtomicFile {
 }
 
 impl AtomicFile {
-    /// Start writing `path` (refused when it names anything but a regular file or nothing).
+    /// Start writing `path` (refused when it names anything but a regular file or nothing,
+    /// or a read-only file): [`AtomicFile::create_guarded`] with no inputs, not forced.
     pub fn create(path: &Path) -> Result<AtomicFile> {
+        AtomicFile::create_guarded(path, &OutputGuard::default())
+    }
+
+    /// Start writing `path` once `guard` accepts it ([`OutputGuard::check`]).
+    pub fn create_guarded(path: &Path, guard: &OutputGuard) -> Result<AtomicFile> {
+        guard.check(path)?;
         let target = resolve_output(path)?;
         let name = target.file_name().ok_or_else(|| {
             Error::io_other(
@@ -309,9 +431,14 @@ pub fn commit_all(mut files: Vec<AtomicFile>) -> Result<()> {
     Ok(())
 }
 
-/// Write a file whole or not at all ([`AtomicFile`]).
+/// Write a file whole or not at all ([`AtomicFile`]; a read-only target is refused).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    write_atomic_with(path, |w| w.write_all(bytes))
+    write_atomic_guarded(path, bytes, &OutputGuard::default())
+}
+
+/// [`write_atomic`] once `guard` accepts the path.
+pub fn write_atomic_guarded(path: &Path, bytes: &[u8], guard: &OutputGuard) -> Result<()> {
+    write_atomic_with_guarded(path, guard, |w| w.write_all(bytes))
 }
 
 /// Like [`write_atomic`], with the content produced by a closure writing to a buffered file.
@@ -319,7 +446,16 @@ pub fn write_atomic_with(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<()> {
-    let mut f = AtomicFile::create(path)?;
+    write_atomic_with_guarded(path, &OutputGuard::default(), fill)
+}
+
+/// [`write_atomic_with`] once `guard` accepts the path.
+pub fn write_atomic_with_guarded(
+    path: &Path,
+    guard: &OutputGuard,
+    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<()> {
+    let mut f = AtomicFile::create_guarded(path, guard)?;
     fill(f.writer()).map_err(|e| f.io_err(e))?;
     f.commit()
 }
@@ -328,8 +464,16 @@ pub fn write_atomic_with(
 mod tests {
     use super::*;
 
+    /// A fresh directory of this test in the target's scratch folder (no fixed path in the
+    /// system's temporary folder: two runs at once do not collide).
     fn dir(name: &str) -> PathBuf {
-        let d = std::env::temp_dir().join(format!("accalib-atomic-{name}-{}", std::process::id()));
+        static N: AtomicUsize = AtomicUsize::new(0);
+        let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/tmp");
+        let d = base.join(format!(
+            "accalib-atomic-{name}-{}-{}",
+            std::process::id(),
+            N.fetch_add(1, Ordering::Relaxed)
+        ));
         let _ = std::fs::remove_dir_all(&d);
         std::fs::create_dir_all(&d).unwrap();
         d
@@ -400,6 +544,42 @@ mod tests {
         let e = check_not_input(&other, &[&input]).unwrap_err();
         assert!(e.to_string().contains("same file as the input"), "{e}");
         assert!(check_not_input(&d.join("y.csv"), &[&input]).is_ok());
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn the_guard_refuses_inputs_read_only_files_and_twin_outputs() {
+        use std::os::unix::fs::PermissionsExt;
+        let d = dir("guard");
+        let input = d.join("cal.json");
+        std::fs::write(&input, b"input").unwrap();
+        std::os::unix::fs::symlink("cal.json", d.join("cal.link.svg")).unwrap();
+        let guard = OutputGuard::new([&input]);
+        for out in [
+            input.clone(),
+            d.join("cal.link.svg"),
+            d.join(".").join("cal.json"),
+        ] {
+            let e = write_atomic_guarded(&out, b"x", &guard).unwrap_err();
+            assert!(e.to_string().contains("same file as the input"), "{e}");
+        }
+        assert_eq!(std::fs::read(&input).unwrap(), b"input");
+        let ro = d.join("ro.json");
+        std::fs::write(&ro, b"keep").unwrap();
+        std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o444)).unwrap();
+        let e = write_atomic(&ro, b"x").unwrap_err();
+        assert!(e.to_string().contains("read-only"), "{e}");
+        assert_eq!(std::fs::read(&ro).unwrap(), b"keep");
+        write_atomic_guarded(&ro, b"forced", &OutputGuard::default().force(true)).unwrap();
+        assert_eq!(std::fs::read(&ro).unwrap(), b"forced");
+        // Forcing never lets an input be written.
+        let e = write_atomic_guarded(&input, b"x", &guard.clone().force(true)).unwrap_err();
+        assert!(e.to_string().contains("same file as the input"), "{e}");
+        let (a, b) = (d.join("a.csv"), d.join(".").join("a.csv"));
+        let e = guard.check_all(&[&a, &b]).unwrap_err();
+        assert!(e.to_string().contains("same file as the output"), "{e}");
+        guard.check_all(&[&a, &d.join("b.csv")]).unwrap();
         std::fs::remove_dir_all(&d).unwrap();
     }
 

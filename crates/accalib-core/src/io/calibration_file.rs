@@ -7,7 +7,7 @@
 use crate::error::{Error, Result};
 use crate::guarantee::budget::{Budget, GuaranteeKind, Guaranteed, Refusal};
 use crate::guarantee::consistency::InconsistentPosition;
-use crate::io::atomic::write_atomic;
+use crate::io::atomic::{OutputGuard, write_atomic_guarded};
 use crate::method::estimate::Estimator;
 use crate::method::param::PARAM_COUNT;
 use crate::method::result::{IterationRecord, Parameters, PositionResidual, Stop, TriadModel};
@@ -797,11 +797,17 @@ impl Calibration {
         f.into_checked(label)
     }
 
-    /// Write the calibration file, whole or not at all.
+    /// Write the calibration file, whole or not at all (a read-only target is refused).
     pub fn save(&self, path: &Path) -> Result<()> {
+        self.save_guarded(path, &OutputGuard::default())
+    }
+
+    /// [`Calibration::save`] once `guard` accepts the path (not an input; a read-only target
+    /// only when forced).
+    pub fn save_guarded(&self, path: &Path, guard: &OutputGuard) -> Result<()> {
         let mut text = self.to_json();
         text.push('\n');
-        write_atomic(path, text.as_bytes())
+        write_atomic_guarded(path, text.as_bytes(), guard)
     }
 
     /// Read a calibration file (checked, [`CalibrationFile::check`]; warnings dropped).

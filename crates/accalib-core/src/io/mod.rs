@@ -14,8 +14,8 @@ pub mod recording_file;
 pub mod samples;
 
 pub use atomic::{
-    AtomicFile, check_not_input, commit_all, remove_pending, resolve_output, write_atomic,
-    write_atomic_with,
+    AtomicFile, OutputGuard, check_not_input, commit_all, remove_pending, resolve_output,
+    write_atomic, write_atomic_guarded, write_atomic_with, write_atomic_with_guarded,
 };
 pub use calibration_file::{CALIBRATION_FORMAT, CORRECTION_TEXT, CalibrationFile};
 pub use plan_file::{infer_plan, parse_plan, read_plan, read_plan_choice};
