@@ -540,3 +540,44 @@ fn a_read_only_output_is_kept_unless_forced() {
     assert!(text.contains("accalib.calibration/1"));
     assert!(tmp_files(&dir).is_empty(), "{:?}", tmp_files(&dir));
 }
+
+/// Issue 20: a calibration file with a bias edited to 1e300 was accepted by `export --to
+/// c-header` (which still printed a guarantee) and by `apply` (which wrote −9.9e299); only
+/// `report` refused it. Every reader applies the file's plausibility checks, with one message.
+#[test]
+fn absurd_calibration_values_are_refused_by_every_reader() {
+    let dir = scratch("issue20-absurd");
+    copy_example(&dir, "rough18.csv", "x.csv");
+    accalib_in(&dir, &["calibrate", "x.csv", "-o", "cal.json"]).expect_code(0);
+    let cal: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("cal.json")).unwrap()).unwrap();
+    edited(&dir, &cal, "bias.json", |v| {
+        v["bias"][0] = serde_json::json!(1e300)
+    });
+    edited(&dir, &cal, "g.json", |v| v["g"] = serde_json::json!(1e300));
+    for (file, field) in [
+        (
+            "bias.json",
+            "field `bias`: bias[0] = 1e300 is beyond any accelerometer's range",
+        ),
+        ("g.json", "field `g`"),
+    ] {
+        for args in [
+            vec!["export", file, "--to", "c-header"],
+            vec!["export", file, "--to", "px4", "-o", "out.params"],
+            vec!["apply", file, "x.csv", "-o", "out.csv"],
+            vec!["report", file, "-o", "out.svg"],
+        ] {
+            let run = accalib_in(&dir, &args);
+            run.expect_code(2).expect_stderr(field);
+            assert!(
+                !run.stdout.contains("guaranteed"),
+                "{args:?}: {}",
+                run.stdout
+            );
+        }
+    }
+    for out in ["out.params", "out.csv", "out.svg"] {
+        assert!(!dir.join(out).exists(), "{out}");
+    }
+}

@@ -1186,3 +1186,30 @@ fn data_that_contradict_the_budget_get_no_intervals() {
         assert!(k[i].abs() <= iv.scale_error[i]);
     }
 }
+
+/// Issue 20: `simulate --plan optimal18 --continuous --gyro --noise 1e-4 --rate 5000` wrote NaN
+/// gyro values in 86 % of the rows (from about 3000 Hz: the re-anchoring of the attitude after
+/// each move took the arccosine of a cosine that rounding put above 1). Every reading of the
+/// session is finite at 5 kHz, and the gyro readings at rest are the model's bias plus noise.
+#[test]
+fn a_session_at_5000_hz_has_finite_gyro_readings() {
+    let sim = Simulation::new(Plan::optimal18(), 1).noise(Noise::Uniform { bound: 1e-4 });
+    let opts = SessionOptions::default()
+        .rate_hz(5000.0)
+        .gyro(Some(GyroSim::default()));
+    let s = simulate_session(&sim, &opts).unwrap();
+    let g = s.gyro.as_ref().unwrap();
+    assert_eq!(g.readings.len(), s.times.len());
+    let bad = g
+        .readings
+        .iter()
+        .filter(|r| r.iter().any(|v| !v.is_finite()))
+        .count();
+    assert_eq!(
+        bad,
+        0,
+        "{bad} of {} gyro rows are not finite",
+        g.readings.len()
+    );
+    assert!(s.readings.iter().flatten().all(|v| v.is_finite()));
+}

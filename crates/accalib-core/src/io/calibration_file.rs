@@ -248,7 +248,8 @@ impl GyroFile {
     }
 
     /// Check the section (a hand-edited file is not trusted) and build the calibration:
-    /// * `unit` a valid unit whose scale is `nominal_scale`; `bias` finite;
+    /// * `unit` a valid unit whose scale is `nominal_scale`; `bias` finite and within
+    ///   [`GYRO_PLAUSIBLE_BIAS_RAD_S`] times the nominal scale;
     /// * `matrix` finite, invertible and well conditioned ([`crate::gyro::GyroModel::new`]),
     ///   X = matrix / nominal − I within the gyro's range ([`crate::gyro::GYRO_METHOD_RANGE`]);
     /// * `scale_error` and `cross_axis` the ones the matrix gives, to [`DERIVED_TOLERANCE`];
@@ -286,6 +287,16 @@ impl GyroFile {
         }
         if let Some(v) = self.bias.iter().find(|v| !v.is_finite()) {
             return Err(bad("bias", format!("{v} is not a finite number")));
+        }
+        let limit = GYRO_PLAUSIBLE_BIAS_RAD_S * s;
+        if let Some((k, v)) = self.bias.iter().enumerate().find(|(_, v)| v.abs() > limit) {
+            return Err(bad(
+                "bias",
+                format!(
+                    "bias[{k}] = {v:e} is beyond any gyro's range (at most {GYRO_PLAUSIBLE_BIAS_RAD_S} rad/s, {limit} in the raw unit `{}`)",
+                    self.unit.as_str()
+                ),
+            ));
         }
         if self.matrix.iter().flatten().any(|v| !v.is_finite()) {
             return Err(bad("matrix", "has a non-finite entry".into()));
@@ -468,7 +479,8 @@ impl CalibrationFile {
     /// Check a file read back (a hand-edited file is not trusted), returning the warnings:
     /// * `format` is [`CALIBRATION_FORMAT`]; `version` is `MAJOR.MINOR.PATCH`, a future major
     ///   version is refused and a newer minor version warned about;
-    /// * `g` is positive, `bias` finite, `identified` names known parameters;
+    /// * `g` is positive and plausible ([`PLAUSIBLE_G`]), `bias` finite and within
+    ///   [`PLAUSIBLE_BIAS_G`] times g', `identified` names known parameters;
     /// * `matrix` is finite, symmetric (to [`DERIVED_TOLERANCE`]), positive definite, within the
     ///   method's range of the identity (|entry of Z| ≤ `METHOD_RANGE`) and well conditioned
     ///   ([`TriadModel::new`]);
@@ -534,9 +546,8 @@ impl CalibrationFile {
                 ),
             ));
         }
-        if let Some(v) = self.bias.iter().find(|v| !v.is_finite()) {
-            return Err(bad("bias", format!("{v} is not a finite number")));
-        }
+        plausible_g(self.g).map_err(|why| bad("g", why))?;
+        plausible_bias(&self.bias, self.g).map_err(|why| bad("bias", why))?;
         for name in &self.identified {
             if !crate::method::param::Param::ALL
                 .iter()
@@ -710,6 +721,47 @@ impl CalibrationFile {
 /// How far the derived fields (`scale_error`, `skew_rad`) and the matrix's symmetry may be
 /// from what the matrix gives (absolute).
 pub const DERIVED_TOLERANCE: f64 = 1e-9;
+
+/// The largest plausible accelerometer bias, in units of g': a thousand times the local
+/// gravity is beyond any accelerometer's range, the mid-scale offset of a raw ADC's counts
+/// included. A larger bias is an edited or corrupted file.
+pub const PLAUSIBLE_BIAS_G: f64 = 1e3;
+
+/// The range of a plausible g' (the local gravity in the reading unit): from 1e-6 (a unit a
+/// million times g) to 1e9 (counts of a 32-bit ADC).
+pub const PLAUSIBLE_G: (f64, f64) = (1e-6, 1e9);
+
+/// The largest plausible gyro bias, rad/s (in the raw unit: times the nominal scale).
+pub const GYRO_PLAUSIBLE_BIAS_RAD_S: f64 = 1e3;
+
+/// The plausibility of a calibration's g' ([`PLAUSIBLE_G`]), for every reader of a
+/// calibration (the file, an import).
+pub fn plausible_g(g: f64) -> std::result::Result<(), String> {
+    let (lo, hi) = PLAUSIBLE_G;
+    if !(g.is_finite() && (lo..=hi).contains(&g)) {
+        return Err(format!(
+            "{g} is not a plausible local gravity in the reading unit (between {lo:e} and {hi:e})"
+        ));
+    }
+    Ok(())
+}
+
+/// The plausibility of a calibration's bias ([`PLAUSIBLE_BIAS_G`] times g'), for every reader
+/// of a calibration (the file, an import).
+pub fn plausible_bias(bias: &[f64; 3], g: f64) -> std::result::Result<(), String> {
+    for (k, v) in bias.iter().enumerate() {
+        if !v.is_finite() {
+            return Err(format!("{v} is not a finite number"));
+        }
+        if v.abs() > PLAUSIBLE_BIAS_G * g {
+            return Err(format!(
+                "bias[{k}] = {v:e} is beyond any accelerometer's range (at most {PLAUSIBLE_BIAS_G} g' = {} in the reading unit)",
+                PLAUSIBLE_BIAS_G * g
+            ));
+        }
+    }
+    Ok(())
+}
 
 /// `MAJOR.MINOR.PATCH` (a pre-release or build suffix after `-` or `+` is ignored).
 fn parse_version(v: &str) -> Option<(u64, u64, u64)> {
@@ -899,6 +951,17 @@ mod tests {
             "{}",
             refused(&v)
         );
+        // Absurd values (issue 20): refused by every reader, since every reader checks here.
+        let mut v = g.clone();
+        v["bias"][0] = serde_json::json!(1e300);
+        let e = refused(&v);
+        assert!(
+            e.contains("field `bias`") && e.contains("beyond any accelerometer's range"),
+            "{e}"
+        );
+        let mut v = g.clone();
+        v["g"] = serde_json::json!(1e300);
+        assert!(refused(&v).contains("field `g`"), "{}", refused(&v));
         let mut v = g.clone();
         v["version"] = serde_json::json!("1.0");
         assert!(refused(&v).contains("field `version`"), "{}", refused(&v));

@@ -318,6 +318,8 @@ struct GyroState {
     rng: Rng,
     g: f64,
     readings: Vec<[f64; 3]>,
+    /// Integration steps taken (for the renormalisation).
+    steps: u64,
 }
 
 impl GyroState {
@@ -355,6 +357,7 @@ impl GyroState {
             rng,
             g,
             readings: Vec::new(),
+            steps: 0,
         }
     }
 
@@ -374,17 +377,31 @@ impl GyroState {
         self.readings.push(out);
     }
 
-    /// Advance the attitude by the body rate at the step's midpoint.
+    /// Advance the attitude by the body rate at the step's midpoint. The product of hundreds
+    /// of thousands of small rotations (a session at kHz rates) drifts from orthonormal; it is
+    /// renormalised as it goes.
     fn advance(&mut self, w_mid: &Vector3<f64>, h: f64) {
         self.attitude *= Rotation3::new(w_mid * h);
+        self.steps += 1;
+        if self.steps % 1024 == 0 {
+            self.attitude.renormalize();
+        }
     }
 
     /// Re-anchor the attitude so that its up is exactly the pose's (removes the drift of the
-    /// step integration; it affects only the Earth rate).
+    /// step integration; it affects only the Earth rate). The turn from `up` to the current
+    /// up takes its angle from atan2(|up × v|, up · v), which stays finite when the two are
+    /// nearly equal (`Rotation3::rotation_between` gives NaN there: the arccosine of a cosine
+    /// that rounding put above 1).
     fn anchor(&mut self, up: &Vector3<f64>) {
+        self.attitude.renormalize();
         let v = self.attitude.inverse() * Vector3::z();
-        if let Some(q) = Rotation3::rotation_between(up, &v) {
-            self.attitude *= q;
+        let axis = up.cross(&v);
+        let sin = axis.norm();
+        if sin > 0.0 {
+            let angle = sin.atan2(up.dot(&v));
+            self.attitude *=
+                Rotation3::from_axis_angle(&nalgebra::Unit::new_unchecked(axis / sin), angle);
         }
     }
 }

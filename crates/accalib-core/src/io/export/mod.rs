@@ -895,6 +895,10 @@ fn into_calibration(
             "the file's corrected frame is rotated by {angle:.3e} rad from the accelerometer frame Op* (the frame closest to the sensitive axes); accalib's calibration corrects into Op*, so its corrected readings differ from the file's by that rotation (their norms, the scale errors and the skew angles agree)"
         ));
     }
+    // The plausibility checks every reader of a calibration applies (the calibration file's).
+    crate::io::calibration_file::plausible_g(g)
+        .and_then(|()| crate::io::calibration_file::plausible_bias(&read.offset, g))
+        .map_err(|why| parse_error(label, None, format!("{why}; the file is corrupted")))?;
     let model = TriadModel::new(read.offset, arr3(&p))
         .map_err(|e| parse_error(label, None, format!("{e}; the file is corrupted")))?;
     let identified = [true; PARAM_COUNT];
