@@ -525,3 +525,75 @@ fn section_lists_state_angles_and_turntable_rates() {
     let e = parse_sections(&face.to_string(), "list.json").unwrap_err();
     assert!(e.to_string().contains("is a static face"), "{e}");
 }
+
+/// Issue 20: a section list whose rotation angles are wrong, gyro columns in another order,
+/// the accelerometer's columns given as the gyro's, or the wrong unit made the fit diverge or
+/// say "not identifiable" with accelerometer advice. Each now names its cause.
+#[test]
+fn gyro_failures_name_their_cause() {
+    let opts = |unit| ImuOptions::new(GyroOptions::new(unit));
+    for (angle, needle) in [
+        (
+            90.0,
+            "is stated as 90° about the vertical (right-handed about up), but the gyro at its nominal scale measures -370",
+        ),
+        (360.0, "is stated as 360°"),
+    ] {
+        let e = imucal_run(&opts(GyroUnit::DegPerSecond).rotation_angle_deg(angle))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("rotation `x_rot`") || e.contains("(`x_rot`)"),
+            "{e}"
+        );
+        assert!(e.contains(needle), "{e}");
+    }
+    let e = imucal_run(&opts(GyroUnit::RadPerSecond))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("deg/s read as rad/s"), "{e}");
+    let run = |gyro: [&str; 3]| {
+        let name = |n: &str| Column::Name(n.into());
+        let source = RecordingSource::Text(TextSource {
+            path: real("imucal_example_ferraris_session.csv"),
+            format: TextFormat::default()
+                .index_column(Some(name("n_samples")))
+                .rate_hz(Some(102.4))
+                .triads(vec![
+                    Triad::accel("accel", [name("acc_x"), name("acc_y"), name("acc_z")]),
+                    Triad::gyro("gyro", gyro.map(name)),
+                ]),
+            companions: Vec::new(),
+        });
+        let sections = read_sections(&real("imucal_example_ferraris_session_list.json")).unwrap();
+        calibrate_imu(
+            &source,
+            &Intervals::Given(sections),
+            &PlanChoice::Plan(Plan::six()),
+            RawUnits::Physical,
+            9.81,
+            &CalibrateRequest::default(),
+            &opts(GyroUnit::DegPerSecond),
+            &mut |_| {},
+        )
+        .unwrap_err()
+        .to_string()
+    };
+    let e = run(["gyr_y", "gyr_x", "gyr_z"]);
+    assert!(
+        e.contains("the gyro columns are mixed up") && e.contains("in the order 2, 1, 3"),
+        "{e}"
+    );
+    let e = run(["gyr_x", "gyr_z", "gyr_y"]);
+    assert!(e.contains("in the order 1, 3, 2"), "{e}");
+    let e = run(["acc_x", "acc_y", "acc_z"]);
+    assert!(
+        e.contains("mean reading at rest differs between static poses")
+            && e.contains("are they the accelerometer's?"),
+        "{e}"
+    );
+    assert!(
+        !e.contains("diverged") && !e.contains("bring the readings nearer"),
+        "{e}"
+    );
+}

@@ -479,13 +479,233 @@ pub fn gyro_from_recording(
     options.validate()?;
     let statics = StaticInterval::from_segments(accel.matched.segmentation.segments.iter());
     let rotations = known_rotations(samples, rotations, options.rotation_angle_deg)?;
+    let reference = AccelReference::from_calibration(&accel.calibration);
     calibrate_gyro(
         &samples.recording(),
-        &AccelReference::from_calibration(&accel.calibration),
+        &reference,
         &statics,
         &rotations,
         &options.gyro,
     )
+    .map_err(|e| match e {
+        // A fit that fails on data a gyro cannot give says why, in the data's words.
+        Error::Diverged { .. } | Error::NotIdentifiable { .. } => {
+            diagnose_gyro_failure(samples, &reference, &statics, &rotations, &options.gyro)
+                .unwrap_or(e)
+        }
+        other => other,
+    })
+}
+
+/// The largest spread of a gyro's mean readings at rest between static poses that a real
+/// gyro gives (rad/s): its g-sensitivity (at most ~0.1 deg/s per g) and the Earth rate
+/// (7.3e-5 rad/s) stay far below.
+const REST_SPREAD_LIMIT_RAD_S: f64 = 0.05;
+
+/// The motion residual (degrees, RMS) above which the gyro columns as given do not carry the
+/// poses' verticals (a nominal gyro carries them within a few degrees).
+const MIXED_COLUMNS_RMS_DEG: f64 = 5.0;
+
+/// How far (degrees) the angle a nominal gyro measures about the vertical may be from an
+/// annotated rotation's stated angle, at least; 10 % of the angle when larger.
+const ROTATION_ANGLE_SLACK_DEG: f64 = 15.0;
+
+/// Why the gyro fit failed, when the data show it without the fit (docs/method.md 10.11):
+/// readings at rest that change with the pose (not a gyro's columns, or another sensor's), the
+/// gyro's columns in another order or sign than the accelerometer's (the motions between the
+/// poses fit a signed permutation of them far better than the columns as given), or an
+/// annotated rotation whose stated angle is not the one the gyro measures about the vertical.
+/// `None` when none of these is plain: the fit's own error stands.
+fn diagnose_gyro_failure(
+    samples: &ImuSamples,
+    accel: &AccelReference,
+    statics: &[StaticInterval],
+    rotations: &[KnownRotation],
+    options: &GyroOptions,
+) -> Option<Error> {
+    use crate::gyro::input::{RotationKind, span};
+    let rec = samples.recording();
+    let s = options.unit.per_rad_s();
+    let unit = options.unit.as_str();
+    // Mean raw gyro reading of each static interval.
+    let rests: Vec<(f64, [f64; 3])> = statics
+        .iter()
+        .enumerate()
+        .filter_map(|(k, st)| {
+            let sp = span(rec.times, st.start_s, st.end_s, "static interval", k + 1).ok()?;
+            let n = (sp.last - sp.first + 1) as f64;
+            let mut m = [0.0; 3];
+            for r in &rec.gyro[sp.first..=sp.last] {
+                for i in 0..3 {
+                    m[i] += r[i] / n;
+                }
+            }
+            Some((st.start_s, m))
+        })
+        .collect();
+    if rests.len() >= 2 {
+        let mut worst = (0.0, 0, 0, 0);
+        for i in 0..3 {
+            let (lo, hi) = rests.iter().enumerate().fold((0, 0), |(lo, hi), (k, r)| {
+                (
+                    if r.1[i] < rests[lo].1[i] { k } else { lo },
+                    if r.1[i] > rests[hi].1[i] { k } else { hi },
+                )
+            });
+            let spread = (rests[hi].1[i] - rests[lo].1[i]) / s;
+            if spread > worst.0 {
+                worst = (spread, i, lo, hi);
+            }
+        }
+        let (spread, axis, lo, hi) = worst;
+        if spread > REST_SPREAD_LIMIT_RAD_S {
+            return Some(Error::InvalidOption {
+                option: "gyro columns".into(),
+                reason: format!(
+                    "the gyro's mean reading at rest differs between static poses by {} rad/s ({} deg/s) on axis {} (the intervals starting at {:.2} s and {:.2} s), read as {unit}; a gyro at rest reads the same bias in every pose (its g-sensitivity and the Earth rate change it by far less than {REST_SPREAD_LIMIT_RAD_S} rad/s), so these columns are not a gyro's in that unit: check --gyro-columns (are they the accelerometer's?) and the gyro unit",
+                    crate::io::number::format(
+                        spread,
+                        crate::io::number::Notation::Compact,
+                        3,
+                        crate::io::number::Rounding::Nearest
+                    ),
+                    crate::io::number::format(
+                        spread.to_degrees(),
+                        crate::io::number::Notation::Compact,
+                        3,
+                        crate::io::number::Rounding::Nearest
+                    ),
+                    axis + 1,
+                    rests[lo].0,
+                    rests[hi].0
+                ),
+            });
+        }
+    }
+    // The motions between poses with a nominal gyro whose columns are a signed permutation of
+    // the ones given: the columns as given should fit as well as any.
+    let bias: [f64; 3] = if rests.is_empty() {
+        [0.0; 3]
+    } else {
+        std::array::from_fn(|i| rests.iter().map(|r| r.1[i]).sum::<f64>() / rests.len() as f64)
+    };
+    let rms_of = |p: &[[f64; 3]; 3]| -> Option<f64> {
+        let m: [[f64; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| s * p[i][j]));
+        let model = crate::gyro::GyroModel::new(bias, m, None).ok()?;
+        let checks =
+            crate::gyro::evaluate_motions(&rec, accel, &model, statics, options.latitude_deg)
+                .ok()?;
+        (!checks.is_empty()).then(|| {
+            (checks.iter().map(|c| c.residual_deg.powi(2)).sum::<f64>() / checks.len() as f64)
+                .sqrt()
+        })
+    };
+    let identity = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    if let Some(given) = rms_of(&identity) {
+        let perms = [
+            [0, 1, 2],
+            [0, 2, 1],
+            [1, 0, 2],
+            [1, 2, 0],
+            [2, 0, 1],
+            [2, 1, 0],
+        ];
+        let mut best: Option<(f64, [[f64; 3]; 3])> = None;
+        for perm in perms {
+            for signs in 0..8u32 {
+                let mut p = [[0.0; 3]; 3];
+                for (axis, &col) in perm.iter().enumerate() {
+                    // Raw column `col` reads axis `axis`.
+                    p[col][axis] = if signs & (1 << axis) == 0 { 1.0 } else { -1.0 };
+                }
+                if p == identity {
+                    continue;
+                }
+                if let Some(r) = rms_of(&p)
+                    && best.is_none_or(|(b, _)| r < b)
+                {
+                    best = Some((r, p));
+                }
+            }
+        }
+        if let Some((r, p)) = best
+            && given > MIXED_COLUMNS_RMS_DEG
+            && r * 3.0 < given
+        {
+            let order: Vec<String> = (0..3)
+                .map(|axis| {
+                    let col = (0..3).find(|&c| p[c][axis] != 0.0).unwrap_or(axis);
+                    format!("{}{}", if p[col][axis] < 0.0 { "-" } else { "" }, col + 1)
+                })
+                .collect();
+            return Some(Error::InvalidOption {
+                option: "gyro columns".into(),
+                reason: format!(
+                    "the gyro columns are mixed up: with the columns as given, a nominal gyro carries each pose's vertical to the next within {given:.1}° RMS, but taking them in the order {} (a minus sign: that column reversed) it does within {r:.1}°; give the gyro columns in the accelerometer's axis order and sign (--gyro-columns)",
+                    order.join(", ")
+                ),
+            });
+        }
+    }
+    // Each annotated rotation's angle about the vertical, with a nominal gyro.
+    for (k, rot) in rotations.iter().enumerate() {
+        let Ok(sp) = span(rec.times, rot.start_s, rot.end_s, "rotation", k + 1) else {
+            continue;
+        };
+        let mut up = nalgebra::Vector3::zeros();
+        for a in &rec.accel[sp.first..=sp.last] {
+            up += nalgebra::Vector3::from(accel.model.correct(*a));
+        }
+        let Some(up) = up.try_normalize(0.0) else {
+            continue;
+        };
+        let rate = |i: usize| -> f64 {
+            let r = rec.gyro[i];
+            (0..3).map(|j| (r[j] - bias[j]) / s * up[j]).sum()
+        };
+        let angle: f64 = (sp.first..sp.last)
+            .map(|i| 0.5 * (rate(i) + rate(i + 1)) * (rec.times[i + 1] - rec.times[i]))
+            .sum();
+        let duration = rec.times[sp.last] - rec.times[sp.first];
+        let (stated, measured, what) = match rot.kind {
+            RotationKind::Angle { rad } => (rad.to_degrees(), angle.to_degrees(), "°"),
+            RotationKind::Rate { rad_per_s } => (
+                rad_per_s.to_degrees(),
+                (angle / duration.max(f64::MIN_POSITIVE)).to_degrees(),
+                "°/s",
+            ),
+        };
+        let slack = match rot.kind {
+            RotationKind::Angle { .. } => ROTATION_ANGLE_SLACK_DEG.max(0.1 * stated.abs()),
+            RotationKind::Rate { .. } => {
+                (ROTATION_ANGLE_SLACK_DEG / duration.max(1.0)).max(0.1 * stated.abs())
+            }
+        };
+        if (measured - stated).abs() > slack {
+            // A ratio of 180/π either way is the unit, not the angle.
+            let ratio = (measured / stated).abs();
+            let deg = 180.0 / std::f64::consts::PI;
+            let hint = if (ratio / deg - 1.0).abs() < 0.1 {
+                format!(
+                    "; the ratio is 180/π: the readings look like deg/s read as {unit} (give the gyro unit deg/s)"
+                )
+            } else if (ratio * deg - 1.0).abs() < 0.1 {
+                format!(
+                    "; the ratio is π/180: the readings look like rad/s read as {unit} (give the gyro unit rad/s)"
+                )
+            } else {
+                String::new()
+            };
+            return Some(Error::InvalidOption {
+                option: "rotation angle".into(),
+                reason: format!(
+                    "{} is stated as {stated}{what} about the vertical (right-handed about up), but the gyro at its nominal scale measures {measured:.1}{what} there{hint}; give the angle the block was turned by (--rotation-angle for the section list's x_rot, y_rot, z_rot, or the entry's own angle_deg / rate_deg_s)",
+                    rot.name(k + 1)
+                ),
+            });
+        }
+    }
+    None
 }
 
 /// Both sensors of one session.
