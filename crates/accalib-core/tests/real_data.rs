@@ -444,3 +444,29 @@ fn imucal_six_faces_with_a_one_degree_stand_budget() {
         Some(RefusalReason::InconsistentPositions { .. })
     ));
 }
+
+/// Issue 20: the candidates of the Xsens log that trimming leaves empty were listed with start
+/// and end 0.00 s and 0 samples; they are shown as they were found (where, how long, their
+/// mean), still rejected as too short.
+#[test]
+fn rejected_candidates_say_where_they_were() {
+    let (t, r) = xsens();
+    let seg = detect(&memory(&t, &r), &SegmentOptions::default()).unwrap();
+    let rejected: Vec<_> = seg
+        .segments
+        .iter()
+        .filter(|s| s.status != accalib_core::recording::SegmentStatus::Kept)
+        .collect();
+    assert!(!rejected.is_empty(), "the log has short candidates");
+    for s in rejected {
+        assert!(
+            s.samples > 0 && s.end_s > s.start_s && s.start_s >= t[0],
+            "candidate {}: {} samples, {:.2}..{:.2} s",
+            s.index,
+            s.samples,
+            s.start_s,
+            s.end_s
+        );
+        assert!(s.mean.iter().any(|m| m.abs() > 1.0), "{:?}", s.mean);
+    }
+}

@@ -526,6 +526,9 @@ pub fn detect_with_progress(
         batches: crate::method::observe::BatchMeans,
         tail: std::collections::VecDeque<Acc>,
         last_mean: [f64; 3],
+        /// Every window of the run, trimmed ones included: what a candidate trimmed to
+        /// nothing is shown as.
+        whole: Acc,
     }
     let mut run: Option<Run> = None;
     let close = |r: Run, segments: &mut Vec<Segment>| {
@@ -550,13 +553,15 @@ pub fn detect_with_progress(
         } else {
             SegmentStatus::Kept
         };
+        // A candidate the trimming left empty is shown as it was found.
+        let shown = if body.n == 0 { &r.whole } else { &body };
         segments.push(Segment {
             index,
-            start_s: body.t0,
-            end_s: body.t1,
-            samples: body.n,
-            mean: body.mean,
-            spread: body.std(),
+            start_s: shown.t0,
+            end_s: shown.t1,
+            samples: shown.n,
+            mean: shown.mean,
+            spread: shown.std(),
             status,
             position: None,
             noise: (body.n > 1).then_some(noise),
@@ -588,8 +593,10 @@ pub fn detect_with_progress(
                 batches: crate::method::observe::BatchMeans::default(),
                 tail: std::collections::VecDeque::new(),
                 last_mean: w.mean,
+                whole: Acc::default(),
             });
             r.last_mean = w.mean;
+            r.whole.merge(w);
             if r.head < trim_windows {
                 r.head += 1;
                 return true;
