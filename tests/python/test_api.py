@@ -433,13 +433,17 @@ def test_repr_pickle_and_equality(rough18) -> None:
     )
     html = cal._repr_html_()
     table, picture = html.split("<details>")
-    assert html.startswith("<div>") and table.count("<tr>") == 10  # header and 9 parameters
-    assert "skew_12" in table and "guaranteed" in table
-    # The report picture (accalib report's SVG) is folded under the table.
+    assert html.startswith('<div class="accalib-report">')
+    # The parameters table: a header and 9 parameters (the report's first table).
+    params = table.split("<h4>Parameters</h4>")[1].split("</table>")[0]
+    assert params.count("<tr>") == 10
+    assert "skew_12" in params and "guaranteed" in params
+    # The report picture (accalib report's SVG) is folded under the tables.
     assert "<summary>report picture</summary>" in picture and "<svg" in picture
     guaranteed = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g, budget={"noise": 2e-5})
     g_table, g_picture = guaranteed._repr_html_().split("<details>")
-    assert g_table.count("± ") == 9 and table.count("± ") == 0
+    g_params = g_table.split("<h4>Parameters</h4>")[1].split("</table>")[0]
+    assert g_params.count("[") == 9 and params.count("[") == 0  # the guaranteed intervals
     assert "bias_1 = " in g_picture and " ± " in g_picture
     six, _ = accalib.simulate("six", seed=2)
     assert "not identified" in accalib.calibrate(six.readings, plan="six", g=six.g)._repr_html_()

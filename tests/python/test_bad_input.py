@@ -337,6 +337,10 @@ def test_simulate_and_bound_options() -> None:
     with raises_input("invalid option `noise`: the noise bound must be a positive number"):
         accalib.bound("optimal18", noise=0.0)
     with raises_input("number of per-position noise bounds: expected 18, found 3"):
-        accalib.bound("optimal18", noise=[1e-5, 1e-5, 1e-5])
+        accalib.bound("optimal18", noise=[1e-5, 1e-5, 1e-5], per_axis=False)
+    with raises_input("per-axis noise is one bound for every axis or three (axes 1, 2, 3); got 2"):
+        accalib.bound("optimal18", noise=[1e-5, 1e-5])
+    with raises_input("each per-axis noise bound must be a positive number (in g'), got -1"):
+        accalib.bound("optimal18", noise=[1e-5, -1.0, 1e-5])
     with raises_input("unknown plan `nine`"):
         accalib.bound("nine", noise=1e-5)

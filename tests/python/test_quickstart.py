@@ -9,13 +9,18 @@ run too, so the snippet is tested before it lands in the README.
 from __future__ import annotations
 
 import os
+import pathlib
 import re
+import tempfile
 
 import pytest
 
 from conftest import REPO
 
 QUICKSTART = '''
+import pathlib
+import tempfile
+
 import numpy as np
 import accalib
 
@@ -26,7 +31,8 @@ obs, truth = accalib.simulate(accalib.Plan.optimal18(), seed=7, stand_error=0.01
 # guaranteed intervals and the consistency check.
 cal = accalib.calibrate(obs.readings, plan="optimal18", g=obs.g,
                         budget={"noise": 2e-5, "stand_error": 0.02})
-print(cal)                                       # <Calibration plan="optimal18" ... iterations=...: guaranteed under: ...>
+print(repr(cal))                                 # <Calibration plan="optimal18" ... iterations=...: guaranteed under: ...>
+print(cal)                                       # the report `accalib calibrate` prints
 print(cal.verdict)                               # guaranteed under: noise given 2e-5 g'; ...
 assert cal.budget.prior_bound.source == "assumed"   # left out: stated, never silent
 bounds = cal.guaranteed                          # an accalib.Guaranteed; None without a budget
@@ -40,8 +46,9 @@ print(cal.trace[-1])                             # IterationRecord(iteration=...
 f = cal.apply(obs.readings)
 assert np.allclose(np.linalg.norm(f, axis=1), obs.g, rtol=1e-4)
 assert cal.apply(obs.readings[0]).shape == (3,)
-cal.save("calibration.json")
-assert accalib.Calibration.load("calibration.json") == cal
+out = pathlib.Path(tempfile.mkdtemp())          # a scratch folder: nothing is written here
+cal.save(out / "calibration.json")
+assert accalib.Calibration.load(out / "calibration.json") == cal
 
 # Raw samples with their position labels work the same way; budget={} takes every entry
 # from the data (the noise from each position's own samples), per-axis noise is a list.
@@ -52,7 +59,8 @@ cal3 = accalib.calibrate(raw.samples, positions=raw.sample_positions, g=raw.g,
                          budget={"noise": [3e-5, 3e-5, 4e-5]})
 
 # Before running a plan: its guaranteed error per unit of noise.
-print(accalib.bound("optimal18", noise=1e-5).factor)   # an accalib.PlanBounds
+print(accalib.bound("optimal18", noise=1e-5).factor)   # numpy (9,): guaranteed error per unit of noise
+print(accalib.bound("optimal18", noise=[1e-5, 2e-5, 4e-5]))   # per-axis noise: an accalib.PlanBounds
 
 # Bad input raises a specific exception that says what to do.
 try:
@@ -81,25 +89,34 @@ def readme_quickstart() -> str | None:
     return block.group(1) if block else None
 
 
-def run_snippet(code: str, tmp_path) -> None:
+def run_snippet(code: str, tmp_path, monkeypatch) -> pathlib.Path:
+    """Run `code` in `tmp_path / "cwd"` (returned), its temporary folders in `tmp_path / "tmp"`."""
+    where = tmp_path / "cwd"
+    where.mkdir()
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(scratch))
     cwd = os.getcwd()
-    os.chdir(tmp_path)
+    os.chdir(where)
     try:
         exec(compile(code, "quickstart", "exec"), {"__name__": "__quickstart__"})
     finally:
         os.chdir(cwd)
+    return where
 
 
-def test_quickstart_copy_runs(tmp_path, capsys) -> None:
-    run_snippet(QUICKSTART, tmp_path)
+def test_quickstart_copy_runs(tmp_path, capsys, monkeypatch) -> None:
+    where = run_snippet(QUICKSTART, tmp_path, monkeypatch)
     out = capsys.readouterr().out
     assert out.startswith('<Calibration plan="optimal18" estimator="closed" iterations=')
     assert "the readings look like they are in g: pass g = 1" in out
-    assert (tmp_path / "calibration.json").exists()
+    # str(cal) is the report `accalib calibrate` prints; the file went to a scratch folder.
+    assert "\nParameters\n" in out and "Iteration trace" in out
+    assert list(where.iterdir()) == []
 
 
-def test_readme_quickstart_runs(tmp_path) -> None:
+def test_readme_quickstart_runs(tmp_path, monkeypatch) -> None:
     code = readme_quickstart()
     if code is None:
         pytest.skip("README.md has no ```python block after <!-- python-quickstart --> yet")
-    run_snippet(code, tmp_path)
+    run_snippet(code, tmp_path, monkeypatch)

@@ -23,8 +23,10 @@ use std::process::ExitCode;
 /// PX4 and ArduPilot hold a per-axis offset and scale only: accalib writes the values that
 /// minimise the worst-case error over all orientations and prints that error. With a
 /// guaranteed calibration every export states the guaranteed bound on the error of its
-/// correction. What the file cannot hold (no gyro calibration yet, OpenVINS reads no
-/// accelerometer bias) is printed on stderr and written in the file's comments.
+/// correction (rounded up). A calibration with a gyro writes it where the format has a gyro
+/// section (imucal, openvins, c-header and rust, with its g-sensitivity). What the file cannot
+/// hold (a gyro for px4, ardupilot and ros-imu-calib; OpenVINS reads no accelerometer bias) is
+/// printed on stderr and written in the file's comments.
 #[derive(Debug, clap::Args)]
 pub struct ExportArgs {
     /// The calibration file (`accalib.calibration/1`).

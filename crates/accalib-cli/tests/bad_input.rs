@@ -249,13 +249,13 @@ fn unwritable_output_leaves_nothing_behind() {
         &["-o", s(&target)],
         &["cannot write the calibration file", "nothing was written"],
     );
-    // A directory in the way of the file name.
+    // A directory in the way of the file name: refused before anything is computed.
     std::fs::create_dir(dir.join("taken")).unwrap();
     calibrate_fails(
         &dir,
         &example("rough18.csv"),
         &["-o", "taken"],
-        &["cannot write"],
+        &["refusing to write `taken`", "is a directory"],
     );
     assert_eq!(listing(&dir), ["taken"]);
     assert!(listing(&dir.join("taken")).is_empty());

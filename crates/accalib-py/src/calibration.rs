@@ -272,18 +272,24 @@ impl PyBudget {
 pub struct PyCalibration {
     inner: Calibration,
     segmentation: Option<Py<PySegmentation>>,
+    /// The notes of an import ([`accalib_core::io::export::Imported::notes`]).
+    import_notes: Vec<String>,
 }
 
 impl PyCalibration {
-    /// A Python calibration of a core one (also for `accalib.import_calibration`).
-    pub(crate) fn from_core(inner: Calibration) -> Self {
-        PyCalibration::new(inner)
+    /// An imported calibration with the import's notes.
+    pub(crate) fn imported(inner: Calibration, notes: Vec<String>) -> Self {
+        PyCalibration {
+            import_notes: notes,
+            ..PyCalibration::new(inner)
+        }
     }
 
     fn new(inner: Calibration) -> Self {
         PyCalibration {
             inner,
             segmentation: None,
+            import_notes: Vec::new(),
         }
     }
 
@@ -296,6 +302,7 @@ impl PyCalibration {
         Ok(PyCalibration {
             inner,
             segmentation: Some(Py::new(py, seg)?),
+            import_notes: Vec::new(),
         })
     }
 }
@@ -665,9 +672,22 @@ impl PyCalibration {
     /// Parameters
     /// ----------
     /// path : str or os.PathLike
-    fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
-        py.detach(|| self.inner.save(&path)).map_err(CoreError)?;
+    /// force : bool, optional
+    ///     Replace the file even when it is read-only (default False: a read-only file is
+    ///     refused with a ``FilePermissionError``).
+    #[pyo3(signature = (path, *, force = false))]
+    fn save(&self, py: Python<'_>, path: PathBuf, force: bool) -> PyResult<()> {
+        let guard = accalib_core::io::OutputGuard::default().force(force);
+        py.detach(|| self.inner.save_guarded(&path, &guard))
+            .map_err(CoreError)?;
         Ok(())
+    }
+
+    /// What an import could not carry over (the rotation of the peer's frame, a missing bias,
+    /// a gyro section left out); empty for a calibration that was not imported.
+    #[getter]
+    fn import_notes(&self) -> Vec<String> {
+        self.import_notes.clone()
     }
 
     /// Read a calibration file written by ``save`` or by the CLI.

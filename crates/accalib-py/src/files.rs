@@ -4,7 +4,9 @@
 use crate::convert::{array_n3, position_labels, rows3};
 use crate::errors::{CoreError, input_error};
 use accalib_core::Sample;
-use accalib_core::io::{read_samples as core_read, write_atomic_with, write_samples_csv};
+use accalib_core::io::{
+    OutputGuard, read_samples as core_read, write_atomic_with_guarded, write_samples_csv,
+};
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 use std::path::PathBuf;
@@ -62,14 +64,18 @@ pub fn read_samples(py: Python<'_>, path: PathBuf) -> PyResult<SampleArrays<'_>>
 ///     position).
 /// directions : array_like, shape (M, 3), optional
 ///     Measured directions, written as ``n1,n2,n3``.
+/// force : bool, optional
+///     Replace the file even when it is read-only (default False: a read-only file is
+///     refused with a ``FilePermissionError``).
 #[pyfunction]
-#[pyo3(signature = (path, readings, *, positions = None, directions = None))]
+#[pyo3(signature = (path, readings, *, positions = None, directions = None, force = false))]
 pub fn write_samples(
     py: Python<'_>,
     path: PathBuf,
     readings: &Bound<'_, PyAny>,
     positions: Option<&Bound<'_, PyAny>>,
     directions: Option<&Bound<'_, PyAny>>,
+    force: bool,
 ) -> PyResult<()> {
     let readings = rows3(readings, "readings")?;
     let positions = match positions.filter(|p| !p.is_none()) {
@@ -107,7 +113,8 @@ pub fn write_samples(
             direction: directions.as_ref().map(|d| d[i]),
         })
         .collect();
-    py.detach(|| write_atomic_with(&path, |w| write_samples_csv(&samples, w)))
+    let guard = OutputGuard::default().force(force);
+    py.detach(|| write_atomic_with_guarded(&path, &guard, |w| write_samples_csv(&samples, w)))
         .map_err(CoreError)?;
     Ok(())
 }

@@ -15,7 +15,8 @@ use std::path::PathBuf;
 /// The result carries the model (bias and the symmetric matrix I + Z, in the frame closest to
 /// the sensitive axes: a rotation of the file's frame is dropped) and g'; it has no iteration
 /// trace, residuals or guarantee (``guaranteed`` is None, ``iterations`` 0), and its ``plan``
-/// names the source (``"imported from imucal"``).
+/// names the source (``"imported from imucal"``). What the import could not carry over (the
+/// rotation of the peer's frame, a missing bias, a gyro section) is in its ``import_notes``.
 ///
 /// Parameters
 /// ----------
@@ -54,5 +55,8 @@ pub fn import_calibration(
     let imported = py
         .detach(|| import_file(&path, format, &options))
         .map_err(CoreError)?;
-    Ok(PyCalibration::from_core(imported.calibration))
+    Ok(PyCalibration::imported(
+        imported.calibration,
+        imported.notes,
+    ))
 }

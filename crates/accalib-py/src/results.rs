@@ -444,6 +444,9 @@ impl PyBudgetUsed {
 #[derive(Debug, Clone, PartialEq)]
 pub struct PyPlanBounds {
     pub(crate) inner: PlanBounds,
+    /// The noise level the factors are relative to when the budget is per position (the
+    /// largest of three per-axis bounds); `None` otherwise.
+    pub(crate) reference: Option<f64>,
 }
 
 impl PyPlanBounds {
@@ -477,10 +480,14 @@ impl PyPlanBounds {
         let v: Vec<Option<f64>> = self.inner.params.iter().map(|p| p.bound).collect();
         array_1d(py, &v)
     }
-    /// The bound per unit of noise, shape (9,), or None.
+    /// The bound per unit of noise, shape (9,): relative to the largest of three per-axis
+    /// bounds; None for per-position noise.
     #[getter]
     fn factor<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
-        self.inner.factors().map(|f| array_1d(py, &f))
+        self.inner
+            .factors()
+            .or_else(|| self.reference.map(|r| self.inner.factors_relative_to(r)))
+            .map(|f| array_1d(py, &f))
     }
     /// Bias bounds, shape (3,), units of g'.
     #[getter]

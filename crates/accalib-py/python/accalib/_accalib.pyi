@@ -230,9 +230,15 @@ class Calibration:
     ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """Correct one raw reading (3,) -> (3,), or M readings (M, 3) -> (M, 3); with ``gyro``
         (M, 3) raw gyro readings of the same rows, the tuple (f, w), w in rad/s."""
+    @property
+    def import_notes(self) -> list[str]:
+        """What an import could not carry over; empty unless the calibration was imported."""
+    def __str__(self) -> str:
+        """The report ``accalib calibrate`` prints: the verdict, the parameters with their
+        guaranteed intervals (bounds rounded up, intervals outward), the budget, the residuals,
+        the iteration trace, the gyro."""
     def _repr_html_(self) -> str:
-        """The parameters with their guaranteed intervals as an HTML table, the verdict, and
-        the report picture (SVG) folded under it."""
+        """The same report as HTML, with the report picture (SVG) folded under it."""
     def export(
         self,
         format: str,
@@ -248,7 +254,9 @@ class Calibration:
     def to_json(self) -> str: ...
     @staticmethod
     def from_json(text: str) -> Calibration: ...
-    def save(self, path: _Path) -> None: ...
+    def save(self, path: _Path, *, force: bool = False) -> None:
+        """Write the calibration file (whole or not at all); a read-only file only with
+        ``force=True``."""
     @staticmethod
     def load(path: _Path) -> Calibration: ...
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
@@ -804,7 +812,9 @@ def bound(
     g_error: float = 0.0,
     directions: _ArrayLike | None = None,
 ) -> PlanBounds:
-    """Guaranteed errors of a plan under a noise budget."""
+    """Guaranteed errors of a plan under a noise budget: ``noise`` one bound, three per-axis
+    bounds (``per_axis=True``) or one per position on the norm measurement
+    (``per_axis=False``)."""
 
 def read_samples(path: _Path) -> tuple[_F64_2D, _I64_1D, _F64_2D | None]:
     """Read an observation file: readings (M, 3), positions (M,), directions (M, 3) or None."""
@@ -836,8 +846,9 @@ def write_samples(
     *,
     positions: _ArrayLike | None = None,
     directions: _ArrayLike | None = None,
+    force: bool = False,
 ) -> None:
-    """Write an observation CSV file."""
+    """Write an observation CSV file (a read-only file only with ``force=True``)."""
 
 def import_calibration(
     path: _Path,
