@@ -151,7 +151,7 @@ impl PyGuaranteed {
         let f = |v: &[Option<f64>; 3]| {
             let s: Vec<String> = v
                 .iter()
-                .map(|x| x.map_or("nan".into(), |x| compact_bound(x)))
+                .map(|x| x.map_or("nan".into(), compact_bound))
                 .collect();
             format!("[{}]", s.join(", "))
         };

@@ -12,7 +12,7 @@
 //! that decimal reads back to the value and reading back is monotonic, the printed number read
 //! back is on the promised side of the value (the f64 it stands for).
 //!
-//! Entry points: [`format`], [`Rounding`], [`Notation`]; the shorthands [`estimate`],
+//! Entry points: [`format()`], [`Rounding`], [`Notation`]; the shorthands [`estimate`],
 //! [`bound`], [`bound_opt`], [`interval`], [`interval_of`], [`short_bound`].
 
 /// Which way a printed number may differ from the value it stands for.

@@ -383,7 +383,7 @@ impl GyroState {
     fn advance(&mut self, w_mid: &Vector3<f64>, h: f64) {
         self.attitude *= Rotation3::new(w_mid * h);
         self.steps += 1;
-        if self.steps % 1024 == 0 {
+        if self.steps.is_multiple_of(1024) {
             self.attitude.renormalize();
         }
     }
