@@ -70,8 +70,16 @@ def test_reprs_round_their_bounds_up(guaranteed) -> None:
 def test_bound_takes_per_axis_noise() -> None:
     d = [1e-5, 2e-5, 4e-5]
     b = accalib.bound("optimal18", noise=d)
+    # Per-axis bounds are the per-position bounds sum_k |n_k| d_k on the norm measurement
+    # (docs/method.md 2.2), the same LP.
+    n = accalib.Plan.optimal18().directions
+    same_lp = accalib.bound("optimal18", noise=np.abs(n) @ np.array(d), per_axis=False)
+    np.testing.assert_allclose(b.bound, same_lp.bound, rtol=1e-12)
+    # Less noise on two axes: no bound larger than with 4e-5 on all three (to the LP solver's
+    # accuracy, 1e-6 relative), the biases of the quieter axes far smaller.
     one = accalib.bound("optimal18", noise=4e-5)
-    assert (b.bound <= one.bound * (1 + 1e-9)).all() and (b.bound < one.bound).any()
+    assert (b.bound <= one.bound * (1 + 1e-6)).all()
+    assert b.bound[0] < 0.3 * one.bound[0] and b.bound[1] < 0.6 * one.bound[1]
     # The factors are relative to the largest, as `accalib bound --noise 1e-5,2e-5,4e-5` prints.
     np.testing.assert_allclose(b.factor, b.bound / 4e-5, rtol=1e-12)
     same = accalib.bound("optimal18", noise=[2e-5, 2e-5, 2e-5])

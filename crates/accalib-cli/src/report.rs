@@ -1,6 +1,7 @@
 //! `accalib report`: a calibration file drawn as one SVG picture ([`accalib_report`], plotters): per position, the
 //! norm errors before and after calibration and the fit residual against its guaranteed bound
-//! (log scale); per parameter, the estimate with its guaranteed interval. Written atomically.
+//! (log scale); per parameter, the estimate with its guaranteed interval; the gyro panel when
+//! the calibration has a gyro. Written atomically, never over the calibration file.
 //!
 //! Entry points: [`ReportArgs`], [`run`]; the picture is [`accalib_report::render_svg`].
 
@@ -16,7 +17,11 @@ use std::process::ExitCode;
 /// calibration, |f|/g' − 1 after, the fit residual and the drop-one residual with their
 /// guaranteed bounds (absolute values, log scale; exact zeros and rounding below 1e-12 on the
 /// bottom edge). Bottom: each bias, scale error and skew angle with its guaranteed interval
-/// ("not identified" where the plan does not determine it, "NO GUARANTEE" when refused).
+/// ("not identified" where the plan does not determine it, "NO GUARANTEE" when refused). A
+/// calibration with a gyro adds its panel: the residual angle of every motion between poses
+/// (calibrated and with the nominal scale), and each gyro bias and scale error with its
+/// guaranteed interval. Half-widths are printed rounded up. The output is never the
+/// calibration file itself (`--force` replaces a read-only output, never an input).
 #[derive(Debug, clap::Args)]
 pub struct ReportArgs {
     /// The calibration file (`accalib.calibration/1`).

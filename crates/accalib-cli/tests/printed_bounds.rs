@@ -199,7 +199,34 @@ fn the_gyro_table_never_prints_a_bound_below_its_value() {
         })
         .collect();
     assert_eq!(wanted.len(), 12);
-    for (row, want) in rows.iter().zip(wanted) {
-        assert!(num(row[2]) >= want, "{}: {} < {want:e}", row[0], row[2]);
+    for (row, want) in rows.iter().zip(&wanted) {
+        assert!(num(row[2]) >= *want, "{}: {} < {want:e}", row[0], row[2]);
+    }
+    // The picture has the gyro panel: the motions' residual angles and each gyro bias and
+    // scale error with its interval, the half-widths rounded up.
+    let mut to_file = args.to_vec();
+    to_file.extend(["-o", "imu.cal.json"]);
+    accalib_in(&dir, &to_file).expect_code(0);
+    accalib_in(&dir, &["report", "imu.cal.json", "-o", "imu.svg"]).expect_code(0);
+    let svg = std::fs::read_to_string(dir.join("imu.svg")).unwrap();
+    assert!(
+        svg.contains("residual angle of each motion between poses"),
+        "no gyro panel"
+    );
+    for (k, name) in ["gyro_bias_1", "gyro_bias_2", "gyro_bias_3"]
+        .iter()
+        .enumerate()
+    {
+        let at = svg
+            .find(&format!("{name} = "))
+            .unwrap_or_else(|| panic!("no {name} in the picture"));
+        let rest = &svg[at..];
+        let pm = rest.find("± ").unwrap();
+        let printed = num(rest[pm + "± ".len()..].split([' ', '<']).next().unwrap());
+        assert!(
+            printed >= wanted[k],
+            "{name}: {printed:e} < {:e}",
+            wanted[k]
+        );
     }
 }
