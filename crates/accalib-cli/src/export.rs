@@ -23,8 +23,10 @@ use std::process::ExitCode;
 /// PX4 and ArduPilot hold a per-axis offset and scale only: accalib writes the values that
 /// minimise the worst-case error over all orientations and prints that error. With a
 /// guaranteed calibration every export states the guaranteed bound on the error of its
-/// correction. What the file cannot hold (no gyro calibration yet, OpenVINS reads no
-/// accelerometer bias) is printed on stderr and written in the file's comments.
+/// correction (rounded up). A calibration with a gyro writes it where the format has a gyro
+/// section (imucal, openvins, c-header and rust, with its g-sensitivity). What the file cannot
+/// hold (a gyro for px4, ardupilot and ros-imu-calib; OpenVINS reads no accelerometer bias) is
+/// printed on stderr and written in the file's comments.
 #[derive(Debug, clap::Args)]
 pub struct ExportArgs {
     /// The calibration file (`accalib.calibration/1`).
@@ -57,9 +59,12 @@ pub struct ExportArgs {
     #[arg(long, value_name = "IDENT")]
     pub name: Option<String>,
 
-    /// imucal: the unit of the (identity) gyro section: deg/s or rad/s [default: deg/s].
+    /// imucal: the output unit of the gyro section: deg/s or rad/s [default: deg/s].
     #[arg(long, value_name = "UNIT", value_parser = gyro_arg)]
     pub gyro_unit: Option<GyroUnit>,
+
+    #[command(flatten)]
+    pub force: crate::io::ForceArg,
 }
 
 /// A format name.
@@ -98,6 +103,10 @@ fn summary(e: &Export, out: Option<&PathBuf>) -> String {
 
 /// Run `accalib export`.
 pub fn run(args: &ExportArgs) -> Result<ExitCode> {
+    let guard = crate::io::guard([&args.calibration], args.force);
+    if let Some(path) = &args.output {
+        crate::io::check_outputs(&guard, &[path])?;
+    }
     let cal = Calibration::load(&args.calibration)
         .context(|| "cannot read the calibration file".into())?;
     let mut options = ExportOptions::default()
@@ -117,8 +126,12 @@ pub fn run(args: &ExportArgs) -> Result<ExitCode> {
         )
     })?;
     match &args.output {
-        Some(path) => accalib_core::io::write_atomic(path, e.text.as_bytes())
-            .context(|| format!("cannot write the {} export", args.to))?,
+        Some(path) => crate::io::write_file(
+            path,
+            e.text.as_bytes(),
+            &guard,
+            &format!("the {} export", args.to),
+        )?,
         None => crate::io::print(&e.text)?,
     }
     let mut err = std::io::stderr().lock();

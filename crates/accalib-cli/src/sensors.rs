@@ -8,10 +8,10 @@
 
 use crate::error::{CliError, Context, EXIT_CHECK_FAILED, Result};
 use crate::recording::{plan_name, render_matching, render_segments};
-use crate::text_report::{check_failures, render_report};
 use accalib_core::PlanChoice;
 use accalib_core::io::{AtomicFile, commit_all};
 use accalib_core::recording::SensorCalibration;
+use accalib_report::{ReportContext, calibration_report, check_failures};
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -34,8 +34,8 @@ pub fn output_path(out: &Path, name: &str) -> PathBuf {
 pub struct SensorsOutput<'a> {
     /// `-o`: the calibration files' common name.
     pub output: Option<&'a Path>,
-    /// The input files (never overwritten).
-    pub inputs: Vec<&'a Path>,
+    /// The command's inputs (never overwritten) and `--force`.
+    pub guard: &'a accalib_core::io::OutputGuard,
     /// `--json`: print the calibrations as JSON.
     pub json: bool,
 }
@@ -52,11 +52,15 @@ pub fn finish(
 ) -> Result<ExitCode> {
     let mut written = Vec::new();
     if let Some(file) = out.output {
+        let paths: Vec<PathBuf> = sensors
+            .iter()
+            .map(|s| output_path(file, &s.triad.name))
+            .collect();
+        let refs: Vec<&Path> = paths.iter().map(PathBuf::as_path).collect();
+        crate::io::check_outputs(out.guard, &refs)?;
         let mut files = Vec::new();
-        for s in sensors {
-            let path = output_path(file, &s.triad.name);
-            crate::io::not_an_input(&path, &out.inputs)?;
-            let mut f = AtomicFile::create(&path)
+        for (s, path) in sensors.iter().zip(paths) {
+            let mut f = AtomicFile::create_guarded(&path, out.guard)
                 .context(|| "cannot write the calibration files".into())?;
             let mut text = s.result.calibration.to_json();
             text.push('\n');
@@ -97,12 +101,19 @@ pub fn finish(
                 cols.join(",")
             );
             let rc = &s.result;
-            text.push_str(&render_report(
-                &format!("{input} [{}]", s.triad.name),
-                &rc.matched.observations,
-                &rc.calibration,
-                request,
-            ));
+            let source = format!("{input} [{}]", s.triad.name);
+            text.push_str(
+                &calibration_report(
+                    &rc.calibration,
+                    &ReportContext {
+                        source: Some(&source),
+                        observations: Some(&rc.matched.observations),
+                        request: Some(request),
+                        gyro_rows: None,
+                    },
+                )
+                .to_text(),
+            );
             let _ = writeln!(text, "\nSegments of the recording");
             text.push_str(&render_segments(&rc.matched.segmentation));
             let _ = writeln!(text, "\nCoverage of plan {}", plan_name(plan));
@@ -115,7 +126,7 @@ pub fn finish(
     }
     let mut failed = false;
     for s in sensors {
-        for f in check_failures(&s.result.calibration, request.options.tolerance) {
+        for f in check_failures(&s.result.calibration, Some(request.options.tolerance)) {
             eprintln!("check failed: accelerometer {}: {f}", s.triad.name);
             failed = true;
         }

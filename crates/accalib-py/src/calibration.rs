@@ -272,18 +272,24 @@ impl PyBudget {
 pub struct PyCalibration {
     inner: Calibration,
     segmentation: Option<Py<PySegmentation>>,
+    /// The notes of an import ([`accalib_core::io::export::Imported::notes`]).
+    import_notes: Vec<String>,
 }
 
 impl PyCalibration {
-    /// A Python calibration of a core one (also for `accalib.import_calibration`).
-    pub(crate) fn from_core(inner: Calibration) -> Self {
-        PyCalibration::new(inner)
+    /// An imported calibration with the import's notes.
+    pub(crate) fn imported(inner: Calibration, notes: Vec<String>) -> Self {
+        PyCalibration {
+            import_notes: notes,
+            ..PyCalibration::new(inner)
+        }
     }
 
     fn new(inner: Calibration) -> Self {
         PyCalibration {
             inner,
             segmentation: None,
+            import_notes: Vec::new(),
         }
     }
 
@@ -296,6 +302,7 @@ impl PyCalibration {
         Ok(PyCalibration {
             inner,
             segmentation: Some(Py::new(py, seg)?),
+            import_notes: Vec::new(),
         })
     }
 }
@@ -665,9 +672,22 @@ impl PyCalibration {
     /// Parameters
     /// ----------
     /// path : str or os.PathLike
-    fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
-        py.detach(|| self.inner.save(&path)).map_err(CoreError)?;
+    /// force : bool, optional
+    ///     Replace the file even when it is read-only (default False: a read-only file is
+    ///     refused with a ``FilePermissionError``).
+    #[pyo3(signature = (path, *, force = false))]
+    fn save(&self, py: Python<'_>, path: PathBuf, force: bool) -> PyResult<()> {
+        let guard = accalib_core::io::OutputGuard::default().force(force);
+        py.detach(|| self.inner.save_guarded(&path, &guard))
+            .map_err(CoreError)?;
         Ok(())
+    }
+
+    /// What an import could not carry over (the rotation of the peer's frame, a missing bias,
+    /// a gyro section left out); empty for a calibration that was not imported.
+    #[getter]
+    fn import_notes(&self) -> Vec<String> {
+        self.import_notes.clone()
     }
 
     /// Read a calibration file written by ``save`` or by the CLI.
@@ -710,81 +730,37 @@ impl PyCalibration {
         )
     }
 
-    /// An HTML table for notebooks: every parameter with its estimate and, with a guarantee,
-    /// its guaranteed half-width; the verdict beneath, and the report picture (the SVG of
+    /// The report, as ``accalib calibrate`` prints it (the verdict, the parameters with
+    /// their guaranteed intervals, the budget, the residuals, the iteration trace, the gyro):
+    /// one rendering of [`accalib_report::calibration_report`].
+    fn __str__(&self) -> String {
+        self.report().to_text()
+    }
+
+    /// The same report as HTML for notebooks, with the report picture (the SVG of
     /// `accalib report`, [`accalib_report::render_svg`]) folded under it.
     fn _repr_html_(&self) -> String {
         let c = &self.inner;
-        let p = &c.parameters;
-        let values: Vec<Option<f64>> = p
-            .bias
-            .iter()
-            .map(|v| Some(*v))
-            .chain(p.scale_error.iter().map(|v| Some(*v)))
-            .chain(p.skew_rad.iter().copied())
-            .collect();
-        let half: Vec<Option<f64>> = match &c.guaranteed {
-            Some(g) => g
-                .bias
-                .iter()
-                .chain(&g.scale_error)
-                .chain(&g.skew_rad)
-                .copied()
-                .collect(),
-            None => vec![None; 9],
-        };
-        let units = [
-            "reading unit",
-            "reading unit",
-            "reading unit",
-            "",
-            "",
-            "",
-            "rad",
-            "rad",
-            "rad",
-        ];
-        let mut rows = String::new();
-        for (i, param) in accalib_core::Param::ALL.iter().enumerate() {
-            let v = values[i].map_or("not identified".to_string(), |v| format!("{v:.6e}"));
-            let h = half[i].map_or("—".to_string(), |h| format!("± {h:.3e}"));
-            rows.push_str(&format!(
-                "<tr><td>{}</td><td style=\"text-align:right\">{v}</td><td style=\"text-align:right\">{h}</td><td>{}</td></tr>",
-                param.name(),
-                units[i]
-            ));
-        }
-        // The report picture (the one `accalib report` writes), folded under the table.
         let picture = match accalib_report::render_svg(c, &format!("plan {}", c.plan)) {
             Ok(svg) => format!(
                 "<details><summary>report picture</summary><div style=\"max-width:100%;overflow:auto\">{svg}</div></details>"
             ),
-            Err(e) => format!("<p>(no picture: {})</p>", html_escape(&e.0)),
+            Err(e) => format!("<p>(no picture: {})</p>", accalib_report::escape(&e.0)),
         };
-        format!(
-            "<div><p><b>Calibration</b> plan <code>{}</code>, estimator <code>{}</code>, {} iterations ({}), g' = {}</p><table><thead><tr><th>parameter</th><th>estimate</th><th>guaranteed</th><th>unit</th></tr></thead><tbody>{rows}</tbody></table><p>{}</p>{picture}</div>",
-            html_escape(&c.plan),
-            c.estimator.as_str(),
-            c.iterations.len(),
-            html_escape(&stop_name(c.stop)),
-            c.g,
-            html_escape(&c.verdict())
-        )
+        let html = self.report().to_html();
+        match html.strip_suffix("</div>") {
+            Some(body) => format!("{body}{picture}</div>"),
+            None => format!("{html}{picture}"),
+        }
     }
 }
 
-fn html_escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
-
-fn stop_name(stop: accalib_core::Stop) -> String {
-    serde_json::to_value(stop)
-        .ok()
-        .and_then(|v| v.as_str().map(str::to_string))
-        .unwrap_or_default()
+impl PyCalibration {
+    /// The report of this calibration (the one `accalib calibrate` prints; the observations
+    /// and the request are not kept, so the samples per position are not shown).
+    fn report(&self) -> accalib_report::Report {
+        accalib_report::calibration_report(&self.inner, &accalib_report::ReportContext::default())
+    }
 }
 
 /// Samples from per-position means: position s + 1 for row s.
