@@ -70,6 +70,8 @@
 //!   matching to the plan or to the data's own directions, raw units, and
 //!   [`recording::calibrate_recording`];
 //! * [`simulate`](mod@simulate): synthetic data from an explicit seed ([`simulate()`]);
+//! * [`design`]: plans designed for the orientations a stand can reach ([`design_plan`],
+//!   docs/method.md 11);
 //! * [`gyro`]: the gyro triad of the same session, in the accelerometer's calibrated frame
 //!   ([`gyro::calibrate_gyro`], docs/method.md 10).
 
@@ -90,6 +92,7 @@ macro_rules! setters {
     };
 }
 
+pub mod design;
 pub mod error;
 pub mod guarantee;
 pub mod gyro;
@@ -101,6 +104,7 @@ pub mod recording;
 pub mod simulate;
 
 pub use accalib_model::{self as model, ModelError, TriadModel};
+pub use design::{Design, DesignOptions, Objective, Reachable, design_plan};
 pub use error::{Error, ErrorKind, Result};
 pub use guarantee::budget::{
     Budget, BudgetEntry, BudgetSource, BudgetSpec, DataMethod, GuaranteeKind, Guaranteed,

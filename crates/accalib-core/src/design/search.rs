@@ -1,0 +1,462 @@
+//! The search for the design (docs/method.md 11.4): the LP over all candidates (its supports
+//! are the start, its values the first lower bound), a backward elimination to N positions led
+//! by the LP weights, then a dual-guided exchange (a position the LP weights use least out, a
+//! candidate where the binding certificates are most violated in), from several starts; then,
+//! for small candidate sets, a best-first branch and bound that proves the design optimal or
+//! raises the lower bound.
+//!
+//! Entry points: [`search`], [`branch_and_bound`], [`d_optimal`].
+
+use super::evaluate::{Evaluation, Objective, Problem};
+use crate::method::param::PARAM_COUNT;
+use nalgebra::{SMatrix, SVector};
+use std::collections::HashMap;
+
+/// The search's memory: the subsets evaluated.
+pub(crate) struct Search<'a> {
+    pub problem: &'a Problem,
+    cache: HashMap<Vec<usize>, Evaluation>,
+    pub evaluations: usize,
+}
+
+impl<'a> Search<'a> {
+    pub fn new(problem: &'a Problem) -> Search<'a> {
+        Search {
+            problem,
+            cache: HashMap::new(),
+            evaluations: 0,
+        }
+    }
+
+    /// Evaluate a subset (cached; a solver failure on a candidate subset counts as ∞).
+    pub fn eval(&mut self, set: &[usize]) -> Evaluation {
+        let mut key = set.to_vec();
+        key.sort_unstable();
+        if let Some(e) = self.cache.get(&key) {
+            return e.clone();
+        }
+        self.evaluations += 1;
+        let e = self.problem.evaluate(&key).unwrap_or_else(|_| Evaluation {
+            set: key.clone(),
+            bounds: [f64::INFINITY; PARAM_COUNT],
+            rows: Vec::new(),
+            certificates: Vec::new(),
+            value: f64::INFINITY,
+            secondary: f64::INFINITY,
+            force_at: None,
+        });
+        self.cache.insert(key, e.clone());
+        e
+    }
+
+}
+
+/// How much each parameter matters to the objective at this evaluation (0..1).
+fn relevance(obj: &Objective, e: &Evaluation) -> [f64; PARAM_COUNT] {
+    let mut r = [0.0; PARAM_COUNT];
+    match obj {
+        Objective::Worst | Objective::Force => {
+            let worst = e.bounds.iter().copied().fold(0.0, f64::max);
+            for j in 0..PARAM_COUNT {
+                r[j] = (e.bounds[j] / worst).powi(4);
+            }
+        }
+        Objective::Weighted { weights } => {
+            let m = (0..PARAM_COUNT)
+                .map(|j| weights[j] * e.bounds[j])
+                .fold(0.0, f64::max);
+            for j in 0..PARAM_COUNT {
+                r[j] = weights[j] * e.bounds[j] / m;
+            }
+        }
+    }
+    r
+}
+
+/// Positions of the subset, least used first: usage = max_j relevance_j δ̄_s |l_js| / V_j.
+fn removal_order(p: &Problem, e: &Evaluation) -> Vec<usize> {
+    let rel = relevance(&p.objective, e);
+    let mut usage: Vec<(f64, usize)> = e
+        .set
+        .iter()
+        .enumerate()
+        .map(|(k, &c)| {
+            let u = (0..PARAM_COUNT)
+                .map(|j| rel[j] * p.weights[c] * e.rows[j][k].abs() / e.bounds[j])
+                .fold(0.0, f64::max);
+            (u, k)
+        })
+        .collect();
+    usage.sort_by(|a, b| a.0.total_cmp(&b.0));
+    usage.into_iter().map(|(_, k)| k).collect()
+}
+
+/// Candidates outside the subset, most promising first: Σ_j relevance_j (|h_cᵀ y_j|/δ̄_c − 1)₊,
+/// how far each would cut the certificates of the parameters that matter.
+fn addition_order(p: &Problem, e: &Evaluation) -> Vec<usize> {
+    let rel = relevance(&p.objective, e);
+    let inside: std::collections::HashSet<usize> = e.set.iter().copied().collect();
+    let mut score: Vec<(f64, usize)> = (0..p.h.len())
+        .filter(|c| !inside.contains(c))
+        .map(|c| {
+            let mut s = 0.0;
+            for j in 0..PARAM_COUNT {
+                if rel[j] == 0.0 {
+                    continue;
+                }
+                let hy: f64 = (0..PARAM_COUNT)
+                    .map(|k| p.h[c][k] * e.certificates[j][k])
+                    .sum();
+                s += rel[j] * (hy.abs() / p.weights[c] - 1.0).max(0.0);
+            }
+            (s, c)
+        })
+        .collect();
+    score.sort_by(|a, b| b.0.total_cmp(&a.0));
+    score.into_iter().map(|(_, c)| c).collect()
+}
+
+/// Backward elimination from `start` to n positions: at each step try removing the least used
+/// positions (one when far from n, four near it) and keep the best.
+fn eliminate(s: &mut Search, start: Vec<usize>, n: usize) -> Evaluation {
+    let mut cur = s.eval(&start);
+    while cur.set.len() > n && cur.identified() {
+        let order = removal_order(s.problem, &cur);
+        let tries = if cur.set.len() > 2 * n { 1 } else { 4 };
+        let mut best: Option<Evaluation> = None;
+        for &k in order.iter().take(tries) {
+            let mut next = cur.set.clone();
+            next.remove(k);
+            let e = s.eval(&next);
+            if best.as_ref().is_none_or(|b| e.better_than(b)) {
+                best = Some(e);
+            }
+        }
+        match best {
+            Some(b) if b.identified() => cur = b,
+            _ => break,
+        }
+    }
+    cur
+}
+
+/// Forward additions from `start` to n positions, the most promising candidates tried first.
+fn augment(s: &mut Search, start: Vec<usize>, n: usize) -> Evaluation {
+    let mut cur = s.eval(&start);
+    while cur.set.len() < n && cur.set.len() < s.problem.h.len() {
+        let order = if cur.identified() {
+            addition_order(s.problem, &cur)
+        } else {
+            let inside: std::collections::HashSet<usize> = cur.set.iter().copied().collect();
+            (0..s.problem.h.len())
+                .filter(|c| !inside.contains(c))
+                .collect()
+        };
+        let mut best: Option<Evaluation> = None;
+        for &c in order.iter().take(6) {
+            let mut next = cur.set.clone();
+            next.push(c);
+            let e = s.eval(&next);
+            if best.as_ref().is_none_or(|b| e.better_than(b)) {
+                best = Some(e);
+            }
+        }
+        match best {
+            Some(b) => cur = b,
+            None => break,
+        }
+    }
+    cur
+}
+
+/// The exchange: swap a little-used position for a promising candidate while that improves
+/// the objective (first improvement; the neighbourhood widens from 6 × 6 to 12 × 12 before it
+/// stops).
+fn exchange(s: &mut Search, start: Evaluation, floor: (f64, f64)) -> Evaluation {
+    let mut cur = start;
+    if !cur.identified() {
+        return cur;
+    }
+    let mut width = 6;
+    for _ in 0..400 {
+        if cur.value <= floor.0 * (1.0 + 1e-9) && cur.secondary <= floor.1 * (1.0 + 1e-9) {
+            // Every parameter at the bound of all candidates: nothing can be better.
+            break;
+        }
+        let outs = removal_order(s.problem, &cur);
+        let ins = addition_order(s.problem, &cur);
+        let mut improved = None;
+        'search: for &k in outs.iter().take(width) {
+            for &c in ins.iter().take(width) {
+                let mut next = cur.set.clone();
+                next[k] = c;
+                let e = s.eval(&next);
+                if e.better_than(&cur) {
+                    improved = Some(e);
+                    break 'search;
+                }
+            }
+        }
+        match improved {
+            Some(e) => {
+                cur = e;
+                width = 6;
+            }
+            None if width < 12 => width = 12,
+            None => break,
+        }
+    }
+    cur
+}
+
+/// The design of n distinct positions from the candidates: starts from the elimination of the
+/// supports of the LP over all candidates and from the given plans (each brought to n
+/// positions by elimination or addition), then the exchange from the two best starts; the
+/// best result. `floor` is the objective and the sum of the bounds over all candidates (no
+/// subset does better), `None` when the objective has no such floor.
+pub(crate) fn search(
+    s: &mut Search,
+    full: &Evaluation,
+    n: usize,
+    extra_starts: &[Vec<usize>],
+    floor: Option<(f64, f64)>,
+) -> Evaluation {
+    let m = s.problem.h.len();
+    if n >= m {
+        return full.clone();
+    }
+    // The supports of the LP solutions over all candidates (nonzero weights).
+    let mut support: Vec<usize> = Vec::new();
+    for row in &full.rows {
+        for (k, v) in row.iter().enumerate() {
+            if *v != 0.0 && !support.contains(&full.set[k]) {
+                support.push(full.set[k]);
+            }
+        }
+    }
+    support.sort_unstable();
+    let mut starts = vec![support];
+    starts.extend(extra_starts.iter().cloned());
+    let mut begun: Vec<Evaluation> = Vec::new();
+    for start in starts {
+        let mut st: Vec<usize> = start.clone();
+        st.sort_unstable();
+        st.dedup();
+        let e = if st.len() > n {
+            eliminate(s, st, n)
+        } else {
+            augment(s, st, n)
+        };
+        if e.set.len() == n && e.identified() {
+            begun.push(e);
+        }
+    }
+    begun.sort_by(|a, b| {
+        if a.better_than(b) {
+            std::cmp::Ordering::Less
+        } else if b.better_than(a) {
+            std::cmp::Ordering::Greater
+        } else {
+            std::cmp::Ordering::Equal
+        }
+    });
+    let floor = floor.unwrap_or((0.0, 0.0));
+    let mut best: Option<Evaluation> = None;
+    for e in begun.into_iter().take(2) {
+        let e = exchange(s, e, floor);
+        if best.as_ref().is_none_or(|b| e.better_than(b)) {
+            best = Some(e);
+        }
+    }
+    best.unwrap_or_else(|| full.clone())
+}
+
+/// A node of the branch and bound: the candidates removed (increasing), and the objective of
+/// all the others (a lower bound for every plan inside them, as each LP value can only grow
+/// when rows are removed).
+struct Node {
+    bound: f64,
+    removed: Vec<usize>,
+}
+
+impl PartialEq for Node {
+    fn eq(&self, o: &Self) -> bool {
+        self.bound == o.bound
+    }
+}
+impl Eq for Node {}
+impl PartialOrd for Node {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Node {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        // The smallest bound first (BinaryHeap is a max-heap).
+        o.bound.total_cmp(&self.bound)
+    }
+}
+
+/// The outcome of the branch and bound.
+pub(crate) struct Exact {
+    /// A lower bound on the objective of every n-position plan from the candidates.
+    pub lower: f64,
+    /// Whether the incumbent was proven optimal.
+    pub proven: bool,
+    /// Subsets evaluated by the branch and bound.
+    pub nodes: usize,
+}
+
+/// Best-first branch and bound over the candidates to remove (docs/method.md 11.4), for the
+/// objectives that never grow when a candidate is added (the worst parameter, weighted sums):
+/// a node removes a set R (each set once, by increasing index) and is bounded by the objective
+/// of C \ R; a node whose bound reaches the incumbent is pruned; the smallest open bound is a
+/// lower bound for every n-position plan, and when it reaches the incumbent (or a leaf of n
+/// positions is the smallest open node) the incumbent is optimal. At most `budget` subsets.
+pub(crate) fn branch_and_bound(
+    s: &mut Search,
+    n: usize,
+    incumbent: &mut Evaluation,
+    budget: usize,
+) -> Exact {
+    let m = s.problem.h.len();
+    let all: Vec<usize> = (0..m).collect();
+    let root = s.eval(&all);
+    let mut heap = std::collections::BinaryHeap::new();
+    heap.push(Node {
+        bound: root.value,
+        removed: Vec::new(),
+    });
+    let mut nodes = 0usize;
+    let tol = |v: f64| v * (1.0 - 1e-9);
+    while let Some(node) = heap.pop() {
+        if node.bound >= tol(incumbent.value) {
+            return Exact {
+                lower: incumbent.value,
+                proven: true,
+                nodes,
+            };
+        }
+        if m - node.removed.len() == n {
+            // The smallest open node is a plan of n positions: it is optimal.
+            let keep: Vec<usize> = all
+                .iter()
+                .copied()
+                .filter(|c| node.removed.binary_search(c).is_err())
+                .collect();
+            let e = s.eval(&keep);
+            if e.better_than(incumbent) {
+                *incumbent = e;
+            }
+            return Exact {
+                lower: incumbent.value.min(node.bound),
+                proven: true,
+                nodes,
+            };
+        }
+        if nodes >= budget {
+            return Exact {
+                lower: node.bound.min(incumbent.value),
+                proven: false,
+                nodes,
+            };
+        }
+        let first = node.removed.last().map_or(0, |r| r + 1);
+        // Removing c leaves m − |R| − 1 candidates, which must stay ≥ n; and the indices left
+        // after c must suffice for the removals still to come.
+        let still = m - node.removed.len() - n;
+        for c in first..m {
+            if m - c < still {
+                break;
+            }
+            let mut removed = node.removed.clone();
+            removed.push(c);
+            let keep: Vec<usize> = all
+                .iter()
+                .copied()
+                .filter(|x| removed.binary_search(x).is_err())
+                .collect();
+            let e = s.eval(&keep);
+            nodes += 1;
+            if keep.len() == n && e.better_than(incumbent) {
+                *incumbent = e.clone();
+            }
+            if e.value < tol(incumbent.value) {
+                heap.push(Node {
+                    bound: e.value,
+                    removed,
+                });
+            }
+        }
+    }
+    Exact {
+        lower: incumbent.value,
+        proven: true,
+        nodes,
+    }
+}
+
+type Mat9 = SMatrix<f64, PARAM_COUNT, PARAM_COUNT>;
+type Vec9 = SVector<f64, PARAM_COUNT>;
+
+/// log det(HᵀH) of a subset (−∞ when singular).
+pub(crate) fn log_det(p: &Problem, set: &[usize]) -> f64 {
+    let mut m = Mat9::zeros();
+    for &i in set {
+        let h = Vec9::from(p.h[i]);
+        m += h * h.transpose();
+    }
+    m.cholesky()
+        .map(|c| 2.0 * c.l().diagonal().iter().map(|d| d.ln()).sum::<f64>())
+        .unwrap_or(f64::NEG_INFINITY)
+}
+
+/// The classical D-optimal exact design of n positions from the candidates (repeats allowed):
+/// the greedy sequential start, then Fedorov's exchange, each swap the largest increase of
+/// det(HᵀH) (det ratio (1 + d_c)(1 − d_s) + d_sc²), until none exceeds 1 + 10⁻¹⁰.
+pub(crate) fn d_optimal(p: &Problem, n: usize) -> Vec<usize> {
+    let m = p.h.len();
+    let hv: Vec<Vec9> = p.h.iter().map(|h| Vec9::from(*h)).collect();
+    let info = |set: &[usize], reg: f64| {
+        let mut a = Mat9::identity() * reg;
+        for &i in set {
+            a += hv[i] * hv[i].transpose();
+        }
+        a
+    };
+    let mut set: Vec<usize> = Vec::with_capacity(n);
+    for _ in 0..n {
+        let inv = info(&set, 1e-6).try_inverse().unwrap_or_else(Mat9::identity);
+        let best = (0..m)
+            .max_by(|&a, &b| {
+                (hv[a].transpose() * inv * hv[a])[0].total_cmp(&(hv[b].transpose() * inv * hv[b])[0])
+            })
+            .unwrap_or(0);
+        set.push(best);
+    }
+    for _ in 0..500 {
+        let Some(inv) = info(&set, 0.0).try_inverse() else {
+            break;
+        };
+        let pm: Vec<Vec9> = hv.iter().map(|h| inv * h).collect();
+        let d: Vec<f64> = (0..m).map(|c| hv[c].dot(&pm[c])).collect();
+        let mut best = (1.0 + 1e-10, usize::MAX, 0usize);
+        for (k, &s) in set.iter().enumerate() {
+            for c in 0..m {
+                if c == s {
+                    continue;
+                }
+                let dsc = hv[s].dot(&pm[c]);
+                let ratio = (1.0 + d[c]) * (1.0 - d[s]) + dsc * dsc;
+                if ratio > best.0 {
+                    best = (ratio, k, c);
+                }
+            }
+        }
+        if best.1 == usize::MAX {
+            break;
+        }
+        set[best.1] = best.2;
+    }
+    set
+}
