@@ -132,6 +132,13 @@ pub(crate) struct Evaluation {
     pub value: f64,
     /// Σ_j bounds, the tie-break.
     pub secondary: f64,
+    /// A smooth stand-in for the objective, used first by the exchange: (Σ_j V_j¹⁶)^(1/16)
+    /// for the worst parameter (within a factor 9^(1/16) of it, and without its plateaus),
+    /// the objective itself otherwise.
+    pub smooth: f64,
+    /// Whether the LPs stopped early, the value being only a lower bound that reached the
+    /// cut-off (docs/method.md 11.4).
+    pub partial: bool,
     /// Where the force objective is largest: (component, direction).
     pub force_at: Option<(usize, [f64; 3])>,
 }
@@ -154,9 +161,35 @@ impl Evaluation {
         self.value <= other.value * (1.0 + REL) && self.secondary < other.secondary * (1.0 - TIE)
     }
 
+    /// Whether this is better than `other` by the smooth stand-in (then the objective).
+    pub fn smoother_than(&self, other: &Evaluation) -> bool {
+        if !self.smooth.is_finite() {
+            return false;
+        }
+        if !other.smooth.is_finite() {
+            return true;
+        }
+        self.smooth < other.smooth * (1.0 - 1e-9)
+    }
+
     /// Whether the nine parameters are identified.
     pub fn identified(&self) -> bool {
-        self.bounds.iter().all(|b| b.is_finite())
+        !self.partial && self.bounds.iter().all(|b| b.is_finite())
+    }
+
+    /// The value of a subset that does not identify the nine parameters.
+    pub fn infinite(set: Vec<usize>) -> Evaluation {
+        Evaluation {
+            set,
+            bounds: [f64::INFINITY; PARAM_COUNT],
+            rows: Vec::new(),
+            certificates: Vec::new(),
+            value: f64::INFINITY,
+            secondary: f64::INFINITY,
+            smooth: f64::INFINITY,
+            partial: false,
+            force_at: None,
+        }
     }
 }
 
@@ -200,18 +233,24 @@ impl Problem {
     /// objective. A subset that does not identify all nine parameters gets ∞; an LP the solver
     /// does not solve is an error.
     pub fn evaluate(&self, set: &[usize]) -> Result<Evaluation> {
+        self.evaluate_until(set, f64::INFINITY, &[], false)
+    }
+
+    /// [`Problem::evaluate`], stopping as soon as the LPs solved so far put the objective (or,
+    /// with `smooth`, its smooth stand-in) at or above `cutoff` (the worst parameter or a
+    /// weighted sum; the result is then `partial`), solving the parameters in the order `first`
+    /// (then the others).
+    pub fn evaluate_until(
+        &self,
+        set: &[usize],
+        cutoff: f64,
+        first: &[usize],
+        smooth: bool,
+    ) -> Result<Evaluation> {
         let dirs: Vec<Vector3<f64>> = set.iter().map(|&i| self.directions[i]).collect();
         let mut set_sorted = set.to_vec();
         set_sorted.sort_unstable();
-        let infinite = || Evaluation {
-            set: set_sorted.clone(),
-            bounds: [f64::INFINITY; PARAM_COUNT],
-            rows: Vec::new(),
-            certificates: Vec::new(),
-            value: f64::INFINITY,
-            secondary: f64::INFINITY,
-            force_at: None,
-        };
+        let infinite = || Evaluation::infinite(set_sorted.clone());
         if dirs.len() < PARAM_COUNT {
             return Ok(infinite());
         }
@@ -224,19 +263,38 @@ impl Problem {
         let w: Vec<f64> = set.iter().map(|&i| self.weights[i]).collect();
         let systematic = self.systematic(dirs.len());
         let mut bounds = [0.0; PARAM_COUNT];
-        let mut rows = Vec::with_capacity(PARAM_COUNT);
-        let mut certificates = Vec::with_capacity(PARAM_COUNT);
-        for j in 0..PARAM_COUNT {
+        let mut rows = vec![Vec::new(); PARAM_COUNT];
+        let mut certificates = vec![[0.0; PARAM_COUNT]; PARAM_COUNT];
+        let mut order: Vec<usize> = first.iter().copied().filter(|&j| j < PARAM_COUNT).collect();
+        order.extend((0..PARAM_COUNT).filter(|j| !first.contains(j)));
+        let mut so_far = 0.0;
+        for &j in &order {
             let what = format!(
                 "the guaranteed error of {} (a candidate plan of the design)",
                 Param::ALL[j].name()
             );
             let (l, y, value, _, _) = solve_one(&h, &cols, j, &w, &systematic, &what)?;
             bounds[j] = value;
-            rows.push(l);
-            let mut c = [0.0; PARAM_COUNT];
-            c.copy_from_slice(&y[..PARAM_COUNT]);
-            certificates.push(c);
+            rows[j] = l;
+            certificates[j].copy_from_slice(&y[..PARAM_COUNT]);
+            so_far = match &self.objective {
+                Objective::Worst if smooth => so_far + value.powi(16),
+                Objective::Worst => f64::max(so_far, value),
+                Objective::Weighted { weights } => so_far + weights[j] * value,
+                Objective::Force => 0.0,
+            };
+            let reached = match &self.objective {
+                Objective::Worst if smooth => so_far.powf(1.0 / 16.0),
+                _ => so_far,
+            };
+            if reached >= cutoff {
+                let so_far = reached;
+                let mut e = infinite();
+                e.value = so_far;
+                e.smooth = so_far;
+                e.partial = true;
+                return Ok(e);
+            }
         }
         let mut e = Evaluation {
             set: set_sorted,
@@ -245,6 +303,8 @@ impl Problem {
             certificates,
             value: 0.0,
             secondary: bounds.iter().sum(),
+            smooth: 0.0,
+            partial: false,
             force_at: None,
         };
         match &self.objective {
@@ -258,6 +318,10 @@ impl Problem {
                 e.force_at = Some(at);
             }
         }
+        e.smooth = match &self.objective {
+            Objective::Worst => bounds.iter().map(|b| b.powi(16)).sum::<f64>().powf(1.0 / 16.0),
+            _ => e.value,
+        };
         // The rows belong to the order of `set`; keep them aligned with the sorted set.
         let mut order: Vec<usize> = (0..set.len()).collect();
         order.sort_by_key(|&k| set[k]);

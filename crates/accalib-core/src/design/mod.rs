@@ -36,7 +36,7 @@ use std::path::Path;
 pub const EXACT_CANDIDATES: usize = 48;
 
 /// The most subsets the branch and bound evaluates.
-pub const EXACT_NODES: usize = 4000;
+pub const EXACT_NODES: usize = 3000;
 
 /// The largest number of positions a design takes.
 pub const MAX_POSITIONS: usize = 10_000;

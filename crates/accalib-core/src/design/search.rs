@@ -36,19 +36,55 @@ impl<'a> Search<'a> {
             return e.clone();
         }
         self.evaluations += 1;
-        let e = self.problem.evaluate(&key).unwrap_or_else(|_| Evaluation {
-            set: key.clone(),
-            bounds: [f64::INFINITY; PARAM_COUNT],
-            rows: Vec::new(),
-            certificates: Vec::new(),
-            value: f64::INFINITY,
-            secondary: f64::INFINITY,
-            force_at: None,
-        });
+        let e = self
+            .problem
+            .evaluate(&key)
+            .unwrap_or_else(|_| Evaluation::infinite(key.clone()));
         self.cache.insert(key, e.clone());
         e
     }
 
+    /// [`Search::eval`] that may stop early once the objective reaches `cutoff` (a partial
+    /// result is not cached), the parameters in `first` solved first.
+    pub fn eval_until(
+        &mut self,
+        set: &[usize],
+        cutoff: f64,
+        first: &[usize],
+        smooth: bool,
+    ) -> Evaluation {
+        let mut key = set.to_vec();
+        key.sort_unstable();
+        if let Some(e) = self.cache.get(&key) {
+            return e.clone();
+        }
+        self.evaluations += 1;
+        let e = self
+            .problem
+            .evaluate_until(&key, cutoff, first, smooth)
+            .unwrap_or_else(|_| Evaluation::infinite(key.clone()));
+        if !e.partial {
+            self.cache.insert(key, e.clone());
+        }
+        e
+    }
+
+}
+
+/// The parameters by decreasing bound (the ones that decide first).
+fn binding_order(e: &Evaluation) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..PARAM_COUNT).collect();
+    order.sort_by(|&a, &b| e.bounds[b].total_cmp(&e.bounds[a]));
+    order
+}
+
+/// The cut-off beyond which a subset cannot beat `e` (by the smooth stand-in or the objective).
+fn cutoff(e: &Evaluation, smooth: bool) -> f64 {
+    if smooth {
+        e.smooth
+    } else {
+        e.value * (1.0 + 2e-9)
+    }
 }
 
 /// How much each parameter matters to the objective at this evaluation (0..1).
@@ -116,19 +152,51 @@ fn addition_order(p: &Problem, e: &Evaluation) -> Vec<usize> {
     score.into_iter().map(|(_, c)| c).collect()
 }
 
-/// Backward elimination from `start` to n positions: at each step try removing the least used
-/// positions (one when far from n, four near it) and keep the best.
-fn eliminate(s: &mut Search, start: Vec<usize>, n: usize) -> Evaluation {
+/// Drop the least used positions, without trials, until at most `target` remain: half the
+/// excess at a time, as long as the nine parameters stay identified.
+fn shrink(s: &mut Search, start: Vec<usize>, target: usize) -> Evaluation {
     let mut cur = s.eval(&start);
+    while cur.set.len() > target && cur.identified() {
+        let order = removal_order(s.problem, &cur);
+        let drop = ((cur.set.len() - target).div_ceil(2)).max(1);
+        let mut gone: Vec<usize> = order[..drop].to_vec();
+        gone.sort_unstable();
+        let next: Vec<usize> = cur
+            .set
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| gone.binary_search(k).is_err())
+            .map(|(_, &c)| c)
+            .collect();
+        let e = s.eval(&next);
+        if !e.identified() {
+            break;
+        }
+        cur = e;
+    }
+    cur
+}
+
+/// Backward elimination from `start` to n positions: [`shrink`] to 2n, then at each step try
+/// removing each of the six least used positions and keep the best.
+fn eliminate(s: &mut Search, start: Vec<usize>, n: usize, smooth: bool) -> Evaluation {
+    let mut cur = shrink(s, start, 2 * n);
     while cur.set.len() > n && cur.identified() {
         let order = removal_order(s.problem, &cur);
-        let tries = if cur.set.len() > 2 * n { 1 } else { 4 };
+        let tries = if cur.set.len() > 2 * n { 1 } else { 6 };
+        let first = binding_order(&cur);
         let mut best: Option<Evaluation> = None;
         for &k in order.iter().take(tries) {
             let mut next = cur.set.clone();
             next.remove(k);
-            let e = s.eval(&next);
-            if best.as_ref().is_none_or(|b| e.better_than(b)) {
+            let limit = best.as_ref().map_or(f64::INFINITY, |b| cutoff(b, smooth));
+            let e = s.eval_until(&next, limit, &first, smooth);
+            let better = if smooth {
+                best.as_ref().is_none_or(|b| e.smoother_than(b))
+            } else {
+                best.as_ref().is_none_or(|b| e.better_than(b))
+            };
+            if better {
                 best = Some(e);
             }
         }
@@ -157,7 +225,7 @@ fn augment(s: &mut Search, start: Vec<usize>, n: usize) -> Evaluation {
             let mut next = cur.set.clone();
             next.push(c);
             let e = s.eval(&next);
-            if best.as_ref().is_none_or(|b| e.better_than(b)) {
+            if best.as_ref().is_none_or(|b| e.smoother_than(b)) {
                 best = Some(e);
             }
         }
@@ -172,7 +240,14 @@ fn augment(s: &mut Search, start: Vec<usize>, n: usize) -> Evaluation {
 /// The exchange: swap a little-used position for a promising candidate while that improves
 /// the objective (first improvement; the neighbourhood widens from 6 × 6 to 12 × 12 before it
 /// stops).
-fn exchange(s: &mut Search, start: Evaluation, floor: (f64, f64)) -> Evaluation {
+fn exchange(s: &mut Search, start: Evaluation, floor: (f64, f64), smooth: bool) -> Evaluation {
+    let better = |a: &Evaluation, b: &Evaluation| {
+        if smooth {
+            a.smoother_than(b)
+        } else {
+            a.better_than(b)
+        }
+    };
     let mut cur = start;
     if !cur.identified() {
         return cur;
@@ -185,13 +260,15 @@ fn exchange(s: &mut Search, start: Evaluation, floor: (f64, f64)) -> Evaluation 
         }
         let outs = removal_order(s.problem, &cur);
         let ins = addition_order(s.problem, &cur);
+        let first = binding_order(&cur);
+        let limit = cutoff(&cur, smooth);
         let mut improved = None;
         'search: for &k in outs.iter().take(width) {
             for &c in ins.iter().take(width) {
                 let mut next = cur.set.clone();
                 next[k] = c;
-                let e = s.eval(&next);
-                if e.better_than(&cur) {
+                let e = s.eval_until(&next, limit, &first, smooth);
+                if better(&e, &cur) {
                     improved = Some(e);
                     break 'search;
                 }
@@ -235,22 +312,39 @@ pub(crate) fn search(
         }
     }
     support.sort_unstable();
-    let mut starts = vec![support];
-    starts.extend(extra_starts.iter().cloned());
+    let floor = floor.unwrap_or((0.0, 0.0));
+    let at_floor =
+        |e: &Evaluation| e.value <= floor.0 * (1.0 + 1e-9) && e.secondary <= floor.1 * (1.0 + 1e-9);
+    // A given plan of n positions already at the floor (a built-in plan that fits) is optimal.
+    for start in extra_starts {
+        if start.len() == n {
+            let e = s.eval(start);
+            if e.identified() && at_floor(&e) {
+                return e;
+            }
+        }
+    }
     let mut begun: Vec<Evaluation> = Vec::new();
-    for start in starts {
+    if support.len() > n {
+        // The elimination led by the smooth stand-in, and by the objective itself (the batches
+        // far from n are the same for both).
+        let near = shrink(s, support, 2 * n).set;
+        begun.push(eliminate(s, near.clone(), n, true));
+        begun.push(eliminate(s, near, n, false));
+    } else {
+        begun.push(augment(s, support, n));
+    }
+    for start in extra_starts {
         let mut st: Vec<usize> = start.clone();
         st.sort_unstable();
         st.dedup();
-        let e = if st.len() > n {
-            eliminate(s, st, n)
+        begun.push(if st.len() > n {
+            eliminate(s, st, n, true)
         } else {
             augment(s, st, n)
-        };
-        if e.set.len() == n && e.identified() {
-            begun.push(e);
-        }
+        });
     }
+    begun.retain(|e| e.set.len() == n && e.identified());
     begun.sort_by(|a, b| {
         if a.better_than(b) {
             std::cmp::Ordering::Less
@@ -260,10 +354,11 @@ pub(crate) fn search(
             std::cmp::Ordering::Equal
         }
     });
-    let floor = floor.unwrap_or((0.0, 0.0));
     let mut best: Option<Evaluation> = None;
     for e in begun.into_iter().take(2) {
-        let e = exchange(s, e, floor);
+        // First the smooth stand-in (no plateaus), then the objective itself.
+        let e = exchange(s, e, floor, true);
+        let e = exchange(s, e, floor, false);
         if best.as_ref().is_none_or(|b| e.better_than(b)) {
             best = Some(e);
         }
@@ -362,6 +457,14 @@ pub(crate) fn branch_and_bound(
             };
         }
         let first = node.removed.last().map_or(0, |r| r + 1);
+        let parent: Vec<usize> = all
+            .iter()
+            .copied()
+            .filter(|c| node.removed.binary_search(c).is_err())
+            .collect();
+        let pe = s.eval(&parent);
+        let mut binding: Vec<usize> = (0..PARAM_COUNT).collect();
+        binding.sort_by(|&a, &b| pe.bounds[b].total_cmp(&pe.bounds[a]));
         // Removing c leaves m − |R| − 1 candidates, which must stay ≥ n; and the indices left
         // after c must suffice for the removals still to come.
         let still = m - node.removed.len() - n;
@@ -376,7 +479,9 @@ pub(crate) fn branch_and_bound(
                 .copied()
                 .filter(|x| removed.binary_search(x).is_err())
                 .collect();
-            let e = s.eval(&keep);
+            // Solve the parameters that bound the parent first: a node stops as soon as one of
+            // them reaches the incumbent.
+            let e = s.eval_until(&keep, tol(incumbent.value), &binding, false);
             nodes += 1;
             if keep.len() == n && e.better_than(incumbent) {
                 *incumbent = e.clone();
