@@ -9,6 +9,7 @@ mod args;
 mod bound;
 mod calibrate;
 mod cli;
+mod design;
 mod error;
 mod export;
 mod gyro;

@@ -319,7 +319,11 @@ impl Problem {
             }
         }
         e.smooth = match &self.objective {
-            Objective::Worst => bounds.iter().map(|b| b.powi(16)).sum::<f64>().powf(1.0 / 16.0),
+            Objective::Worst => bounds
+                .iter()
+                .map(|b| b.powi(16))
+                .sum::<f64>()
+                .powf(1.0 / 16.0),
             _ => e.value,
         };
         // The rows belong to the order of `set`; keep them aligned with the sorted set.
@@ -358,7 +362,8 @@ impl Problem {
         minus.push((2 * n, -1.0));
         lp.inequalities.push((plus, 0.0));
         lp.inequalities.push((minus, 0.0));
-        let sol = lp.solve("the lower bound of the corrected specific force over all candidates")?;
+        let sol =
+            lp.solve("the lower bound of the corrected specific force over all candidates")?;
         Ok(sol.objective)
     }
 }

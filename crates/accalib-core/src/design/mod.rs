@@ -99,7 +99,10 @@ impl DesignOptions {
             if !(v.is_finite() && *v > 0.0) {
                 return Err(bad(
                     "noise",
-                    format!("the noise bound of axis {} must be a positive number (in g'), got {v}", k + 1),
+                    format!(
+                        "the noise bound of axis {} must be a positive number (in g'), got {v}",
+                        k + 1
+                    ),
                 ));
             }
         }
@@ -255,12 +258,17 @@ impl Design {
             self.lower_bound.method,
             100.0 * self.gap
         ));
-        match self.best_named.as_ref().and_then(|n| self.named.iter().find(|c| &c.name == n)) {
+        match self
+            .best_named
+            .as_ref()
+            .and_then(|n| self.named.iter().find(|c| &c.name == n))
+        {
             Some(c) => v.push(format!(
                 "best built-in plan the stand reaches: {} ({} positions), bound {}",
                 c.name,
                 c.directions.len(),
-                c.value.map_or("not identified".into(), |x| format!("{x:.6}"))
+                c.value
+                    .map_or("not identified".into(), |x| format!("{x:.6}"))
             )),
             None => v.push(format!(
                 "best built-in plan the stand reaches: none with at most {} positions",
@@ -399,9 +407,9 @@ pub fn design_plan(reachable: &Reachable, n: usize, options: &DesignOptions) -> 
             .directions()
             .iter()
             .map(|d| {
-                cands.iter().position(|c| {
-                    (0..3).all(|k| (c.direction[k] - d[k]).abs() < 1e-6)
-                })
+                cands
+                    .iter()
+                    .position(|c| (0..3).all(|k| (c.direction[k] - d[k]).abs() < 1e-6))
             })
             .collect();
         if let Some(idx) = idx {
@@ -415,7 +423,11 @@ pub fn design_plan(reachable: &Reachable, n: usize, options: &DesignOptions) -> 
     let best_named = named
         .iter()
         .filter(|c| c.directions.len() <= n && c.value.is_some())
-        .min_by(|a, b| a.value.unwrap_or(f64::INFINITY).total_cmp(&b.value.unwrap_or(f64::INFINITY)))
+        .min_by(|a, b| {
+            a.value
+                .unwrap_or(f64::INFINITY)
+                .total_cmp(&b.value.unwrap_or(f64::INFINITY))
+        })
         .map(|c| c.name.clone());
 
     // The D-optimal plan from the same candidates.
@@ -429,6 +441,28 @@ pub fn design_plan(reachable: &Reachable, n: usize, options: &DesignOptions) -> 
         starts.push(dd);
     }
 
+    if !matches!(options.objective, Objective::Worst) && n < m {
+        // The design for the worst parameter is a start too (the objectives mostly agree).
+        let worst = Problem::new(
+            problem.directions.clone(),
+            problem.weights.clone(),
+            options.g_error,
+            Objective::Worst,
+        );
+        let mut sw = search::Search::new(&worst);
+        let full_w = worst.evaluate(&all)?;
+        let w = search::search(
+            &mut sw,
+            &full_w,
+            n,
+            &starts,
+            Some((full_w.value, full_w.secondary)),
+        );
+        s.evaluations += sw.evaluations;
+        if w.set.len() == n {
+            starts.push(w.set);
+        }
+    }
     let floor = match options.objective {
         Objective::Force => None,
         _ => Some((full.value, full.secondary)),

@@ -192,7 +192,13 @@ impl Reachable {
             }
             "cone" => {
                 count(&[1, 2], "cone:THETA_DEG[,STEP_DEG]")?;
-                let theta = in_range(s, "cone angle", number(s, "cone angle", args[0])?, 0.0, 180.0)?;
+                let theta = in_range(
+                    s,
+                    "cone angle",
+                    number(s, "cone angle", args[0])?,
+                    0.0,
+                    180.0,
+                )?;
                 Reachable::Cone {
                     theta_deg: theta,
                     step_deg: step(1)?,
@@ -430,7 +436,13 @@ impl Reachable {
                 {
                     let down: Vec<i8> = (0..3)
                         .filter(|&k| n[k].abs() > 1e-9)
-                        .map(|k| if n[k] > 0.0 { -(k as i8 + 1) } else { k as i8 + 1 })
+                        .map(|k| {
+                            if n[k] > 0.0 {
+                                -(k as i8 + 1)
+                            } else {
+                                k as i8 + 1
+                            }
+                        })
                         .collect();
                     debug_assert!(i < 18);
                     push(&mut out, [n.x, n.y, n.z], Setting::Bench { down });
@@ -481,20 +493,31 @@ mod tests {
         let sphere = Reachable::parse("sphere").unwrap().candidates().unwrap();
         // 24 longitudes × 11 inner latitudes + the two poles.
         assert_eq!(sphere.len(), 24 * 11 + 2);
-        let cube = Reachable::parse("cube-bench").unwrap().candidates().unwrap();
+        let cube = Reachable::parse("cube-bench")
+            .unwrap()
+            .candidates()
+            .unwrap();
         assert_eq!(cube.len(), 18);
         for n in crate::method::plan::optimal18_directions() {
             assert!(
-                sphere.iter().any(|c| (Vector3::from(c.direction) - n).norm() < 1e-9),
+                sphere
+                    .iter()
+                    .any(|c| (Vector3::from(c.direction) - n).norm() < 1e-9),
                 "{n:?}"
             );
         }
         let cone = Reachable::parse("cone:60").unwrap().candidates().unwrap();
         assert_eq!(cone.len(), 1 + 4 * 24);
         assert!(cone.iter().all(|c| c.direction[2] >= 0.5 - 1e-12));
-        let g = Reachable::parse("gimbal:90,15").unwrap().candidates().unwrap();
+        let g = Reachable::parse("gimbal:90,15")
+            .unwrap()
+            .candidates()
+            .unwrap();
         assert!(g.iter().all(|c| c.direction[2] >= -1e-12));
-        let t = Reachable::parse("turntable:45,p1").unwrap().candidates().unwrap();
+        let t = Reachable::parse("turntable:45,p1")
+            .unwrap()
+            .candidates()
+            .unwrap();
         assert_eq!(t.len(), 8);
         assert!(t.iter().all(|c| c.direction[0].abs() < 1e-12));
         // Zero has p2 up; turning the block +90° about +p1 turns the up direction by −90°
@@ -513,7 +536,10 @@ mod tests {
         assert!(msg("turntable:15,p4").contains("`p4` is not a block axis"));
         assert!(msg("torus:3").contains("unknown reachable set `torus`"));
         assert!(msg("no-such-file.csv").contains("neither a stand"));
-        let fine = Reachable::parse("sphere:0.01").unwrap().candidates().unwrap_err();
+        let fine = Reachable::parse("sphere:0.01")
+            .unwrap()
+            .candidates()
+            .unwrap_err();
         assert!(fine.to_string().contains("use a coarser step"), "{fine}");
     }
 }

@@ -68,7 +68,6 @@ impl<'a> Search<'a> {
         }
         e
     }
-
 }
 
 /// The parameters by decreasing bound (the ones that decide first).
@@ -252,7 +251,11 @@ fn exchange(s: &mut Search, start: Evaluation, floor: (f64, f64), smooth: bool) 
     if !cur.identified() {
         return cur;
     }
-    let mut width = 6;
+    // The whole neighbourhood when it is small (every position out, every candidate in).
+    let (n, m) = (cur.set.len(), s.problem.h.len());
+    let small = n * (m - n) <= 256;
+    let (narrow, wide) = if small { (m, m) } else { (6, 12) };
+    let mut width = narrow;
     for _ in 0..400 {
         if cur.value <= floor.0 * (1.0 + 1e-9) && cur.secondary <= floor.1 * (1.0 + 1e-9) {
             // Every parameter at the bound of all candidates: nothing can be better.
@@ -277,9 +280,9 @@ fn exchange(s: &mut Search, start: Evaluation, floor: (f64, f64), smooth: bool) 
         match improved {
             Some(e) => {
                 cur = e;
-                width = 6;
+                width = narrow;
             }
-            None if width < 12 => width = 12,
+            None if width < wide => width = wide,
             None => break,
         }
     }
@@ -355,7 +358,8 @@ pub(crate) fn search(
         }
     });
     let mut best: Option<Evaluation> = None;
-    for e in begun.into_iter().take(2) {
+    let keep = if m <= 64 { begun.len() } else { 2 };
+    for e in begun.into_iter().take(keep) {
         // First the smooth stand-in (no plateaus), then the objective itself.
         let e = exchange(s, e, floor, true);
         let e = exchange(s, e, floor, false);
@@ -423,6 +427,7 @@ pub(crate) fn branch_and_bound(
         removed: Vec::new(),
     });
     let mut nodes = 0usize;
+    let mut pops = 0usize;
     let tol = |v: f64| v * (1.0 - 1e-9);
     while let Some(node) = heap.pop() {
         if node.bound >= tol(incumbent.value) {
@@ -448,6 +453,26 @@ pub(crate) fn branch_and_bound(
                 proven: true,
                 nodes,
             };
+        }
+        // Now and then a dive: the elimination and the exchange from this node's candidates,
+        // for a better incumbent (which prunes more).
+        pops += 1;
+        if pops.is_power_of_two() || pops % 128 == 0 {
+            let keep: Vec<usize> = all
+                .iter()
+                .copied()
+                .filter(|c| node.removed.binary_search(c).is_err())
+                .collect();
+            let e = eliminate(s, keep, n, true);
+            if e.set.len() == n && e.identified() {
+                let e = exchange(s, e, (0.0, 0.0), false);
+                if e.better_than(incumbent) {
+                    *incumbent = e;
+                }
+            }
+            if node.bound >= tol(incumbent.value) {
+                continue;
+            }
         }
         if nodes >= budget {
             return Exact {
@@ -531,10 +556,13 @@ pub(crate) fn d_optimal(p: &Problem, n: usize) -> Vec<usize> {
     };
     let mut set: Vec<usize> = Vec::with_capacity(n);
     for _ in 0..n {
-        let inv = info(&set, 1e-6).try_inverse().unwrap_or_else(Mat9::identity);
+        let inv = info(&set, 1e-6)
+            .try_inverse()
+            .unwrap_or_else(Mat9::identity);
         let best = (0..m)
             .max_by(|&a, &b| {
-                (hv[a].transpose() * inv * hv[a])[0].total_cmp(&(hv[b].transpose() * inv * hv[b])[0])
+                (hv[a].transpose() * inv * hv[a])[0]
+                    .total_cmp(&(hv[b].transpose() * inv * hv[b])[0])
             })
             .unwrap_or(0);
         set.push(best);
