@@ -287,6 +287,44 @@ fn a_stand_error_budget_raises_the_weights_and_the_bound() {
 }
 
 #[test]
+fn nine_positions_are_bounded_by_the_inverse_as_by_the_lp() {
+    // Nine positions: Hᵀl = e_j has one solution, the bound is Σ δ̄_s |l_s| without an LP; the
+    // same as `plan_bounds`, per axis and scalar.
+    // Nine directions spread over the sphere (a Fibonacci lattice): no special structure.
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    let dirs: Vec<[f64; 3]> = (0..9)
+        .map(|i| {
+            let z = 1.0 - 2.0 * (i as f64 + 0.5) / 9.0;
+            let r = (1.0 - z * z).sqrt();
+            let phi = golden * i as f64;
+            [r * phi.cos(), r * phi.sin(), z]
+        })
+        .collect();
+    let plan = Plan::from_directions("nine", &dirs).unwrap();
+    for scalar in [false, true] {
+        let d = design_plan(
+            &Reachable::Directions {
+                name: "nine".into(),
+                directions: dirs.clone(),
+            },
+            9,
+            &DesignOptions::default().scalar_noise(scalar),
+        )
+        .unwrap();
+        let budget = if scalar {
+            PlanBudget::scalar(1.0)
+        } else {
+            PlanBudget::per_axis(1.0)
+        };
+        let b = plan_bounds(&plan, None, &budget).unwrap();
+        for (j, p) in b.params.iter().enumerate() {
+            let lp = p.bound.unwrap();
+            assert!((d.bounds[j] - lp).abs() <= 1e-7 * lp, "{j}: {} vs {lp}", d.bounds[j]);
+        }
+    }
+}
+
+#[test]
 fn bad_specs_and_options_are_refused_with_what_to_do() {
     let msg = |e: Error| e.to_string();
     let e = Reachable::parse("gimbal:90").unwrap_err();
@@ -368,25 +406,3 @@ fn figures_against_random_plans() {
     }
 }
 
-#[test]
-#[ignore]
-fn tmp_one() {
-    for (spec, n) in [
-        ("cube-bench", 9),
-        ("cube-bench", 12),
-        ("sphere", 12),
-        ("sphere", 9),
-        ("gimbal:90,15", 12),
-    ] {
-        let t = std::time::Instant::now();
-        let d = design(spec, n);
-        println!(
-            "{spec} {n}: {:.4} lb {:.4} {} evals {} {:?}",
-            d.value,
-            d.lower_bound.value,
-            d.lower_bound.method,
-            d.evaluations,
-            t.elapsed()
-        );
-    }
-}

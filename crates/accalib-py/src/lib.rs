@@ -9,6 +9,7 @@ mod args;
 mod bound;
 mod calibration;
 mod convert;
+mod design;
 mod errors;
 mod export;
 mod files;
@@ -55,6 +56,9 @@ mod _accalib {
 
     #[pymodule_export]
     use crate::bound::bound;
+
+    #[pymodule_export]
+    use crate::design::{PyDesign, design};
 
     #[pymodule_export]
     use crate::files::{read_samples, write_samples};

@@ -10,7 +10,7 @@ use crate::method::minimax::solve_one;
 use crate::method::param::{PARAM_COUNT, Param, regressor};
 use crate::method::plan::{identifiable_parameters, regressor_matrix};
 use crate::numerics::lp::LinearProgram;
-use nalgebra::Vector3;
+use nalgebra::{SMatrix, SVector, Vector3};
 use serde::{Deserialize, Serialize};
 use std::collections::BinaryHeap;
 
@@ -267,13 +267,40 @@ impl Problem {
         let mut certificates = vec![[0.0; PARAM_COUNT]; PARAM_COUNT];
         let mut order: Vec<usize> = first.iter().copied().filter(|&j| j < PARAM_COUNT).collect();
         order.extend((0..PARAM_COUNT).filter(|j| !first.contains(j)));
+        // Nine positions and no systematic column: Hᵀl = e_j has the one solution
+        // l = H⁻ᵀe_j, and y = H⁻¹(δ̄ ∘ sign l) is its certificate (docs/method.md 11.2).
+        let square = if dirs.len() == PARAM_COUNT && systematic.is_empty() {
+            SMatrix::<f64, PARAM_COUNT, PARAM_COUNT>::from_fn(|s, k| h.get(s, k)).try_inverse()
+        } else {
+            None
+        };
         let mut so_far = 0.0;
         for &j in &order {
-            let what = format!(
-                "the guaranteed error of {} (a candidate plan of the design)",
-                Param::ALL[j].name()
-            );
-            let (l, y, value, _, _) = solve_one(&h, &cols, j, &w, &systematic, &what)?;
+            let (l, y, value) = match &square {
+                Some(inv) => {
+                    let l: Vec<f64> = (0..PARAM_COUNT).map(|s| inv[(j, s)]).collect();
+                    let value: f64 = l.iter().zip(&w).map(|(a, b)| a.abs() * b).sum();
+                    let v = SVector::<f64, PARAM_COUNT>::from_fn(|s, _| {
+                        w[s] * if l[s] > 0.0 {
+                            1.0
+                        } else if l[s] < 0.0 {
+                            -1.0
+                        } else {
+                            0.0
+                        }
+                    });
+                    let y: Vec<f64> = (inv * v).iter().copied().collect();
+                    (l, y, value)
+                }
+                None => {
+                    let what = format!(
+                        "the guaranteed error of {} (a candidate plan of the design)",
+                        Param::ALL[j].name()
+                    );
+                    let (l, y, value, _, _) = solve_one(&h, &cols, j, &w, &systematic, &what)?;
+                    (l, y, value)
+                }
+            };
             bounds[j] = value;
             rows[j] = l;
             certificates[j].copy_from_slice(&y[..PARAM_COUNT]);

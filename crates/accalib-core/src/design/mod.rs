@@ -38,6 +38,10 @@ pub const EXACT_CANDIDATES: usize = 48;
 /// The most subsets the branch and bound evaluates.
 pub const EXACT_NODES: usize = 3000;
 
+/// Designs of nine positions try every set of nine candidates when there are at most this
+/// many (a 9 × 9 inverse each, docs/method.md 11.4).
+pub const EXACT_NINE: u64 = 200_000;
+
 /// The largest number of positions a design takes.
 pub const MAX_POSITIONS: usize = 10_000;
 
@@ -504,6 +508,15 @@ pub fn design_plan(reachable: &Reachable, n: usize, options: &DesignOptions) -> 
             method: "every candidate is in the plan".into(),
             all_candidates: full.bounds,
         };
+    } else if !matches!(options.objective, Objective::Force)
+        && n == PARAM_COUNT
+        && best.value > lower.value * (1.0 + 1e-9)
+        && let Some(count) = search::enumerate_nine(&mut s, EXACT_NINE, &mut best)
+    {
+        lower.value = best.value;
+        lower.method = format!(
+            "every set of nine of the {m} candidates ({count}): the design is optimal"
+        );
     } else if !matches!(options.objective, Objective::Force)
         && best.value > lower.value * (1.0 + 1e-9)
         && m <= EXACT_CANDIDATES

@@ -253,7 +253,8 @@ fn exchange(s: &mut Search, start: Evaluation, floor: (f64, f64), smooth: bool) 
     }
     // The whole neighbourhood when it is small (every position out, every candidate in).
     let (n, m) = (cur.set.len(), s.problem.h.len());
-    let small = n * (m - n) <= 256;
+    // Nine positions cost a 9 × 9 inverse each (no LP): the whole neighbourhood is cheap.
+    let small = n * (m - n) <= 256 || (n == PARAM_COUNT && n * (m - n) <= 20_000);
     let (narrow, wide) = if small { (m, m) } else { (6, 12) };
     let mut width = narrow;
     for _ in 0..400 {
@@ -524,6 +525,57 @@ pub(crate) fn branch_and_bound(
         proven: true,
         nodes,
     }
+}
+
+/// Every subset of nine candidates (when there are at most `limit` of them), for the objectives
+/// that the LPs stop early on: the optimum, proven. Each subset costs a 9 × 9 inverse; those
+/// already beyond the best found stop after their first parameter.
+pub(crate) fn enumerate_nine(s: &mut Search, limit: u64, incumbent: &mut Evaluation) -> Option<usize> {
+    let m = s.problem.h.len();
+    let k = PARAM_COUNT;
+    if m < k || binomial(m, k) > limit {
+        return None;
+    }
+    let mut idx: Vec<usize> = (0..k).collect();
+    let mut count = 0usize;
+    loop {
+        count += 1;
+        let first = binding_order(incumbent);
+        let e = s
+            .problem
+            .evaluate_until(&idx, cutoff(incumbent, false), &first, false)
+            .unwrap_or_else(|_| Evaluation::infinite(idx.clone()));
+        if e.identified() && e.better_than(incumbent) {
+            *incumbent = e;
+        }
+        // The next combination in lexicographic order.
+        let mut i = k;
+        loop {
+            if i == 0 {
+                s.evaluations += count;
+                return Some(count);
+            }
+            i -= 1;
+            if idx[i] < m - k + i {
+                break;
+            }
+        }
+        idx[i] += 1;
+        for t in i + 1..k {
+            idx[t] = idx[t - 1] + 1;
+        }
+    }
+}
+
+fn binomial(n: usize, k: usize) -> u64 {
+    let mut r: u128 = 1;
+    for i in 0..k as u128 {
+        r = r * (n as u128 - i) / (i + 1);
+        if r > u64::MAX as u128 {
+            return u64::MAX;
+        }
+    }
+    r as u64
 }
 
 type Mat9 = SMatrix<f64, PARAM_COUNT, PARAM_COUNT>;

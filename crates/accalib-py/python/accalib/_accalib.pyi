@@ -20,6 +20,7 @@ __all__ = [
     "BudgetEntry",
     "BudgetUsed",
     "PlanBounds",
+    "Design",
     "Truth",
     "calibrate",
     "calibrate_recording",
@@ -34,6 +35,7 @@ __all__ = [
     "Segmentation",
     "segment",
     "bound",
+    "design",
     "read_samples",
     "write_samples",
     "import_calibration",
@@ -399,6 +401,45 @@ class PlanBounds:
     def lp_iterations(self) -> list[int]: ...
     @property
     def budget(self) -> dict[str, Any]: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __ne__(self, value: object, /) -> bool: ...
+
+@final
+class Design:
+    """A plan designed for a stand and its certificate (``accalib.design``)."""
+
+    __hash__: ClassVar[None]  # type: ignore[assignment]
+    @property
+    def reachable(self) -> str: ...
+    @property
+    def plan(self) -> Plan: ...
+    @property
+    def directions(self) -> _F64_2D: ...
+    @property
+    def instructions(self) -> list[str]: ...
+    @property
+    def value(self) -> float: ...
+    @property
+    def bounds(self) -> _F64_1D: ...
+    @property
+    def lower_bound(self) -> float: ...
+    @property
+    def lower_bound_method(self) -> str: ...
+    @property
+    def gap(self) -> float: ...
+    @property
+    def best_named(self) -> str | None: ...
+    @property
+    def d_optimal_value(self) -> float | None: ...
+    @property
+    def d_optimal_directions(self) -> _F64_2D: ...
+    @property
+    def candidates(self) -> int: ...
+    @property
+    def evaluations(self) -> int: ...
+    def plan_file_text(self) -> str: ...
+    def write(self, path: _Path) -> None: ...
     def to_dict(self) -> dict[str, Any]: ...
     def __eq__(self, value: object, /) -> bool: ...
     def __ne__(self, value: object, /) -> bool: ...
@@ -805,6 +846,20 @@ def bound(
     directions: _ArrayLike | None = None,
 ) -> PlanBounds:
     """Guaranteed errors of a plan under a noise budget."""
+
+def design(
+    reachable: str | os.PathLike[str] | _ArrayLike,
+    n: int,
+    *,
+    objective: str | None = None,
+    noise: float | Sequence[float] | None = None,
+    per_axis: bool = True,
+    g_error: float | None = None,
+    stand_error: float | None = None,
+    prior_bound: float | None = None,
+    bias_bound: float | None = None,
+) -> Design:
+    """Design an N-position plan for the orientations a stand can reach, with a certificate."""
 
 def read_samples(path: _Path) -> tuple[_F64_2D, _I64_1D, _F64_2D | None]:
     """Read an observation file: readings (M, 3), positions (M,), directions (M, 3) or None."""
