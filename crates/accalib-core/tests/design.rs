@@ -319,7 +319,11 @@ fn nine_positions_are_bounded_by_the_inverse_as_by_the_lp() {
         let b = plan_bounds(&plan, None, &budget).unwrap();
         for (j, p) in b.params.iter().enumerate() {
             let lp = p.bound.unwrap();
-            assert!((d.bounds[j] - lp).abs() <= 1e-7 * lp, "{j}: {} vs {lp}", d.bounds[j]);
+            assert!(
+                (d.bounds[j] - lp).abs() <= 1e-7 * lp,
+                "{j}: {} vs {lp}",
+                d.bounds[j]
+            );
         }
     }
 }
@@ -406,3 +410,49 @@ fn figures_against_random_plans() {
     }
 }
 
+/// docs/method.md 11.5: the design for a rough stand. With per-axis noise 1e-4 and a stand
+/// error ν̄ (a = b = 0.02), the bound of the plan designed for ν̄ against the plan designed for
+/// an exact stand, both evaluated under ν̄, and how many positions the two share.
+#[test]
+#[ignore]
+fn figures_stand_error_budget() {
+    println!(
+        "| stand | N | ν̄ (rad) | designed for ν̄ | exact-stand design under ν̄ | positions shared |"
+    );
+    for (spec, n) in [("cube-bench", 12), ("gimbal:90,15", 12), ("cone:60", 12)] {
+        let r = Reachable::parse(spec).unwrap();
+        let exact = design_plan(&r, n, &DesignOptions::default().noise(1e-4.into())).unwrap();
+        let mut last = 0.0;
+        for nu in [0.0, 0.001, 0.005, 0.02, 0.05] {
+            let options = DesignOptions::default().noise(1e-4.into()).stand_error(nu);
+            let d = design_plan(&r, n, &options).unwrap();
+            let dirs: Vec<[f64; 3]> = exact.positions.iter().map(|p| p.direction).collect();
+            let old = design_plan(
+                &Reachable::Directions {
+                    name: "exact".into(),
+                    directions: dirs,
+                },
+                n,
+                &options,
+            )
+            .unwrap();
+            assert!(d.value <= old.value * (1.0 + 1e-9), "{spec} {nu}");
+            assert!(d.value >= last, "{spec} {nu}: the bound grows with ν̄");
+            last = d.value;
+            let shared = d
+                .positions
+                .iter()
+                .filter(|p| {
+                    exact
+                        .positions
+                        .iter()
+                        .any(|q| (0..3).all(|k| (p.direction[k] - q.direction[k]).abs() < 1e-9))
+                })
+                .count();
+            println!(
+                "| {spec} | {n} | {nu} | {:.3e} | {:.3e} | {shared} of {n} |",
+                d.value, old.value
+            );
+        }
+    }
+}

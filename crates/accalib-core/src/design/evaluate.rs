@@ -486,7 +486,7 @@ impl Ord for Cell {
 }
 
 fn face_point(face: usize, u: f64, v: f64) -> [f64; 3] {
-    let sign = if face % 2 == 0 { 1.0 } else { -1.0 };
+    let sign = if face.is_multiple_of(2) { 1.0 } else { -1.0 };
     let p = match face / 2 {
         0 => [sign, u, v],
         1 => [u, sign, v],

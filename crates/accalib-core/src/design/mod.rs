@@ -514,9 +514,8 @@ pub fn design_plan(reachable: &Reachable, n: usize, options: &DesignOptions) -> 
         && let Some(count) = search::enumerate_nine(&mut s, EXACT_NINE, &mut best)
     {
         lower.value = best.value;
-        lower.method = format!(
-            "every set of nine of the {m} candidates ({count}): the design is optimal"
-        );
+        lower.method =
+            format!("every set of nine of the {m} candidates ({count}): the design is optimal");
     } else if !matches!(options.objective, Objective::Force)
         && best.value > lower.value * (1.0 + 1e-9)
         && m <= EXACT_CANDIDATES

@@ -458,7 +458,7 @@ pub(crate) fn branch_and_bound(
         // Now and then a dive: the elimination and the exchange from this node's candidates,
         // for a better incumbent (which prunes more).
         pops += 1;
-        if pops.is_power_of_two() || pops % 128 == 0 {
+        if pops.is_power_of_two() || pops.is_multiple_of(128) {
             let keep: Vec<usize> = all
                 .iter()
                 .copied()
@@ -530,7 +530,11 @@ pub(crate) fn branch_and_bound(
 /// Every subset of nine candidates (when there are at most `limit` of them), for the objectives
 /// that the LPs stop early on: the optimum, proven. Each subset costs a 9 × 9 inverse; those
 /// already beyond the best found stop after their first parameter.
-pub(crate) fn enumerate_nine(s: &mut Search, limit: u64, incumbent: &mut Evaluation) -> Option<usize> {
+pub(crate) fn enumerate_nine(
+    s: &mut Search,
+    limit: u64,
+    incumbent: &mut Evaluation,
+) -> Option<usize> {
     let m = s.problem.h.len();
     let k = PARAM_COUNT;
     if m < k || binomial(m, k) > limit {
