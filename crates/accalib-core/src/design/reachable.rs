@@ -247,7 +247,7 @@ impl Reachable {
                     mountings,
                 }
             }
-            "cube-bench" | "cube" | "bench" => {
+            "cube-bench" => {
                 count(&[0], "cube-bench")?;
                 Reachable::CubeBench
             }
