@@ -7,10 +7,11 @@ mod common;
 use common::*;
 use std::path::Path;
 
-const SUBCOMMANDS: [&str; 9] = [
+const SUBCOMMANDS: [&str; 10] = [
     "calibrate",
     "plan",
     "bound",
+    "design",
     "simulate",
     "segments",
     "apply",

@@ -418,8 +418,8 @@ pub(crate) fn force_functional(i: usize, n: &[f64; 3]) -> [f64; PARAM_COUNT] {
 /// The guaranteed bound of the corrected specific force for the estimate with rows `rows`
 /// (9 × n): the largest over i and unit n of Σ_s δ̄_s |c_i(n)ᵀ L_s| + ε̄_g |c_i(n)ᵀ L 1|, by a
 /// Lipschitz branch and bound over the six faces of the cube (docs/method.md 11.3). The value
-/// returned is an upper bound within 10⁻⁴ (relative) of the supremum, and the point where the
-/// largest value was found.
+/// returned is an upper bound within 10⁻³ (relative) of the supremum (looser when the 20,000
+/// cells run out), and the point where the largest value was found.
 pub(crate) fn force_bound(
     _dirs: &[Vector3<f64>],
     w: &[f64],
@@ -496,10 +496,14 @@ fn face_point(face: usize, u: f64, v: f64) -> [f64; 3] {
     [p[0] / r, p[1] / r, p[2] / r]
 }
 
+/// Relative precision of the force objective: its upper bound is within this of the supremum.
+const FORCE_TOLERANCE: f64 = 1e-3;
+
 /// The supremum over the unit sphere of f, Lipschitz with constant `lip` in R³: cells of the
 /// cube's faces, each bounded by f(centre) + lip·(half-diagonal), since the radial projection
 /// onto the sphere from outside the ball is 1-Lipschitz. Stops when the largest upper bound is
-/// within 10⁻⁴ of the best value found (or after 200,000 cells); returns the upper bound.
+/// within [`FORCE_TOLERANCE`] of the best value found (or after 20,000 cells, still an upper
+/// bound); returns the upper bound.
 fn maximise_on_sphere(f: &impl Fn(&[f64; 3]) -> f64, lip: f64) -> (f64, [f64; 3]) {
     const START: usize = 4;
     let mut heap = BinaryHeap::new();
@@ -529,7 +533,7 @@ fn maximise_on_sphere(f: &impl Fn(&[f64; 3]) -> f64, lip: f64) -> (f64, [f64; 3]
     }
     let mut cells = 0usize;
     while let Some(c) = heap.pop() {
-        if c.upper <= best + 1e-4 * best.abs().max(1e-300) || cells > 200_000 {
+        if c.upper <= best + FORCE_TOLERANCE * best.abs().max(1e-300) || cells > 20_000 {
             return (c.upper.max(best), best_at);
         }
         cells += 1;
@@ -571,7 +575,7 @@ mod tests {
         // f(n) = |n1 + 2 n2| has maximum √5.
         let f = |v: &[f64; 3]| (v[0] + 2.0 * v[1]).abs();
         let (upper, at) = maximise_on_sphere(&f, 5f64.sqrt());
-        assert!(upper >= 5f64.sqrt() - 1e-12 && upper <= 5f64.sqrt() * (1.0 + 2e-4));
-        assert!((f(&at) - 5f64.sqrt()).abs() < 1e-3);
+        assert!(upper >= 5f64.sqrt() - 1e-12 && upper <= 5f64.sqrt() * (1.0 + 2e-3));
+        assert!((f(&at) - 5f64.sqrt()).abs() < 5e-3);
     }
 }
