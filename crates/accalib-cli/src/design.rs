@@ -9,9 +9,10 @@
 
 use crate::bound::NoiseModel;
 use crate::error::{CliError, Context, Result};
-use crate::render::{Align, Format, Table, fixed6, sci_opt};
+use crate::render::{Align, Format, Table, bound_opt, fixed6};
 use accalib_core::design::{Design, DesignOptions, Objective, Reachable, design_plan};
 use accalib_core::{PARAM_COUNT, Param};
+use accalib_report::number::{Notation, Rounding, format as number};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -169,10 +170,16 @@ fn render_table(d: &Design) -> String {
     for j in 0..PARAM_COUNT {
         t.row(vec![
             Param::ALL[j].name().to_string(),
-            sci_opt(Some(d.bounds[j]), 4, "-"),
-            sci_opt(Some(d.lower_bound.all_candidates[j]), 4, "-"),
-            best.map_or("-".into(), |c| sci_opt(c.bounds[j], 4, "not identified")),
-            sci_opt(d.d_optimal.bounds[j], 4, "not identified"),
+            bound_opt(Some(d.bounds[j]), 4, "-"),
+            // A lower bound rounds down: never printed above what it stands for.
+            number(
+                d.lower_bound.all_candidates[j],
+                Notation::Scientific,
+                4,
+                Rounding::Down,
+            ),
+            best.map_or("-".into(), |c| bound_opt(c.bounds[j], 4, "not identified")),
+            bound_opt(d.d_optimal.bounds[j], 4, "not identified"),
         ]);
     }
     s.push_str(&t.render(2));

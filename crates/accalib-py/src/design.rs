@@ -8,6 +8,7 @@ use crate::convert::{array_1d, array_n3, rows3, to_value, vector};
 use crate::errors::{CoreError, input_error};
 use crate::plan::PyPlan;
 use accalib_core::design::{Design, DesignOptions, Objective, Reachable, design_plan};
+use accalib_core::io::number::{Notation, Rounding, format};
 use accalib_core::{PerAxis, Plan};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
@@ -151,12 +152,17 @@ impl PyDesign {
     }
     fn __repr__(&self) -> String {
         format!(
-            "Design({} positions from '{}', bound {:.4}, lower bound {:.4}, gap {:.1}%)",
+            "Design({} positions from '{}', bound {}, lower bound {}, gap {}%)",
             self.inner.positions.len(),
             self.inner.reachable,
-            self.inner.value,
-            self.inner.lower_bound.value,
-            100.0 * self.inner.gap
+            format(self.inner.value, Notation::Fixed, 4, Rounding::Up),
+            format(
+                self.inner.lower_bound.value,
+                Notation::Fixed,
+                4,
+                Rounding::Down
+            ),
+            format(100.0 * self.inner.gap, Notation::Fixed, 1, Rounding::Up)
         )
     }
 }

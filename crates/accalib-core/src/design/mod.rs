@@ -254,13 +254,16 @@ impl Design {
             self.options.g_error,
             self.options.stand_error
         ));
-        v.push(format!("designed bound: {:.6}", self.value));
+        // Bounds round up, the lower bound down, the gap up (docs/method.md 8, printed numbers).
+        use crate::io::number::{Notation, Rounding, format as num};
+        let up = |x: f64| num(x, Notation::Fixed, 6, Rounding::Up);
+        v.push(format!("designed bound: {}", up(self.value)));
         v.push(format!(
-            "lower bound for any {}-position plan from this set: {:.6} ({}); gap {:.1} %",
+            "lower bound for any {}-position plan from this set: {} ({}); gap {} %",
             self.positions.len(),
-            self.lower_bound.value,
+            num(self.lower_bound.value, Notation::Fixed, 6, Rounding::Down),
             self.lower_bound.method,
-            100.0 * self.gap
+            num(100.0 * self.gap, Notation::Fixed, 1, Rounding::Up)
         ));
         match self
             .best_named
@@ -271,8 +274,7 @@ impl Design {
                 "best built-in plan the stand reaches: {} ({} positions), bound {}",
                 c.name,
                 c.directions.len(),
-                c.value
-                    .map_or("not identified".into(), |x| format!("{x:.6}"))
+                c.value.map_or("not identified".into(), up)
             )),
             None => v.push(format!(
                 "best built-in plan the stand reaches: none with at most {} positions",
@@ -282,9 +284,7 @@ impl Design {
         v.push(format!(
             "D-optimal plan from the same candidates ({} positions): bound {}, log det(HᵀH) {} (designed plan {:.3})",
             self.d_optimal.directions.len(),
-            self.d_optimal
-                .value
-                .map_or("not identified".into(), |x| format!("{x:.6}")),
+            self.d_optimal.value.map_or("not identified".into(), up),
             self.d_optimal
                 .log_det
                 .map_or("-inf".into(), |x| format!("{x:.3}")),
@@ -292,7 +292,7 @@ impl Design {
         ));
         let per: Vec<String> = Param::ALL
             .iter()
-            .map(|p| format!("{} {:.6}", p.name(), self.bounds[p.index()]))
+            .map(|p| format!("{} {}", p.name(), up(self.bounds[p.index()])))
             .collect();
         v.push(format!("designed bounds: {}", per.join(", ")));
         v
