@@ -81,6 +81,9 @@ pub struct ApplyArgs {
     /// and the input has such columns.
     #[arg(long, value_name = "A,B,C", value_parser = three_columns)]
     pub gyro_columns: Option<[Column; 3]>,
+
+    #[command(flatten)]
+    pub force: crate::io::ForceArg,
 }
 
 /// Three comma-separated columns.
@@ -293,10 +296,8 @@ fn stream(
 
 /// Run `accalib apply`.
 pub fn run(args: &ApplyArgs) -> Result<ExitCode> {
-    crate::io::not_an_input(
-        &args.output,
-        &[args.calibration.as_path(), args.input.as_path()],
-    )?;
+    let guard = crate::io::guard([&args.calibration, &args.input], args.force);
+    crate::io::check_outputs(&guard, &[&args.output])?;
     let (cal, warnings) = Calibration::load_checked(&args.calibration)
         .context(|| "cannot read the calibration file".into())?;
     for w in &warnings {
@@ -318,7 +319,7 @@ pub fn run(args: &ApplyArgs) -> Result<ExitCode> {
         )
         .gyro_columns(args.gyro_columns.clone());
     // The output is created first (an interrupt while the input is opened leaves nothing).
-    let summary = crate::io::write_file_atomically(&args.output, |file| {
+    let summary = crate::io::write_file_atomically(&args.output, &guard, |file| {
         let size = File::open(&args.input)
             .and_then(|f| f.metadata())
             .map_err(|e| CliError::Io {

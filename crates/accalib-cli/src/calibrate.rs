@@ -19,8 +19,7 @@ use crate::recording::{
     DetectorArgs, ReaderArgs, UnitsArgs, detection_progress, plan_choice, plan_name,
     render_matching, render_reading, render_segments,
 };
-use crate::text_report::{check_failures, render_report};
-use accalib_core::io::{infer_plan, read_sample_table};
+use accalib_core::io::{OutputGuard, infer_plan, read_sample_table};
 use accalib_core::recording::{
     HoldoutScore, Intervals, RecordingSource, RowRange, calibrate_recordings, calibrate_table,
     holdout_error,
@@ -30,6 +29,7 @@ use accalib_core::{
     CalibrateRequest, Calibration, Estimator, IterationOptions, Observations, STANDARD_GRAVITY_MPS2,
 };
 use accalib_core::{PlanChoice, TriadModel};
+use accalib_report::{ReportContext, calibration_report, check_failures};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -213,9 +213,25 @@ pub struct CalibrateArgs {
 
     #[command(flatten)]
     pub gyro: crate::gyro::GyroArgs,
+
+    #[command(flatten)]
+    pub force: crate::io::ForceArg,
 }
 
 impl CalibrateArgs {
+    /// What `-o` may not overwrite: the observations, every recording with its sections,
+    /// segments and gyro file, the hold-out recording, and the plan file.
+    fn output_guard(&self) -> OutputGuard {
+        let mut inputs: Vec<PathBuf> = self.input.iter().cloned().collect();
+        let raws: Vec<&Path> = self.raw.iter().map(PathBuf::as_path).collect();
+        if !raws.is_empty() {
+            inputs.extend(self.reader.inputs(&raws).into_iter().map(Path::to_path_buf));
+        }
+        inputs.extend(self.holdout.iter().cloned());
+        inputs.extend(crate::io::file_input(self.plan.as_deref()));
+        crate::io::guard(inputs, self.force)
+    }
+
     fn request(&self) -> CalibrateRequest {
         let mut options = match self.iterations {
             Some(n) => IterationOptions::fixed_iterations(n),
@@ -250,8 +266,12 @@ impl CalibrateArgs {
 
 /// Run `accalib calibrate`.
 pub fn run(args: &CalibrateArgs) -> Result<ExitCode> {
+    let guard = args.output_guard();
+    if let Some(out) = &args.output {
+        crate::io::check_outputs(&guard, &[out])?;
+    }
     if !args.raw.is_empty() {
-        return run_raw(args);
+        return run_raw(args, &guard);
     }
     let Some(input_path) = &args.input else {
         return Err(CliError::Input(
@@ -271,9 +291,6 @@ pub fn run(args: &CalibrateArgs) -> Result<ExitCode> {
         }
     }
     let input = input_path.display().to_string();
-    if let Some(out) = &args.output {
-        crate::io::not_an_input(out, &[input_path.as_path()])?;
-    }
     let table = read_sample_table(input_path, &args.reader.options(false))
         .context(|| "cannot read the observations".to_string())?;
     let reading = table
@@ -305,8 +322,17 @@ pub fn run(args: &CalibrateArgs) -> Result<ExitCode> {
             )
             .context(|| format!("cannot calibrate from `{input}` with plan `auto`"))?;
             let cal = &tc.calibration;
-            return finish(args, cal, &request, || {
-                let mut text = render_report(&input, &tc.observations, cal, &request);
+            return finish(args, &guard, cal, &request, || {
+                let mut text = calibration_report(
+                    cal,
+                    &ReportContext {
+                        source: Some(&input),
+                        observations: Some(&tc.observations),
+                        request: Some(&request),
+                        gyro_rows: None,
+                    },
+                )
+                .to_text();
                 let _ = writeln!(
                     text,
                     "\nThe table ({} rows, {})",
@@ -334,8 +360,17 @@ pub fn run(args: &CalibrateArgs) -> Result<ExitCode> {
     })?;
     let cal = accalib_core::calibrate(&obs, &request)
         .context(|| format!("cannot calibrate from `{input}`"))?;
-    finish(args, &cal, &request, || {
-        let mut text = render_report(&input, &obs, &cal, &request);
+    finish(args, &guard, &cal, &request, || {
+        let mut text = calibration_report(
+            &cal,
+            &ReportContext {
+                source: Some(&input),
+                observations: Some(&obs),
+                request: Some(&request),
+                gyro_rows: None,
+            },
+        )
+        .to_text();
         if !reading.is_empty() {
             let _ = writeln!(text, "\nThe table ({} rows)", table.samples.len());
             text.push_str(&reading);
@@ -404,18 +439,13 @@ fn score(
 
 /// `calibrate --raw`: the whole chain on continuous recordings (one calibration per
 /// accelerometer when the recording has several, [`crate::sensors`]).
-fn run_raw(args: &CalibrateArgs) -> Result<ExitCode> {
+fn run_raw(args: &CalibrateArgs, guard: &OutputGuard) -> Result<ExitCode> {
     let raws: Vec<&Path> = args.raw.iter().map(|p| p.as_path()).collect();
     let input = raws
         .iter()
         .map(|p| p.display().to_string())
         .collect::<Vec<_>>()
         .join(", ");
-    let mut inputs = args.reader.inputs(&raws);
-    inputs.extend(args.holdout.as_deref());
-    if let Some(out) = &args.output {
-        crate::io::not_an_input(out, &inputs)?;
-    }
     // The gyro stage is asked for by its columns, a second file, or any gyro flag (its columns
     // then found by their conventional names).
     let gyro_asked = args.gyro.given().is_some();
@@ -442,7 +472,7 @@ fn run_raw(args: &CalibrateArgs) -> Result<ExitCode> {
         }
         let source = args.reader.whole_source(raws[0], gyro_asked)?;
         return run_imu(
-            args, &input, &source, &intervals, &plan, &request, &options, &notes, &holdout,
+            args, guard, &input, &source, &intervals, &plan, &request, &options, &notes, &holdout,
         );
     }
     let sources: Vec<RecordingSource<'static>> = raws
@@ -492,7 +522,7 @@ fn run_raw(args: &CalibrateArgs) -> Result<ExitCode> {
         }
         let out = crate::sensors::SensorsOutput {
             output: args.output.as_deref(),
-            inputs,
+            guard,
             json: args.json,
         };
         return crate::sensors::finish(&out, &input, &reading, &plan, &sensors, &request);
@@ -504,24 +534,24 @@ fn run_raw(args: &CalibrateArgs) -> Result<ExitCode> {
         // The JSON is the calibration file; the hold-out goes beside it.
         eprintln!("{}", sc.describe());
     }
-    finish(args, cal, &request, || {
-        let mut text = render_report(&input, &rc.matched.observations, cal, &request);
+    finish(args, guard, cal, &request, || {
+        let mut text = calibration_report(
+            cal,
+            &ReportContext {
+                source: Some(&input),
+                observations: Some(&rc.matched.observations),
+                request: Some(&request),
+                gyro_rows: None,
+            },
+        )
+        .to_text();
         if let Some(sc) = &scored {
             let _ = writeln!(text, "\nHold-out\n  {}", sc.describe());
         }
-        let _ = writeln!(
-            text,
-            "
-Segments of the recording"
-        );
+        let _ = writeln!(text, "\nSegments of the recording");
         text.push_str(&reading);
         text.push_str(&render_segments(&rc.matched.segmentation));
-        let _ = writeln!(
-            text,
-            "
-Coverage of plan {}",
-            plan_name(&plan)
-        );
+        let _ = writeln!(text, "\nCoverage of plan {}", plan_name(&plan));
         text.push_str(&render_matching(&rc.matched));
         text
     })
@@ -532,6 +562,7 @@ Coverage of plan {}",
 #[allow(clippy::too_many_arguments)]
 fn run_imu(
     args: &CalibrateArgs,
+    guard: &OutputGuard,
     input: &str,
     source: &RecordingSource<'_>,
     intervals: &Intervals,
@@ -569,17 +600,21 @@ fn run_imu(
     if let (true, Some(sc)) = (args.json, &scored) {
         eprintln!("{}", sc.describe());
     }
-    finish(args, cal, request, || {
-        let mut text = render_report(input, &rc.matched.observations, cal, request);
+    finish(args, guard, cal, request, || {
+        // The gyro section is part of the report of a calibration with a gyro.
+        let mut text = calibration_report(
+            cal,
+            &ReportContext {
+                source: Some(input),
+                observations: Some(&rc.matched.observations),
+                request: Some(request),
+                gyro_rows: Some((imu.rows.0, imu.rows.1, imu.total_rows)),
+            },
+        )
+        .to_text();
         if let Some(sc) = &scored {
             let _ = writeln!(text, "\nHold-out (accelerometer)\n  {}", sc.describe());
         }
-        let _ = writeln!(text, "\nGyro (docs/method.md 10)");
-        text.push_str(&crate::gyro::render_gyro(
-            imu.gyro(),
-            imu.rows,
-            imu.total_rows,
-        ));
         let _ = writeln!(text, "\nSegments of the recording");
         text.push_str(&reading);
         text.push_str(&render_segments(&rc.matched.segmentation));
@@ -593,12 +628,13 @@ fn run_imu(
 /// exit status.
 fn finish(
     args: &CalibrateArgs,
+    guard: &OutputGuard,
     cal: &Calibration,
     request: &CalibrateRequest,
     report: impl FnOnce() -> String,
 ) -> Result<ExitCode> {
     if let Some(path) = &args.output {
-        cal.save(path)
+        cal.save_guarded(path, guard)
             .context(|| "cannot write the calibration file".into())?;
     }
     if args.json {
@@ -612,10 +648,8 @@ fn finish(
         }
         crate::io::print(&text)?;
     }
-    let mut failures = check_failures(cal, request.options.tolerance);
-    if let Some(g) = &cal.gyro {
-        failures.extend(crate::gyro::gyro_failures(g));
-    }
+    // The gyro's checks are among them when the calibration has a gyro.
+    let failures = check_failures(cal, Some(request.options.tolerance));
     if failures.is_empty() {
         Ok(ExitCode::SUCCESS)
     } else {

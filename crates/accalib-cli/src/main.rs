@@ -9,6 +9,7 @@ mod args;
 mod bound;
 mod calibrate;
 mod cli;
+mod design;
 mod error;
 mod export;
 mod gyro;
@@ -21,7 +22,6 @@ mod report;
 mod segments;
 mod sensors;
 mod simulate;
-mod text_report;
 
 use std::process::ExitCode;
 

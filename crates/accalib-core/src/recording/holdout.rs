@@ -39,11 +39,16 @@ pub struct HoldoutScore {
 }
 
 impl HoldoutScore {
-    /// The score in words, one line.
+    /// The score in words, one line (through [`crate::io::number`]: the RMS to the nearest,
+    /// the worst window rounded up).
     pub fn describe(&self) -> String {
+        use crate::io::number::{Notation, Rounding, format};
         format!(
-            "hold-out on {}: {} static windows, RMS |c|/g' - 1 = {:.3e} g', worst {:.3e} g' (c = M⁻¹(a − b) of each window's mean)",
-            self.recording, self.windows, self.rms, self.worst
+            "hold-out on {}: {} static windows, RMS |c|/g' - 1 = {} g', worst {} g' (c = M⁻¹(a − b) of each window's mean)",
+            self.recording,
+            self.windows,
+            format(self.rms, Notation::Compact, 3, Rounding::Nearest),
+            format(self.worst, Notation::Compact, 3, Rounding::Up)
         )
     }
 }
@@ -291,5 +296,24 @@ mod tests {
             "{e}"
         );
         assert!(StaticNorms::new(1.0).check().is_ok());
+    }
+
+    #[test]
+    fn the_worst_window_prints_rounded_up_and_the_rms_to_the_nearest() {
+        let score = HoldoutScore {
+            recording: "c.csv".into(),
+            sensor: "accel".into(),
+            windows: 6,
+            rms: 1.23449e-3,
+            worst: 2.00001e-3,
+            residuals: Vec::new(),
+        };
+        let text = score.describe();
+        assert!(text.contains("RMS |c|/g' - 1 = 1.234e-3 g'"), "{text}");
+        assert!(text.contains("worst 2.001e-3 g'"), "{text}");
+        assert!(
+            text.starts_with("hold-out on c.csv: 6 static windows"),
+            "{text}"
+        );
     }
 }

@@ -20,6 +20,7 @@ __all__ = [
     "BudgetEntry",
     "BudgetUsed",
     "PlanBounds",
+    "Design",
     "Truth",
     "calibrate",
     "calibrate_recording",
@@ -34,6 +35,7 @@ __all__ = [
     "Segmentation",
     "segment",
     "bound",
+    "design",
     "read_samples",
     "write_samples",
     "import_calibration",
@@ -235,9 +237,15 @@ class Calibration:
     ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """Correct one raw reading (3,) -> (3,), or M readings (M, 3) -> (M, 3); with ``gyro``
         (M, 3) raw gyro readings of the same rows, the tuple (f, w), w in rad/s."""
+    @property
+    def import_notes(self) -> list[str]:
+        """What an import could not carry over; empty unless the calibration was imported."""
+    def __str__(self) -> str:
+        """The report ``accalib calibrate`` prints: the verdict, the parameters with their
+        guaranteed intervals (bounds rounded up, intervals outward), the budget, the residuals,
+        the iteration trace, the gyro."""
     def _repr_html_(self) -> str:
-        """The parameters with their guaranteed intervals as an HTML table, the verdict, and
-        the report picture (SVG) folded under it."""
+        """The same report as HTML, with the report picture (SVG) folded under it."""
     def export(
         self,
         format: str,
@@ -253,7 +261,9 @@ class Calibration:
     def to_json(self) -> str: ...
     @staticmethod
     def from_json(text: str) -> Calibration: ...
-    def save(self, path: _Path) -> None: ...
+    def save(self, path: _Path, *, force: bool = False) -> None:
+        """Write the calibration file (whole or not at all); a read-only file only with
+        ``force=True``."""
     @staticmethod
     def load(path: _Path) -> Calibration: ...
     def __reduce__(self) -> tuple[Any, tuple[str]]: ...
@@ -404,6 +414,45 @@ class PlanBounds:
     def lp_iterations(self) -> list[int]: ...
     @property
     def budget(self) -> dict[str, Any]: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __ne__(self, value: object, /) -> bool: ...
+
+@final
+class Design:
+    """A plan designed for a stand and its certificate (``accalib.design``)."""
+
+    __hash__: ClassVar[None]  # type: ignore[assignment]
+    @property
+    def reachable(self) -> str: ...
+    @property
+    def plan(self) -> Plan: ...
+    @property
+    def directions(self) -> _F64_2D: ...
+    @property
+    def instructions(self) -> list[str]: ...
+    @property
+    def value(self) -> float: ...
+    @property
+    def bounds(self) -> _F64_1D: ...
+    @property
+    def lower_bound(self) -> float: ...
+    @property
+    def lower_bound_method(self) -> str: ...
+    @property
+    def gap(self) -> float: ...
+    @property
+    def best_named(self) -> str | None: ...
+    @property
+    def d_optimal_value(self) -> float | None: ...
+    @property
+    def d_optimal_directions(self) -> _F64_2D: ...
+    @property
+    def candidates(self) -> int: ...
+    @property
+    def evaluations(self) -> int: ...
+    def plan_file_text(self) -> str: ...
+    def write(self, path: _Path) -> None: ...
     def to_dict(self) -> dict[str, Any]: ...
     def __eq__(self, value: object, /) -> bool: ...
     def __ne__(self, value: object, /) -> bool: ...
@@ -815,7 +864,23 @@ def bound(
     g_error: float = 0.0,
     directions: _ArrayLike | None = None,
 ) -> PlanBounds:
-    """Guaranteed errors of a plan under a noise budget."""
+    """Guaranteed errors of a plan under a noise budget: ``noise`` one bound, three per-axis
+    bounds (``per_axis=True``) or one per position on the norm measurement
+    (``per_axis=False``)."""
+
+def design(
+    reachable: str | os.PathLike[str] | _ArrayLike,
+    n: int,
+    *,
+    objective: str | None = None,
+    noise: float | Sequence[float] | None = None,
+    per_axis: bool = True,
+    g_error: float | None = None,
+    stand_error: float | None = None,
+    prior_bound: float | None = None,
+    bias_bound: float | None = None,
+) -> Design:
+    """Design an N-position plan for the orientations a stand can reach, with a certificate."""
 
 def read_samples(path: _Path) -> tuple[_F64_2D, _I64_1D, _F64_2D | None]:
     """Read an observation file: readings (M, 3), positions (M,), directions (M, 3) or None."""
@@ -850,8 +915,9 @@ def write_samples(
     *,
     positions: _ArrayLike | None = None,
     directions: _ArrayLike | None = None,
+    force: bool = False,
 ) -> None:
-    """Write an observation CSV file."""
+    """Write an observation CSV file (a read-only file only with ``force=True``)."""
 
 def import_calibration(
     path: _Path,
