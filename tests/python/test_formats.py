@@ -7,6 +7,7 @@ hold-out recording, and scores the result on it (``cal.holdout``).
 
 from __future__ import annotations
 
+import pathlib
 import struct
 
 import numpy as np
@@ -108,3 +109,57 @@ def test_several_recordings_rows_and_a_hold_out(tmp_path):
     assert one.holdout is None
     with pytest.raises(accalib.InputError, match="the gyro stage integrates the motions between the poses of one recording"):
         accalib.calibrate_recording(files[:2], plan="auto", gyro_unit="rad/s")
+
+
+REAL = pathlib.Path(__file__).resolve().parents[1] / "data" / "real"
+SEEDS = pathlib.Path(__file__).resolve().parents[1] / "fuzz" / "seeds"
+
+
+def test_imucal_section_list_without_a_plan_is_plan_six():
+    rec = accalib.Recording.read(REAL / "imucal_example_ferraris_session.csv", rate_hz=102.4)
+    sections = REAL / "imucal_example_ferraris_session_list.json"
+    without = accalib.calibrate_recording(rec, sections=sections, g=9.81)
+    six = accalib.calibrate_recording(rec, plan="six", sections=sections, g=9.81)
+    assert without.plan == "six"
+    assert without == six
+    # The optimal 18-position plan does not fit imucal's six faces.
+    with pytest.raises(accalib.InputError):
+        accalib.calibrate_recording(rec, plan="optimal18", sections=sections, g=9.81)
+
+
+def test_pre_averaged_poses_and_labelled_samples_with_plan_auto():
+    _, _, truth = session(7, poses=30)
+    means = truth.hand_cut
+    assert means is not None and means.shape == (30, 3)
+    g = truth.g_assumed
+    # One row of three means per pose, in g: no labels, no directions.
+    with pytest.raises(accalib.InputError, match="auto"):
+        accalib.calibrate(means / g, g=1.0)
+    cal = accalib.calibrate(means / g, plan="auto", g=1.0, budget={})
+    assert cal.plan == "auto"
+    np.testing.assert_allclose(cal.bias * g, truth.bias, atol=3e-4 * g)
+    notes = cal.segmentation.matching.notes
+    assert any("only means are given" in n for n in notes), notes
+    # Labelled samples: a position number and three readings per row.
+    reps = 20
+    wobble = 1e-4 * np.cos(np.arange(len(means) * reps))[:, None]
+    samples = np.repeat(means, reps, axis=0) + wobble
+    positions = np.repeat(np.arange(1, len(means) + 1), reps)
+    lab = accalib.calibrate(samples, positions=positions, plan="auto", g=g, budget={})
+    np.testing.assert_allclose(lab.bias, truth.bias, atol=3e-4 * g)
+    assert not any("only means are given" in n for n in lab.segmentation.matching.notes)
+    with pytest.raises(accalib.InputError, match="drop directions="):
+        accalib.calibrate(means, plan="auto", directions=means / np.linalg.norm(means, axis=1, keepdims=True))
+
+
+@pytest.mark.parametrize(("seed", "fmt"), [("mcap/bag", "mcap"), ("ulog/log", "ulog")])
+def test_a_ros2_bag_and_a_px4_log_are_read_by_the_wheel(tmp_path, seed, fmt):
+    # The fuzz seeds are small files of each format written by the Rust tests' writers (their
+    # first byte is the harness's options).
+    path = tmp_path / f"log.{'mcap' if fmt == 'mcap' else 'ulg'}"
+    path.write_bytes((SEEDS / seed).read_bytes()[1:])
+    rec = accalib.Recording.read(path)
+    assert rec.layout[0]["format"] == fmt
+    assert rec.accel.shape[1] == 3 and len(rec) > 10
+    # Near 1 g at rest, in m/s² as both formats define.
+    assert 5.0 < np.median(np.linalg.norm(rec.accel, axis=1)) < 15.0

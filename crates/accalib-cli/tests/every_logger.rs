@@ -312,6 +312,34 @@ fn three_logs_with_jumping_epochs_and_a_hold_out() {
         .unwrap_or_else(|| panic!("{line}"));
     assert!(rms < 1e-4, "{line}");
     assert!(line.contains("16 static windows"), "{line}");
+    // Every recording and the hold-out file are inputs: -o over any of them is refused (also
+    // with --force), and each is left as it was.
+    let before: Vec<Vec<u8>> = files.iter().map(|f| std::fs::read(f).unwrap()).collect();
+    for (out, force) in [(1, false), (2, false), (2, true)] {
+        let mut args = vec![
+            "calibrate",
+            "--raw",
+            s(&files[0]),
+            s(&files[1]),
+            "--plan",
+            "auto",
+            "--g",
+            &g,
+            "--holdout",
+            s(&files[2]),
+            "-o",
+            s(&files[out]),
+        ];
+        if force {
+            args.push("--force");
+        }
+        accalib(&args)
+            .expect_code(2)
+            .expect_stderr("same file as the input");
+    }
+    for (f, b) in files.iter().zip(&before) {
+        assert_eq!(&std::fs::read(f).unwrap(), b, "{f:?} changed");
+    }
     // The gyro cannot integrate across files: said before anything is read.
     accalib(&[
         "calibrate",
@@ -524,4 +552,75 @@ fn apply_reads_what_calibrate_reads_and_refuses_another_unit() {
             "the readings look like they are in g while the calibration was made in m/s²",
         );
     assert!(!dir.join("g_out.csv").exists());
+}
+
+/// One file per pose (a logger started and stopped at each face of the stand): each file its
+/// own recording, the positions matched across the files to the plan, the same calibration as
+/// the session in one file.
+#[test]
+fn one_file_per_pose_calibrates_as_the_whole_session() {
+    let dir = scratch("logger-per-pose");
+    let sess = session(Plan::optimal18(), 35);
+    let g = sess.g_assumed.to_string();
+    let whole = write(
+        &dir,
+        "session.csv",
+        &("time,ax,ay,az\n".to_string()
+            + &rows(&sess, |t, a| format!("{t},{},{},{}", a[0], a[1], a[2]))),
+    );
+    // Cut half way between one dwell's end and the next one's start.
+    let mut dwells = sess.dwells.clone();
+    dwells.sort_by(|a, b| a.1.total_cmp(&b.1));
+    assert_eq!(dwells.len(), 18);
+    let cuts: Vec<f64> = dwells.windows(2).map(|w| 0.5 * (w[0].2 + w[1].1)).collect();
+    let mut files: Vec<String> = vec!["time,ax,ay,az\n".to_string(); 18];
+    for (t, a) in sess.times.iter().zip(&sess.readings) {
+        let k = cuts.iter().filter(|c| *t > **c).count();
+        files[k].push_str(&format!("{t},{},{},{}\n", a[0], a[1], a[2]));
+    }
+    let paths: Vec<PathBuf> = files
+        .iter()
+        .enumerate()
+        .map(|(k, text)| write(&dir, &format!("pose{:02}.csv", k + 1), text))
+        .collect();
+    let mut args = vec!["calibrate", "--raw"];
+    args.extend(paths.iter().map(|p| s(p)));
+    args.extend(["--plan", "optimal18", "--g", &g, "--json"]);
+    let per_pose = accalib(&args);
+    per_pose.expect_code(0);
+    let one = accalib(&[
+        "calibrate",
+        "--raw",
+        s(&whole),
+        "--plan",
+        "optimal18",
+        "--g",
+        &g,
+        "--json",
+    ]);
+    one.expect_code(0);
+    let (a, b) = (
+        bias_of(&json(&per_pose.stdout)),
+        bias_of(&json(&one.stdout)),
+    );
+    for i in 0..3 {
+        // The detector trims each file's edges on its own: a few samples of each dwell differ,
+        // which moves the estimate by a fraction of the noise (sigma 1e-4).
+        assert!((a[i] - b[i]).abs() < 1e-4, "{a:?} {b:?}");
+        assert!(
+            (a[i] - sess.truth.bias[i]).abs() < 1e-3,
+            "{a:?} {:?}",
+            sess.truth.bias
+        );
+    }
+    // The report names every file read.
+    let mut text_args = args.clone();
+    text_args.pop();
+    let r = accalib(&text_args);
+    r.expect_code(0);
+    assert!(
+        r.stdout.contains("18 recordings calibrated together"),
+        "{}",
+        r.stdout
+    );
 }

@@ -14,9 +14,11 @@ use crate::results::{
 };
 use crate::segmentation::PySegmentation;
 use accalib_core::io::infer_plan;
+use accalib_core::recording::{RawUnits, calibrate_table};
 use accalib_core::{BudgetSpec, PerAxis, PriorBudget};
 use accalib_core::{
-    CalibrateRequest, Calibration, Estimator, IterationOptions, Observations, Plan, Sample,
+    CalibrateRequest, Calibration, Estimator, IterationOptions, Observations, Plan, PlanChoice,
+    Sample,
 };
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
@@ -858,7 +860,11 @@ fn observations(
 /// plan : Plan or str, optional
 ///     The plan run on the stand (a ``Plan`` or a built-in name). None infers it from the
 ///     number of positions (18: optimal18, 6: six) or, with ``directions``, builds a user plan
-///     of the measured directions.
+///     of the measured directions. ``"auto"`` calibrates a table without directions
+///     (pre-averaged poses, one row each, or labelled samples with ``positions``) by the norm
+///     relation with the data's own directions, as ``accalib calibrate TABLE --plan auto``;
+///     what it noted (for instance that only means are given, so the noise comes from the
+///     model error the poses show) is in ``segmentation.matching.notes``.
 /// directions : array_like, shape (N, 3) or (M, 3), optional
 ///     Measured unit directions of the specific force (stand coordinates, pointing up): one
 ///     per position, or with ``positions`` one per sample. None uses the plan's nominal ones.
@@ -953,7 +959,18 @@ pub fn calibrate(
     };
     let plan = match plan.filter(|p| !p.is_none()) {
         None => None,
-        Some(p) => Some(PlanArg::extract(p)?),
+        Some(p) => match crate::args::ChoiceArg::extract(p)? {
+            crate::args::ChoiceArg::Plan(p) => Some(p),
+            crate::args::ChoiceArg::Auto => {
+                if directions.is_some() {
+                    return Err(input_error(
+                        "plan='auto' takes each pose's direction from its own reading (the norm relation); drop directions=, or give the plan the directions belong to",
+                    ));
+                }
+                let request = request(iterations, estimator, budget, drop_inconsistent)?;
+                return calibrate_auto_table(py, &readings, labels.as_deref(), g, &request);
+            }
+        },
     };
     if let Some(d) = &directions {
         if labels.is_none() && d.len() != readings.len() {
@@ -984,6 +1001,48 @@ pub fn calibrate(
         })
         .map_err(CoreError)?;
     Ok(PyCalibration::new(inner))
+}
+
+/// `calibrate(readings, plan="auto")`: a table of pre-averaged poses (one row each) or of
+/// labelled samples (`positions`), calibrated by the core's [`calibrate_table`] with the data's
+/// own directions (docs/method.md 8.3); what the core noted (only means given, units) is in
+/// `segmentation.matching.notes`.
+fn calibrate_auto_table(
+    py: Python<'_>,
+    readings: &[[f64; 3]],
+    labels: Option<&[usize]>,
+    g: f64,
+    request: &CalibrateRequest,
+) -> PyResult<PyCalibration> {
+    let samples: Vec<Sample> = readings
+        .iter()
+        .enumerate()
+        .map(|(i, r)| Sample {
+            position: labels.map_or(i + 1, |l| l[i]),
+            reading: *r,
+            direction: None,
+        })
+        .collect();
+    let table = py
+        .detach(|| {
+            calibrate_table(
+                &samples,
+                Some(&PlanChoice::Auto),
+                RawUnits::Physical,
+                g,
+                request,
+            )
+        })
+        .map_err(CoreError)?;
+    match table.matched {
+        Some(mut matched) => {
+            // The table's notes include the matching's.
+            matched.notes = table.notes;
+            let seg = PySegmentation::from_matched(py, matched)?;
+            PyCalibration::with_segmentation(py, table.calibration, seg)
+        }
+        None => Ok(PyCalibration::new(table.calibration)),
+    }
 }
 
 /// The estimator, iteration and budget options of a calibration.

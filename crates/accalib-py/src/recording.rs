@@ -250,8 +250,8 @@ pub(crate) fn holdout_dict<'py>(
 /// plan : Plan or str, optional
 ///     The plan run (a ``Plan`` or a built-in name), or ``"auto"``: the kept segments' own
 ///     directions are the plan (a hand-held session of arbitrary poses, at least 9, directions
-///     refined at every iteration). Default ``"optimal18"``, as ``accalib calibrate --raw``
-///     (``"six"`` with imucal's section list).
+///     refined at every iteration). None (the default): ``"six"`` with imucal's section list
+///     of the six faces, else ``"optimal18"``, as ``accalib calibrate --raw``.
 /// g : float, optional
 ///     g', the local gravity in the readings' unit (standard gravity, m/s²). For a recording
 ///     in raw units it only serves to notice that the readings are not near g.
@@ -281,7 +281,7 @@ pub(crate) fn holdout_dict<'py>(
 #[pyfunction]
 #[pyo3(signature = (recording, *, plan = None, g = GravityArg::STANDARD, iterations = None, estimator = "closed", budget = None, drop_inconsistent = false, options = None, sections = None, segments = None, sensor = None, gyro_unit = None, gyro_raw_scale = None, latitude = None, rotation_angle = None, rows = None, holdout = None))]
 #[pyo3(
-    text_signature = "(recording, *, plan='optimal18', g=9.80665, iterations=None, estimator='closed', budget=None, drop_inconsistent=False, options=None, sections=None, segments=None, sensor=None, gyro_unit=None, gyro_raw_scale=None, latitude=None, rotation_angle=None, rows=None, holdout=None)"
+    text_signature = "(recording, *, plan=None, g=9.80665, iterations=None, estimator='closed', budget=None, drop_inconsistent=False, options=None, sections=None, segments=None, sensor=None, gyro_unit=None, gyro_raw_scale=None, latitude=None, rotation_angle=None, rows=None, holdout=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn calibrate_recording(

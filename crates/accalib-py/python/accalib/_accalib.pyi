@@ -562,12 +562,13 @@ def calibrate(
 ) -> Calibration:
     """Calibrate an accelerometer triad from per-position means or labelled samples
     (``readings``; with ``positions`` one row per sample). ``g`` defaults to 9.80665 (standard
-    gravity, m/s²)."""
+    gravity, m/s²). ``plan="auto"`` calibrates a table without directions (pre-averaged poses
+    or labelled samples) with the data's own directions."""
 
 def calibrate_recording(
     recording: Recording | _Path | Sequence[Recording | _Path],
     *,
-    plan: Plan | str = "optimal18",
+    plan: Plan | str | None = None,
     g: float = 9.80665,
     iterations: int | None = None,
     estimator: _Estimator = "closed",
