@@ -122,6 +122,19 @@ def test_imucal_section_list_without_a_plan_is_plan_six():
     six = accalib.calibrate_recording(rec, plan="six", sections=sections, g=9.81)
     assert without.plan == "six"
     assert without == six
+    # The gyro's unit told by the list's three -360° rotations: deg/s, as given.
+    imu = accalib.Recording.read(
+        REAL / "imucal_example_ferraris_session.csv",
+        rate_hz=102.4,
+        gyro_columns=("gyr_x", "gyr_y", "gyr_z"),
+    )
+    auto = accalib.calibrate_recording(imu, sections=sections, g=9.81, gyro_unit="auto")
+    deg = accalib.calibrate_recording(imu, sections=sections, g=9.81, gyro_unit="deg/s")
+    assert auto == deg and auto.gyro is not None
+    notes = auto.segmentation.matching.notes
+    assert any("deg/s inferred from the 3 annotated rotation(s)" in n for n in notes), notes
+    with pytest.raises(accalib.InputError, match="no annotated rotation"):
+        accalib.calibrate_recording(imu, g=9.81, gyro_unit="auto")
     # The optimal 18-position plan does not fit imucal's six faces.
     with pytest.raises(accalib.InputError):
         accalib.calibrate_recording(rec, plan="optimal18", sections=sections, g=9.81)

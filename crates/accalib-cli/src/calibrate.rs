@@ -98,7 +98,8 @@ impl From<Estimator> for EstimatorArg {
 /// static intervals: the bias at rest, the matrix from the motions between the poses and the
 /// annotated rotations of --sections (imucal's x_rot, y_rot, z_rot at --rotation-angle,
 /// default -360°), the g-sensitivity when the poses identify it, first-order guaranteed
-/// intervals. The unit is --gyro-unit rad/s|deg/s or --gyro-raw-scale S (counts per rad/s);
+/// intervals. The unit is --gyro-unit rad/s|deg/s or --gyro-raw-scale S (counts per rad/s),
+/// or without either the one the section list's rotations tell (the report says so);
 /// --rows A..B (or `..60%`) uses part of the recording. The report adds a gyro section and the
 /// calibration file a `gyro` section.
 ///
@@ -451,8 +452,10 @@ fn run_raw(args: &CalibrateArgs, guard: &OutputGuard) -> Result<ExitCode> {
     let gyro_asked = args.gyro.given().is_some();
     let has_gyro =
         args.reader.gyro_columns.is_some() || args.reader.gyro_file.is_some() || gyro_asked;
-    let imu = args.gyro.options(has_gyro, args.reader.rows)?;
     let intervals = args.reader.intervals(&args.detector)?;
+    let imu = args
+        .gyro
+        .options(has_gyro, args.reader.rows, intervals.annotated_rotations())?;
     let mut notes = Vec::new();
     let plan = match &args.plan {
         Some(p) => plan_choice(p)?,

@@ -21,7 +21,8 @@ fn gyro_unit(s: &str) -> std::result::Result<GyroUnit, String> {
 #[command(next_help_heading = "Gyro")]
 pub struct GyroArgs {
     /// The unit of the raw gyro readings: rad/s or deg/s. One of --gyro-unit and
-    /// --gyro-raw-scale is needed with gyro columns; without --gyro-columns they are found by
+    /// --gyro-raw-scale is needed with gyro columns, unless a section list's rotations
+    /// (--sections with x_rot, y_rot, z_rot) tell it; without --gyro-columns they are found by
     /// their conventional names (gx,gy,gz, gyr_x,gyr_y,gyr_z, ...; MCAP and ULog have their own).
     #[arg(long, value_name = "rad/s|deg/s", value_parser = gyro_unit, conflicts_with = "gyro_raw_scale")]
     pub gyro_unit: Option<GyroUnit>,
@@ -57,9 +58,14 @@ impl GyroArgs {
     }
 
     /// The core's options when the recording has gyro columns (`Some`), checked: the unit is
-    /// given; without gyro columns, no gyro flag may be (`None`). `rows`: the recording's rows
-    /// for both sensors.
-    pub fn options(&self, has_gyro: bool, rows: Option<RowRange>) -> Result<Option<ImuOptions>> {
+    /// given, or told by the `rotations` annotated rotations (the core infers it); without gyro
+    /// columns, no gyro flag may be (`None`). `rows`: the recording's rows for both sensors.
+    pub fn options(
+        &self,
+        has_gyro: bool,
+        rows: Option<RowRange>,
+        rotations: usize,
+    ) -> Result<Option<ImuOptions>> {
         if !has_gyro {
             if let Some(flag) = self.given() {
                 return Err(CliError::Input(format!(
@@ -69,17 +75,23 @@ impl GyroArgs {
             return Ok(None);
         }
         let unit = match (self.gyro_unit, self.gyro_raw_scale) {
-            (Some(u), _) => u,
-            (None, Some(s)) => GyroUnit::Raw { per_rad_s: s },
+            (Some(u), _) => Some(u),
+            (None, Some(s)) => Some(GyroUnit::Raw { per_rad_s: s }),
+            (None, None) if rotations > 0 => None,
             (None, None) => {
                 return Err(CliError::Input(
-                    "the gyro unit is missing: give --gyro-unit rad/s or --gyro-unit deg/s, or --gyro-raw-scale S (nominal counts per rad/s) for ADC data".into(),
+                    "the gyro unit is missing: give --gyro-unit rad/s or --gyro-unit deg/s, or --gyro-raw-scale S (nominal counts per rad/s) for ADC data (a section list with rotations, --sections, tells it)".into(),
                 ));
             }
         };
-        let options = ImuOptions::new(GyroOptions::new(unit).latitude_deg(self.latitude))
-            .rotation_angle_deg(self.rotation_angle.unwrap_or(DEFAULT_ROTATION_ANGLE_DEG))
-            .rows(rows);
+        let gyro = GyroOptions::default().latitude_deg(self.latitude);
+        let options = ImuOptions::new(match unit {
+            Some(u) => gyro.unit(u),
+            None => gyro,
+        })
+        .unit_from_rotations(unit.is_none())
+        .rotation_angle_deg(self.rotation_angle.unwrap_or(DEFAULT_ROTATION_ANGLE_DEG))
+        .rows(rows);
         options
             .validate()
             .map_err(|e| CliError::Input(format!("invalid gyro option: {e}")))?;

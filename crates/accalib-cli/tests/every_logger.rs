@@ -490,6 +490,29 @@ fn imucal_section_list_without_plan_is_plan_six() {
         .concat(),
     );
     r.expect_code(0);
+    // Without --gyro-unit the list's three -360° rotations tell it: deg/s, the same result.
+    let json_of = |extra: &[&str]| {
+        let r = accalib(
+            &[
+                &base[..],
+                &["--gyro-columns", "gyr_x,gyr_y,gyr_z", "--json"],
+                extra,
+            ]
+            .concat(),
+        );
+        r.expect_code(0);
+        json(&r.stdout)
+    };
+    assert_eq!(json_of(&[]), json_of(&["--gyro-unit", "deg/s"]));
+    let told = accalib(&[&base[..], &["--gyro-columns", "gyr_x,gyr_y,gyr_z"]].concat());
+    told.expect_code(0);
+    assert!(
+        told.stdout.contains(
+            "the gyro unit was not given: deg/s inferred from the 3 annotated rotation(s)"
+        ),
+        "{}",
+        told.stdout
+    );
     assert!(
         r.stdout
             .contains("the accelerometer columns were not named: `acc_x,acc_y,acc_z` taken"),

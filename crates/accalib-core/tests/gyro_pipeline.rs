@@ -124,6 +124,69 @@ fn imucal_run(options: &ImuOptions) -> accalib_core::Result<accalib_core::gyro::
     )
 }
 
+/// Without a gyro unit, the section list's rotations tell it: imucal's gyro reads deg/s (the
+/// three −360° turns measure 180/π times that taken as rad/s), and the calibration is the one
+/// with deg/s given; the note says so and how to override it. Without rotations the unit must
+/// be given; readings whose rotations fit neither unit are refused with what was measured.
+#[test]
+fn the_gyro_unit_is_told_by_the_annotated_rotations() {
+    let given = imucal_run(&ImuOptions::new(GyroOptions::new(GyroUnit::DegPerSecond))).unwrap();
+    let inferred = imucal_run(&ImuOptions::default().unit_from_rotations(true)).unwrap();
+    assert_eq!(inferred.gyro(), given.gyro());
+    assert_eq!(inferred.gyro().unit, GyroUnit::DegPerSecond);
+    let note = inferred
+        .accel
+        .matched
+        .notes
+        .iter()
+        .find(|n| n.contains("the gyro unit was not given"))
+        .unwrap_or_else(|| panic!("{:?}", inferred.accel.matched.notes));
+    assert!(
+        note.contains("deg/s inferred from the 3 annotated rotation(s)"),
+        "{note}"
+    );
+    assert!(
+        note.contains("(`x_rot`) stated as -360°, measured -370.0°"),
+        "{note}"
+    );
+    assert!(note.contains("give the gyro unit to use another"), "{note}");
+    // A stated angle that fits neither unit (the turns were -360°, not 90°).
+    let e = imucal_run(
+        &ImuOptions::default()
+            .unit_from_rotations(true)
+            .rotation_angle_deg(90.0),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("the annotated rotations do not tell it: with the readings taken as rad/s, rotation 1 (`x_rot`) stated as 90°, measured"),
+        "{e}"
+    );
+    assert!(
+        e.contains("give the gyro unit (--gyro-unit rad/s|deg/s"),
+        "{e}"
+    );
+    // No rotations: detected intervals only.
+    let e = calibrate_imu(
+        &xsens_source(),
+        &Intervals::Detect(SegmentOptions::default()),
+        &PlanChoice::Auto,
+        RawUnits::Auto,
+        9.81744,
+        &CalibrateRequest::default(),
+        &ImuOptions::default()
+            .unit_from_rotations(true)
+            .rows(Some(RowRange::first_percent(60.0))),
+        &mut |_| {},
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("the gyro unit is not given and there is no annotated rotation"),
+        "{e}"
+    );
+}
+
 /// imucal's session with its own section list (six faces, x_rot, y_rot, z_rot at −360°): the
 /// gyro bias within 0.01 deg/s of imucal's b_g, the scale errors within 3e-3 of its
 /// diag(K_g) − 1 (tests/data/real/README.md).

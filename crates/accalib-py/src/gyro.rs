@@ -184,14 +184,16 @@ pub(crate) fn gyro_options(
                 "give gyro_unit (\"rad/s\" or \"deg/s\") or gyro_raw_scale (raw units per rad/s), not both",
             ));
         }
-        (Some(u), None) => u.parse::<GyroUnit>().map_err(CoreError)?,
+        // `"auto"`: the unit told by the section list's rotations (the core infers it).
+        (Some(u), None) if u.trim().eq_ignore_ascii_case("auto") => None,
+        (Some(u), None) => Some(u.parse::<GyroUnit>().map_err(CoreError)?),
         (None, Some(s)) => {
             if !(s.is_finite() && s > 0.0) {
                 return Err(input_error(format!(
                     "gyro_raw_scale must be a positive number of raw units per rad/s (the datasheet's sensitivity); got {s}"
                 )));
             }
-            GyroUnit::Raw { per_rad_s: s }
+            Some(GyroUnit::Raw { per_rad_s: s })
         }
         (None, None) => {
             let given = [
@@ -206,8 +208,12 @@ pub(crate) fn gyro_options(
             return Ok(None);
         }
     };
-    let gyro = GyroOptions::default().unit(unit).latitude_deg(latitude);
-    let mut opts = ImuOptions::new(gyro);
+    let gyro = GyroOptions::default().latitude_deg(latitude);
+    let mut opts = ImuOptions::new(match unit {
+        Some(u) => gyro.unit(u),
+        None => gyro,
+    })
+    .unit_from_rotations(unit.is_none());
     if let Some(a) = rotation_angle {
         opts = opts.rotation_angle_deg(a);
     }

@@ -260,7 +260,9 @@ pub(crate) fn holdout_dict<'py>(
 /// options, sections, segments, sensor : optional
 ///     As for ``segment``.
 /// gyro_unit, gyro_raw_scale, latitude, rotation_angle : optional
-///     The gyro stage (one recording only).
+///     The gyro stage (one recording only). ``gyro_unit="auto"``: the unit (rad/s or deg/s)
+///     told by the section list's annotated rotations, as ``accalib calibrate --raw`` does when
+///     the gyro columns are named without a unit.
 /// rows : str, optional
 ///     Only these rows of the recording(s), ``"A..B"`` or percentages (``"..60%"``).
 /// holdout : Recording or str or os.PathLike, optional

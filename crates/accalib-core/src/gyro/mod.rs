@@ -87,7 +87,8 @@ pub use options::{
 pub use param::{GYRO_PARAM_COUNT, GyroParam};
 pub use pipeline::{
     ImuCalibration, ImuOptions, ImuSamples, RowBound, RowRange, calibrate_imu,
-    calibrate_imu_samples, gyro_from_recording, known_rotations, read_imu_samples,
+    calibrate_imu_samples, gyro_from_recording, gyro_unit_from_rotations, known_rotations,
+    read_imu_samples,
 };
 pub use result::{
     GyroCalibration, GyroConsistency, GyroIntervals, GyroResiduals, GyroStandardErrors,

@@ -11,12 +11,14 @@
 //!
 //! Entry points: [`ImuOptions`], [`RowRange`], [`RowBound`], [`ImuSamples`],
 //! [`read_imu_samples`], [`gyro_from_recording`], [`calibrate_imu`], [`calibrate_imu_samples`],
-//! [`ImuCalibration`].
+//! [`ImuCalibration`], [`gyro_unit_from_rotations`] (the gyro's unit told by the annotated
+//! rotations when none is given).
 
 use crate::error::{Error, Result};
 use crate::gyro::calibrate::calibrate_gyro;
 use crate::gyro::input::{
-    AccelReference, DEFAULT_ROTATION_ANGLE_DEG, GyroRecording, KnownRotation, StaticInterval,
+    AccelReference, DEFAULT_ROTATION_ANGLE_DEG, GyroRecording, GyroUnit, KnownRotation,
+    StaticInterval,
 };
 use crate::gyro::options::GyroOptions;
 use crate::gyro::result::GyroCalibration;
@@ -70,12 +72,17 @@ pub struct ImuOptions {
     pub rotation_angle_deg: f64,
     /// The rows of the recording to use (both sensors); default all.
     pub rows: Option<RowRange>,
+    /// Tell the gyro's unit (rad/s or deg/s) from the annotated rotations instead of taking
+    /// `gyro.unit` ([`gyro_unit_from_rotations`]); default false.
+    #[serde(default)]
+    pub unit_from_rotations: bool,
 }
 
 setters!(ImuOptions {
     gyro: GyroOptions,
     rotation_angle_deg: f64,
-    rows: Option<RowRange>
+    rows: Option<RowRange>,
+    unit_from_rotations: bool
 });
 
 impl Default for ImuOptions {
@@ -84,6 +91,7 @@ impl Default for ImuOptions {
             gyro: GyroOptions::default(),
             rotation_angle_deg: DEFAULT_ROTATION_ANGLE_DEG,
             rows: None,
+            unit_from_rotations: false,
         }
     }
 }
@@ -389,26 +397,11 @@ fn diagnose_gyro_failure(
     rotations: &[KnownRotation],
     options: &GyroOptions,
 ) -> Option<Error> {
-    use crate::gyro::input::{RotationKind, span};
     let rec = samples.recording();
     let s = options.unit.per_rad_s();
     let unit = options.unit.as_str();
     // Mean raw gyro reading of each static interval.
-    let rests: Vec<(f64, [f64; 3])> = statics
-        .iter()
-        .enumerate()
-        .filter_map(|(k, st)| {
-            let sp = span(rec.times, st.start_s, st.end_s, "static interval", k + 1).ok()?;
-            let n = (sp.last - sp.first + 1) as f64;
-            let mut m = [0.0; 3];
-            for r in &rec.gyro[sp.first..=sp.last] {
-                for i in 0..3 {
-                    m[i] += r[i] / n;
-                }
-            }
-            Some((st.start_s, m))
-        })
-        .collect();
+    let rests = rest_means(&rec, statics);
     if rests.len() >= 2 {
         let mut worst = (0.0, 0, 0, 0);
         for i in 0..3 {
@@ -450,11 +443,7 @@ fn diagnose_gyro_failure(
     }
     // The motions between poses with a nominal gyro whose columns are a signed permutation of
     // the ones given: the columns as given should fit as well as any.
-    let bias: [f64; 3] = if rests.is_empty() {
-        [0.0; 3]
-    } else {
-        std::array::from_fn(|i| rests.iter().map(|r| r.1[i]).sum::<f64>() / rests.len() as f64)
-    };
+    let bias = mean_bias(&rests);
     let rms_of = |p: &[[f64; 3]; 3]| -> Option<f64> {
         let m: [[f64; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| s * p[i][j]));
         let model = crate::gyro::GyroModel::new(bias, m, None).ok()?;
@@ -514,39 +503,15 @@ fn diagnose_gyro_failure(
         }
     }
     // Each annotated rotation's angle about the vertical, with a nominal gyro.
-    for (k, rot) in rotations.iter().enumerate() {
-        let Ok(sp) = span(rec.times, rot.start_s, rot.end_s, "rotation", k + 1) else {
-            continue;
-        };
-        let mut up = nalgebra::Vector3::zeros();
-        for a in &rec.accel[sp.first..=sp.last] {
-            up += nalgebra::Vector3::from(accel.model.correct(*a));
-        }
-        let Some(up) = up.try_normalize(0.0) else {
-            continue;
-        };
-        let rate = |i: usize| -> f64 {
-            let r = rec.gyro[i];
-            (0..3).map(|j| (r[j] - bias[j]) / s * up[j]).sum()
-        };
-        let angle: f64 = (sp.first..sp.last)
-            .map(|i| 0.5 * (rate(i) + rate(i + 1)) * (rec.times[i + 1] - rec.times[i]))
-            .sum();
-        let duration = rec.times[sp.last] - rec.times[sp.first];
-        let (stated, measured, what) = match rot.kind {
-            RotationKind::Angle { rad } => (rad.to_degrees(), angle.to_degrees(), "°"),
-            RotationKind::Rate { rad_per_s } => (
-                rad_per_s.to_degrees(),
-                (angle / duration.max(f64::MIN_POSITIVE)).to_degrees(),
-                "°/s",
-            ),
-        };
-        let slack = match rot.kind {
-            RotationKind::Angle { .. } => ROTATION_ANGLE_SLACK_DEG.max(0.1 * stated.abs()),
-            RotationKind::Rate { .. } => {
-                (ROTATION_ANGLE_SLACK_DEG / duration.max(1.0)).max(0.1 * stated.abs())
-            }
-        };
+    for RotationAngle {
+        index: k,
+        stated,
+        measured,
+        symbol: what,
+        slack,
+    } in rotation_angles(&rec, accel, rotations, bias, s)
+    {
+        let rot = &rotations[k];
         if (measured - stated).abs() > slack {
             // A ratio of 180/π either way is the unit, not the angle.
             let ratio = (measured / stated).abs();
@@ -572,6 +537,178 @@ fn diagnose_gyro_failure(
         }
     }
     None
+}
+
+/// The mean raw gyro reading of each static interval, with the interval's start (s).
+fn rest_means(rec: &GyroRecording<'_>, statics: &[StaticInterval]) -> Vec<(f64, [f64; 3])> {
+    use crate::gyro::input::span;
+    statics
+        .iter()
+        .enumerate()
+        .filter_map(|(k, st)| {
+            let sp = span(rec.times, st.start_s, st.end_s, "static interval", k + 1).ok()?;
+            let n = (sp.last - sp.first + 1) as f64;
+            let mut m = [0.0; 3];
+            for r in &rec.gyro[sp.first..=sp.last] {
+                for i in 0..3 {
+                    m[i] += r[i] / n;
+                }
+            }
+            Some((st.start_s, m))
+        })
+        .collect()
+}
+
+/// The mean of the rest readings (zero without any).
+fn mean_bias(rests: &[(f64, [f64; 3])]) -> [f64; 3] {
+    if rests.is_empty() {
+        [0.0; 3]
+    } else {
+        std::array::from_fn(|i| rests.iter().map(|r| r.1[i]).sum::<f64>() / rests.len() as f64)
+    }
+}
+
+/// One annotated rotation as a nominal gyro measures it about the vertical.
+struct RotationAngle {
+    /// Its index among the rotations.
+    index: usize,
+    /// The stated angle (degrees), or rate (°/s) for a turntable.
+    stated: f64,
+    /// The measured angle (degrees), or mean rate (°/s).
+    measured: f64,
+    /// `°` or `°/s`.
+    symbol: &'static str,
+    /// How far the measured value may be from the stated one for a gyro in the unit assumed.
+    slack: f64,
+}
+
+/// Each annotated rotation's angle (a turntable's: mean rate) about the vertical as the gyro
+/// measures it with `per_rad_s` raw units per rad/s and `bias` removed, the vertical being the
+/// calibrated accelerometer's mean direction over the rotation. Rotations outside the samples
+/// or without a vertical are left out.
+fn rotation_angles(
+    rec: &GyroRecording<'_>,
+    accel: &AccelReference,
+    rotations: &[KnownRotation],
+    bias: [f64; 3],
+    per_rad_s: f64,
+) -> Vec<RotationAngle> {
+    use crate::gyro::input::{RotationKind, span};
+    let s = per_rad_s;
+    let mut out = Vec::new();
+    for (k, rot) in rotations.iter().enumerate() {
+        let Ok(sp) = span(rec.times, rot.start_s, rot.end_s, "rotation", k + 1) else {
+            continue;
+        };
+        let mut up = nalgebra::Vector3::zeros();
+        for a in &rec.accel[sp.first..=sp.last] {
+            up += nalgebra::Vector3::from(accel.model.correct(*a));
+        }
+        let Some(up) = up.try_normalize(0.0) else {
+            continue;
+        };
+        let rate = |i: usize| -> f64 {
+            let r = rec.gyro[i];
+            (0..3).map(|j| (r[j] - bias[j]) / s * up[j]).sum()
+        };
+        let angle: f64 = (sp.first..sp.last)
+            .map(|i| 0.5 * (rate(i) + rate(i + 1)) * (rec.times[i + 1] - rec.times[i]))
+            .sum();
+        let duration = rec.times[sp.last] - rec.times[sp.first];
+        let (stated, measured, symbol) = match rot.kind {
+            RotationKind::Angle { rad } => (rad.to_degrees(), angle.to_degrees(), "°"),
+            RotationKind::Rate { rad_per_s } => (
+                rad_per_s.to_degrees(),
+                (angle / duration.max(f64::MIN_POSITIVE)).to_degrees(),
+                "°/s",
+            ),
+        };
+        let slack = match rot.kind {
+            RotationKind::Angle { .. } => ROTATION_ANGLE_SLACK_DEG.max(0.1 * stated.abs()),
+            RotationKind::Rate { .. } => {
+                (ROTATION_ANGLE_SLACK_DEG / duration.max(1.0)).max(0.1 * stated.abs())
+            }
+        };
+        out.push(RotationAngle {
+            index: k,
+            stated,
+            measured,
+            symbol,
+            slack,
+        });
+    }
+    out
+}
+
+/// The gyro's unit told by the annotated rotations (docs/method.md 10.11), when none was given:
+/// each rotation's angle about the vertical is measured with the readings taken as rad/s (the
+/// bias the mean at rest); a gyro in rad/s measures the stated angles, one in deg/s 180/π times
+/// them. Every rotation must agree on one of the two, else the unit has to be given. Returns
+/// the unit and a note for the report saying what was inferred and how to override it.
+pub fn gyro_unit_from_rotations(
+    samples: &ImuSamples,
+    accel: &RecordingCalibration,
+    rotations: &[Interval],
+    angle_deg: f64,
+) -> Result<(GyroUnit, String)> {
+    let give = "give the gyro unit (--gyro-unit rad/s|deg/s, or --gyro-raw-scale S for counts; Python: gyro_unit=)";
+    let known = known_rotations(samples, rotations, angle_deg)?;
+    let statics = StaticInterval::from_segments(accel.matched.segmentation.segments.iter());
+    let reference = AccelReference::from_calibration(&accel.calibration);
+    let rec = samples.recording();
+    let bias = mean_bias(&rest_means(&rec, &statics));
+    let angles = rotation_angles(&rec, &reference, &known, bias, 1.0);
+    if angles.is_empty() {
+        return Err(Error::InvalidOption {
+            option: "gyro unit".into(),
+            reason: format!(
+                "the gyro unit is not given and there is no annotated rotation (a section list's x_rot, y_rot, z_rot) to tell it from; {give}"
+            ),
+        });
+    }
+    let deg = 180.0 / std::f64::consts::PI;
+    let fits = |factor: f64| {
+        angles
+            .iter()
+            .all(|a| (a.measured / factor - a.stated).abs() <= a.slack)
+    };
+    let describe = |a: &RotationAngle, factor: f64| {
+        format!(
+            "{} stated as {}{}, measured {:.1}{}",
+            known[a.index].name(a.index + 1),
+            a.stated,
+            a.symbol,
+            a.measured / factor,
+            a.symbol
+        )
+    };
+    let (unit, factor) = match (fits(1.0), fits(deg)) {
+        (true, false) => (GyroUnit::RadPerSecond, 1.0),
+        (false, true) => (GyroUnit::DegPerSecond, deg),
+        _ => {
+            let seen: Vec<String> = angles.iter().map(|a| describe(a, 1.0)).collect();
+            return Err(Error::InvalidOption {
+                option: "gyro unit".into(),
+                reason: format!(
+                    "the gyro unit is not given and the annotated rotations do not tell it: with the readings taken as rad/s, {} (neither the stated angles nor 180/π times them); {give}",
+                    seen.join("; ")
+                ),
+            });
+        }
+    };
+    Ok((
+        unit,
+        format!(
+            "the gyro unit was not given: {} inferred from the {} annotated rotation(s) ({}); give the gyro unit to use another",
+            unit.as_str(),
+            angles.len(),
+            angles
+                .iter()
+                .map(|a| describe(a, factor))
+                .collect::<Vec<_>>()
+                .join("; ")
+        ),
+    ))
 }
 
 /// Both sensors of one session.
@@ -674,7 +811,15 @@ pub fn calibrate_imu_samples(
     )?;
     let mut accel = sensors.remove(0).result;
     let rotations = given.map_or(&[][..], |a| &a.rotations[..]);
-    let gyro = gyro_from_recording(samples, &accel, rotations, options)?;
+    let mut options = options.clone();
+    if options.unit_from_rotations {
+        let (unit, note) =
+            gyro_unit_from_rotations(samples, &accel, rotations, options.rotation_angle_deg)?;
+        options.gyro.unit = unit;
+        options.unit_from_rotations = false;
+        accel.matched.notes.push(note);
+    }
+    let gyro = gyro_from_recording(samples, &accel, rotations, &options)?;
     accel.calibration.gyro = Some(gyro);
     Ok(ImuCalibration {
         accel,

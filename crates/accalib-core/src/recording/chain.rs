@@ -68,6 +68,18 @@ pub enum Intervals {
     Given(Annotations),
 }
 
+impl Intervals {
+    /// The annotated rotations kept (imucal's `x_rot`, `y_rot`, `z_rot`): the gyro's known
+    /// motions, which also tell its unit when none is given
+    /// ([`crate::gyro::gyro_unit_from_rotations`]). Zero for detected intervals.
+    pub fn annotated_rotations(&self) -> usize {
+        match self {
+            Intervals::Detect(_) => 0,
+            Intervals::Given(a) => a.rotations.iter().filter(|r| !r.rejected).count(),
+        }
+    }
+}
+
 /// The segmentation of every triad of a source (accelerometers first, in the source's
 /// order), with the triads' descriptions: detected on the first triad and, when there are
 /// several, measured on all over the same intervals in one more pass; or measured over the
