@@ -1129,7 +1129,8 @@ impl<'r> Table<'r> {
             return parsed;
         }
         match (self.rows.exact(k), self.int_base) {
-            (Some(v), Some(b)) => b as f64 + (v - b) as f64,
+            // In i128: two i64 time stamps can be further apart than an i64 holds.
+            (Some(v), Some(b)) => b as f64 + (i128::from(v) - i128::from(b)) as f64,
             (Some(v), None) => {
                 self.int_base = Some(v);
                 v as f64
