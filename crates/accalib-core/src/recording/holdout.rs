@@ -5,7 +5,7 @@
 //! * [`holdout_error`]: the RMS over the recording's static windows of |c|/g' − 1, where
 //!   c = M⁻¹(a − b) is a window's mean reading corrected by the calibration and g' the
 //!   calibration's local gravity in the readings' unit. The static windows are the kept segments
-//!   of the detector (docs/method.md 8, [`crate::recording::detect`]) on that recording.
+//!   of the detector (docs/method.md 8, [`mod@crate::recording::detect`]) on that recording.
 //! * [`StaticNorms`]: the same figure from a stream of corrected readings (no time stamps
 //!   needed): the quietest blocks of [`BLOCK`] samples stand for the static windows, and a median
 //!   norm far from g' (more than [`crate::method::observe::UNIT_MISMATCH_LIMIT`]) is the unit

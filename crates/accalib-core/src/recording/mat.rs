@@ -15,7 +15,7 @@
 //! the options say otherwise. The matrix is read whole (the format is column-major and usually
 //! compressed), so memory grows with the file: 8 bytes per value read.
 //!
-//! Entry points: [`open`].
+//! Entry points: `open` (crate-internal: the sources call it).
 
 use crate::error::{Error, Result};
 use crate::io::columns::quote;

@@ -12,7 +12,7 @@
 //!
 //! Messages are streamed: memory does not grow with the bag.
 //!
-//! Entry points: [`open`].
+//! Entry points: `open` (crate-internal: the sources call it).
 
 use crate::error::{Error, Result};
 use crate::io::columns::quote;

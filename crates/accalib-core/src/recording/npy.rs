@@ -15,7 +15,7 @@
 //! arrays) are streamed, in bounded memory, also from inside an archive; the others are read
 //! whole (8 bytes per value read).
 //!
-//! Entry points: [`open`], [`open_npz`].
+//! Entry points: `open`, `open_npz` (crate-internal: the sources call them).
 
 use crate::error::{Error, Result};
 use crate::io::columns::{normalise_name, quote};

@@ -1,8 +1,8 @@
 //! The one table every recording reader produces (docs/method.md 8.1): columns (named when the
 //! file names them), one row per sample, and the choices that pick the time and the triads out of
 //! it. Every format module (text, MAT, NPY/NPZ, MCAP, ULog) finds its columns and hands them to
-//! [`resolve`], which applies the user's choices ([`ReadOptions`]), the conventional names
-//! ([`crate::io::columns`]) and the format's own defaults in one place; the [`Table`] then turns the
+//! `resolve`, which applies the user's choices ([`ReadOptions`]), the conventional names
+//! ([`crate::io::columns`]) and the format's own defaults in one place; the `Table` then turns the
 //! selected columns of each row into a time in seconds and the triads, with the checks every
 //! reader shares (strictly increasing time, a plausible rate, finite readings).
 //!
@@ -459,7 +459,7 @@ pub struct Layout {
 }
 
 impl Layout {
-    /// An empty layout of `format` (the fields are filled in by the reader and [`resolve`]).
+    /// An empty layout of `format` (the fields are filled in by the reader and `resolve`).
     pub(crate) fn new(format: FileFormat) -> Layout {
         Layout {
             format,

@@ -16,7 +16,7 @@
 //! * **Metadata lines** before the header (`Fs,100`, `Initialization time,36.5`,
 //!   `# sample rate: 100 Hz`) are skipped by themselves ([`ReadOptions::skip_rows`] forces a
 //!   count); a sample rate or start time they state is used when the caller gives none.
-//! * **Time**, **channels** and their defaults: [`crate::recording::table::resolve`]; a second
+//! * **Time**, **channels** and their defaults: `recording::table::resolve`; a second
 //!   file of the same session (a gyro log with the same time stamps) is read in step
 //!   ([`TextSource::companions`]).
 //! * A binary file (no text, NUL bytes) is refused as such, never split into lines.

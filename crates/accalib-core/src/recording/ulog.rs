@@ -13,7 +13,7 @@
 //! The log is streamed (a thread decodes it ahead of the reader, in batches): memory does not
 //! grow with the log. A log cut short (power lost) ends at its last whole message.
 //!
-//! Entry points: [`open`].
+//! Entry points: `open` (crate-internal: the sources call it).
 
 use crate::error::{Error, Result};
 use crate::io::columns::{normalise_name, quote};
