@@ -491,7 +491,8 @@ def test_signatures_show_the_real_defaults() -> None:
     }
     assert list(inspect.signature(accalib.calibrate).parameters)[0] == "readings"
     rec = defaults(accalib.calibrate_recording)
-    assert rec["plan"] == "optimal18" and rec["g"] == 9.80665 and rec["estimator"] == "closed"
+    # None: six with imucal's section list, else optimal18 (as the CLI).
+    assert rec["plan"] is None and rec["g"] == 9.80665 and rec["estimator"] == "closed"
     assert rec["options"] is None and rec["sensor"] is None
     assert defaults(accalib.segment)["g"] == 9.80665
     assert defaults(accalib.SegmentOptions) == {

@@ -102,7 +102,7 @@ def test_several_recordings_rows_and_a_hold_out(tmp_path):
                 f.write(f"{epoch + ti:.4f},{ai[0]!r},{ai[1]!r},{ai[2]!r}\n")
         files.append(p)
     cal = accalib.calibrate_recording(files[:2], plan="auto", g=truth.g_assumed, holdout=files[2])
-    assert len(cal.segmentation.segments) >= 32
+    assert len(cal.segmentation.detection.kept) >= 32
     h = cal.holdout
     assert h["windows"] == 16 and h["rms"] < 1e-4, h["description"]
     one = accalib.calibrate_recording(files[0], plan="auto", g=truth.g_assumed, rows="..80%")
@@ -133,8 +133,11 @@ def test_imucal_section_list_without_a_plan_is_plan_six():
     assert auto == deg and auto.gyro is not None
     notes = auto.segmentation.matching.notes
     assert any("deg/s inferred from the 3 annotated rotation(s)" in n for n in notes), notes
+    # Without a section list there is no rotation to tell the unit.
+    t, a, truth = session(9)
+    still = accalib.Recording.from_arrays(a, times=t, gyro=np.zeros_like(a))
     with pytest.raises(accalib.InputError, match="no annotated rotation"):
-        accalib.calibrate_recording(imu, g=9.81, gyro_unit="auto")
+        accalib.calibrate_recording(still, g=truth.g_assumed, gyro_unit="auto")
     # The optimal 18-position plan does not fit imucal's six faces.
     with pytest.raises(accalib.InputError):
         accalib.calibrate_recording(rec, plan="optimal18", sections=sections, g=9.81)

@@ -995,8 +995,18 @@ pub fn calibrate(
     let request = request(iterations, estimator, budget, drop_inconsistent)?;
     let inner = py
         .detach(|| -> accalib_core::Result<Calibration> {
+            let inferred = plan.is_none() && directions.is_none();
             let plan = plan.map(PlanArg::resolve).transpose()?;
-            let obs = observations(plan, &readings, labels.as_deref(), directions.as_deref(), g)?;
+            let obs = observations(plan, &readings, labels.as_deref(), directions.as_deref(), g)
+                .map_err(|e| match e {
+                    // A table without directions that fits no plan: the auto plan fits it.
+                    accalib_core::Error::InvalidPlan(why) if inferred => {
+                        accalib_core::Error::InvalidPlan(format!(
+                            "{why}; or plan='auto' to take the poses' directions from the data (the norm relation)"
+                        ))
+                    }
+                    other => other,
+                })?;
             accalib_core::calibrate(&obs, &request)
         })
         .map_err(CoreError)?;
