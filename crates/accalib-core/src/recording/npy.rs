@@ -320,6 +320,27 @@ fn skip(r: &mut impl Read, n: u64) -> std::io::Result<()> {
 /// The longest header accepted (bytes): numpy writes a few hundred.
 const MAX_HEADER: usize = 1 << 20;
 
+/// The deepest nesting of brackets in a header accepted: a structured dtype with sub-arrays
+/// nests `{ [ ( [ ( (`, six.
+const MAX_HEADER_NESTING: usize = 16;
+
+/// The deepest nesting of `(`, `[` and `{` in a header's text (quotes not looked into: the
+/// bound is generous).
+fn bracket_depth(text: &[u8]) -> usize {
+    let (mut depth, mut deepest) = (0usize, 0usize);
+    for &b in text {
+        match b {
+            b'(' | b'[' | b'{' => {
+                depth += 1;
+                deepest = deepest.max(depth);
+            }
+            b')' | b']' | b'}' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+    }
+    deepest
+}
+
 /// The header of an array in a stream, and the data's offset after it. Its stated length is
 /// checked first (the `npyz` crate allocates it before reading it).
 fn header_of(mut r: impl Read) -> std::io::Result<(NpyHeader, u64)> {
@@ -332,14 +353,15 @@ fn header_of(mut r: impl Read) -> std::io::Result<(NpyHeader, u64)> {
         }
         got += n;
     }
-    let prefix = &prefix[..got];
-    if got >= 10 && prefix.starts_with(b"\x93NUMPY") {
-        let len = match prefix[6] {
-            1 => u16::from_le_bytes([prefix[8], prefix[9]]) as usize,
-            _ if got >= 12 => {
-                u32::from_le_bytes([prefix[8], prefix[9], prefix[10], prefix[11]]) as usize
-            }
-            _ => 0,
+    let mut head = prefix[..got].to_vec();
+    if got >= 10 && head.starts_with(b"\x93NUMPY") {
+        let (start, len) = match head[6] {
+            1 => (10, u16::from_le_bytes([head[8], head[9]]) as usize),
+            _ if got >= 12 => (
+                12,
+                u32::from_le_bytes([head[8], head[9], head[10], head[11]]) as usize,
+            ),
+            _ => (got, 0),
         };
         if len > MAX_HEADER {
             return Err(std::io::Error::new(
@@ -347,9 +369,22 @@ fn header_of(mut r: impl Read) -> std::io::Result<(NpyHeader, u64)> {
                 format!("its header claims {len} bytes (numpy writes a few hundred)"),
             ));
         }
+        // The header text is read here and its nesting checked before `npyz` parses it (its
+        // backtracking parser takes time exponential in the depth of nested brackets).
+        let want = (start + len).saturating_sub(head.len());
+        (&mut r).take(want as u64).read_to_end(&mut head)?;
+        let text = &head[start.min(head.len())..];
+        if bracket_depth(text) > MAX_HEADER_NESTING {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                format!(
+                    "its header nests brackets deeper than {MAX_HEADER_NESTING} levels (numpy writes at most a few)"
+                ),
+            ));
+        }
     }
     let mut counted = Counted {
-        inner: std::io::Cursor::new(prefix.to_vec()).chain(&mut r),
+        inner: std::io::Cursor::new(head).chain(&mut r),
         n: 0,
     };
     let header = NpyHeader::from_reader(&mut counted)?;
@@ -742,5 +777,42 @@ pub(crate) fn table_of_bytes(
         open_archive(src, label, options)
     } else {
         open_npy(src, label, options)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An NPY v1 stream with this header text.
+    fn npy_with_header(text: &str) -> Vec<u8> {
+        let mut v = b"\x93NUMPY\x01\x00".to_vec();
+        v.extend_from_slice(&(text.len() as u16).to_le_bytes());
+        v.extend_from_slice(text.as_bytes());
+        v
+    }
+
+    #[test]
+    fn headers_nested_too_deep_are_refused_before_they_are_parsed() {
+        let deep = format!(
+            "{{'descr': {}'<f8'{}, 'fortran_order': False, 'shape': (1,), }}\n",
+            "[".repeat(40),
+            "]".repeat(40)
+        );
+        let Err(e) = header_of(std::io::Cursor::new(npy_with_header(&deep))) else {
+            panic!("a header nested 40 deep was accepted");
+        };
+        let e = e.to_string();
+        assert!(e.contains("nests brackets deeper than 16 levels"), "{e}");
+        // numpy's own header of a structured array passes the check and parses.
+        let ok = "{'descr': [('t', '<f8'), ('acc', '<f8', (3,))], 'fortran_order': False, 'shape': (2,), }\n";
+        let mut bytes = npy_with_header(ok);
+        bytes.extend_from_slice(&[0u8; 64]);
+        let Ok((header, start)) = header_of(std::io::Cursor::new(bytes)) else {
+            panic!("numpy's structured header was refused");
+        };
+        assert_eq!(header.shape(), &[2]);
+        assert_eq!(start as usize, 10 + ok.len());
+        assert_eq!(bracket_depth(ok.as_bytes()), 4);
     }
 }
