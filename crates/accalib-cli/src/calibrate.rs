@@ -30,21 +30,36 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-/// The linear estimator of the parameters from the norm measurements.
+/// The estimator of the point estimate (the guaranteed intervals are the closed form's or the
+/// minimax estimator's whichever is chosen; docs/method.md 4.14).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum EstimatorArg {
+    /// Least squares iterated to convergence, with the cross terms the poses barely determine
+    /// held at the prior's centre: the most accurate on unseen poses (the default).
+    #[value(
+        name = "regularised-least-squares",
+        alias = "regularized-least-squares",
+        alias = "auto"
+    )]
+    RegularisedLeastSquares,
+    /// As the default, each pose weighed by the noise its own samples show.
+    #[value(name = "weighted-least-squares", alias = "weighted")]
+    WeightedLeastSquares,
     /// The closed form, optimal in the guaranteed sense for the 18- and 6-position plans
     /// (other plans fall back to least squares, and the report says so).
     Closed,
     /// The optimal guaranteed estimator from linear programming, for any plan.
     Minimax,
-    /// Least squares on the actual directions.
+    /// Plain least squares on the actual directions (every pose weighed alike, every direction
+    /// fitted).
     LeastSquares,
 }
 
 impl From<EstimatorArg> for Estimator {
     fn from(e: EstimatorArg) -> Estimator {
         match e {
+            EstimatorArg::RegularisedLeastSquares => Estimator::Regularised,
+            EstimatorArg::WeightedLeastSquares => Estimator::Weighted,
             EstimatorArg::Closed => Estimator::Closed,
             EstimatorArg::Minimax => Estimator::Minimax,
             EstimatorArg::LeastSquares => Estimator::LeastSquares,
@@ -55,6 +70,8 @@ impl From<EstimatorArg> for Estimator {
 impl From<Estimator> for EstimatorArg {
     fn from(e: Estimator) -> EstimatorArg {
         match e {
+            Estimator::Regularised => EstimatorArg::RegularisedLeastSquares,
+            Estimator::Weighted => EstimatorArg::WeightedLeastSquares,
             Estimator::Closed => EstimatorArg::Closed,
             Estimator::Minimax => EstimatorArg::Minimax,
             Estimator::LeastSquares => EstimatorArg::LeastSquares,
@@ -129,7 +146,7 @@ pub struct CalibrateArgs {
     #[arg(long, value_name = "N")]
     pub iterations: Option<usize>,
 
-    /// The linear estimator.
+    /// The estimator of the reported values (the guaranteed intervals do not depend on it).
     #[arg(long, value_enum, default_value_t = EstimatorArg::from(Estimator::default()))]
     pub estimator: EstimatorArg,
 

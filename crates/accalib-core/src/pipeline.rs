@@ -11,12 +11,13 @@ use crate::error::Result;
 use crate::guarantee::budget::{Budget, BudgetSpec, Guaranteed, Refusal};
 use crate::guarantee::consistency::{InconsistentPosition, bound_and_check};
 use crate::method::estimate::Estimator;
-use crate::method::iterate::{IterationOptions, iterate};
+use crate::method::iterate::IterationOptions;
 use crate::method::observe::Observations;
 use crate::method::param::PARAM_COUNT;
 use crate::method::plan::Plan;
 use crate::method::result::{Fit, IterationRecord, Parameters, PositionResidual, Stop, TriadModel};
 use crate::method::vector::{Carrier, MountingRotation};
+use crate::method::weighted::PointEstimate;
 use serde::{Deserialize, Serialize};
 
 /// Everything a calibration needs besides the data.
@@ -95,6 +96,10 @@ pub struct Calibration {
     /// docs/method.md 2.2; `None` where not identified.
     #[serde(default)]
     pub carried_by: [Option<Carrier>; PARAM_COUNT],
+    /// What the weighted point estimate found (the model error the poses share, the directions
+    /// held at the prior's centre; docs/method.md 4.14), for [`Estimator::Regularised`] and [`Estimator::Weighted`].
+    #[serde(default)]
+    pub point_estimate: Option<PointEstimate>,
 }
 
 impl Calibration {
@@ -132,6 +137,7 @@ impl Calibration {
             gyro: None,
             carried_by: std::array::from_fn(|j| fit.identified[j].then_some(Carrier::Norm)),
             mounting_rotation: None,
+            point_estimate: None,
         }
     }
 }
@@ -147,19 +153,13 @@ impl CalibrateRequest {
     }
 }
 
-/// The estimator a calibration uses (docs/method.md 4.4): the closed form where the plan has
-/// one (it attains the LP bound there); otherwise, with a budget, the minimax estimator (it
-/// attains the LP bound for any plan), and least squares without one (no guarantee is asked
-/// for, and it is better on average). An explicit least-squares or minimax request is kept.
-pub fn default_estimator(plan: &Plan, requested: Estimator, with_budget: bool) -> Estimator {
+/// The point estimator a calibration uses (docs/method.md 4.14): the one asked for, except
+/// that the closed form on a plan without one falls back to least squares. The guaranteed
+/// intervals do not depend on it (they are the bounding estimator's, evaluated at the point
+/// estimate, docs/method.md 4.9).
+pub fn default_estimator(plan: &Plan, requested: Estimator, _with_budget: bool) -> Estimator {
     match requested {
-        Estimator::Closed if plan.closed_form().is_none() => {
-            if with_budget {
-                Estimator::Minimax
-            } else {
-                Estimator::LeastSquares
-            }
-        }
+        Estimator::Closed if plan.closed_form().is_none() => Estimator::LeastSquares,
         other => other,
     }
 }
@@ -174,7 +174,17 @@ pub fn calibrate(obs: &Observations, request: &CalibrateRequest) -> Result<Calib
     let mut options = request.options.clone();
     options.estimator = default_estimator(obs.plan(), options.estimator, request.budget.is_some());
     match &request.budget {
-        None => Ok(Calibration::from_fit(iterate(obs, &options)?)),
+        None => {
+            let est = crate::method::estimate::LinearEstimator::build_v(
+                obs.plan(),
+                &obs.unit_vectors(),
+                options.estimator,
+            )?;
+            let (fit, point) = crate::method::iterate::iterate_from(obs, &est, &options, None)?;
+            let mut cal = Calibration::from_fit(fit);
+            cal.point_estimate = point;
+            Ok(cal)
+        }
         Some(spec) => {
             let checked = bound_and_check(obs, spec, &options, request.drop_inconsistent)?;
             let mut cal = Calibration::from_fit(checked.fit);
@@ -184,6 +194,7 @@ pub fn calibrate(obs: &Observations, request: &CalibrateRequest) -> Result<Calib
             cal.inconsistent_positions = checked.inconsistent_positions;
             cal.mounting_rotation = checked.mounting_rotation;
             cal.carried_by = checked.carried_by;
+            cal.point_estimate = checked.point_estimate;
             Ok(cal)
         }
     }

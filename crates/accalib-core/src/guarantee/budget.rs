@@ -458,15 +458,50 @@ impl Budget {
     }
 }
 
-/// Guaranteed half-widths of the intervals around the reported parameters.
+/// The guaranteed intervals [lo, hi] of the true parameters (docs/method.md 4.9, 4.14): the
+/// guaranteed set is a property of the data and the budget, not of the point estimate, so an
+/// interval need not be centred on the reported value (it need not even contain it, when the
+/// point estimate holds a barely determined direction at the prior's centre).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct GuaranteedIntervals {
+    /// Biases, in the reading unit.
+    pub bias: [Option<[f64; 2]>; 3],
+    /// Scale errors (physical scale).
+    pub scale_error: [Option<[f64; 2]>; 3],
+    /// Skew angles (rad).
+    pub skew_rad: [Option<[f64; 2]>; 3],
+}
+
+impl GuaranteedIntervals {
+    /// The interval of parameter `j` in the order of docs/method.md 2.2 (bias in the reading
+    /// unit).
+    pub fn get(&self, j: usize) -> Option<[f64; 2]> {
+        match j {
+            0..=2 => self.bias[j],
+            3..=5 => self.scale_error[j - 3],
+            _ => self.skew_rad.get(j - 6).copied().flatten(),
+        }
+    }
+}
+
+/// The guaranteed intervals of the true parameters, and their half-widths around the reported
+/// parameters (the largest distance from the reported value to an end of its interval, so that
+/// value ± half-width contains the interval).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Guaranteed {
-    /// Biases, in the reading unit.
+    /// Biases, in the reading unit: half-widths around the reported biases.
     pub bias: [Option<f64>; 3],
-    /// Scale errors (against the physical scale; includes ε̄_g).
+    /// Scale errors (against the physical scale; includes ε̄_g): half-widths.
     pub scale_error: [Option<f64>; 3],
-    /// Skew angles (rad).
+    /// Skew angles (rad): half-widths.
     pub skew_rad: [Option<f64>; 3],
+    /// The guaranteed intervals themselves (not centred on the reported values in general).
+    #[serde(default)]
+    pub intervals: GuaranteedIntervals,
+    /// The estimator whose bound this is (the closed form or the minimax estimator,
+    /// docs/method.md 4.14), whatever estimator gave the reported values.
+    #[serde(default = "default_bounding")]
+    pub bounding_estimator: crate::method::estimate::Estimator,
     /// How the half-widths were obtained.
     pub kind: GuaranteeKind,
     /// What exactly is guaranteed.
@@ -477,6 +512,10 @@ pub struct Guaranteed {
     /// (docs/method.md 4.9): how much the direction errors amplify the noise part, 1/(1 − ρ).
     #[serde(default)]
     pub contraction: f64,
+}
+
+fn default_bounding() -> crate::method::estimate::Estimator {
+    crate::method::estimate::Estimator::Closed
 }
 
 /// How a guarantee's half-widths were obtained.
@@ -507,7 +546,7 @@ impl std::fmt::Display for GuaranteeKind {
 }
 
 /// The statement attached to every guaranteed interval.
-pub const GUARANTEE_STATEMENT: &str = "Guaranteed: if each accelerometer's error on each position mean is within the noise budget (in g'), every component of each position's unknown orientation error within stand_error (rad; on a stand), every entry of the block's error matrix within prior_bound (which bounds the rotation of the calibrated frame against the block and the cross terms the plan does not identify) and |g'-g|/g' within g_error, then every true parameter lies within the reported value +- its half-width (scale errors against the physical scale, so g_error is included). The bound follows from the data at the reported estimate (docs/method.md 4.9); it neglects only terms of third order in the orientation errors times the remaining error.";
+pub const GUARANTEE_STATEMENT: &str = "Guaranteed: if each accelerometer's error on each position mean is within the noise budget (in g'), every component of each position's unknown orientation error within stand_error (rad; on a stand), every entry of the block's error matrix within prior_bound (which bounds the rotation of the calibrated frame against the block by prior_bound*(1 + 2*prior_bound) per component and the cross terms the plan does not identify) and |g'-g|/g' within g_error, then every true parameter lies within its guaranteed interval (scale errors against the physical scale, so g_error is included). The intervals are those of the guaranteed (closed-form or minimax) estimator, evaluated at the reported estimate; they need not be centred on it, and the half-width is the largest distance from the reported value to an end of its interval (docs/method.md 4.9, 4.14). Every remainder is bounded; with directions from the data the bound is the least fixed point of its equation reached from below, which assumes the estimate lies in that fixed point's basin (the iteration's convergence puts it there).";
 
 /// Why a calibration carries no guarantee.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -31,7 +31,7 @@ use crate::guarantee::posterior::{
     posterior_mixed,
 };
 use crate::method::estimate::{Estimator, LinearEstimator};
-use crate::method::iterate::{IterationOptions, METHOD_RANGE, iterate_with, refined_directions};
+use crate::method::iterate::{IterationOptions, METHOD_RANGE, iterate_from, refined_directions};
 use crate::method::observe::Observations;
 use crate::method::param::{PARAM_COUNT, Param};
 use crate::method::result::{Fit, matrix3, normalised_bias};
@@ -77,6 +77,8 @@ pub struct Checked {
     pub mounting_rotation: Option<MountingRotation>,
     /// Which measurements carried each parameter (`None`: not identified).
     pub carried_by: [Option<Carrier>; PARAM_COUNT],
+    /// What the weighted point estimate found (docs/method.md 4.14).
+    pub point_estimate: Option<crate::method::weighted::PointEstimate>,
 }
 
 /// The most positions the consistency check will remove.
@@ -178,7 +180,11 @@ fn readable_estimate(fit: &Fit, j: usize) -> Option<f64> {
 #[derive(Debug, Clone)]
 struct Assessment {
     fit: Fit,
+    /// The estimator whose bound is reported.
     est: LinearEstimator,
+    /// What the weighted point estimate adds (its model error, the directions held at the
+    /// prior's centre), for [`Estimator::Regularised`] and [`Estimator::Weighted`].
+    point: Option<crate::method::weighted::PointEstimate>,
     budget: Budget,
     post: std::result::Result<Posterior, PosteriorFailure>,
     refusal: Option<Refusal>,
@@ -353,34 +359,78 @@ fn resolve_noise(
     })
 }
 
+/// The estimator whose guaranteed bound is reported (docs/method.md 4.14): the plan's closed
+/// form where it has one (it attains the LP bound of docs/method.md 4.4 and costs nothing),
+/// otherwise the minimax estimator of docs/method.md (4.1) with each position weighed by the
+/// noise term of its norm measurement at the estimate, Σ_k |(P̂⁻¹ĉ_s)_k| δ̄_{s,k} — the noise part
+/// of the bound of docs/method.md 4.9, which this choice minimises.
+fn bounding_estimator(
+    obs: &Observations,
+    noise: &[[f64; 3]],
+    c: &[Vector3<f64>],
+    u: &Matrix3<f64>,
+    axes: [f64; 3],
+) -> Result<LinearEstimator> {
+    let plan = obs.plan();
+    let dirs = obs.unit_vectors();
+    if plan.closed_form().is_some()
+        && let Ok(e) = LinearEstimator::build_weighted(plan, &dirs, Estimator::Closed, axes)
+        && e.kind == Estimator::Closed
+    {
+        return Ok(e);
+    }
+    let weights: Vec<f64> = c
+        .iter()
+        .zip(noise)
+        .map(|(cs, d)| {
+            let v = u * cs;
+            (0..3).map(|k| v[k].abs() * d[k]).sum::<f64>()
+        })
+        .collect();
+    let wmax = weights.iter().copied().fold(0.0f64, f64::max);
+    if !(wmax > 0.0) {
+        return LinearEstimator::build_weighted(plan, &dirs, Estimator::Minimax, axes);
+    }
+    let w: Vec<f64> = weights.iter().map(|v| (v / wmax).max(1e-9)).collect();
+    let rows = crate::method::minimax::minimax_rows_for(plan, &dirs, &w)?;
+    let mut e = LinearEstimator::with_rows(plan, &dirs, Some(rows), Estimator::Minimax)?;
+    e.axes = axes;
+    Ok(e)
+}
+
 /// Calibrate, resolve the budget, bound and check (see the module docs).
 fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> Result<Assessment> {
     let axes = spec.noise.map_or([1.0; 3], |n| {
         let m = n.max();
         n.0.map(|v| v / m)
     });
-    let est0 =
+    let point_est =
         LinearEstimator::build_weighted(obs.plan(), &obs.unit_vectors(), options.estimator, axes)?;
-    let mut fit = iterate_with(&obs, &est0, options)?;
+    let (mut fit, point) = iterate_from(&obs, &point_est, options, None)?;
     let mut p_hat = matrix3(&fit.model);
     let mut d_hat = normalised_bias(&fit.model, fit.g);
-    let (obs, est) = if options.refine_directions {
+    let obs = if options.refine_directions {
         // Directions from the data: bound on the final refined directions (docs/method.md 3.5).
         let a = obs.normalised_readings();
         let dirs = refined_directions(&a, &p_hat, &d_hat);
-        let obs = obs.with_directions(&dirs.iter().map(|n| [n.x, n.y, n.z]).collect::<Vec<_>>())?;
-        let est =
-            LinearEstimator::build_weighted(obs.plan(), &obs.unit_vectors(), fit.estimator, axes)?;
-        (obs, est)
+        obs.with_directions(&dirs.iter().map(|n| [n.x, n.y, n.z]).collect::<Vec<_>>())?
     } else {
-        (obs, est0)
+        obs
     };
+    // Least squares on the final directions: its hat matrix gives the drop-one residuals and
+    // the model-error level of the noise from the data (docs/method.md 4.8).
+    let ls = LinearEstimator::build_weighted(
+        obs.plan(),
+        &obs.unit_vectors(),
+        Estimator::LeastSquares,
+        axes,
+    )?;
     let readings = obs.normalised_readings();
     let mut u = p_hat.try_inverse().unwrap_or_else(Matrix3::identity);
     let mut c: Vec<Vector3<f64>> = readings.iter().map(|a| u * (a - d_hat)).collect();
     let mut z: Vec<f64> = c.iter().map(|c| 0.5 * (c.norm_squared() - 1.0)).collect();
     let mut weights: Vec<f64> = c.iter().map(|c| (u * c).abs().sum()).collect();
-    let drop = DropOne::new(&est.regressor, &est.identified);
+    let drop = DropOne::new(&ls.regressor, &ls.identified);
     let positions: Vec<usize> = obs.positions().iter().map(|p| p.position).collect();
 
     let g_error = BudgetEntry {
@@ -417,8 +467,8 @@ fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> R
         &obs,
         spec,
         drop.as_ref(),
-        &est.regressor,
-        &est.identified,
+        &ls.regressor,
+        &ls.identified,
         &z,
         &weights,
     );
@@ -438,7 +488,8 @@ fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> R
             };
             return Ok(Assessment {
                 fit,
-                est,
+                est: ls,
+                point,
                 budget,
                 post: Err(PosteriorFailure::OutOfRange),
                 refusal: Some(refusal),
@@ -453,6 +504,11 @@ fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> R
             });
         }
     };
+    // The estimator whose bound is reported (docs/method.md 4.9, 4.14): the closed form where
+    // the plan has one (it attains the LP bound), otherwise the minimax estimator for the
+    // resolved noise of every position. The bound holds for any estimate; it is evaluated at
+    // the point estimate, and its intervals are not centred on it.
+    let est = bounding_estimator(&obs, &noise, &c, &u, axes)?;
     // The vector measurement beside the norm (docs/method.md 4.12): with the stand's
     // directions good enough, the mixed estimator replaces the norm one, and the iteration is
     // redone with it (the noise stays the one resolved on the norm fit).
@@ -710,6 +766,7 @@ fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> R
     Ok(Assessment {
         fit,
         est,
+        point,
         budget,
         post,
         refusal,
@@ -871,7 +928,18 @@ fn guaranteed_of(a: &Assessment) -> Option<Guaranteed> {
     let p = a.post.as_ref().ok()?;
     let g = a.fit.g;
     let hw = p.half_widths;
+    let iv = p.intervals;
     Some(Guaranteed {
+        intervals: crate::guarantee::budget::GuaranteedIntervals {
+            bias: [0, 1, 2].map(|i| iv[i].map(|[lo, hi]| [lo * g, hi * g])),
+            scale_error: [3, 4, 5].map(|i| iv[i]),
+            skew_rad: [6, 7, 8].map(|i| iv[i]),
+        },
+        bounding_estimator: if a.mixed.is_some() {
+            Estimator::Minimax
+        } else {
+            a.est.kind
+        },
         bias: [0, 1, 2].map(|i| hw[i].map(|v| v * g)),
         scale_error: [3, 4, 5].map(|i| hw[i]),
         skew_rad: [6, 7, 8].map(|i| hw[i]),
@@ -957,6 +1025,7 @@ pub fn bound_and_check(
             refusal: full.refusal.clone(),
             budget: full.budget.clone(),
             inconsistent_positions: Vec::new(),
+            point_estimate: full.point.clone(),
         });
     }
     // The drop-one ranking: positions whose prediction by the others is furthest beyond its
@@ -1054,6 +1123,7 @@ pub fn bound_and_check(
             refusal: c.refusal.clone(),
             budget: c.budget.clone(),
             inconsistent_positions,
+            point_estimate: c.point.clone(),
         });
     }
     let list = inconsistent_positions
@@ -1104,5 +1174,6 @@ pub fn bound_and_check(
         refusal: Some(refusal),
         budget: full.budget.clone(),
         inconsistent_positions,
+        point_estimate: full.point.clone(),
     })
 }

@@ -14,12 +14,7 @@ use crate::numerics::linalg::DenseMatrix;
 /// The multiple of the standard error taken as the bound on a position mean's noise.
 pub const KAPPA: f64 = 4.0;
 
-/// A batch-means level enters the pooled estimate when it has at least this many degrees of
-/// freedom over all positions.
-pub const MIN_POOLED_DOF: usize = 20;
-
-/// A position contributes to a level when it has at least this many batches there.
-pub const MIN_BATCHES: usize = 4;
+pub use crate::method::observe::{MIN_BATCHES, MIN_POOLED_DOF};
 
 /// A leave-one-out level more than this many times the largest of the other positions'
 /// (refitted without it) is set aside as a glitch, and its position is then checked against
@@ -47,86 +42,29 @@ pub(crate) struct Statistical {
 }
 
 /// The noise of each position mean from its samples' batch means (pooled per axis over the
-/// positions, the largest over the batch lengths with enough degrees of freedom), κ standard
-/// errors and never below the quantisation step. `None` when the positions carry no
-/// statistics (means given directly) or too few batches.
+/// positions, the largest over the batch lengths with enough degrees of freedom,
+/// [`Observations::pooled_standard_errors`]), κ standard errors and never below the
+/// quantisation step. `None` when the positions carry no statistics (means given directly) or
+/// too few batches.
 pub(crate) fn statistical(obs: &Observations) -> Option<Statistical> {
-    let g = obs.g();
-    let stats: Vec<_> = obs.positions().iter().map(|p| p.noise.as_ref()).collect();
-    if stats.iter().any(|s| s.is_none()) {
-        return None;
-    }
-    let stats: Vec<_> = stats.into_iter().flatten().collect();
-    let levels = stats.iter().map(|s| s.levels.len()).max().unwrap_or(0);
-    // Long-run variance per sample, σ²_LR ≈ m · var(batch mean), pooled over positions.
-    let mut best: Option<([f64; 3], f64)> = None;
-    for l in 0..levels {
-        let mut dof = 0usize;
-        let mut acc = [0.0f64; 3];
-        let mut size = 0.0;
-        for s in &stats {
-            if let Some(lv) = s.levels.get(l)
-                && lv.batches >= MIN_BATCHES
-            {
-                let d = lv.batches - 1;
-                dof += d;
-                for k in 0..3 {
-                    acc[k] += d as f64 * lv.batch_samples * lv.variance[k];
-                }
-                size += d as f64 * lv.batch_samples;
-            }
-        }
-        if dof < MIN_POOLED_DOF {
-            continue;
-        }
-        let var: [f64; 3] = acc.map(|a| a / dof as f64);
-        let m = size / dof as f64;
-        best = Some(match best {
-            None => (var, m),
-            Some((b, bm)) => {
-                let mut v = b;
-                let mut mm = bm;
-                if var.iter().sum::<f64>() > b.iter().sum::<f64>() {
-                    mm = m;
-                }
-                for k in 0..3 {
-                    v[k] = v[k].max(var[k]);
-                }
-                (v, mm)
-            }
-        });
-    }
-    let (var, batch_samples) = best?;
-    let interval = stats.iter().find_map(|s| s.sample_interval_s);
-    let mut quantisation = [0.0f64; 3];
-    for s in &stats {
-        for k in 0..3 {
-            let r = s.resolution[k] / g;
-            if r > 0.0 && (quantisation[k] == 0.0 || r < quantisation[k]) {
-                quantisation[k] = r;
-            }
-        }
-    }
+    let pooled = obs.pooled_standard_errors(MIN_BATCHES, MIN_POOLED_DOF)?;
+    let quantisation = pooled.quantisation;
     let mut per_position = Vec::with_capacity(obs.len());
-    let mut standard_error = Vec::with_capacity(obs.len());
     let mut worst = [0.0f64; 3];
-    for p in obs.positions() {
-        let n = p.samples.max(1) as f64;
-        let se: [f64; 3] = var.map(|v| (v / n).sqrt() / g);
+    for se in &pooled.standard_error {
         let b: [f64; 3] = std::array::from_fn(|k| (KAPPA * se[k]).max(quantisation[k]));
         for k in 0..3 {
             worst[k] = worst[k].max(KAPPA * se[k]);
         }
-        standard_error.push(se);
         per_position.push(b);
     }
     Some(Statistical {
         per_position,
-        standard_error,
+        standard_error: pooled.standard_error,
         worst,
         quantisation,
-        batch_samples,
-        batch_s: interval.map(|dt| dt * batch_samples),
+        batch_samples: pooled.batch_samples,
+        batch_s: pooled.batch_s,
     })
 }
 

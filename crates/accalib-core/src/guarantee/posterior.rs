@@ -71,9 +71,13 @@ pub(crate) struct PosteriorInput<'a> {
 pub(crate) struct Posterior {
     /// Bounds on |q̃_j| (unidentified cross terms: the prior's bound).
     pub q_bound: [f64; PARAM_COUNT],
-    /// Half-widths of what users read (bias in g', physical scale error, skew in rad);
-    /// `None` where not identified.
+    /// Half-widths of what users read (bias in g', physical scale error, skew in rad) around
+    /// the estimate: the largest distance from the estimate to an end of its interval; `None`
+    /// where not identified.
     pub half_widths: [Option<f64>; PARAM_COUNT],
+    /// The guaranteed intervals [lo, hi] of the true readable parameters (bias in g', physical
+    /// scale error, skew in rad): not centred on the estimate in general (docs/method.md 4.9).
+    pub intervals: [Option<[f64; 2]>; PARAM_COUNT],
     /// Per position, the bound β_s on ẑ_s − H(n_s) q̃ (noise and direction error).
     pub position_bounds: Vec<f64>,
     /// Per position, the bound n̄_s on the noise term ξ_s alone.
@@ -175,7 +179,10 @@ fn stand_change(
     let na = n.abs();
     let t = Vector3::from_fn(|k, _| nu * (na.sum() - na[k]));
     let w = Vector3::from_fn(|k, _| nu * (t.sum() - t[k]));
-    let third = (3f64.sqrt() * nu).powi(3) / 6.0;
+    // The rest of the exponential series beyond second order: Σ_{k≥3} x^k/k! ≤ x³/6 · e^x for
+    // x = |ν| ≤ √3 ν̄ (nothing neglected).
+    let x = 3f64.sqrt() * nu;
+    let third = x.powi(3) / 6.0 * x.exp();
     let d = t + w * 0.5 + Vector3::from_element(third);
     let mut out = [0.0; PARAM_COUNT];
     for j in 0..PARAM_COUNT {
@@ -254,6 +261,15 @@ struct Boxes {
     dd: Vector3<f64>,
     /// |S − P̂| per entry (full 3 × 3).
     ds_abs: Matrix3<f64>,
+    /// Bound on the entries of P̂²S⁻¹ − P̂ (the bias map's departure from P̂).
+    eps_m: f64,
+}
+
+/// What users read, bounded: the intervals of the true values and their half-widths around the
+/// estimate's values.
+struct Readable {
+    half_widths: [Option<f64>; PARAM_COUNT],
+    intervals: [Option<[f64; 2]>; PARAM_COUNT],
 }
 
 struct Geometry {
@@ -440,7 +456,12 @@ impl Geometry {
             ds_abs[(i, k)] = ds[e].mag();
             ds_abs[(k, i)] = ds[e].mag();
         }
-        Some(Boxes { s, dd, ds_abs })
+        Some(Boxes {
+            s,
+            dd,
+            ds_abs,
+            eps_m,
+        })
     }
 
     /// Bounds of the unidentified cross components of q̃, 2Y_ij = (S u² S)_ij.
@@ -462,33 +483,57 @@ impl Geometry {
         out
     }
 
-    /// Half-widths of bias (g'), physical scale error and skew angle around the estimate's.
-    /// The Gram matrix of the sensor axes is taken as G = S² = P̂(I + 2Y)P̂ + ΔSΔS − VVᵀ with
-    /// V = P̂ΔSP̂⁻¹ (exact, since S u² S = I + 2Y): the bounds on Y map through a point
-    /// sandwich, and the cross terms a plan does not identify enter only through the small
-    /// difference ΔSΔS − VVᵀ (docs/method.md 4.9).
+    /// The guaranteed intervals of bias (g', added to `d_hat`), physical scale error and skew
+    /// angle, and their half-widths around the estimate's values. `r` is the centre of each
+    /// identified component of q̃ (the estimator's next update E ẑ; zero for a symmetric box):
+    /// q̃_j ∈ [r_j − (h_j − |r_j|), r_j + (h_j − |r_j|)], since q̃ = r − E ξ − G q̃ and
+    /// h = |r| + |E| n̄ + Ḡ h (docs/method.md 4.9). The Gram matrix of the sensor axes is taken
+    /// as G = S² = P̂(I + 2Y)P̂ + ΔSΔS − VVᵀ with V = P̂ΔSP̂⁻¹ (exact, since S u² S = I + 2Y):
+    /// the bounds on Y map through a point sandwich, and the cross terms a plan does not
+    /// identify enter only through the small difference ΔSΔS − VVᵀ (docs/method.md 4.9).
+    #[allow(clippy::too_many_arguments)]
     fn readable(
         &self,
         b: &Boxes,
         h: &[f64; PARAM_COUNT],
+        r: &[f64; PARAM_COUNT],
+        d_hat: &Vector3<f64>,
         g_error: f64,
         identified: &[bool; PARAM_COUNT],
-    ) -> Option<[Option<f64>; PARAM_COUNT]> {
+    ) -> Option<Readable> {
         let sf = Self::s_full(&b.s);
         let ghat = self.p_hat * self.p_hat;
         let mut out = [None; PARAM_COUNT];
+        let mut iv: [Option<[f64; 2]>; PARAM_COUNT] = [None; PARAM_COUNT];
+        // The part of q̃ around its centre: w = h − |r| on identified components.
+        let w: [f64; PARAM_COUNT] = std::array::from_fn(|j| {
+            if identified[j] {
+                (h[j] - r[j].abs()).max(0.0)
+            } else {
+                h[j]
+            }
+        });
+        let c: [f64; PARAM_COUNT] = std::array::from_fn(|j| if identified[j] { r[j] } else { 0.0 });
+        // Δ̃ − Δ̃̂ = P̂²S⁻¹ b̃ = P̂ b̃ + (P̂²S⁻¹ − P̂) b̃, with b̃ ∈ c ± w and |b̃| ≤ h.
+        let hb: f64 = h[..3].iter().sum();
         for i in 0..3 {
-            out[i] = Some(b.dd[i]);
+            let centre: f64 = (0..3).map(|k| self.p_hat[(i, k)] * c[k]).sum();
+            let half: f64 =
+                (0..3).map(|k| self.p_hat[(i, k)].abs() * w[k]).sum::<f64>() + b.eps_m * hb;
+            let bias = Interval::around(d_hat[i] + centre, half.min(b.dd[i])).widen();
+            iv[i] = Some([bias.lo, bias.hi]);
+            out[i] = Some(bias.half_width_around(d_hat[i]).min(b.dd[i]));
         }
         let beta2 = 0.5 * (self.u_norm * b.dd.norm()).powi(2);
         // Y in full: identified entries from h, the others from S u² S.
         let mut y = [[Interval::point(0.0); 3]; 3];
         for i in 0..3 {
-            y[i][i] = Interval::new(-h[3 + i] - beta2, h[3 + i]);
+            let (ci, wi) = (c[3 + i], w[3 + i]);
+            y[i][i] = Interval::new(ci - wi - beta2, ci + wi);
         }
         for (p, &(i, j)) in SKEW_PAIRS.iter().enumerate() {
             let v = if identified[6 + p] {
-                Interval::around(0.0, 0.5 * h[6 + p])
+                Interval::around(0.5 * c[6 + p], 0.5 * w[6 + p])
             } else {
                 let mut acc = Interval::point(0.0);
                 for k in 0..3 {
@@ -586,6 +631,7 @@ impl Geometry {
             let one_plus_k = gii.sqrt()?.div(gamma)?;
             let khat = ghat[(i, i)].sqrt() - 1.0;
             let k = one_plus_k.sub(Interval::point(1.0)).widen();
+            iv[3 + i] = Some([k.lo, k.hi]);
             out[3 + i] = Some(k.half_width_around(khat));
         }
         for (p, &(i, j)) in SKEW_PAIRS.iter().enumerate() {
@@ -600,9 +646,13 @@ impl Geometry {
             let phi = Interval::new(-phi.hi, -phi.lo).widen();
             let chat = ghat[(i, j)] / (ghat[(i, i)] * ghat[(j, j)]).sqrt();
             let phihat = -chat.clamp(-1.0, 1.0).asin();
+            iv[6 + p] = Some([phi.lo, phi.hi]);
             out[6 + p] = Some(phi.half_width_around(phihat));
         }
-        Some(out)
+        Some(Readable {
+            half_widths: out,
+            intervals: iv,
+        })
     }
 }
 
@@ -897,8 +947,11 @@ pub(crate) fn posterior(
             break;
         }
     }
-    let half_widths = geo
-        .readable(&boxes, &h, inp.g_error, &ident)
+    let Readable {
+        half_widths,
+        intervals,
+    } = geo
+        .readable(&boxes, &h, &r, &inp.d_hat, inp.g_error, &ident)
         .ok_or(PosteriorFailure::OutOfRange)?;
     // ẑ_s − H(n_s) q̃ = ΔH^ν_s q' + H(n_s)(q' − q̃) + ξ_s, and |q' − q̃| ≤ T̄ h.
     let shift: [f64; PARAM_COUNT] =
@@ -924,6 +977,7 @@ pub(crate) fn posterior(
     Ok(Posterior {
         q_bound: h,
         half_widths,
+        intervals,
         position_bounds,
         noise_terms,
         z,
@@ -1112,8 +1166,18 @@ pub(crate) fn posterior_mixed(inp: &MixedInput<'_>) -> Result<MixedPosterior, Po
     let boxes = geo.boxes(&hq, &dd).ok_or(PosteriorFailure::OutOfRange)?;
     let frob = boxes.ds_abs.iter().map(|v| v * v).sum::<f64>().sqrt();
     let rho = Vector3::new(h[9], h[10], h[11]).norm() + geo.u_norm * frob;
-    let half_widths = geo
-        .readable(&boxes, &hq, inp.g_error, &ident)
+    let Readable {
+        half_widths,
+        intervals,
+    } = geo
+        .readable(
+            &boxes,
+            &hq,
+            &[0.0; PARAM_COUNT],
+            &inp.d_hat,
+            inp.g_error,
+            &ident,
+        )
         .ok_or(PosteriorFailure::OutOfRange)?;
     if !half_widths.iter().flatten().all(|v| v.is_finite()) {
         return Err(PosteriorFailure::OutOfRange);
@@ -1147,6 +1211,7 @@ pub(crate) fn posterior_mixed(inp: &MixedInput<'_>) -> Result<MixedPosterior, Po
         Posterior {
             q_bound,
             half_widths,
+            intervals,
             position_bounds: zb,
             noise_terms,
             z,

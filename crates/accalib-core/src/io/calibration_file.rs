@@ -61,15 +61,48 @@ impl From<SkewMap> for [Option<f64>; 3] {
     }
 }
 
-/// The guaranteed half-widths as written in the calibration file.
+/// Skew-angle intervals keyed by axis pair, as written in the calibration file.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct SkewIntervals {
+    /// φ12.
+    #[serde(rename = "12")]
+    pub s12: Option<[f64; 2]>,
+    /// φ13.
+    #[serde(rename = "13")]
+    pub s13: Option<[f64; 2]>,
+    /// φ23.
+    #[serde(rename = "23")]
+    pub s23: Option<[f64; 2]>,
+}
+
+/// The guaranteed intervals of the true parameters as written in the calibration file:
+/// `[lo, hi]`, not centred on the reported values in general (docs/method.md 4.14).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct IntervalsFile {
+    /// Bias intervals, reading unit.
+    pub bias: [Option<[f64; 2]>; 3],
+    /// Scale-error intervals.
+    pub scale_error: [Option<[f64; 2]>; 3],
+    /// Skew-angle intervals (rad).
+    pub skew_rad: SkewIntervals,
+}
+
+/// The guaranteed intervals and half-widths as written in the calibration file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GuaranteedFile {
-    /// Bias half-widths, reading unit.
+    /// Bias half-widths around the reported biases, reading unit.
     pub bias: [Option<f64>; 3],
     /// Scale-error half-widths.
     pub scale_error: [Option<f64>; 3],
     /// Skew-angle half-widths (rad).
     pub skew_rad: SkewMap,
+    /// The guaranteed intervals of the true parameters (absent in files of earlier versions:
+    /// then the reported value ± its half-width).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub intervals: Option<IntervalsFile>,
+    /// The estimator whose bound this is (`closed` or `minimax`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bounding_estimator: Option<Estimator>,
     /// How the half-widths were obtained.
     pub kind: GuaranteeKind,
     /// What is guaranteed, in words.
@@ -153,6 +186,11 @@ pub struct CalibrationFile {
     /// in older files.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mounting_rotation: Option<MountingRotation>,
+    /// What the weighted point estimate found: the model error the poses share and the
+    /// directions held at the prior's centre (docs/method.md 4.14); absent for other
+    /// estimators and in older files.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub point_estimate: Option<crate::method::weighted::PointEstimate>,
     /// Which measurements (norm, vector, norm+vector) carried each parameter, by name; written
     /// when the vector measurement carried any (absent: the norm carried every identified
     /// parameter).
@@ -418,6 +456,16 @@ impl CalibrationFile {
                 bias: g.bias,
                 scale_error: g.scale_error,
                 skew_rad: g.skew_rad.into(),
+                intervals: Some(IntervalsFile {
+                    bias: g.intervals.bias,
+                    scale_error: g.intervals.scale_error,
+                    skew_rad: SkewIntervals {
+                        s12: g.intervals.skew_rad[0],
+                        s13: g.intervals.skew_rad[1],
+                        s23: g.intervals.skew_rad[2],
+                    },
+                }),
+                bounding_estimator: Some(g.bounding_estimator),
                 kind: g.kind,
                 statement: g.statement.clone(),
                 per_iteration: g.per_iteration.clone(),
@@ -448,6 +496,7 @@ impl CalibrationFile {
                 .collect(),
             gyro: c.gyro.as_ref().map(GyroFile::from_calibration),
             mounting_rotation: c.mounting_rotation.clone(),
+            point_estimate: c.point_estimate.clone(),
             carried_by: if c.carried_by.iter().flatten().all(|k| *k == Carrier::Norm) {
                 Default::default()
             } else {
@@ -600,6 +649,21 @@ impl CalibrationFile {
                     format!("a half-width is {v}; half-widths are finite numbers ≥ 0 (or null)"),
                 ));
             }
+            if let Some(iv) = &g.intervals {
+                let sk = [iv.skew_rad.s12, iv.skew_rad.s13, iv.skew_rad.s23];
+                let all = iv.bias.iter().chain(&iv.scale_error).chain(&sk);
+                if let Some([lo, hi]) = all
+                    .flatten()
+                    .find(|[lo, hi]| !(lo.is_finite() && hi.is_finite() && lo <= hi))
+                {
+                    return Err(bad(
+                        "guaranteed",
+                        format!(
+                            "an interval is [{lo}, {hi}]; intervals are [lo, hi] with finite lo ≤ hi (or null)"
+                        ),
+                    ));
+                }
+            }
         }
         if let Some(g) = &self.gyro {
             g.clone().into_calibration(label)?;
@@ -688,19 +752,44 @@ impl CalibrationFile {
             plan: self.plan,
             g: self.g,
             budget: self.budget,
-            guaranteed: self.guaranteed.map(|g| Guaranteed {
-                bias: g.bias,
-                scale_error: g.scale_error,
-                skew_rad: g.skew_rad.into(),
-                kind: g.kind,
-                statement: g.statement,
-                per_iteration: g.per_iteration,
-                contraction: g.contraction,
+            guaranteed: self.guaranteed.map(|g| {
+                let skew: [Option<f64>; 3] = g.skew_rad.into();
+                // Files of earlier versions: the reported value ± its half-width.
+                let around = |v: Option<f64>, h: Option<f64>| Some([v? - h?, v? + h?]);
+                let intervals = match &g.intervals {
+                    Some(iv) => crate::guarantee::budget::GuaranteedIntervals {
+                        bias: iv.bias,
+                        scale_error: iv.scale_error,
+                        skew_rad: [iv.skew_rad.s12, iv.skew_rad.s13, iv.skew_rad.s23],
+                    },
+                    None => crate::guarantee::budget::GuaranteedIntervals {
+                        bias: std::array::from_fn(|i| around(Some(self.bias[i]), g.bias[i])),
+                        scale_error: std::array::from_fn(|i| {
+                            around(Some(self.scale_error[i]), g.scale_error[i])
+                        }),
+                        skew_rad: {
+                            let est: [Option<f64>; 3] = self.skew_rad.into();
+                            std::array::from_fn(|i| around(est[i], skew[i]))
+                        },
+                    },
+                };
+                Guaranteed {
+                    intervals,
+                    bounding_estimator: g.bounding_estimator.unwrap_or(Estimator::Closed),
+                    bias: g.bias,
+                    scale_error: g.scale_error,
+                    skew_rad: skew,
+                    kind: g.kind,
+                    statement: g.statement,
+                    per_iteration: g.per_iteration,
+                    contraction: g.contraction,
+                }
             }),
             no_guarantee: self.no_guarantee,
             inconsistent_positions: self.inconsistent_positions,
             gyro,
             mounting_rotation: self.mounting_rotation,
+            point_estimate: self.point_estimate,
             carried_by,
         };
         Ok((cal, warnings))

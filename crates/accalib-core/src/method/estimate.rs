@@ -16,14 +16,27 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
 
-/// Which linear estimator to use.
+/// Which estimator gives the point estimate. The guaranteed intervals do not depend on it: they
+/// are those of the guaranteed (minimax) estimator evaluated at the point estimate
+/// (docs/method.md 4.9, 4.14).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Estimator {
+    /// The default: least squares on the norm relation, every pose weighed alike, iterated to
+    /// convergence, with the cross terms the poses barely determine held at the prior's centre
+    /// (orthogonal axes) instead of fitted to noise (docs/method.md 4.14). The most accurate on
+    /// unseen poses of the estimators measured (docs/method.md 4.15).
+    #[default]
+    Regularised,
+    /// As [`Estimator::Regularised`], with each pose weighed by the noise its own samples show
+    /// besides the model error the poses share, 1/(σ_s² + τ²) (docs/method.md 4.14): the best
+    /// linear unbiased weights when the poses' errors are their own white noise; on the real
+    /// sessions measured the shared model error dominates and the weights cost accuracy
+    /// (docs/method.md 4.15).
+    Weighted,
     /// The closed form of docs/method.md (3.1), optimal in the guaranteed sense for the 18-position
     /// plan (and the six-position plan); plans without a closed form fall back to least squares
     /// and the result says so.
-    #[default]
     Closed,
     /// Least squares on the actual regressor: better on average for i.i.d. noise, worse in the
     /// guaranteed sense (docs/method.md 4.4).
@@ -36,6 +49,8 @@ impl Estimator {
     /// The spelling used in options, files and the CLI.
     pub fn as_str(self) -> &'static str {
         match self {
+            Estimator::Regularised => "regularised-least-squares",
+            Estimator::Weighted => "weighted-least-squares",
             Estimator::Closed => "closed",
             Estimator::LeastSquares => "least-squares",
             Estimator::Minimax => "minimax",
@@ -53,13 +68,20 @@ impl FromStr for Estimator {
     type Err = Error;
     fn from_str(s: &str) -> Result<Estimator> {
         match s.trim().to_ascii_lowercase().replace('_', "-").as_str() {
+            "regularised-least-squares"
+            | "regularized-least-squares"
+            | "regularised"
+            | "regularized"
+            | "auto"
+            | "default" => Ok(Estimator::Regularised),
+            "weighted" | "weighted-least-squares" => Ok(Estimator::Weighted),
             "closed" | "closed-form" => Ok(Estimator::Closed),
             "least-squares" | "lstsq" | "ls" => Ok(Estimator::LeastSquares),
             "minimax" => Ok(Estimator::Minimax),
             other => Err(Error::InvalidOption {
                 option: "estimator".into(),
                 reason: format!(
-                    "unknown estimator `{other}`; choose closed, minimax or least-squares"
+                    "unknown estimator `{other}`; choose regularised-least-squares (the default), weighted-least-squares, least-squares, minimax or closed"
                 ),
             }),
         }
@@ -139,13 +161,18 @@ impl LinearEstimator {
         }
         let l = match kind {
             Estimator::Closed => plan.closed_form(),
-            Estimator::LeastSquares => None,
+            Estimator::LeastSquares | Estimator::Weighted | Estimator::Regularised => None,
             Estimator::Minimax => Some(crate::method::minimax::minimax_rows(
                 plan, directions, axes,
             )?),
         };
         let mut e = Self::with_rows(plan, directions, l, kind)?;
         e.axes = axes;
+        if matches!(kind, Estimator::Weighted | Estimator::Regularised) {
+            // The linear part of the regularised estimate (its weights and shrinkage follow the
+            // data each iteration, docs/method.md 4.14): plain least squares.
+            e.kind = kind;
+        }
         Ok(e)
     }
 

@@ -13,7 +13,7 @@
 use crate::error::{Error, Result};
 use crate::method::estimate::{Estimator, LinearEstimator};
 use crate::method::observe::Observations;
-use crate::method::param::{norm_measurement, split_q};
+use crate::method::param::{PARAM_COUNT, norm_measurement, split_q};
 use crate::method::result::{
     Fit, IterationRecord, Parameters, PositionResidual, Stop, model_from_normalised,
 };
@@ -262,57 +262,126 @@ pub fn iterate(obs: &Observations, options: &IterationOptions) -> Result<Fit> {
     iterate_with(obs, &est, options)
 }
 
-/// [`iterate`] with a prebuilt estimator (its directions must be those of `obs`).
+/// [`iterate`] with a prebuilt estimator (its directions must be those of `obs`). For
+/// [`Estimator::Weighted`] the estimator only names the kind and the identified parameters:
+/// the weighted regression is rebuilt each iteration (docs/method.md 4.14).
 pub fn iterate_with(
     obs: &Observations,
     est: &LinearEstimator,
     options: &IterationOptions,
 ) -> Result<Fit> {
+    iterate_from(obs, est, options, None).map(|(fit, _)| fit)
+}
+
+/// The steps of an iteration: a fixed linear estimator (rebuilt on refined directions), or the
+/// weighted regression of docs/method.md 4.14.
+enum Steps<'a> {
+    Linear {
+        est: &'a LinearEstimator,
+        refined: Option<LinearEstimator>,
+    },
+    Weighted(crate::method::weighted::WeightedSteps),
+}
+
+/// The identified parameters the refined directions `dirs` lose (numerically rank deficient).
+fn lost_on(dirs: &[Vector3<f64>], identified: &[bool; PARAM_COUNT]) -> Result<()> {
+    let (ident, _) = crate::method::plan::identifiable_parameters_with(
+        dirs,
+        crate::method::plan::DATA_RANK_TOLERANCE,
+    );
+    let lost: Vec<String> = crate::method::param::Param::ALL
+        .iter()
+        .filter(|q| identified[q.index()] && !ident[q.index()])
+        .map(|q| q.name().to_string())
+        .collect();
+    if lost.is_empty() {
+        return Ok(());
+    }
+    Err(Error::NotIdentifiable {
+        parameters: lost,
+        reason: format!(
+            "the poses' own directions, corrected by the calibration, do not determine them: H(n) is numerically rank deficient (relative singular value below {:e}; poses only at the six faces, or all in one plane); add poses with two or three axes tilted",
+            crate::method::plan::DATA_RANK_TOLERANCE
+        ),
+    })
+}
+
+/// [`iterate_with`] from a starting estimate (P, Δ̃) (the identity and zero when `None`); also
+/// returns what the weighted iteration estimated (its model error and the directions it held
+/// at the prior's centre) for [`Estimator::Weighted`].
+pub(crate) fn iterate_from(
+    obs: &Observations,
+    est: &LinearEstimator,
+    options: &IterationOptions,
+    start: Option<(Matrix3<f64>, Vector3<f64>)>,
+) -> Result<(Fit, Option<crate::method::weighted::PointEstimate>)> {
     options.validate()?;
     let g = obs.g();
     let a = obs.normalised_readings();
-    let mut p = Matrix3::identity();
-    let mut d = Vector3::zeros();
+    let (mut p, mut d) = start.unwrap_or((Matrix3::identity(), Vector3::zeros()));
     let mut records: Vec<IterationRecord> = Vec::with_capacity(options.max_iterations);
     let mut rule = StopRule::new(options);
     let mut z = Vec::with_capacity(a.len());
-    let mut refined: Option<LinearEstimator> = None;
+    let identified = est.identified;
+    let kind = est.kind;
+    let mut steps = if matches!(kind, Estimator::Weighted | Estimator::Regularised) {
+        Steps::Weighted(crate::method::weighted::WeightedSteps::new(
+            obs,
+            kind == Estimator::Weighted,
+            true,
+        ))
+    } else {
+        Steps::Linear { est, refined: None }
+    };
+    let nominal = obs.unit_vectors();
+    let mut dirs = nominal.clone();
     for m in 1..=options.max_iterations {
-        if options.refine_directions && m > 1 {
-            let dirs = refined_directions(&a, &p, &d);
-            let (ident, _) = crate::method::plan::identifiable_parameters_with(
-                &dirs,
-                crate::method::plan::DATA_RANK_TOLERANCE,
-            );
-            let lost: Vec<String> = crate::method::param::Param::ALL
-                .iter()
-                .filter(|q| est.identified[q.index()] && !ident[q.index()])
-                .map(|q| q.name().to_string())
-                .collect();
-            if !lost.is_empty() {
-                return Err(Error::NotIdentifiable {
-                    parameters: lost,
-                    reason: format!(
-                        "the poses' own directions, corrected by the calibration, do not determine them: H(n) is numerically rank deficient (relative singular value below {:e}; poses only at the six faces, or all in one plane); add poses with two or three axes tilted",
-                        crate::method::plan::DATA_RANK_TOLERANCE
-                    ),
-                });
-            }
-            let plan = crate::method::plan::Plan::from_directions(
-                obs.plan().name(),
-                &dirs.iter().map(|n| [n.x, n.y, n.z]).collect::<Vec<_>>(),
-            )?;
-            refined = Some(LinearEstimator::build_weighted(
-                &plan, &dirs, est.kind, est.axes,
-            )?);
+        let refine = options.refine_directions && (m > 1 || start.is_some());
+        if refine {
+            dirs = refined_directions(&a, &p, &d);
+            lost_on(&dirs, &identified)?;
         }
-        let est = refined.as_ref().unwrap_or(est);
-        let s = match step(est, options.update, &p, &d, &a, m, z) {
-            Ok(s) => s,
-            Err(e @ Error::Diverged { .. }) if options.refine_directions => {
-                return Err(weak_directions(&a, &p, &d, est).unwrap_or(e));
+        let s = match &mut steps {
+            Steps::Linear { est, refined } => {
+                if refine {
+                    let plan = crate::method::plan::Plan::from_directions(
+                        obs.plan().name(),
+                        &dirs.iter().map(|n| [n.x, n.y, n.z]).collect::<Vec<_>>(),
+                    )?;
+                    *refined = Some(LinearEstimator::build_weighted(
+                        &plan, &dirs, est.kind, est.axes,
+                    )?);
+                }
+                let e = refined.as_ref().unwrap_or(est);
+                match step(e, options.update, &p, &d, &a, m, z) {
+                    Ok(s) => s,
+                    Err(err @ Error::Diverged { .. }) if options.refine_directions => {
+                        return Err(weak_directions(&a, &p, &d, e).unwrap_or(err));
+                    }
+                    Err(err) => return Err(err),
+                }
             }
-            Err(e) => return Err(e),
+            Steps::Weighted(ws) => {
+                let diverged = |upd: f64| Error::Diverged {
+                    iteration: m,
+                    update: upd,
+                    range: METHOD_RANGE,
+                };
+                let u = p.try_inverse().ok_or_else(|| diverged(f64::INFINITY))?;
+                corrected_z(&u, &d, &a, &mut z);
+                let q = ws.step(m, &dirs, &p, &d, &z)?;
+                match update_from_q(options.update, &p, &d, &q, m) {
+                    Ok((p_new, d_new)) => Step {
+                        p: p_new,
+                        d: d_new,
+                        z,
+                    },
+                    Err(err @ Error::Diverged { .. }) if options.refine_directions => {
+                        return Err(weak_directions(&a, &p, &d, est).unwrap_or(err));
+                    }
+                    Err(err) => return Err(err),
+                }
+            }
         };
         let update = max_abs_entry(&(s.p - p)).max((s.d - d).amax());
         let z_rms = (s.z.iter().map(|x| x * x).sum::<f64>() / s.z.len() as f64).sqrt();
@@ -321,7 +390,7 @@ pub fn iterate_with(
             iteration: m,
             update,
             z_rms,
-            parameters: Parameters::of(&model, &est.identified),
+            parameters: Parameters::of(&model, &identified),
             model,
         });
         if max_abs_entry(&(s.p - Matrix3::identity())) > METHOD_RANGE || s.d.amax() > METHOD_RANGE {
@@ -340,19 +409,32 @@ pub fn iterate_with(
         }
     }
     let model = model_from_normalised(&p, &d, g, records.len())?;
-    let est = refined.as_ref().unwrap_or(est);
-    let residuals = residuals(obs, &a, &p, &d, est);
-    Ok(Fit {
-        parameters: Parameters::of(&model, &est.identified),
-        model,
-        identified: est.identified,
-        estimator: est.kind,
-        iterations: records,
-        stop: rule.stop,
-        residuals,
-        plan: obs.plan().name().to_string(),
-        g,
-    })
+    let (final_est, point) = match &steps {
+        Steps::Linear { est, refined } => (refined.clone().unwrap_or_else(|| (*est).clone()), None),
+        Steps::Weighted(ws) => {
+            let dirs = if options.refine_directions {
+                refined_directions(&a, &p, &d)
+            } else {
+                nominal.clone()
+            };
+            (ws.final_estimator(&dirs)?, Some(ws.point.clone()))
+        }
+    };
+    let residuals = residuals(obs, &a, &p, &d, &final_est);
+    Ok((
+        Fit {
+            parameters: Parameters::of(&model, &identified),
+            model,
+            identified,
+            estimator: kind,
+            iterations: records,
+            stop: rule.stop,
+            residuals,
+            plan: obs.plan().name().to_string(),
+            g,
+        },
+        point,
+    ))
 }
 
 /// With directions from the data, a diverged step is usually a parameter the poses determine

@@ -92,13 +92,23 @@ pub(crate) fn minimax_rows(
     directions: &[Vector3<f64>],
     axes: [f64; 3],
 ) -> Result<DenseMatrix> {
-    let ident = plan.identifiable();
-    let cols: Vec<usize> = (0..PARAM_COUNT).filter(|&j| ident[j]).collect();
-    let h = regressor_matrix(directions).select_columns(&cols);
     let weights: Vec<f64> = directions
         .iter()
         .map(|n| (0..3).map(|k| n[k].abs() * axes[k]).sum())
         .collect();
+    minimax_rows_for(plan, directions, &weights)
+}
+
+/// [`minimax_rows`] with each position's error bound given (relative; docs/method.md (4.1)
+/// with δ̄_s per position).
+pub(crate) fn minimax_rows_for(
+    plan: &Plan,
+    directions: &[Vector3<f64>],
+    weights: &[f64],
+) -> Result<DenseMatrix> {
+    let ident = plan.identifiable();
+    let cols: Vec<usize> = (0..PARAM_COUNT).filter(|&j| ident[j]).collect();
+    let h = regressor_matrix(directions).select_columns(&cols);
     let n = directions.len();
     let mut l = DenseMatrix::zeros(PARAM_COUNT, n);
     for &j in &cols {
@@ -107,7 +117,7 @@ pub(crate) fn minimax_rows(
             crate::method::param::Param::ALL[j].name(),
             plan.name()
         );
-        let (w, _, _, _, _) = solve_one(&h, &cols, j, &weights, &[], &what)?;
+        let (w, _, _, _, _) = solve_one(&h, &cols, j, weights, &[], &what)?;
         l.data[j * n..(j + 1) * n].copy_from_slice(&w);
     }
     Ok(l)

@@ -13,3 +13,4 @@ pub mod param;
 pub mod plan;
 pub mod result;
 pub mod vector;
+pub mod weighted;

@@ -255,6 +255,26 @@ fn check_g(g: f64) -> Result<f64> {
     Ok(g)
 }
 
+/// A batch-means level enters the pooled estimate when it has at least this many degrees of
+/// freedom over all positions (docs/method.md 4.8).
+pub const MIN_POOLED_DOF: usize = 20;
+
+/// A position contributes to a level when it has at least this many batches there.
+pub const MIN_BATCHES: usize = 4;
+
+/// The standard error of every position mean from its samples' batch means, pooled per axis
+/// over the positions (docs/method.md 4.8), normalised (units of g').
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct PooledNoise {
+    /// Per position: the standard error of its mean, per axis.
+    pub standard_error: Vec<[f64; 3]>,
+    /// The quantisation step per axis (0 where none seen).
+    pub quantisation: [f64; 3],
+    /// The batch length that decided (samples), and in seconds when known.
+    pub batch_samples: f64,
+    pub batch_s: Option<f64>,
+}
+
 impl Observations {
     /// Observations from one mean reading per plan position, in plan order. `g` is the local
     /// gravity g' in the readings' unit ([`STANDARD_GRAVITY_MPS2`] for m/s², 1 for readings in g).
@@ -524,6 +544,89 @@ impl Observations {
             }
         }
         Ok(())
+    }
+
+    /// The long-run variance per sample of each axis from the positions' batch means
+    /// (m · var(batch means) at every batch length where at least `min_dof` degrees of freedom
+    /// pool over the positions, each contributing with at least `min_batches` batches; the
+    /// largest over the batch lengths), and from it the standard error of every position mean,
+    /// σ_LR/√N_s (docs/method.md 4.8). `None` when a position carries no statistics (means
+    /// given directly) or no batch length has enough degrees of freedom.
+    pub(crate) fn pooled_standard_errors(
+        &self,
+        min_batches: usize,
+        min_dof: usize,
+    ) -> Option<PooledNoise> {
+        let g = self.g();
+        let stats: Vec<_> = self.positions().iter().map(|p| p.noise.as_ref()).collect();
+        if stats.iter().any(|s| s.is_none()) {
+            return None;
+        }
+        let stats: Vec<_> = stats.into_iter().flatten().collect();
+        let levels = stats.iter().map(|s| s.levels.len()).max().unwrap_or(0);
+        // Long-run variance per sample, σ²_LR ≈ m · var(batch mean), pooled over positions.
+        let mut best: Option<([f64; 3], f64)> = None;
+        for l in 0..levels {
+            let mut dof = 0usize;
+            let mut acc = [0.0f64; 3];
+            let mut size = 0.0;
+            for s in &stats {
+                if let Some(lv) = s.levels.get(l)
+                    && lv.batches >= min_batches
+                {
+                    let d = lv.batches - 1;
+                    dof += d;
+                    for k in 0..3 {
+                        acc[k] += d as f64 * lv.batch_samples * lv.variance[k];
+                    }
+                    size += d as f64 * lv.batch_samples;
+                }
+            }
+            if dof < min_dof {
+                continue;
+            }
+            let var: [f64; 3] = acc.map(|a| a / dof as f64);
+            let m = size / dof as f64;
+            best = Some(match best {
+                None => (var, m),
+                Some((b, bm)) => {
+                    let mut v = b;
+                    let mut mm = bm;
+                    if var.iter().sum::<f64>() > b.iter().sum::<f64>() {
+                        mm = m;
+                    }
+                    for k in 0..3 {
+                        v[k] = v[k].max(var[k]);
+                    }
+                    (v, mm)
+                }
+            });
+        }
+        let (var, batch_samples) = best?;
+        let interval = stats.iter().find_map(|s| s.sample_interval_s);
+        let mut quantisation = [0.0f64; 3];
+        for s in &stats {
+            for k in 0..3 {
+                let r = s.resolution[k] / g;
+                if r > 0.0 && (quantisation[k] == 0.0 || r < quantisation[k]) {
+                    quantisation[k] = r;
+                }
+            }
+        }
+        let standard_error = self
+            .positions()
+            .iter()
+            .map(|p| {
+                let n = p.samples.max(1) as f64;
+                var.map(|v| (v / n).sqrt() / g)
+            })
+            .collect();
+        Some(PooledNoise {
+            standard_error,
+            quantisation,
+            batch_samples,
+            batch_s: interval.map(|dt| dt * batch_samples),
+        })
     }
 
     /// The plan the data follow.

@@ -59,19 +59,24 @@ pub(crate) fn coarse_units(means: &[Vector3<f64>]) -> ([f64; 3], f64) {
         scale[k] = 0.5 * (max - min);
     }
     // With enough segments, a diagonal ellipsoid fit refines both:
-    // Σ w_k m_k² + Σ v_k m_k + c = 1, offset_k = −v_k/(2 w_k), radius from the constant.
-    if means.len() >= 9 {
-        let mut ata = nalgebra::SMatrix::<f64, 7, 7>::zeros();
-        let mut atb = nalgebra::SVector::<f64, 7>::zeros();
+    // Σ w_k u_k² + Σ v_k u_k = 1, offset_k = −v_k/(2 w_k), radius² = 1 + Σ w_k offset_k². It is
+    // solved on the means centred and scaled by the coarse offset and half-range (u = (m − o)/r),
+    // where the origin is inside the ellipsoid (so the equation is not degenerate, as it would be
+    // with a free constant term as well) and the normal equations keep their digits (on raw ADC
+    // counts, offsets of 32768, the squares are 1e9).
+    let r0 = (scale[0] + scale[1] + scale[2]) / 3.0;
+    if means.len() >= 9 && r0 > 0.0 && r0.is_finite() {
+        let mut ata = nalgebra::SMatrix::<f64, 6, 6>::zeros();
+        let mut atb = nalgebra::SVector::<f64, 6>::zeros();
         for m in means {
-            let row = nalgebra::SVector::<f64, 7>::from_column_slice(&[
-                m.x * m.x,
-                m.y * m.y,
-                m.z * m.z,
-                m.x,
-                m.y,
-                m.z,
-                1.0,
+            let u = [0, 1, 2].map(|k| (m[k] - offset[k]) / r0);
+            let row = nalgebra::SVector::<f64, 6>::from_column_slice(&[
+                u[0] * u[0],
+                u[1] * u[1],
+                u[2] * u[2],
+                u[0],
+                u[1],
+                u[2],
             ]);
             ata += row * row.transpose();
             atb += row;
@@ -84,10 +89,11 @@ pub(crate) fn coarse_units(means: &[Vector3<f64>]) -> ([f64; 3], f64) {
                     -u[4] / (2.0 * w[1]),
                     -u[5] / (2.0 * w[2]),
                 ];
-                let r2 = 1.0 - u[6] + (0..3).map(|k| w[k] * o[k] * o[k]).sum::<f64>();
+                let r2 = 1.0 + (0..3).map(|k| w[k] * o[k] * o[k]).sum::<f64>();
                 if r2 > 0.0 {
-                    let s: Vec<f64> = (0..3).map(|k| (r2 / w[k]).sqrt()).collect();
-                    if s.iter().all(|v| v.is_finite()) {
+                    let s: Vec<f64> = (0..3).map(|k| (r2 / w[k]).sqrt() * r0).collect();
+                    let o = [0, 1, 2].map(|k| offset[k] + o[k] * r0);
+                    if s.iter().chain(&o).all(|v| v.is_finite()) {
                         return (o, (s[0] + s[1] + s[2]) / 3.0);
                     }
                 }
@@ -95,4 +101,35 @@ pub(crate) fn coarse_units(means: &[Vector3<f64>]) -> ([f64; 3], f64) {
         }
     }
     (offset, (scale[0] + scale[1] + scale[2]) / 3.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The coarse fit on ADC counts (offset 32768, 4000 counts per g): the normal equations are
+    /// solved on centred, scaled means, so the offset and scale come out right whatever the
+    /// counts' magnitude (before, the squares of 1e9 lost the fit and g' came out 2.4× off).
+    #[test]
+    fn the_coarse_fit_recovers_counts_offsets_and_scale() {
+        let mut rng = crate::simulate::rng::Rng::new(3);
+        for trial in 0..50 {
+            let offset = [32768.0 + 300.0 * rng.symmetric(1.0), 32768.0, 30000.0];
+            let gains = [4000.0, 4100.0, 3950.0];
+            let means: Vec<Vector3<f64>> = (0..(9 + trial % 30))
+                .map(|_| {
+                    let n = Vector3::new(rng.normal(), rng.normal(), rng.normal()).normalize();
+                    Vector3::from_fn(|k, _| offset[k] + gains[k] * n[k])
+                })
+                .collect();
+            let (o, s) = coarse_units(&means);
+            for k in 0..3 {
+                assert!(
+                    (o[k] - offset[k]).abs() < 60.0,
+                    "trial {trial}: offset {o:?}"
+                );
+            }
+            assert!((s / 4016.7 - 1.0).abs() < 0.03, "trial {trial}: scale {s}");
+        }
+    }
 }

@@ -51,6 +51,11 @@ pub struct Block {
     /// b(1) = p2, b(2) = p3, b(3) = p1 (docs/method.md 7.1). Zero by default.
     #[serde(default)]
     pub pendulosity: [f64; 3],
+    /// Second-order (non-linear) scale coefficient K2_i per g, outside the calibration model
+    /// (the K2 a_i² term of IEEE Std 1293, docs/method.md 1.1): accelerometer i adds
+    /// K2_i g (a_i·e)². Zero by default; consumer MEMS show ~1e-3.
+    #[serde(default)]
+    pub quadratic: [f64; 3],
 }
 
 impl Block {
@@ -72,6 +77,7 @@ impl Block {
             x,
             bias,
             pendulosity: [0.0; 3],
+            quadratic: [0.0; 3],
         }
     }
 
@@ -109,10 +115,11 @@ impl Block {
         let m = self.m();
         let mut a = m * e * g + Vector3::from(self.bias);
         for i in 0..3 {
-            if self.pendulosity[i] != 0.0 {
+            if self.pendulosity[i] != 0.0 || self.quadratic[i] != 0.0 {
                 let row = m.row(i).transpose();
                 let axis = row / row.norm();
                 a[i] += self.pendulosity[i] * g * axis.dot(e) * e[(i + 1) % 3];
+                a[i] += self.quadratic[i] * g * axis.dot(e).powi(2);
             }
         }
         a

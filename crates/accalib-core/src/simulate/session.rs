@@ -44,6 +44,19 @@ pub struct SessionOptions {
     pub settle_amplitude: f64,
     /// Amplitude of the dynamic acceleration during moves (g), default 0.3.
     pub motion_amplitude: f64,
+    /// Amplitude of a slow creep after each move (g), default 0: a hand-placed block settling
+    /// onto its support, an exponential decay along a random direction with time constant
+    /// `creep_s`, too slow to show in a window's spread.
+    #[serde(default)]
+    pub creep_amplitude: f64,
+    /// Time constant of the creep (s), default 0.6.
+    #[serde(default = "default_creep_s")]
+    pub creep_s: f64,
+    /// Hysteresis (g), default 0: each axis reads h · tanh(Δe_k / 0.2) g more, Δe the change of
+    /// the direction of gravity from the previous pose (a MEMS proof mass that remembers where it
+    /// came from), outside the calibration model.
+    #[serde(default)]
+    pub hysteresis: f64,
     /// Optional ADC scaling of the output.
     pub adc: Option<Adc>,
     /// Arbitrary pose directions instead of the plan's (a hand-held session); `None` uses the plan.
@@ -53,7 +66,11 @@ pub struct SessionOptions {
     pub gyro: Option<GyroSim>,
 }
 
-setters!(SessionOptions { rate_hz: f64, dwell_s: f64, dwell_jitter_s: f64, move_s: f64, initial_rest_s: f64, settle_s: f64, settle_amplitude: f64, motion_amplitude: f64, adc: Option<Adc>, poses: Option<Vec<[f64; 3]>>, gyro: Option<GyroSim> });
+setters!(SessionOptions { rate_hz: f64, dwell_s: f64, dwell_jitter_s: f64, move_s: f64, initial_rest_s: f64, settle_s: f64, settle_amplitude: f64, motion_amplitude: f64, creep_amplitude: f64, creep_s: f64, hysteresis: f64, adc: Option<Adc>, poses: Option<Vec<[f64; 3]>>, gyro: Option<GyroSim> });
+
+fn default_creep_s() -> f64 {
+    0.6
+}
 
 /// A known rotation about the vertical in the middle of a pose's dwell (Ferraris, turntables).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -251,6 +268,9 @@ impl Default for SessionOptions {
             settle_s: 0.3,
             settle_amplitude: 0.02,
             motion_amplitude: 0.3,
+            creep_amplitude: 0.0,
+            creep_s: default_creep_s(),
+            hysteresis: 0.0,
             adc: None,
             poses: None,
             gyro: None,
@@ -425,6 +445,8 @@ impl SessionOptions {
             ("initial_rest_s", self.initial_rest_s, 1e6),
             ("settle_amplitude", self.settle_amplitude, 10.0),
             ("motion_amplitude", self.motion_amplitude, 10.0),
+            ("creep_amplitude", self.creep_amplitude, 0.1),
+            ("hysteresis", self.hysteresis, 0.1),
         ];
         for (name, v, max) in non_negative {
             if !(v.is_finite() && (0.0..=max).contains(&v)) {
@@ -433,6 +455,15 @@ impl SessionOptions {
                     reason: format!("must be a number between 0 and {max}, got {v}"),
                 });
             }
+        }
+        if !(self.creep_s.is_finite() && self.creep_s > 0.0) {
+            return Err(Error::InvalidOption {
+                option: "creep_s".into(),
+                reason: format!(
+                    "the creep time constant must be positive, got {}",
+                    self.creep_s
+                ),
+            });
         }
         if !(self.settle_s.is_finite() && self.settle_s > 0.0) {
             return Err(Error::InvalidOption {
@@ -566,8 +597,15 @@ pub fn simulate_session(sim: &Simulation, opts: &SessionOptions) -> Result<Simul
             + rng.unit() * opts.dwell_jitter_s
             + if s == 0 { opts.initial_rest_s } else { 0.0 };
         let settle_dir = Vector3::new(rng.normal(), rng.normal(), rng.normal()).normalize();
+        let creep_dir = Vector3::new(rng.normal(), rng.normal(), rng.normal()).normalize();
         let start = t;
-        let clean = block.reading_v(e, g);
+        let mut clean = block.reading_v(e, g);
+        if s > 0 && opts.hysteresis > 0.0 {
+            let prev = truths[s - 1];
+            for k in 0..3 {
+                clean[k] += opts.hysteresis * g * ((e[k] - prev[k]) / 0.2).tanh();
+            }
+        }
         let mut sum = Vector3::zeros();
         let mut count: f64 = 0.0;
         // A known rotation about the vertical in the middle of this dwell.
@@ -597,6 +635,7 @@ pub fn simulate_session(sim: &Simulation, opts: &SessionOptions) -> Result<Simul
                         * g
                         * (-since / opts.settle_s).exp()
                         * (2.0 * std::f64::consts::PI * 8.0 * since).sin())
+                    + creep_dir * (opts.creep_amplitude * g * (-since / opts.creep_s).exp())
             };
             let r = clean + settle + noise(&mut rng);
             if since >= 1.0 && since <= dwell - 0.5 {

@@ -936,6 +936,7 @@ fn into_calibration(
             inconsistent_positions: Vec::new(),
             gyro: None,
             mounting_rotation: None,
+            point_estimate: None,
             carried_by: std::array::from_fn(|j| {
                 identified[j].then_some(crate::method::vector::Carrier::Norm)
             }),
