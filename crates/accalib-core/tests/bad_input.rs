@@ -120,12 +120,20 @@ fn errors_beyond_the_method_range_diverge_with_a_message() {
         .bias_bound(0.2)
         .stand_error(0.3);
     let data = simulate(&sim).unwrap();
-    let e = iterate(&data.observations, &IterationOptions::default()).unwrap_err();
+    let closed = IterationOptions::default().estimator(accalib_core::Estimator::Closed);
+    let e = iterate(&data.observations, &closed).unwrap_err();
     assert!(matches!(e, Error::Diverged { .. }), "{e:?}");
     assert!(
         e.to_string().contains("the method assumes small errors"),
         "{e}"
     );
+    // Least squares on the same noise-free data reaches the exact fit, and it is the truth
+    // (recorded: it converges in 15 iterations to |Z| ≈ 0.18).
+    let fit = iterate(&data.observations, &IterationOptions::default()).unwrap();
+    for i in 0..3 {
+        assert!((fit.parameters.bias[i] - data.truth.bias[i]).abs() < 1e-6);
+        assert!((fit.parameters.scale_error[i] - data.truth.scale_error[i]).abs() < 1e-6);
+    }
 }
 
 #[test]

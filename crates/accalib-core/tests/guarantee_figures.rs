@@ -24,19 +24,20 @@ fn request(a: f64) -> CalibrateRequest {
     )))
 }
 
-/// Largest half-width of each group over the axes: bias (g'), k, φ.
+/// Largest half-length (hi − lo)/2 of the guaranteed intervals of each group over the axes:
+/// bias (g'), k, φ. (The intervals are not centred on the point estimate, docs/method.md 4.14;
+/// their half-length is what the guarantee is worth.)
 fn widths(cal: &Calibration) -> [f64; 3] {
     let g = cal
         .guaranteed
         .as_ref()
         .unwrap_or_else(|| panic!("{}", cal.verdict()));
+    let half = |iv: Option<[f64; 2]>| iv.map_or(0.0, |[lo, hi]| 0.5 * (hi - lo));
     let mut w = [0.0f64; 3];
     for i in 0..3 {
-        w[0] = w[0].max(g.bias[i].unwrap() / cal.g);
-        w[1] = w[1].max(g.scale_error[i].unwrap());
-        if let Some(s) = g.skew_rad[i] {
-            w[2] = w[2].max(s);
-        }
+        w[0] = w[0].max(half(g.intervals.bias[i]) / cal.g);
+        w[1] = w[1].max(half(g.intervals.scale_error[i]));
+        w[2] = w[2].max(half(g.intervals.skew_rad[i]));
     }
     w
 }
@@ -143,8 +144,12 @@ fn corner_case_at_5e_2_iterates_to_convergence() {
         );
         let truth = block.truth(g, g);
         let gw = cal.guaranteed.as_ref().unwrap();
+        let inside = |iv: Option<[f64; 2]>, v: f64| iv.is_some_and(|[lo, hi]| lo <= v && v <= hi);
         for i in 0..3 {
             assert!((cal.parameters.bias[i] - truth.bias[i]).abs() <= gw.bias[i].unwrap());
+            assert!(inside(gw.intervals.bias[i], truth.bias[i]));
+            assert!(inside(gw.intervals.scale_error[i], truth.scale_error[i]));
+            assert!(inside(gw.intervals.skew_rad[i], truth.skew_rad[i]));
             assert!(
                 (cal.parameters.scale_error[i] - truth.scale_error[i]).abs()
                     <= gw.scale_error[i].unwrap()

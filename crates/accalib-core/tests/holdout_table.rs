@@ -198,6 +198,10 @@ fn request(estimator: Estimator) -> CalibrateRequest {
 }
 
 fn calibrate(s: &Session, estimator: Estimator, counts: bool) -> Option<Calibration> {
+    calibrate_with(s, &request(estimator), counts)
+}
+
+fn calibrate_with(s: &Session, request: &CalibrateRequest, counts: bool) -> Option<Calibration> {
     calibrate_recording(
         &RecordingSource::Memory {
             readings: &s.readings,
@@ -211,10 +215,12 @@ fn calibrate(s: &Session, estimator: Estimator, counts: bool) -> Option<Calibrat
             RawUnits::Physical
         },
         s.g,
-        &SegmentOptions::default().initial_rest_s(2.0),
-        &request(estimator),
+        &SegmentOptions::default()
+            .initial_rest_s(2.0)
+            .trim_by_data(std::env::var("HOLDOUT_FIXED_TRIM").is_err()),
+        request,
     )
-    .map_err(|e| eprintln!("  calibration failed ({estimator}): {e}"))
+    .map_err(|e| eprintln!("  calibration failed ({}): {e}", request.options.estimator))
     .ok()
     .map(|rc| rc.calibration)
 }
@@ -232,6 +238,21 @@ fn holdout(cal: &Calibration, s: &Session) -> f64 {
         acc += (c.norm() / g - 1.0).powi(2);
     }
     (acc / s.means.len() as f64).sqrt()
+}
+
+/// The fit with the skew term of axes 1 and 2 held at its true value (q coordinates: the
+/// entry 12 of the true Gram matrix, docs/method.md 2.2).
+fn held_at_truth(s: &Session, block: &Block) -> Option<Calibration> {
+    let t = block.truth(9.81, s.g);
+    let p = Matrix3::from_fn(|i, j| t.matrix[i][j]);
+    let gamma = 9.81 / s.g;
+    let gram = p * p * gamma * gamma;
+    let mut hold = [None; 9];
+    hold[6] = Some(gram[(0, 1)]);
+    let req = CalibrateRequest::default()
+        .options(IterationOptions::default().hold(hold))
+        .budget(Some(BudgetSpec::from_data()));
+    calibrate_with(s, &req, false)
 }
 
 fn median(v: &mut [f64]) -> f64 {
@@ -282,6 +303,19 @@ fn table(seeds: u64) -> Vec<(&'static str, [f64; 4], usize)> {
             for (k, c) in cals.iter().enumerate() {
                 h[k].push(holdout(c.as_ref().unwrap(), &hold));
             }
+            if sc.no_12_tilt
+                && let Some(c) = held_at_truth(&cal_s, &block)
+            {
+                let held = holdout(&c, &hold);
+                let d = holdout(cals[0].as_ref().unwrap(), &hold);
+                let ls = holdout(cals[2].as_ref().unwrap(), &hold);
+                eprintln!(
+                    "  seed {seed}: default {d:.3e}, skew_12 held at its true value {held:.3e} (ratio {:.3}), plain least squares {ls:.3e} (ratio {:.3}); true skew_12 {:.2e}",
+                    d / held,
+                    d / ls,
+                    block.truth(9.81, cal_s.g).skew_rad[0]
+                );
+            }
         }
         let med = [0, 1, 2, 3].map(|k| median(&mut h[k]));
         eprintln!(
@@ -306,4 +340,76 @@ fn holdout_table_over_simulated_sessions() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(20);
     table(n);
+}
+
+/// The stand plans: the optimal 18 positions on a rough stand, the closed form against the
+/// regularised least squares, with a non-linear term and pendulosity; scored on random poses of
+/// the same block and by the parameter errors.
+#[test]
+#[ignore = "the stand-plan comparison; run with --ignored --nocapture"]
+fn stand_plan_estimators() {
+    use accalib_core::{calibrate as cal_obs, simulate};
+    for (noise, k2, chi) in [
+        (1e-5, 0.0, 0.0),
+        (1e-4, 0.0, 0.0),
+        (1e-5, 3e-5, 0.0),
+        (1e-5, 0.0, 3e-5),
+        (1e-4, 1e-4, 1e-4),
+    ] {
+        let mut acc = [[0.0f64; 4]; 3];
+        let n = 200u64;
+        for seed in 0..n {
+            let mut rng = Rng::new(500 + seed);
+            let mut block = Block::random(&mut rng, 2e-2, 2e-2, 9.81);
+            block.quadratic = [0, 1, 2].map(|_| rng.symmetric(k2));
+            block.pendulosity = [0, 1, 2].map(|_| rng.symmetric(chi));
+            let sim = Simulation::rough_stand(Plan::optimal18(), seed)
+                .block(Some(block))
+                .noise(Noise::Gaussian { sigma: noise })
+                .samples(50);
+            let data = simulate(&sim).unwrap();
+            for (k, e) in [Estimator::Closed, Estimator::Regularised, Estimator::LeastSquares]
+                .iter()
+                .enumerate()
+            {
+                let c = cal_obs(
+                    &data.observations,
+                    &CalibrateRequest::default().options(IterationOptions::default().estimator(*e)),
+                )
+                .unwrap();
+                let t = &data.truth;
+                let ks = t.scale_error_relative_to_assumed_g();
+                let mut m = [0.0f64; 3];
+                for i in 0..3 {
+                    m[0] = m[0].max(((c.parameters.bias[i] - t.bias[i]) / 9.81).abs());
+                    m[1] = m[1].max((c.parameters.scale_error[i] - ks[i]).abs());
+                    m[2] = m[2].max((c.parameters.skew_rad[i].unwrap() - t.skew_rad[i]).abs());
+                }
+                // Hold-out: 30 random poses, noise-free readings.
+                let mut h = 0.0;
+                let mm = c.model.matrix();
+                let inv = Matrix3::from_fn(|i, j| mm[i][j]).try_inverse().unwrap();
+                for _ in 0..30 {
+                    let v = Vector3::new(rng.normal(), rng.normal(), rng.normal()).normalize();
+                    let r = Vector3::from(block.reading([v.x, v.y, v.z], 9.81));
+                    let f = inv * (r - Vector3::from(c.model.bias()));
+                    h += (f.norm() / c.g - 1.0).powi(2) / 30.0;
+                }
+                for q in 0..3 {
+                    acc[k][q] += m[q] * m[q] / n as f64;
+                }
+                acc[k][3] += h / n as f64;
+            }
+        }
+        let r = |a: [f64; 4]| {
+            a.map(|v| format!("{:.2e}", v.sqrt()))
+                .join(" ")
+        };
+        eprintln!(
+            "noise {noise:e}, K2 {k2:e}, chi {chi:e}: rms of max errors bias/k/phi and hold-out: closed {}  regularised {}  least-squares {}",
+            r(acc[0]),
+            r(acc[1]),
+            r(acc[2])
+        );
+    }
 }

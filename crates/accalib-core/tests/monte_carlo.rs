@@ -110,7 +110,9 @@ fn scenario_c_noise_limited() {
 
 #[test]
 fn the_18_position_plan_is_insensitive_to_pendulosity() {
-    // docs/method.md 7.1: χ adds χ g n_i² n_b(i) to z, odd in n; the estimates of (3.1) cancel it.
+    // docs/method.md 7.1: χ adds χ g n_i² n_b(i) to z, odd in n; the estimates of (3.1) cancel
+    // it (the closed form; least squares, which uses the 45° positions for the biases too,
+    // does not: docs/method.md 4.15).
     use accalib_core::simulate::{Block, Rng};
     let mut worst_with = [0.0f64; 3];
     let mut worst_without = [0.0f64; 3];
@@ -124,7 +126,8 @@ fn the_18_position_plan_is_insensitive_to_pendulosity() {
         for (b, worst) in [(with, &mut worst_with), (block, &mut worst_without)] {
             let sim = Simulation::new(Plan::optimal18(), seed).block(Some(b));
             let data = simulate(&sim).unwrap();
-            let cal = iterate(&data.observations, &IterationOptions::default()).unwrap();
+            let closed = IterationOptions::default().estimator(accalib_core::Estimator::Closed);
+            let cal = iterate(&data.observations, &closed).unwrap();
             *worst = max3(*worst, common::errors(&cal.parameters, &data.truth));
         }
     }

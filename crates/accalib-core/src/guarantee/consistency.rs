@@ -200,6 +200,9 @@ struct Assessment {
     noise_given: bool,
     /// The mixed estimator, when the vector rows carried weight (docs/method.md 4.12).
     mixed: Option<MixedState>,
+    /// The bound at the bounding estimator's own fixed point (docs/method.md 4.14), whose
+    /// intervals are intersected with those at the point estimate.
+    post_fixed: Option<Posterior>,
 }
 
 /// The mixed path of an assessment: the estimator, the mounting rotation R̂ and the bound on
@@ -501,6 +504,7 @@ fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> R
                 positions,
                 noise_given: false,
                 mixed: None,
+                post_fixed: None,
             });
         }
     };
@@ -709,6 +713,27 @@ fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> R
                 Some(consistency(&est.regressor, &est.identified, &z, &pattern)?);
         }
     }
+    // The guaranteed set is a property of the data and the budget, not of the point estimate:
+    // the bounding estimator's bound is tightest at its own fixed point (where its next update
+    // r is zero), reached in a few steps from the point estimate; it is intersected with the
+    // bound at the point estimate (docs/method.md 4.14).
+    let post_fixed = match (&post, &mixed) {
+        (Ok(_), None) => {
+            let opts = IterationOptions::default()
+                .estimator(est.kind)
+                .min_iterations(1)
+                .max_iterations(50)
+                .tolerance(1e-12);
+            iterate_from(&obs, &est, &opts, Some((p_hat, d_hat)))
+                .ok()
+                .and_then(|(f, _)| {
+                    let p = matrix3(&f.model);
+                    let d = normalised_bias(&f.model, f.g);
+                    bound_at(budget.prior_bound.value, budget.stand_error.value, &p, &d).ok()
+                })
+        }
+        _ => None,
+    };
     let per_iteration = match &post {
         Ok(_) => fit
             .iterations
@@ -778,6 +803,7 @@ fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> R
         positions,
         noise_given: spec.noise.is_some(),
         mixed: mixed_out,
+        post_fixed,
     })
 }
 
@@ -927,8 +953,25 @@ fn guaranteed_of(a: &Assessment) -> Option<Guaranteed> {
     }
     let p = a.post.as_ref().ok()?;
     let g = a.fit.g;
-    let hw = p.half_widths;
-    let iv = p.intervals;
+    // The intersection of the intervals at the point estimate and at the bounding estimator's
+    // fixed point; the half-widths are the largest distances from the reported values to it.
+    let mut iv = p.intervals;
+    let mut hw = p.half_widths;
+    if let Some(f) = &a.post_fixed {
+        for j in 0..PARAM_COUNT {
+            if let (Some([lo, hi]), Some([flo, fhi])) = (iv[j], f.intervals[j]) {
+                let (l, h) = (lo.max(flo), hi.min(fhi));
+                if l <= h {
+                    iv[j] = Some([l, h]);
+                }
+            }
+        }
+    }
+    for j in 0..PARAM_COUNT {
+        if let (Some([lo, hi]), Some(v)) = (iv[j], readable_estimate(&a.fit, j)) {
+            hw[j] = Some((v - lo).max(hi - v).max(0.0));
+        }
+    }
     Some(Guaranteed {
         intervals: crate::guarantee::budget::GuaranteedIntervals {
             bias: [0, 1, 2].map(|i| iv[i].map(|[lo, hi]| [lo * g, hi * g])),

@@ -863,6 +863,18 @@ pub(crate) fn posterior(
     let mut rho = 0.0;
     let mut boxes = geo.boxes(&h, &dd).ok_or(PosteriorFailure::OutOfRange)?;
     let mut dir_err = vec![0.0f64; n];
+    // The distance from each direction the estimator was built for to the direction the
+    // readings corrected by this estimate show (zero when it was built at this estimate).
+    let own_offset: Vec<f64> = (0..n)
+        .map(|s| {
+            let nrm = c[s].norm();
+            if nrm > 0.0 {
+                (dirs[s] - c[s] / nrm).norm()
+            } else {
+                2.0
+            }
+        })
+        .collect();
     for round in 0..60 {
         let cross = geo.cross_q_bounds(&boxes);
         for p in 0..3 {
@@ -876,9 +888,10 @@ pub(crate) fn posterior(
         }
         if inp.direction_error == DirectionError::FromData {
             for s in 0..n {
-                // ĉ_s − e_s = P̂⁻¹(S − P̂)e_s + β + η_s, with |e_k| ≤ |n̂_k| + (the previous
+                // ĉ_s − e_s = P̂⁻¹(S − P̂)e_s + β + η_s, with |e_k| ≤ |n_k| + (the previous
                 // direction bound); the direction n̂ = ĉ/|ĉ| is then within asin|ĉ − e| of e,
-                // at most x(1 + x²) for x = |ĉ − e| ≤ ½.
+                // at most x(1 + x²) for x = |ĉ − e| ≤ ½; the estimator's own direction n_s
+                // (built at another estimate) is |n_s − n̂| further, a known distance.
                 let ns: f64 = inp.noise[s].iter().map(|x| x * x).sum::<f64>().sqrt();
                 let prev = dir_err[s];
                 let e_abs = dirs[s].abs().map(|x| (x + prev).min(1.0));
@@ -887,7 +900,7 @@ pub(crate) fn posterior(
                 if !(x <= 0.5) {
                     return Err(PosteriorFailure::OutOfRange);
                 }
-                let eps = x * (1.0 + x * x);
+                let eps = x * (1.0 + x * x) + own_offset[s];
                 dir_err[s] = eps;
                 // |ΔH q̃| ≤ |n̂ − e||v| + |n̂ − e|²‖Y‖.
                 dh_own[s] = std::array::from_fn(|j| eps * dv_norms[s][j] + eps * eps * DY_NORM[j]);

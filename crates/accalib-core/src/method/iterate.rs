@@ -42,7 +42,7 @@ pub enum MatrixUpdate {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[non_exhaustive]
 pub struct IterationOptions {
-    /// The linear estimator.
+    /// The point estimator (default [`Estimator::Regularised`], docs/method.md 4.14).
     pub estimator: Estimator,
     /// The matrix-recovery step.
     pub update: MatrixUpdate,
@@ -58,6 +58,12 @@ pub struct IterationOptions {
     /// (docs/method.md 3.5: no angle information, the `auto` plan). Default false.
     #[serde(default)]
     pub refine_directions: bool,
+    /// Parameters held at given values instead of estimated, in q coordinates (docs/method.md
+    /// 2.2 order; bias in g', scale entries Y_ii = ½((1 + k_i)² − 1), cross entries 2Y_ij, so a
+    /// skew angle held at 0 is 0): for the regularised and weighted least-squares estimators
+    /// (docs/method.md 4.14). Default: none held.
+    #[serde(default)]
+    pub hold: [Option<f64>; crate::method::param::PARAM_COUNT],
 }
 
 setters!(IterationOptions {
@@ -66,34 +72,65 @@ setters!(IterationOptions {
     min_iterations: usize,
     max_iterations: usize,
     tolerance: f64,
-    refine_directions: bool
+    refine_directions: bool,
+    hold: [Option<f64>; crate::method::param::PARAM_COUNT]
 });
 
 impl Default for IterationOptions {
     fn default() -> Self {
         IterationOptions {
-            estimator: Estimator::Closed,
+            estimator: Estimator::default(),
             update: MatrixUpdate::GeometricMean,
             min_iterations: 3,
             max_iterations: DEFAULT_MAX_ITERATIONS,
             tolerance: 1e-9,
             refine_directions: false,
+            hold: [None; crate::method::param::PARAM_COUNT],
         }
     }
 }
 
 impl IterationOptions {
-    /// Exactly `n` iterations (n = 2 is the paper's procedure).
+    /// Exactly `n` iterations of the paper's closed-form estimator (n = 2 is the paper's
+    /// procedure, docs/method.md 5.2; plans without a closed form fall back to least squares).
     pub fn fixed_iterations(n: usize) -> Self {
         IterationOptions {
             min_iterations: n,
             max_iterations: n,
+            estimator: Estimator::Closed,
             ..Default::default()
         }
     }
 
-    /// Check the options: iteration counts between 1 and 1000, min ≤ max, a positive tolerance.
+    /// Check the options: iteration counts between 1 and 1000, min ≤ max, a positive tolerance,
+    /// held values finite and within the method's range, and held only with the least-squares
+    /// estimators that support it.
     pub fn validate(&self) -> Result<()> {
+        if let Some((j, v)) = self
+            .hold
+            .iter()
+            .enumerate()
+            .find_map(|(j, v)| v.filter(|v| !(v.is_finite() && v.abs() <= METHOD_RANGE)).map(|v| (j, v)))
+        {
+            return Err(Error::InvalidOption {
+                option: "hold".into(),
+                reason: format!(
+                    "{} is held at {v}; a held value must be finite and within ±{METHOD_RANGE}",
+                    crate::method::param::Param::ALL[j].name()
+                ),
+            });
+        }
+        if self.hold.iter().any(Option::is_some)
+            && !matches!(self.estimator, Estimator::Regularised | Estimator::Weighted)
+        {
+            return Err(Error::InvalidOption {
+                option: "hold".into(),
+                reason: format!(
+                    "parameters can be held with the regularised or weighted least-squares estimator, not with {}",
+                    self.estimator
+                ),
+            });
+        }
         if self.max_iterations == 0 || self.max_iterations > 1000 {
             return Err(Error::InvalidOption {
                 option: "max_iterations".into(),
@@ -329,6 +366,7 @@ pub(crate) fn iterate_from(
             obs,
             kind == Estimator::Weighted,
             true,
+            options.hold,
         ))
     } else {
         Steps::Linear { est, refined: None }
@@ -369,7 +407,7 @@ pub(crate) fn iterate_from(
                 };
                 let u = p.try_inverse().ok_or_else(|| diverged(f64::INFINITY))?;
                 corrected_z(&u, &d, &a, &mut z);
-                let q = ws.step(m, &dirs, &p, &d, &z)?;
+                let q = ws.step(&dirs, &p, &d, &z)?;
                 match update_from_q(options.update, &p, &d, &q, m) {
                     Ok((p_new, d_new)) => Step {
                         p: p_new,
@@ -394,11 +432,17 @@ pub(crate) fn iterate_from(
             model,
         });
         if max_abs_entry(&(s.p - Matrix3::identity())) > METHOD_RANGE || s.d.amax() > METHOD_RANGE {
-            return Err(Error::Diverged {
+            let err = Error::Diverged {
                 iteration: m,
                 update,
                 range: METHOD_RANGE,
-            });
+            };
+            if options.refine_directions
+                && let Some(e) = weak_directions(&a, &p, &d, est)
+            {
+                return Err(e);
+            }
+            return Err(err);
         }
         let done = rule.after(m, update)?;
         p = s.p;

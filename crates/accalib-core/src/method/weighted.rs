@@ -340,6 +340,7 @@ pub(crate) struct WeightedSteps {
     sigma2: Vec<f64>,
     tau2: f64,
     shrink: bool,
+    hold: [Option<f64>; PARAM_COUNT],
     kind: Estimator,
     /// The final state, for the fit's report.
     pub(crate) point: PointEstimate,
@@ -350,7 +351,12 @@ impl WeightedSteps {
     /// besides the model error ([`Estimator::Weighted`]), otherwise every pose alike
     /// ([`Estimator::Regularised`]); with `shrink` the cross terms held towards the prior's
     /// centre as far as the data leave them undetermined.
-    pub(crate) fn new(obs: &Observations, pose_weights: bool, shrink: bool) -> WeightedSteps {
+    pub(crate) fn new(
+        obs: &Observations,
+        pose_weights: bool,
+        shrink: bool,
+        hold: [Option<f64>; PARAM_COUNT],
+    ) -> WeightedSteps {
         let dirs = obs.unit_vectors();
         WeightedSteps {
             plan: obs.plan().clone(),
@@ -361,6 +367,7 @@ impl WeightedSteps {
             },
             tau2: 0.0,
             shrink,
+            hold,
             kind: if pose_weights {
                 Estimator::Weighted
             } else {
@@ -370,28 +377,44 @@ impl WeightedSteps {
         }
     }
 
-    /// The step of iteration `m` from the norm measurements `z` at (P, Δ̃) on directions `dirs`.
+    /// The step from the norm measurements `z` at (P, Δ̃) on directions `dirs`.
     pub(crate) fn step(
         &mut self,
-        m: usize,
         dirs: &[Vector3<f64>],
         p: &Matrix3<f64>,
         d: &Vector3<f64>,
         z: &[f64],
     ) -> Result<[f64; PARAM_COUNT]> {
         let ident = self.plan.identifiable();
-        let cols: Vec<usize> = (0..PARAM_COUNT).filter(|&j| ident[j]).collect();
+        let cols: Vec<usize> = (0..PARAM_COUNT)
+            .filter(|&j| ident[j] && self.hold[j].is_none())
+            .collect();
         let h = regressor_matrix(dirs);
+        // Held parameters move straight to their values; the others are fitted to what is left.
+        let q_tot = total_q(p, d);
+        let mut held = [0.0; PARAM_COUNT];
+        let mut z_left = z.to_vec();
+        for j in 0..PARAM_COUNT {
+            if let (true, Some(v)) = (ident[j], self.hold[j]) {
+                held[j] = v - q_tot[j];
+                for (s, zs) in z_left.iter_mut().enumerate() {
+                    *zs -= h.get(s, j) * held[j];
+                }
+            }
+        }
+        let z = &z_left[..];
         // The first iteration's residuals carry the block's second-order terms (docs/method.md
-        // 4.5), not the model error: no shrinkage until the estimate has moved once.
+        // 4.5) beside the model error, so its shrinkage is strong; the target is recomputed at
+        // every iteration, and held directions come back as far as the later, smaller residuals
+        // leave them determined.
         let s = weighted_step(
             &h,
             &cols,
             z,
             &self.sigma2,
             self.tau2,
-            &total_q(p, d),
-            self.shrink && m > 1,
+            &q_tot,
+            self.shrink,
         )
         .ok_or_else(|| Error::NotIdentifiable {
             parameters: cols
@@ -405,7 +428,13 @@ impl WeightedSteps {
             model_error_variance: s.tau2,
             shrunk: s.shrunk,
         };
-        Ok(s.q)
+        let mut q = s.q;
+        for j in 0..PARAM_COUNT {
+            if self.hold[j].is_some() {
+                q[j] = held[j];
+            }
+        }
+        Ok(q)
     }
 
     /// The plain weighted least-squares estimator at the final directions (for the fit's

@@ -28,8 +28,14 @@ pub struct SegmentOptions {
     pub threshold: f64,
     /// The shortest static interval kept (s), default 2.
     pub min_dwell_s: f64,
-    /// Trimmed from both ends of each static interval (s), default 0.25.
+    /// Trimmed at least from both ends of each static interval (s), default 0.25; with
+    /// `trim_by_data` the settling the data show beyond it is trimmed too.
     pub trim_s: f64,
+    /// Trim each static interval further where the data show it still settling: windows whose
+    /// mean lies beyond the settled level's scatter, or whose spread is above twice the
+    /// interval's own (default true; docs/method.md 4.8).
+    #[serde(default = "default_true")]
+    pub trim_by_data: bool,
     /// The initial rest used for the noise floor (s), default 2.
     pub initial_rest_s: f64,
     /// The quantile of window spreads used as the floor when there is no initial rest (default 0.1).
@@ -39,11 +45,16 @@ pub struct SegmentOptions {
     pub drift_factor: f64,
 }
 
+fn default_true() -> bool {
+    true
+}
+
 setters!(SegmentOptions {
     window_s: f64,
     threshold: f64,
     min_dwell_s: f64,
     trim_s: f64,
+    trim_by_data: bool,
     initial_rest_s: f64,
     floor_quantile: f64,
     drift_factor: f64
@@ -56,6 +67,7 @@ impl Default for SegmentOptions {
             threshold: 4.0,
             min_dwell_s: 2.0,
             trim_s: 0.25,
+            trim_by_data: true,
             initial_rest_s: 2.0,
             floor_quantile: 0.1,
             drift_factor: 2.0,
@@ -423,6 +435,87 @@ fn initial_rest_floor(spreads: &[f64], mean: [f64; 3]) -> Option<f64> {
     (s.len() >= 3 && s[s.len() - 1] <= 3.0 * s[0].max(tiny)).then(|| s[s.len() / 2])
 }
 
+/// A run of static windows longer than this commits its head-trimmed windows as it goes
+/// (keeping the last [`RUN_KEEP`]), so that memory stays bounded on long rests.
+const RUN_BUFFER: usize = 4096;
+
+/// The windows a long run keeps buffered for its tail trim.
+const RUN_KEEP: usize = 512;
+
+/// How many standard deviations of a settled window mean a window's mean may lie from the
+/// settled level before it counts as settling (per axis).
+pub const SETTLE_SIGMAS: f64 = 4.0;
+
+/// The numbers of windows to trim at the head and the tail of a run of static windows, by the
+/// data (docs/method.md 4.8): the settled level is the median of the windows' means over the
+/// middle half of the run, its scatter the robust spread (1.4826 × the median absolute
+/// deviation) of those means, never below a window's own standard error; a window at the head
+/// (in the first half) or the tail (in the last half) whose mean lies more than
+/// [`SETTLE_SIGMAS`] scatters from the settled level on any axis, or whose spread is more than
+/// twice the run's median spread (never below the detector's noise floor `floor`), is still
+/// settling, and the trim reaches past the last such window. At least `min_trim` windows go at
+/// each end (`trim_s`); `head_done`: the head of a long run was trimmed already.
+fn settled_part(windows: &[Acc], min_trim: usize, head_done: bool, floor: f64) -> (usize, usize) {
+    let n = windows.len();
+    let head_min = if head_done { 0 } else { min_trim };
+    if n <= head_min + min_trim + 2 {
+        return (head_min, min_trim);
+    }
+    let mid: Vec<&Acc> = if n >= 8 {
+        windows[n / 4..n - n / 4].iter().collect()
+    } else {
+        windows[head_min..n - min_trim].iter().collect()
+    };
+    let median = |mut v: Vec<f64>| -> f64 {
+        v.sort_by(|a, b| a.total_cmp(b));
+        if v.is_empty() {
+            0.0
+        } else {
+            v[v.len() / 2]
+        }
+    };
+    let level: [f64; 3] =
+        std::array::from_fn(|k| median(mid.iter().map(|w| w.mean[k]).collect()));
+    // The scatter of a settled window mean: its robust spread over the middle, never below the
+    // window's own standard error nor half the readings' resolution (quantised readings that
+    // barely flicker).
+    let resolution: [f64; 3] = std::array::from_fn(|k| {
+        mid.iter()
+            .map(|w| w.step3[k])
+            .filter(|v| *v > 0.0)
+            .fold(0.0f64, |a, b| if a == 0.0 { b } else { a.min(b) })
+    });
+    let scatter: [f64; 3] = std::array::from_fn(|k| {
+        let mad = 1.4826 * median(mid.iter().map(|w| (w.mean[k] - level[k]).abs()).collect());
+        let own = median(
+            mid.iter()
+                .map(|w| w.std()[k] / (w.n.max(1) as f64).sqrt())
+                .collect(),
+        );
+        mad.max(own).max(0.5 * resolution[k])
+    });
+    let spread = median(mid.iter().map(|w| w.spread()).collect()).max(floor);
+    let settling = |w: &Acc| {
+        (0..3).any(|k| (w.mean[k] - level[k]).abs() > SETTLE_SIGMAS * scatter[k])
+            || w.spread() > 2.0 * spread
+    };
+    let head = if head_done {
+        0
+    } else {
+        windows[..n / 2]
+            .iter()
+            .rposition(settling)
+            .map_or(0, |i| i + 1)
+            .max(head_min)
+    };
+    let tail = windows[n - n / 2..]
+        .iter()
+        .position(settling)
+        .map_or(0, |i| n / 2 - i)
+        .max(min_trim);
+    (head, tail)
+}
+
 const HIST_MIN: f64 = -15.0;
 const HIST_BINS_PER_DECADE: f64 = 50.0;
 const HIST_BINS: usize = 1200;
@@ -514,21 +607,41 @@ pub fn detect_with_progress(
     let threshold = options.threshold * floor;
     let trim_windows = (options.trim_s / options.window_s).ceil() as usize;
 
-    // Pass 2: runs of static windows.
+    // Pass 2: runs of static windows, each trimmed by the data where its settling ends
+    // (`settled_part`).
     let mut segments: Vec<Segment> = Vec::new();
     let mut trace: Vec<(f64, f64)> = Vec::new();
     let mut stride = 1usize;
     let mut window_index = 0usize;
     struct Run {
-        head: usize,
+        /// The windows not yet committed to the body, in time order.
+        windows: Vec<Acc>,
+        /// The committed part of a long run (its head already trimmed).
         body: Acc,
         /// Batch means of the body's windows (docs/method.md 4.8).
         batches: crate::method::observe::BatchMeans,
-        tail: std::collections::VecDeque<Acc>,
+        /// Whether the head of the run was trimmed already (a long run commits its windows
+        /// as it goes).
+        head_done: bool,
+        /// The run's first and last window times, for a candidate too short to keep.
+        t0: f64,
+        t1: f64,
         last_mean: [f64; 3],
     }
     let mut run: Option<Run> = None;
-    let close = |r: Run, segments: &mut Vec<Segment>| {
+    let close = |mut r: Run, segments: &mut Vec<Segment>| {
+        let (head, tail) = if options.trim_by_data {
+            settled_part(&r.windows, trim_windows, r.head_done, floor)
+        } else {
+            (if r.head_done { 0 } else { trim_windows }, trim_windows)
+        };
+        let n = r.windows.len();
+        let lo = head.min(n);
+        let keep = &r.windows[lo..n.saturating_sub(tail).max(lo)];
+        for w in keep {
+            r.body.merge(w);
+            r.batches.push(w.mean, w.n);
+        }
         let body = r.body;
         let mut noise = r
             .batches
@@ -550,13 +663,23 @@ pub fn detect_with_progress(
         } else {
             SegmentStatus::Kept
         };
+        // A candidate with nothing left after trimming is reported over its whole run.
+        let (start_s, end_s, samples, mean, spread) = if body.n > 0 {
+            (body.t0, body.t1, body.n, body.mean, body.std())
+        } else {
+            let mut all = Acc::default();
+            for w in &r.windows {
+                all.merge(w);
+            }
+            (r.t0, r.t1, all.n, all.mean, all.std())
+        };
         segments.push(Segment {
             index,
-            start_s: body.t0,
-            end_s: body.t1,
-            samples: body.n,
-            mean: body.mean,
-            spread: body.std(),
+            start_s,
+            end_s,
+            samples,
+            mean,
+            spread,
             status,
             position: None,
             noise: (body.n > 1).then_some(noise),
@@ -583,22 +706,34 @@ pub fn detect_with_progress(
         }
         if is_static {
             let r = run.get_or_insert(Run {
-                head: 0,
+                windows: Vec::new(),
                 body: Acc::default(),
                 batches: crate::method::observe::BatchMeans::default(),
-                tail: std::collections::VecDeque::new(),
+                head_done: false,
+                t0: w.t0,
+                t1: w.t1,
                 last_mean: w.mean,
             });
             r.last_mean = w.mean;
-            if r.head < trim_windows {
-                r.head += 1;
-                return true;
-            }
-            r.tail.push_back(*w);
-            if r.tail.len() > trim_windows {
-                let oldest = r.tail.pop_front().expect("nonempty");
-                r.body.merge(&oldest);
-                r.batches.push(oldest.mean, oldest.n);
+            r.t1 = w.t1;
+            r.windows.push(*w);
+            // A long run: trim its head now and commit all but its last windows, so that
+            // memory does not grow with the length of a rest.
+            if r.windows.len() >= RUN_BUFFER {
+                let head = if r.head_done {
+                    0
+                } else if options.trim_by_data {
+                    settled_part(&r.windows, trim_windows, false, floor).0
+                } else {
+                    trim_windows
+                };
+                let upto = r.windows.len() - RUN_KEEP;
+                for w in &r.windows[head.min(upto)..upto] {
+                    r.body.merge(w);
+                    r.batches.push(w.mean, w.n);
+                }
+                r.windows.drain(..upto);
+                r.head_done = true;
             }
         }
         true

@@ -30,7 +30,9 @@ pub struct Adc {
 pub struct SessionOptions {
     /// Sample rate (Hz), default 100.
     pub rate_hz: f64,
-    /// Dwell per position (s), default 4.
+    /// Rest per position after its settling has decayed to the noise (s), default 4: the dwell
+    /// is this (plus the jitter) plus the settling time, settle_s · ln(settle_amplitude /
+    /// noise) + creep_s · ln(creep_amplitude / noise).
     pub dwell_s: f64,
     /// Random extra dwell, uniform in [0, this] (s), default 1.
     pub dwell_jitter_s: f64,
@@ -516,7 +518,7 @@ pub fn simulate_session(sim: &Simulation, opts: &SessionOptions) -> Result<Simul
     })?; // validates the recipe
     opts.validate()?;
     let n_poses = opts.poses.as_ref().map_or(sim.plan.len(), Vec::len) as f64;
-    let samples = (n_poses * (opts.dwell_s + opts.dwell_jitter_s + opts.move_s)
+    let samples = (n_poses * (opts.dwell_s + opts.dwell_jitter_s + opts.move_s + 10.0)
         + opts.initial_rest_s)
         * opts.rate_hz;
     if !(samples <= 2e7) {
@@ -592,12 +594,34 @@ pub fn simulate_session(sim: &Simulation, opts: &SessionOptions) -> Result<Simul
     let mut rotations = Vec::new();
     let mut rate_segments = Vec::new();
     let mut rests = Vec::new();
+    // The settling after a move lasts until its oscillation (and creep) has decayed to the
+    // noise of a sample: the dwell is `dwell_s` (plus jitter) of rest after that, whatever the
+    // noise, so that the detector's minimum dwell and the simulator's agree at every noise
+    // level (a navigation-grade 1e-5 g takes longer to settle to than 1e-3 g).
+    let level = match sim.noise {
+        Noise::Uniform { bound } => bound,
+        Noise::Gaussian { sigma } => sigma,
+        Noise::None => 0.0,
+    }
+    .max(opts.adc.map_or(0.0, |a| if a.quantize { 1.0 / a.counts_per_g } else { 0.0 }))
+    .max(1e-7);
+    let settle_time = opts.settle_s * (opts.settle_amplitude / level).max(1.0).ln()
+        + opts.creep_s * (opts.creep_amplitude / level).max(1.0).ln();
     for (s, e) in truths.iter().enumerate() {
+        let settling = if s == 0 { 0.0 } else { settle_time };
         let dwell = opts.dwell_s
             + rng.unit() * opts.dwell_jitter_s
+            + settling
             + if s == 0 { opts.initial_rest_s } else { 0.0 };
+        let interior = settling.max(1.0);
         let settle_dir = Vector3::new(rng.normal(), rng.normal(), rng.normal()).normalize();
-        let creep_dir = Vector3::new(rng.normal(), rng.normal(), rng.normal()).normalize();
+        // Drawn only when asked for, so that sessions without creep stay those of earlier
+        // versions seed for seed.
+        let creep_dir = if opts.creep_amplitude > 0.0 {
+            Vector3::new(rng.normal(), rng.normal(), rng.normal()).normalize()
+        } else {
+            Vector3::zeros()
+        };
         let start = t;
         let mut clean = block.reading_v(e, g);
         if s > 0 && opts.hysteresis > 0.0 {
@@ -614,7 +638,7 @@ pub fn simulate_session(sim: &Simulation, opts: &SessionOptions) -> Result<Simul
                 .rotations
                 .iter()
                 .find(|r| r.pose == s + 1)
-                .map(|r| (start + 0.5 * (dwell - r.duration_s), *r))
+                .map(|r| (start + settling + 0.5 * (dwell - settling - r.duration_s), *r))
         });
         let dwell_rate = |time: f64| -> Vector3<f64> {
             match turn {
@@ -638,7 +662,7 @@ pub fn simulate_session(sim: &Simulation, opts: &SessionOptions) -> Result<Simul
                     + creep_dir * (opts.creep_amplitude * g * (-since / opts.creep_s).exp())
             };
             let r = clean + settle + noise(&mut rng);
-            if since >= 1.0 && since <= dwell - 0.5 {
+            if since >= interior && since <= dwell - 0.5 {
                 let o = out(r);
                 sum += Vector3::from(o);
                 count += 1.0;
@@ -658,7 +682,7 @@ pub fn simulate_session(sim: &Simulation, opts: &SessionOptions) -> Result<Simul
         match turn {
             Some((r0, r)) => {
                 let r1 = r0 + r.duration_s;
-                for (a, b) in [(start + 1.0, r0 - 0.2), (r1 + 0.2, rest_end)] {
+                for (a, b) in [(start + interior, r0 - 0.2), (r1 + 0.2, rest_end)] {
                     if b - a >= 1.0 {
                         rests.push(StaticInterval::new(a, b));
                     }
@@ -679,8 +703,8 @@ pub fn simulate_session(sim: &Simulation, opts: &SessionOptions) -> Result<Simul
                 });
             }
             None => {
-                if rest_end - (start + 1.0) >= 1.0 {
-                    rests.push(StaticInterval::new(start + 1.0, rest_end));
+                if rest_end - (start + interior) >= 1.0 {
+                    rests.push(StaticInterval::new(start + interior, rest_end));
                 }
             }
         }
