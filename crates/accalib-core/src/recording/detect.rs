@@ -623,10 +623,10 @@ pub fn detect_with_progress(
         /// Whether the head of the run was trimmed already (a long run commits its windows
         /// as it goes).
         head_done: bool,
-        /// The run's first and last window times, for a candidate too short to keep.
-        t0: f64,
-        t1: f64,
         last_mean: [f64; 3],
+        /// Every window of the run, trimmed ones included: what a candidate trimmed to
+        /// nothing is shown as.
+        whole: Acc,
     }
     let mut run: Option<Run> = None;
     let close = |mut r: Run, segments: &mut Vec<Segment>| {
@@ -663,23 +663,15 @@ pub fn detect_with_progress(
         } else {
             SegmentStatus::Kept
         };
-        // A candidate with nothing left after trimming is reported over its whole run.
-        let (start_s, end_s, samples, mean, spread) = if body.n > 0 {
-            (body.t0, body.t1, body.n, body.mean, body.std())
-        } else {
-            let mut all = Acc::default();
-            for w in &r.windows {
-                all.merge(w);
-            }
-            (r.t0, r.t1, all.n, all.mean, all.std())
-        };
+        // A candidate the trimming left empty is shown as it was found.
+        let shown = if body.n == 0 { &r.whole } else { &body };
         segments.push(Segment {
             index,
-            start_s,
-            end_s,
-            samples,
-            mean,
-            spread,
+            start_s: shown.t0,
+            end_s: shown.t1,
+            samples: shown.n,
+            mean: shown.mean,
+            spread: shown.std(),
             status,
             position: None,
             noise: (body.n > 1).then_some(noise),
@@ -710,12 +702,11 @@ pub fn detect_with_progress(
                 body: Acc::default(),
                 batches: crate::method::observe::BatchMeans::default(),
                 head_done: false,
-                t0: w.t0,
-                t1: w.t1,
                 last_mean: w.mean,
+                whole: Acc::default(),
             });
             r.last_mean = w.mean;
-            r.t1 = w.t1;
+            r.whole.merge(w);
             r.windows.push(*w);
             // A long run: trim its head now and commit all but its last windows, so that
             // memory does not grow with the length of a rest.
