@@ -42,7 +42,7 @@ struct Scenario {
     b: f64,
 }
 
-const SCENARIOS: [Scenario; 6] = [
+const SCENARIOS: [Scenario; 7] = [
     Scenario {
         name: "Xsens-like, 38 hand-held poses, counts",
         noise: 1e-3,
@@ -101,6 +101,20 @@ const SCENARIOS: [Scenario; 6] = [
     },
     Scenario {
         name: "factory-calibrated IMU, poses never tilt axes 1 and 2 together",
+        noise: 2e-3,
+        quadratic: 1e-4,
+        hysteresis: 1e-4,
+        creep: 3e-4,
+        poses: 24,
+        holdout_poses: 14,
+        no_12_tilt: true,
+        counts_per_g: None,
+        dwell_s: 4.0,
+        a: 3e-4,
+        b: 2e-3,
+    },
+    Scenario {
+        name: "uncalibrated MEMS (skews of mrad), poses never tilt axes 1 and 2 together",
         noise: 2e-3,
         quadratic: 1e-4,
         hysteresis: 1e-4,
@@ -368,9 +382,13 @@ fn stand_plan_estimators() {
                 .noise(Noise::Gaussian { sigma: noise })
                 .samples(50);
             let data = simulate(&sim).unwrap();
-            for (k, e) in [Estimator::Closed, Estimator::Regularised, Estimator::LeastSquares]
-                .iter()
-                .enumerate()
+            for (k, e) in [
+                Estimator::Closed,
+                Estimator::Regularised,
+                Estimator::LeastSquares,
+            ]
+            .iter()
+            .enumerate()
             {
                 let c = cal_obs(
                     &data.observations,
@@ -401,10 +419,7 @@ fn stand_plan_estimators() {
                 acc[k][3] += h / n as f64;
             }
         }
-        let r = |a: [f64; 4]| {
-            a.map(|v| format!("{:.2e}", v.sqrt()))
-                .join(" ")
-        };
+        let r = |a: [f64; 4]| a.map(|v| format!("{:.2e}", v.sqrt())).join(" ");
         eprintln!(
             "noise {noise:e}, K2 {k2:e}, chi {chi:e}: rms of max errors bias/k/phi and hold-out: closed {}  regularised {}  least-squares {}",
             r(acc[0]),

@@ -106,12 +106,10 @@ impl IterationOptions {
     /// held values finite and within the method's range, and held only with the least-squares
     /// estimators that support it.
     pub fn validate(&self) -> Result<()> {
-        if let Some((j, v)) = self
-            .hold
-            .iter()
-            .enumerate()
-            .find_map(|(j, v)| v.filter(|v| !(v.is_finite() && v.abs() <= METHOD_RANGE)).map(|v| (j, v)))
-        {
+        if let Some((j, v)) = self.hold.iter().enumerate().find_map(|(j, v)| {
+            v.filter(|v| !(v.is_finite() && v.abs() <= METHOD_RANGE))
+                .map(|v| (j, v))
+        }) {
             return Err(Error::InvalidOption {
                 option: "hold".into(),
                 reason: format!(

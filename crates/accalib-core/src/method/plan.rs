@@ -16,6 +16,12 @@ use std::sync::{Arc, OnceLock};
 /// Accepted deviation of a direction's norm from 1; within it directions are renormalised.
 pub const DIRECTION_NORM_TOLERANCE: f64 = 1e-3;
 
+/// A parameter whose guaranteed noise factor (or standard error) is more than this many times
+/// what the optimal plan (poses covering the sphere) gives is weakly determined by the poses:
+/// reported with the pose that would help most (docs/method.md 3.7) and, for a cross term,
+/// held towards the prior's centre by the point estimate (docs/method.md 4.14).
+pub const WEAK_FACTOR: f64 = 10.0;
+
 /// Relative singular-value threshold below which H(n) is taken to be rank deficient.
 pub const RANK_TOLERANCE: f64 = 1e-6;
 

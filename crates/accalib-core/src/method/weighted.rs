@@ -13,12 +13,16 @@
 //!   design whatever the units of the readings) in the coordinates w that make their
 //!   covariance diagonal, with the biases and scale errors free (the Schur complement of the
 //!   information) — the hold-out metric M = E_n[H(n)ᵀH(n)] over the sphere is I/15 on them —
-//!   are shrunk by the posterior mean of an empirical-Bayes prior w ~ N(0, τ² I) whose spread τ²
-//!   the three estimates themselves give (maximum marginal likelihood):
-//!   w_k ← w_k τ²/(τ² + var_k). A direction the poses barely determine (var_k ≫ τ²) is held at
-//!   the prior's centre, since fitting it would add its variance to every unseen pose; a well
-//!   determined one (var_k ≪ τ²) is untouched; the biases and scale errors then follow by
-//!   least squares given the cross terms;
+//!   are shrunk where the poses barely determine them — a coordinate whose standard error is
+//!   more than WEAK_FACTOR (10) times what poses covering the sphere would give; elsewhere the
+//!   estimate is plain least squares — coordinate by coordinate ([`keep_fraction`]): by the
+//!   posterior mean of a prior
+//!   N(0, τ²) whose spread τ² the sensor's own three cross terms give (empirical Bayes,
+//!   [`cross_prior_variance`]), but never below the positive-part rule (1 − 4 var_k/w_k²)₊ that
+//!   keeps an estimate more than two standard errors out. A coordinate the poses barely
+//!   determine is held at the prior's centre, since the data cannot tell it from there and
+//!   fitting it would add its variance to every unseen pose; a well determined one is kept; the
+//!   biases and scale errors then follow by least squares given the cross terms;
 //! * the step moves the estimate to that target.
 //!
 //! Entry points: [`iterate_weighted`] (used by [`crate::method::iterate::iterate`] for
@@ -128,6 +132,24 @@ fn paule_mandel(e: &[f64], sigma2: &[f64], dof: usize) -> f64 {
         }
     }
     hi
+}
+
+/// The fraction of a cross-term coordinate's least-squares estimate w kept (docs/method.md
+/// 4.14), from its variance v and the spread τ² of the sensor's cross terms
+/// ([`cross_prior_variance`]): the posterior mean τ²/(τ² + v) of a prior N(0, τ²) whose spread
+/// the sensor's own cross terms give, but never less than (1 − 4v/w²)₊, so that an estimate more
+/// than two standard errors out (not noise at the 5 % level) is not pulled to the centre by a
+/// prior learnt from the other, smaller terms. A coordinate the poses barely determine
+/// (v ≫ τ², within twice its noise) is held at the prior's centre; a well determined one is
+/// kept.
+pub(crate) fn keep_fraction(w: f64, v: f64, tau2: f64) -> f64 {
+    let bayes = if tau2 + v > 0.0 {
+        tau2 / (tau2 + v)
+    } else {
+        1.0
+    };
+    let significant = (1.0 - 4.0 * v / (w * w).max(1e-300)).max(0.0);
+    bayes.max(significant)
 }
 
 /// The spread τ² of the sensor's cross terms, from their estimates w_d with variances v_d
@@ -280,9 +302,18 @@ fn weighted_step(
         }
         let wv: Vec<f64> = w.iter().copied().collect();
         let tau2 = cross_prior_variance(&wv, &var);
+        // What poses covering the sphere would give a cross term with the same weights: Σω/15
+        // (the sphere metric); a coordinate with less than 1/WEAK_FACTOR² of it (a standard
+        // error more than WEAK_FACTOR times the sphere's) is barely determined.
+        let iso = omega.iter().sum::<f64>() * sphere_metric()[6][6] / scale.max(1e-300);
+        let weak = iso / (crate::method::plan::WEAK_FACTOR.powi(2));
         let mut wt = w.clone();
         for d in 0..cross.len() {
-            let rho = tau2 / (tau2 + var[d]);
+            let rho = if eig.eigenvalues[d] < weak {
+                keep_fraction(w[d], var[d], tau2)
+            } else {
+                1.0
+            };
             wt[d] = rho * w[d];
             if rho < 0.5 {
                 let col = eig.eigenvectors.column(d);
@@ -477,6 +508,17 @@ mod tests {
                 assert!((acc[a][b] - m[a][b]).abs() < 1e-3, "M[{a}][{b}]");
             }
         }
+    }
+
+    #[test]
+    fn the_keep_fraction_holds_noise_and_keeps_signal() {
+        // No spread among the sensor's cross terms: only the significance guard keeps.
+        assert_eq!(keep_fraction(0.0, 1.0, 0.0), 0.0);
+        assert_eq!(keep_fraction(1.9, 1.0, 0.0), 0.0);
+        assert!((keep_fraction(-4.0, 1.0, 0.0) - 0.75).abs() < 1e-15);
+        // A spread as large as the variance: half kept, unless significant.
+        assert!((keep_fraction(0.5, 1.0, 1.0) - 0.5).abs() < 1e-15);
+        assert!((keep_fraction(10.0, 1.0, 1.0) - 0.96).abs() < 1e-15);
     }
 
     #[test]

@@ -468,14 +468,9 @@ fn settled_part(windows: &[Acc], min_trim: usize, head_done: bool, floor: f64) -
     };
     let median = |mut v: Vec<f64>| -> f64 {
         v.sort_by(|a, b| a.total_cmp(b));
-        if v.is_empty() {
-            0.0
-        } else {
-            v[v.len() / 2]
-        }
+        if v.is_empty() { 0.0 } else { v[v.len() / 2] }
     };
-    let level: [f64; 3] =
-        std::array::from_fn(|k| median(mid.iter().map(|w| w.mean[k]).collect()));
+    let level: [f64; 3] = std::array::from_fn(|k| median(mid.iter().map(|w| w.mean[k]).collect()));
     // The scatter of a settled window mean: its robust spread over the middle, never below the
     // window's own standard error nor half the readings' resolution (quantised readings that
     // barely flicker).

@@ -36,8 +36,7 @@ pub struct Matched {
     pub factor_warnings: Vec<FactorWarning>,
 }
 
-/// An LP noise factor above this (the optimal plan's are 1, 1 and 2.83) is reported as weak.
-pub const WEAK_FACTOR: f64 = 10.0;
+pub use crate::method::plan::WEAK_FACTOR;
 
 /// A parameter the poses determine only weakly, and the pose to add.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]

@@ -620,7 +620,13 @@ pub fn simulate_session(sim: &Simulation, opts: &SessionOptions) -> Result<Simul
         Noise::Gaussian { sigma } => sigma,
         Noise::None => 0.0,
     }
-    .max(opts.adc.map_or(0.0, |a| if a.quantize { 1.0 / a.counts_per_g } else { 0.0 }))
+    .max(opts.adc.map_or(0.0, |a| {
+        if a.quantize {
+            1.0 / a.counts_per_g
+        } else {
+            0.0
+        }
+    }))
     .max(1e-7);
     let settle_time = opts.settle_s * (opts.settle_amplitude / level).max(1.0).ln()
         + opts.creep_s * (opts.creep_amplitude / level).max(1.0).ln();
@@ -651,11 +657,12 @@ pub fn simulate_session(sim: &Simulation, opts: &SessionOptions) -> Result<Simul
         let mut count: f64 = 0.0;
         // A known rotation about the vertical in the middle of this dwell.
         let turn = gyro.as_ref().and_then(|gs| {
-            gs.sim
-                .rotations
-                .iter()
-                .find(|r| r.pose == s + 1)
-                .map(|r| (start + settling + 0.5 * (dwell - settling - r.duration_s), *r))
+            gs.sim.rotations.iter().find(|r| r.pose == s + 1).map(|r| {
+                (
+                    start + settling + 0.5 * (dwell - settling - r.duration_s),
+                    *r,
+                )
+            })
         });
         let dwell_rate = |time: f64| -> Vector3<f64> {
             match turn {
