@@ -118,6 +118,26 @@ impl Calibration {
         )
     }
 
+    /// The same calibration with `offset` added to every bias (the model's, the parameters',
+    /// every iteration's and the guaranteed intervals'): biases in the input's units when the
+    /// readings were brought into range by subtracting an offset (raw units).
+    pub fn shift_bias(&mut self, offset: [f64; 3]) {
+        let shifted = |b: [f64; 3]| std::array::from_fn(|i| b[i] + offset[i]);
+        self.model = self.model.with_bias(shifted(self.model.bias()));
+        self.parameters.bias = shifted(self.parameters.bias);
+        for r in self.iterations.iter_mut() {
+            r.model = r.model.with_bias(shifted(r.model.bias()));
+            r.parameters.bias = shifted(r.parameters.bias);
+        }
+        if let Some(g) = self.guaranteed.as_mut() {
+            for (i, iv) in g.intervals.bias.iter_mut().enumerate() {
+                if let Some([lo, hi]) = iv {
+                    *iv = Some([*lo + offset[i], *hi + offset[i]]);
+                }
+            }
+        }
+    }
+
     /// A calibration from the iteration's fit, without a budget.
     pub fn from_fit(fit: Fit) -> Calibration {
         Calibration {

@@ -256,7 +256,8 @@ impl PyBudget {
 ///     Positions the consistency check rejected: ``position``, ``residual``, ``bound``,
 ///     ``dropped``.
 /// estimator : str
-///     The estimator used (``"closed"``, ``"least-squares"`` or ``"minimax"``).
+///     The estimator of the reported values (``"regularised-least-squares"``,
+///     ``"weighted-least-squares"``, ``"closed"``, ``"least-squares"`` or ``"minimax"``).
 /// plan : str
 ///     The plan's name.
 /// g : float
@@ -447,6 +448,32 @@ impl PyCalibration {
     #[getter]
     fn g(&self) -> f64 {
         self.inner.g
+    }
+
+    /// What the regularised (default) point estimate found (docs/method.md 4.14): a dict with
+    /// ``model_error_rms`` (the model error the poses share beyond their own noise, g') and
+    /// ``held`` (the cross terms the poses barely determine, held towards the prior's centre:
+    /// a list of dicts with ``parameter``, ``kept`` (the fraction of the least-squares estimate
+    /// kept), ``t`` (that estimate in standard errors) and ``standard_error`` (its RMS effect on
+    /// unseen poses, g')). None for the other estimators.
+    #[getter]
+    fn point_estimate<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(pe) = &self.inner.point_estimate else {
+            return Ok(None);
+        };
+        let d = PyDict::new(py);
+        d.set_item("model_error_rms", pe.model_error_variance.max(0.0).sqrt())?;
+        let held = pyo3::types::PyList::empty(py);
+        for s in &pe.shrunk {
+            let e = PyDict::new(py);
+            e.set_item("parameter", &s.parameter)?;
+            e.set_item("kept", s.kept)?;
+            e.set_item("t", s.t)?;
+            e.set_item("standard_error", s.standard_error)?;
+            held.append(e)?;
+        }
+        d.set_item("held", held)?;
+        Ok(Some(d))
     }
 
     /// The rotation of the block's frame against the stand, when the vector measurement
@@ -847,8 +874,11 @@ fn observations(
 ///     None iterates to convergence (at least 3, at most 100 iterations); an int runs exactly
 ///     that many (2 is the paper's procedure).
 /// estimator : str, optional
-///     ``"closed"`` (default; falls back to least squares for plans without a closed form),
-///     ``"least-squares"`` or ``"minimax"``.
+///     ``"regularised-least-squares"`` (default: least squares with the cross terms the poses
+///     barely determine held at the prior's centre; the most accurate on unseen poses),
+///     ``"weighted-least-squares"`` (each pose weighed by its own noise too), ``"closed"``
+///     (the paper's closed form; least squares for plans without one), ``"least-squares"``
+///     or ``"minimax"``. The guaranteed intervals do not depend on it.
 /// budget : dict or Budget, optional
 ///     The error budget (keys ``prior_bound``, ``bias_bound``, ``stand_error``, ``noise`` (a
 ///     number or three, per axis), ``g_error``). Omitted keys are taken from the data or
@@ -875,9 +905,9 @@ fn observations(
 /// SolverError
 ///     When a linear program (minimax estimator, bounds) is not solved.
 #[pyfunction]
-#[pyo3(signature = (readings, *, plan = None, directions = None, positions = None, g = crate::convert::GravityArg::STANDARD, iterations = None, estimator = "closed", budget = None, drop_inconsistent = false))]
+#[pyo3(signature = (readings, *, plan = None, directions = None, positions = None, g = crate::convert::GravityArg::STANDARD, iterations = None, estimator = "regularised-least-squares", budget = None, drop_inconsistent = false))]
 #[pyo3(
-    text_signature = "(readings, *, plan=None, directions=None, positions=None, g=9.80665, iterations=None, estimator='closed', budget=None, drop_inconsistent=False)"
+    text_signature = "(readings, *, plan=None, directions=None, positions=None, g=9.80665, iterations=None, estimator='regularised-least-squares', budget=None, drop_inconsistent=False)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn calibrate(

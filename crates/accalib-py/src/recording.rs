@@ -232,9 +232,9 @@ pub fn segment(
 /// IdentifiabilityError, ConvergenceError, SolverError
 ///     As for ``calibrate``.
 #[pyfunction]
-#[pyo3(signature = (recording, *, plan = None, g = GravityArg::STANDARD, iterations = None, estimator = "closed", budget = None, drop_inconsistent = false, options = None, sections = None, segments = None, sensor = None, gyro_unit = None, gyro_raw_scale = None, latitude = None, rotation_angle = None, rows = None))]
+#[pyo3(signature = (recording, *, plan = None, g = GravityArg::STANDARD, iterations = None, estimator = "regularised-least-squares", budget = None, drop_inconsistent = false, options = None, sections = None, segments = None, sensor = None, gyro_unit = None, gyro_raw_scale = None, latitude = None, rotation_angle = None, rows = None))]
 #[pyo3(
-    text_signature = "(recording, *, plan='optimal18', g=9.80665, iterations=None, estimator='closed', budget=None, drop_inconsistent=False, options=None, sections=None, segments=None, sensor=None, gyro_unit=None, gyro_raw_scale=None, latitude=None, rotation_angle=None, rows=None)"
+    text_signature = "(recording, *, plan='optimal18', g=9.80665, iterations=None, estimator='regularised-least-squares', budget=None, drop_inconsistent=False, options=None, sections=None, segments=None, sensor=None, gyro_unit=None, gyro_raw_scale=None, latitude=None, rotation_angle=None, rows=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn calibrate_recording(

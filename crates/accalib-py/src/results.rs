@@ -52,13 +52,22 @@ fn tag(value: &impl serde::Serialize, key: &str) -> String {
 
 /// Guaranteed half-widths of the intervals around the reported parameters (docs/method.md 4.9).
 ///
-/// Every true parameter lies within the reported value +- its half-width when the budget
-/// (``Calibration.budget``) holds; ``statement`` says exactly what is assumed.
+/// Every true parameter lies within its guaranteed interval (``intervals``) when the budget
+/// (``Calibration.budget``) holds; ``statement`` says exactly what is assumed. The intervals
+/// are the data's and the budget's, computed with the bounding estimator
+/// (``bounding_estimator``) at the reported estimate; they need not be centred on the
+/// estimate, and the half-widths are the largest distances from the estimate to their ends.
 ///
 /// Attributes
 /// ----------
+/// intervals : numpy.ndarray, shape (9, 2), float64
+///     [lo, hi] of each true parameter in parameter order (biases in the reading unit, scale
+///     errors, skew angles in rad); NaN where not identified.
+/// bounding_estimator : str
+///     ``"closed"`` or ``"minimax"``: the estimator whose bound this is.
 /// bias : numpy.ndarray, shape (3,), float64
-///     Half-widths of the biases, reading unit; NaN where not identified.
+///     Half-widths of the biases around the reported biases, reading unit; NaN where not
+///     identified.
 /// scale_error : numpy.ndarray, shape (3,), float64
 ///     Half-widths of the scale errors (against the physical scale, so the error of g'
 ///     is included), dimensionless.
@@ -83,6 +92,21 @@ pub struct PyGuaranteed {
 
 #[pymethods]
 impl PyGuaranteed {
+    /// The guaranteed intervals [lo, hi], shape (9, 2), parameter order (biases in the reading
+    /// unit); NaN where not identified.
+    #[getter]
+    fn intervals<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let iv = &self.inner.intervals;
+        Array2::from_shape_fn((PARAM_COUNT, 2), |(j, e)| {
+            iv.get(j).map_or(f64::NAN, |v| v[e])
+        })
+        .into_pyarray(py)
+    }
+    /// ``"closed"`` or ``"minimax"``: the estimator whose bound this is.
+    #[getter]
+    fn bounding_estimator(&self) -> &'static str {
+        self.inner.bounding_estimator.as_str()
+    }
     /// Half-widths of the biases, shape (3,), reading unit.
     #[getter]
     fn bias<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {

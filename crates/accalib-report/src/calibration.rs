@@ -49,8 +49,10 @@ pub struct ParameterRow {
 }
 
 /// The nine parameters with their estimates and guaranteed intervals, in parameter order.
-/// The one place the report, the HTML and the picture take an interval from: `value ±
-/// half-width` computed outward ([`interval_of`]).
+/// The one place the report, the HTML and the picture take an interval from: the guaranteed
+/// interval of the calibration (not centred on the estimate in general, docs/method.md 4.14),
+/// or for a calibration file of an earlier version `value ± half-width` computed outward
+/// ([`interval_of`]).
 pub fn parameter_rows(cal: &Calibration) -> [ParameterRow; 9] {
     let g = cal.guaranteed.as_ref();
     std::array::from_fn(|k| {
@@ -64,12 +66,14 @@ pub fn parameter_rows(cal: &Calibration) -> [ParameterRow; 9] {
             _ => (cal.parameters.skew_rad[i], g.and_then(|g| g.skew_rad[i])),
         };
         let value = value.filter(|_| cal.identified[k]);
+        let given = g.and_then(|g| g.intervals.get(k));
         ParameterRow {
             param: Param::ALL[k],
             value,
             half_width: half_width.filter(|_| value.is_some()),
-            interval: match (value, half_width) {
-                (Some(v), Some(h)) => Some(interval_of(v, h)),
+            interval: match (value, given, half_width) {
+                (Some(_), Some([lo, hi]), _) => Some((lo, hi)),
+                (Some(v), None, Some(h)) => Some(interval_of(v, h)),
                 _ => None,
             },
         }
@@ -407,15 +411,42 @@ pub fn calibration_report(cal: &Calibration, ctx: &ReportContext<'_>) -> Report 
     }
     r.table(t, 2);
     match (&cal.guaranteed, &cal.no_guarantee, bounds_asked) {
-        (Some(g), _, _) => r.line(format!(
-            "  guaranteed ({}; direction-error contraction {}): {}",
-            g.kind,
-            format(g.contraction, Notation::Fixed, 3, Rounding::Up),
-            g.statement
-        )),
+        (Some(g), _, _) => {
+            r.line(format!(
+                "  guaranteed ({}; direction-error contraction {}): {}",
+                g.kind,
+                format(g.contraction, Notation::Fixed, 3, Rounding::Up),
+                g.statement
+            ));
+            if g.bounding_estimator != cal.estimator {
+                r.line(format!(
+                    "  the intervals are those of the {} estimator evaluated at the {} estimate: the guaranteed set is the data's and the budget's, not the point estimate's, so an interval need not be centred on its estimate (± is the largest distance from the estimate to an end)",
+                    g.bounding_estimator, cal.estimator
+                ));
+            }
+        }
         (None, Some(n), _) => r.line(format!("  NO GUARANTEE: {}", n.message)),
         (None, None, true) => r.line("  no guaranteed intervals"),
         (None, None, false) => r.line("  no guaranteed intervals (no budget asked for)"),
+    }
+    // What the point estimate held at the prior's centre (docs/method.md 4.14).
+    if let Some(pe) = &cal.point_estimate {
+        for d in &pe.shrunk {
+            r.line(format!(
+                "  {} held {} the prior's centre (orthogonal axes): the poses barely determine it, and its least-squares estimate lies {} standard errors out (one standard error moves unseen poses by {} g' RMS); {} % of that estimate kept",
+                d.parameter,
+                if d.kept == 0.0 { "at" } else { "towards" },
+                format(d.t.abs(), Notation::Fixed, 2, Rounding::Nearest),
+                short_bound(d.standard_error),
+                format(100.0 * d.kept, Notation::Fixed, 0, Rounding::Nearest),
+            ));
+        }
+        if pe.model_error_variance > 0.0 {
+            r.line(format!(
+                "  model error the poses share beyond their own noise (least-squares residuals): {} g' RMS",
+                short_bound(pe.model_error_variance.sqrt())
+            ));
+        }
     }
     // Which measurements carried each parameter, and the mounting rotation they identify
     // (docs/method.md 4.12).

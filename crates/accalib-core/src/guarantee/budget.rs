@@ -13,6 +13,7 @@
 //! [`verdict`].
 
 use crate::error::{Error, Result};
+use crate::io::number::short_bound;
 use crate::method::param::PARAM_COUNT;
 use serde::{Deserialize, Deserializer, Serialize};
 
@@ -429,13 +430,13 @@ impl Budget {
     pub fn describe(&self) -> String {
         let n = &self.noise;
         let noise = if n.value.iter().all(|v| *v == n.value[0]) {
-            format!("{} g'", short(n.value[0]))
+            format!("{} g'", short_bound(n.value[0]))
         } else {
             format!(
                 "{}, {}, {} g' (axes 1, 2, 3)",
-                short(n.value[0]),
-                short(n.value[1]),
-                short(n.value[2])
+                short_bound(n.value[0]),
+                short_bound(n.value[1]),
+                short_bound(n.value[2])
             )
         };
         let per_pos = if n.per_position.is_some() {
@@ -445,7 +446,11 @@ impl Budget {
         };
         let entry = |name: &str, e: &BudgetEntry, unit: &str| match e.source {
             BudgetSource::NotUsed => format!("{name} not used"),
-            _ => format!("{name} {} {}{unit}", e.source.describe(), short(e.value)),
+            _ => format!(
+                "{name} {} {}{unit}",
+                e.source.describe(),
+                short_bound(e.value)
+            ),
         };
         format!(
             "noise {} {noise}{per_pos}; {}; {}; {}; {}",

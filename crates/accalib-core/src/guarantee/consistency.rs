@@ -30,6 +30,7 @@ use crate::guarantee::posterior::{
     DirectionError, MixedInput, Posterior, PosteriorFailure, PosteriorInput, Setup, posterior,
     posterior_mixed,
 };
+use crate::io::number::short_bound;
 use crate::method::estimate::{Estimator, LinearEstimator};
 use crate::method::iterate::{IterationOptions, METHOD_RANGE, iterate_from, refined_directions};
 use crate::method::observe::Observations;
@@ -182,6 +183,8 @@ struct Assessment {
     fit: Fit,
     /// The estimator whose bound is reported.
     est: LinearEstimator,
+    /// Least squares on the final directions: the fit residuals and their bounds.
+    ls: LinearEstimator,
     /// What the weighted point estimate adds (its model error, the directions held at the
     /// prior's centre), for [`Estimator::Regularised`] and [`Estimator::Weighted`].
     point: Option<crate::method::weighted::PointEstimate>,
@@ -491,7 +494,8 @@ fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> R
             };
             return Ok(Assessment {
                 fit,
-                est: ls,
+                est: ls.clone(),
+                ls,
                 point,
                 budget,
                 post: Err(PosteriorFailure::OutOfRange),
@@ -771,7 +775,7 @@ fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> R
                         short(given.0[k]),
                         k + 1,
                         short(se),
-                        short(stat.worst[k].max(stat.quantisation[k])),
+                        short_bound(stat.worst[k].max(stat.quantisation[k])),
                         crate::guarantee::noise::KAPPA
                     ),
                 });
@@ -791,6 +795,7 @@ fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> R
     Ok(Assessment {
         fit,
         est,
+        ls,
         point,
         budget,
         post,
@@ -838,10 +843,18 @@ fn refusal_of(
             let message = format!(
                 "the bound does not contract: the direction errors are too large for this plan's weights (spectral radius {:.3} ≥ 1 with stand error {} rad and prior a = {}){}",
                 rho,
-                short(stand),
-                short(budget.prior_bound.value),
+                short_bound(stand),
+                short_bound(budget.prior_bound.value),
                 match supported {
-                    Some(s) => format!("; with a stand error of at most {} rad it would", short(s)),
+                    Some(s) => format!(
+                        "; with a stand error of at most {} rad it would",
+                        crate::io::number::format(
+                            s,
+                            crate::io::number::Notation::Short,
+                            4,
+                            crate::io::number::Rounding::Down
+                        )
+                    ),
                     None =>
                         "; a plan with more positions, or directions measured more precisely, would"
                             .into(),
@@ -907,10 +920,10 @@ fn refusal_of(
                 },
                 message: format!(
                     "the {what} (± {}) lies beyond the bound {} that the prior {entry} = {} allows; the data would support {entry} ≥ {} (give that, or leave {entry} out to take it from the estimate)",
-                    short(hw),
-                    short(bound),
-                    short(if j < 3 { budget.bias_bound.value } else { a }),
-                    short(supported * (1.0 + 1e-3))
+                    short_bound(hw),
+                    short_bound(bound),
+                    short_bound(if j < 3 { budget.bias_bound.value } else { a }),
+                    short_bound(supported * (1.0 + 1e-3))
                 ),
             });
         }
@@ -937,8 +950,8 @@ fn refusal_of(
                 message: format!(
                     "the half-width of {} ({}) is beyond its prior bound {}: the interval would say nothing the prior did not; a smaller noise or stand error, or a plan with more positions, would",
                     Param::ALL[j].name(),
-                    short(hw),
-                    short(prior)
+                    short_bound(hw),
+                    short_bound(prior)
                 ),
             });
         }
@@ -1027,15 +1040,18 @@ fn finish_fit(a: &Assessment) -> Fit {
             r.bound = Some(bound);
         }
     } else if let Ok(p) = &a.post {
-        // The bound on each fit residual: |((I − H E) ζ)_s| ≤ Σ_t |(I − H E)_st| β_t.
-        let he = a.est.regressor.matmul(&a.est.matrix);
+        // The least-squares fit residual of each position and its bound: for any unbiased E,
+        // (I − H E) ẑ = (I − H E) ζ, so |((I − H E) ẑ)_s| ≤ Σ_t |(I − H E)_st| β_t.
+        let he = a.ls.regressor.matmul(&a.ls.matrix);
         let n = he.rows;
+        let q = a.ls.apply(&a.z);
         for (s, r) in fit.residuals.iter_mut().enumerate() {
             let bound: f64 = (0..n)
                 .map(|t| {
                     ((if s == t { 1.0 } else { 0.0 }) - he.get(s, t)).abs() * p.position_bounds[t]
                 })
                 .sum();
+            r.fit_residual = a.z[s] - a.ls.fitted(s, &q);
             r.bound = Some(bound);
         }
     }
@@ -1187,8 +1203,8 @@ pub fn bound_and_check(
             reason: RefusalReason::NoiseContradicted { given, floor },
             message: format!(
                 "the data contradict the noise bound {} g': no parameter vector explains every position within it (the Chebyshev residual needs at least {} g'; positions furthest beyond: {list}); give a noise bound of at least that, or leave it out to take it from the data",
-                short(given),
-                short(floor)
+                short_bound(given),
+                short_bound(floor)
             ),
         }
     } else {

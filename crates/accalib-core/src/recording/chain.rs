@@ -229,14 +229,7 @@ pub fn calibrate_segmentation(
             &crate::guarantee::plan_bounds::PlanBudget::per_axis(1.0),
         )?);
     }
-    let off = matched.offset;
-    let shifted = |b: [f64; 3]| [b[0] + off[0], b[1] + off[1], b[2] + off[2]];
-    cal.model = cal.model.with_bias(shifted(cal.model.bias()));
-    cal.parameters.bias = shifted(cal.parameters.bias);
-    for r in cal.iterations.iter_mut() {
-        r.model = r.model.with_bias(shifted(r.model.bias()));
-        r.parameters.bias = shifted(r.parameters.bias);
-    }
+    cal.shift_bias(matched.offset);
     Ok(RecordingCalibration {
         calibration: cal,
         matched,

@@ -58,7 +58,9 @@ _F64_2D = np.ndarray[tuple[int, int], np.dtype[np.float64]]
 _I64_1D = np.ndarray[tuple[int], np.dtype[np.int64]]
 _Path = str | os.PathLike[str]
 _RawUnits = Literal["physical", "auto"] | tuple[_ArrayLike, float]
-_Estimator = Literal["closed", "least-squares", "minimax"]
+_Estimator = Literal[
+    "regularised-least-squares", "weighted-least-squares", "closed", "least-squares", "minimax"
+]
 _NoiseKind = Literal["uniform", "gaussian"]
 _BinaryType = Literal["f32", "f64"]
 _StopReason = Literal["converged", "fixed-count", "max-iterations"]
@@ -210,6 +212,10 @@ class Calibration:
     @property
     def g(self) -> float: ...
     @property
+    def point_estimate(self) -> dict[str, Any] | None:
+        """What the regularised point estimate found: ``model_error_rms`` and ``held`` (the
+        cross terms held towards the prior's centre); None for the other estimators."""
+    @property
     def mounting_rotation(self) -> dict[str, Any] | None:
         """The block's rotation against the stand when the vector measurement identified it
         (``rotation_vector``, ``matrix``, ``half_width_rad``); None on a rough stand."""
@@ -265,9 +271,15 @@ class Calibration:
 
 @final
 class Guaranteed:
-    """Guaranteed half-widths of the intervals around the reported parameters."""
+    """The guaranteed intervals of the true parameters (not centred on the reported values in
+    general) and their half-widths around the reported parameters."""
 
     __hash__: ClassVar[None]  # type: ignore[assignment]
+    @property
+    def intervals(self) -> _F64_2D:
+        """[lo, hi] per parameter, shape (9, 2), parameter order (biases in the reading unit)."""
+    @property
+    def bounding_estimator(self) -> Literal["closed", "minimax"]: ...
     @property
     def bias(self) -> _F64_1D: ...
     @property
@@ -510,7 +522,7 @@ def calibrate(
     positions: _ArrayLike | None = None,
     g: float = 9.80665,
     iterations: int | None = None,
-    estimator: _Estimator = "closed",
+    estimator: _Estimator = "regularised-least-squares",
     budget: Budget | dict[str, Any] | None = None,
     drop_inconsistent: bool = False,
 ) -> Calibration:
@@ -524,7 +536,7 @@ def calibrate_recording(
     plan: Plan | str = "optimal18",
     g: float = 9.80665,
     iterations: int | None = None,
-    estimator: _Estimator = "closed",
+    estimator: _Estimator = "regularised-least-squares",
     budget: Budget | dict[str, Any] | None = None,
     drop_inconsistent: bool = False,
     options: SegmentOptions | None = None,
