@@ -49,23 +49,38 @@ fn the_report_never_prints_a_bound_below_its_value() {
     let mut checked = 0;
     for row in table(&text.stdout, "Parameters") {
         let name = row[0].as_str();
-        let (value, hw) = match name.split_once('_').unwrap() {
+        let iv = &g["intervals"];
+        let (value, hw, want) = match name.split_once('_').unwrap() {
             ("bias", k) => {
                 let i = k.parse::<usize>().unwrap() - 1;
-                (v["bias"][i].as_f64(), g["bias"][i].as_f64())
+                (v["bias"][i].as_f64(), g["bias"][i].as_f64(), &iv["bias"][i])
             }
             ("scale", k) => {
                 let i = k.trim_start_matches("error_").parse::<usize>().unwrap() - 1;
-                (v["scale_error"][i].as_f64(), g["scale_error"][i].as_f64())
+                (
+                    v["scale_error"][i].as_f64(),
+                    g["scale_error"][i].as_f64(),
+                    &iv["scale_error"][i],
+                )
             }
-            (_, k) => (v["skew_rad"][k].as_f64(), g["skew_rad"][k].as_f64()),
+            (_, k) => (
+                v["skew_rad"][k].as_f64(),
+                g["skew_rad"][k].as_f64(),
+                &iv["skew_rad"][k],
+            ),
         };
         let (value, hw) = (value.unwrap(), hw.unwrap());
+        let (wlo, whi) = (want[0].as_f64().unwrap(), want[1].as_f64().unwrap());
         assert!(num(&row[2]) >= hw, "{name}: ± {} < {hw:e}", row[2]);
+        // The half-width is the largest distance from the estimate to an end of the interval.
+        assert!(
+            value - hw <= wlo * (1.0 + 1e-12) + 1e-300 && value + hw >= whi * (1.0 - 1e-12),
+            "{name}: {value:e} ± {hw:e} does not contain [{wlo:e}, {whi:e}]"
+        );
         let (lo, hi) = row[3].trim_matches(['[', ']']).split_once(',').unwrap();
         assert!(
-            num(lo) <= value - hw && num(hi) >= value + hw,
-            "{name}: {} for {value:e} ± {hw:e}",
+            num(lo) <= wlo && num(hi) >= whi,
+            "{name}: {} for [{wlo:e}, {whi:e}]",
             row[3]
         );
         checked += 1;

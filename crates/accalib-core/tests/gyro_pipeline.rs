@@ -140,6 +140,21 @@ fn imucal_through_the_pipeline() {
         c.scale_error,
         k_g.map(|k| k - 1.0)
     );
+    if let Some(m) = &c.model_choice {
+        eprintln!(
+            "imucal gyro model {} over {} motions: {}",
+            m.chosen,
+            m.motions,
+            m.candidates
+                .iter()
+                .map(|s| format!(
+                    "{} {:.3}° (in-sample {:.3}°)",
+                    s.model, s.held_out_rms_deg, s.in_sample_rms_deg
+                ))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
     assert_eq!(c.rotations.len(), 3);
     assert_eq!(c.rotations[0].label.as_deref(), Some("x_rot"));
     for i in 0..3 {

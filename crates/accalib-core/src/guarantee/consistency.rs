@@ -367,9 +367,10 @@ fn resolve_noise(
 
 /// The estimator whose guaranteed bound is reported (docs/method.md 4.14): the plan's closed
 /// form where it has one (it attains the LP bound of docs/method.md 4.4 and costs nothing),
-/// otherwise the minimax estimator of docs/method.md (4.1) with each position weighed by the
-/// noise term of its norm measurement at the estimate, Σ_k |(P̂⁻¹ĉ_s)_k| δ̄_{s,k} — the noise part
-/// of the bound of docs/method.md 4.9, which this choice minimises.
+/// otherwise the minimax estimator of docs/method.md (4.1): for a stand plan on its nominal
+/// directions the plan's own rows (built once per plan), else each position weighed by the
+/// noise term of its norm measurement at the estimate, Σ_k |(P̂⁻¹ĉ_s)_k| δ̄_{s,k} — the noise
+/// part of the bound of docs/method.md 4.9, which this choice minimises.
 fn bounding_estimator(
     obs: &Observations,
     noise: &[[f64; 3]],
@@ -384,6 +385,14 @@ fn bounding_estimator(
         && e.kind == Estimator::Closed
     {
         return Ok(e);
+    }
+    // A stand plan on its nominal directions with equal per-axis bounds: the plan's rows, built
+    // once (the same for every unit of a production line, docs/method.md 4.14).
+    if dirs == plan.unit_vectors() && axes == [1.0; 3] {
+        let rows = plan
+            .nominal_minimax(|| crate::method::minimax::minimax_rows(plan, &dirs, axes))?
+            .clone();
+        return LinearEstimator::with_rows(plan, &dirs, Some(rows), Estimator::Minimax);
     }
     let weights: Vec<f64> = c
         .iter()

@@ -26,6 +26,7 @@ use crate::gyro::result::{
     GyroCalibration, GyroConsistency, GyroIntervals, GyroResiduals, GyroStandardErrors,
     InconsistentRow, MotionCheck, MotionResult, RotationResult, RowKind, StaticResult,
 };
+use crate::gyro::select::{GyroModelChoice, GyroModelKind, choose, leave_motions_out};
 use crate::gyro::statics::{
     StaticFit, StaticFitInput, StaticStats, fit_statics, g_identified, resolution, static_stats,
 };
@@ -612,6 +613,156 @@ pub fn calibrate_gyro(
         ));
     }
 
+    // --- The model, chosen by its error on the motions the fit did not see (docs/method.md
+    // 10.12): each candidate refitted without each motion, on the rows linearised at the
+    // full fit. With annotated rotations (a known angle or rate: the designed part of the
+    // session, which no held-out motion can stand in for) the full model stays. ---
+    let mut g_status = g_status;
+    let choice = if motions.len() >= 3 && rots.is_empty() {
+        let lin_at = |motions: &[Motion], rots: &[Rotation]| {
+            analyse(&x, scale, motions, rots, None, vertical_rate).map(|r| {
+                let xv = DVector::from_iterator(9, (0..9).map(|c| x[(c / 3, c % 3)]));
+                let c = &r.d - &r.j * xv;
+                (r.j, c)
+            })
+        };
+        let with_g = lin_at(&motions, &rots);
+        // Without the g-sensitivity: the rests' fit and the rows without it.
+        let no_g = if estimate_g {
+            fit_statics(&StaticFitInput {
+                stats: &prep.statics,
+                used: &used,
+                matrix: (Matrix3::identity() + x) * scale,
+                g,
+                vertical_rate,
+                earth_remainder: (earth_rate.value, horizontal),
+                mean_noise_raw: mean_noise.value * scale,
+                unmodelled_g_raw,
+                estimate_g: false,
+                minimax,
+            })
+            .ok()
+            .map(|f| {
+                let (m, r) = build_rows(recording, &prep, &f.bias, None);
+                let m = if use_motions { m } else { Vec::new() };
+                (f, m, r)
+            })
+        } else {
+            None
+        };
+        let no_g_lin = no_g.as_ref().and_then(|(_, m, r)| lin_at(m, r));
+        let mut candidates = Vec::new();
+        let base = if estimate_g {
+            no_g_lin.as_ref()
+        } else {
+            with_g.as_ref()
+        };
+        if let Some((j, c)) = base {
+            for kind in [
+                GyroModelKind::BiasOnly,
+                GyroModelKind::Scale,
+                GyroModelKind::Matrix,
+            ] {
+                if let Some(sc) = leave_motions_out(j, c, &weights, motions.len(), kind) {
+                    candidates.push(sc);
+                }
+            }
+        }
+        if estimate_g
+            && let Some((j, c)) = with_g.as_ref()
+            && let Some(sc) = leave_motions_out(
+                j,
+                c,
+                &weights,
+                motions.len(),
+                GyroModelKind::MatrixAndGSensitivity,
+            )
+        {
+            candidates.push(sc);
+        }
+        let full = if estimate_g {
+            GyroModelKind::MatrixAndGSensitivity
+        } else {
+            GyroModelKind::Matrix
+        };
+        let chosen = options
+            .model
+            .or_else(|| choose(&candidates))
+            .unwrap_or(full);
+        Some((
+            GyroModelChoice {
+                chosen,
+                candidates,
+                motions: motions.len(),
+            },
+            no_g,
+        ))
+    } else {
+        None
+    };
+    let model_choice = match choice {
+        None => None,
+        Some((c, no_g)) => {
+            let chosen = c.chosen;
+            let score = |k: GyroModelKind| c.score(k).map(|s| s.held_out_rms_deg);
+            if let (Some(mine), Some(nominal)) = (score(chosen), score(GyroModelKind::BiasOnly))
+                && chosen != GyroModelKind::BiasOnly
+                && mine > nominal
+            {
+                notes.push(format!(
+                    "the {chosen} gyro model (asked for) predicts the motions it did not see worse than the nominal gyro with the rests' bias: {mine:.3}° against {nominal:.3}° RMS, each motion left out in turn"
+                ));
+            }
+            // Without the g-sensitivity: the rests' fit and the rows without it, refitted.
+            if chosen != GyroModelKind::MatrixAndGSensitivity
+                && estimate_g
+                && let Some((f, m, r)) = no_g
+            {
+                sfit = f;
+                motions = m;
+                rots = r;
+                g_status = GSensitivityStatus::NotKept;
+                notes.push("the g-sensitivity from the rests is not kept: the gyro predicts the motions it did not see better without it".into());
+            }
+            match chosen {
+                GyroModelKind::BiasOnly => x = Matrix3::zeros(),
+                GyroModelKind::Scale => {
+                    x = restricted_fit(
+                        &Matrix3::from_diagonal(&x.diagonal()),
+                        &GyroModelKind::Scale.free(),
+                        scale,
+                        &motions,
+                        &rots,
+                        &weights,
+                        vertical_rate,
+                    )
+                    .unwrap_or(x);
+                }
+                GyroModelKind::Matrix if estimate_g && g_status == GSensitivityStatus::NotKept => {
+                    let (xf, it, conv) = fit_once(&x, &motions, &rots)?;
+                    x = xf;
+                    iterations += it;
+                    converged = conv;
+                }
+                _ => {}
+            }
+            if chosen != GyroModelKind::Matrix && chosen != GyroModelKind::MatrixAndGSensitivity {
+                notes.push(format!(
+                    "gyro model {chosen}: the entries it leaves out stay at their nominal values, since fitting them predicted the motions the fit did not see worse (each motion left out in turn: {})",
+                    c.candidates
+                        .iter()
+                        .map(|s| format!("{} {:.3}°", s.model, s.held_out_rms_deg))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ));
+            }
+            Some(c)
+        }
+    };
+    let restricted = model_choice
+        .as_ref()
+        .is_some_and(|c| matches!(c.chosen, GyroModelKind::BiasOnly | GyroModelKind::Scale));
+
     // --- Method 5: the linearised rows at the fit, and the guarantee. ---
     let final_rows = analyse(&x, scale, &motions, &rots, Some(&row_budget), vertical_rate).ok_or(
         Error::Diverged {
@@ -668,6 +819,17 @@ pub fn calibrate_gyro(
     } else {
         (ls_rows, final_rows.d.clone())
     };
+    // A restricted model (docs/method.md 10.12): the first-order intervals are those of the
+    // full model's one-step estimate from it; the distance to that estimate is added to every
+    // half-width, and the consistency is judged there (the data allow the full model's
+    // residuals, not only the restricted one's).
+    let (offset, d_final) = if restricted && !minimax {
+        let off = &rows_l * &final_rows.d;
+        let d = &final_rows.d - &final_rows.j * &off;
+        (Some(off), d)
+    } else {
+        (None, d_final)
+    };
 
     // Half-widths of X entries, scale errors and cross-axis terms.
     let ip = Matrix3::identity() + x;
@@ -688,7 +850,23 @@ pub fn calibrate_gyro(
         }
         w
     };
-    let scale_hw: [f64; 3] = std::array::from_fn(|i| lin.half_width(&scale_weights(i)));
+    if let Some(off) = &offset {
+        for p in GyroParam::ALL {
+            let (a, b) = p.entry();
+            matrix_hw[p] += off[3 * a + b].abs();
+        }
+    }
+    let scale_hw: [f64; 3] = std::array::from_fn(|i| {
+        let w = scale_weights(i);
+        let shift = offset.as_ref().map_or(0.0, |_| {
+            w.iter()
+                .zip(final_rows.d.iter())
+                .map(|(a, b)| a * b)
+                .sum::<f64>()
+                .abs()
+        });
+        lin.half_width(&w) + shift
+    });
     let cross_hw: [f64; 6] = std::array::from_fn(|k| matrix_hw[GyroParam::CROSS[k]]);
 
     // Consistency: the statics' and the motions'/rotations' rows.
@@ -956,8 +1134,51 @@ pub fn calibrate_gyro(
         },
         standard_errors: se,
         latitude_deg: options.latitude_deg,
+        model_choice,
         notes,
     })
+}
+
+/// Gauss–Newton on the entries `free` of X_g only, the others held (docs/method.md 10.12): the
+/// weighted residual rows of the fit, a few steps from `x0`. `None` when a step is singular or
+/// leaves the method's range.
+fn restricted_fit(
+    x0: &Matrix3<f64>,
+    free: &[usize],
+    scale: f64,
+    motions: &[Motion],
+    rots: &[Rotation],
+    weights: &[f64],
+    vertical_rate: Option<f64>,
+) -> Option<Matrix3<f64>> {
+    let mut x = *x0;
+    for _ in 0..8 {
+        let rows = analyse(&x, scale, motions, rots, None, vertical_rate)?;
+        let k = free.len();
+        let mut a = DMatrix::<f64>::zeros(k, k);
+        let mut b = DVector::<f64>::zeros(k);
+        for r in 0..rows.d.len() {
+            let w2 = weights[r] * weights[r];
+            for p in 0..k {
+                let jp = rows.j[(r, free[p])];
+                b[p] -= w2 * jp * rows.d[r];
+                for q in 0..k {
+                    a[(p, q)] += w2 * jp * rows.j[(r, free[q])];
+                }
+            }
+        }
+        let step = a.cholesky()?.solve(&b);
+        for (p, &c) in free.iter().enumerate() {
+            x[(c / 3, c % 3)] += step[p];
+        }
+        if x.amax() > GYRO_METHOD_RANGE {
+            return None;
+        }
+        if step.amax() < 1e-12 {
+            break;
+        }
+    }
+    Some(x)
 }
 
 /// Carry each static pose's measured vertical across the motion to the next static pose with a

@@ -67,6 +67,7 @@ pub mod options;
 pub mod param;
 pub mod pipeline;
 pub mod result;
+pub mod select;
 mod statics;
 
 pub use accalib_model::GyroModel;

@@ -49,6 +49,9 @@ pub enum GSensitivityStatus {
     NotIdentified,
     /// Not modelled, as asked.
     Off,
+    /// Estimated from the static poses but not kept: it did not improve the prediction of
+    /// motions the fit did not see (docs/method.md 10.12).
+    NotKept,
 }
 
 /// The linear estimator of the final step (docs/method.md 10.7).
@@ -110,6 +113,11 @@ pub struct GyroOptions {
     /// Fit the motions between consecutive static intervals (Method 2; default true). Off, only
     /// the annotated rotations determine the matrix (imucal's Ferraris method).
     pub motions: bool,
+    /// The gyro model: `None` (the default) chooses it by its error on motions the fit did not
+    /// see (docs/method.md 10.12); `Some` fits that model whatever the motions say (the report
+    /// then says when the nominal gyro predicts unseen motions better).
+    #[serde(default)]
+    pub model: Option<crate::gyro::select::GyroModelKind>,
 }
 
 setters!(GyroOptions {
@@ -121,7 +129,8 @@ setters!(GyroOptions {
     max_iterations: usize,
     tolerance: f64,
     drift_limit: f64,
-    motions: bool
+    motions: bool,
+    model: Option<crate::gyro::select::GyroModelKind>
 });
 
 impl Default for GyroOptions {
@@ -136,6 +145,7 @@ impl Default for GyroOptions {
             tolerance: 1e-12,
             drift_limit: 6.0,
             motions: true,
+            model: None,
         }
     }
 }

@@ -220,6 +220,10 @@ pub struct GyroCalibration {
     pub standard_errors: GyroStandardErrors,
     /// The latitude used (degrees), if any.
     pub latitude_deg: Option<f64>,
+    /// How the gyro model was chosen: every candidate's error on motions the fit did not see
+    /// (docs/method.md 10.12); `None` with fewer than three motions.
+    #[serde(default)]
+    pub model_choice: Option<crate::gyro::select::GyroModelChoice>,
     /// Notes for the report.
     pub notes: Vec<String>,
 }

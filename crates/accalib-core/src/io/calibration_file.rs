@@ -244,6 +244,9 @@ pub struct GyroFile {
     pub standard_errors: crate::gyro::GyroStandardErrors,
     /// The latitude used (degrees), if any.
     pub latitude_deg: Option<f64>,
+    /// How the gyro model was chosen (docs/method.md 10.12); absent in older files.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model_choice: Option<crate::gyro::select::GyroModelChoice>,
     /// The static intervals as the gyro saw them.
     pub statics: Vec<crate::gyro::StaticResult>,
     /// The motions between consecutive static intervals.
@@ -278,6 +281,7 @@ impl GyroFile {
             consistency: c.consistency.clone(),
             standard_errors: c.standard_errors.clone(),
             latitude_deg: c.latitude_deg,
+            model_choice: c.model_choice.clone(),
             statics: c.statics.clone(),
             motions: c.motions.clone(),
             rotations: c.rotations.clone(),
@@ -341,7 +345,12 @@ impl GyroFile {
         }
         match (&self.g_sensitivity, self.g_sensitivity_status) {
             (Some(_), GSensitivityStatus::Estimated)
-            | (None, GSensitivityStatus::NotIdentified | GSensitivityStatus::Off) => {}
+            | (
+                None,
+                GSensitivityStatus::NotIdentified
+                | GSensitivityStatus::Off
+                | GSensitivityStatus::NotKept,
+            ) => {}
             (Some(_), other) => {
                 return Err(bad(
                     "g_sensitivity",
@@ -443,6 +452,7 @@ impl GyroFile {
             consistency: self.consistency,
             standard_errors: self.standard_errors,
             latitude_deg: self.latitude_deg,
+            model_choice: self.model_choice,
             notes: self.notes,
         })
     }

@@ -27,12 +27,17 @@ pub enum Estimator {
     /// (orthogonal axes) instead of fitted to noise (docs/method.md 4.14). The most accurate on
     /// unseen poses of the estimators measured (docs/method.md 4.15).
     #[default]
+    #[serde(
+        rename = "regularised-least-squares",
+        alias = "regularized-least-squares"
+    )]
     Regularised,
     /// As [`Estimator::Regularised`], with each pose weighed by the noise its own samples show
     /// besides the model error the poses share, 1/(σ_s² + τ²) (docs/method.md 4.14): the best
     /// linear unbiased weights when the poses' errors are their own white noise; on the real
     /// sessions measured the shared model error dominates and the weights cost accuracy
     /// (docs/method.md 4.15).
+    #[serde(rename = "weighted-least-squares")]
     Weighted,
     /// The closed form of docs/method.md (3.1), optimal in the guaranteed sense for the 18-position
     /// plan (and the six-position plan); plans without a closed form fall back to least squares

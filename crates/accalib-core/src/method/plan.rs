@@ -82,7 +82,12 @@ pub(crate) struct CachedEstimator {
 /// The per-plan cache of the nominal closed-form estimator (`Err` keeps the message of a
 /// failed build, so a plan that cannot be estimated fails the same way every time).
 #[derive(Clone, Default)]
-pub(crate) struct NominalCache(Arc<OnceLock<std::result::Result<CachedEstimator, Error>>>);
+pub(crate) struct NominalCache(
+    Arc<OnceLock<std::result::Result<CachedEstimator, Error>>>,
+    /// The minimax rows for the nominal directions with equal per-axis bounds (the bounding
+    /// estimator of a plan without a closed form, docs/method.md 4.14): nine LPs, once per plan.
+    Arc<OnceLock<std::result::Result<DenseMatrix, Error>>>,
+);
 
 impl NominalCache {
     /// Whether the estimator has been built.
@@ -227,6 +232,19 @@ impl Plan {
     ) -> Result<&CachedEstimator> {
         self.nominal
             .0
+            .get_or_init(build)
+            .as_ref()
+            .map_err(Clone::clone)
+    }
+
+    /// The minimax rows of the nominal directions with equal per-axis bounds, built once per
+    /// plan (shared by its clones).
+    pub(crate) fn nominal_minimax(
+        &self,
+        build: impl FnOnce() -> Result<DenseMatrix>,
+    ) -> Result<&DenseMatrix> {
+        self.nominal
+            .1
             .get_or_init(build)
             .as_ref()
             .map_err(Clone::clone)

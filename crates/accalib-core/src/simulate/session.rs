@@ -115,11 +115,16 @@ pub struct GyroSim {
     /// Bound on the extra rotation about the vertical during each move (rad, uniform in ±;
     /// default π/2): the accelerometer does not see it, the gyro does.
     pub heading_bound: f64,
+    /// Bias instability: a random walk of the bias, rad/s per √s per axis (default 0). The
+    /// bias taken from the rests is then only an average, and the motions between them carry
+    /// the difference as integration error (hand-held MEMS).
+    #[serde(default)]
+    pub bias_walk: f64,
     /// Known rotations about the vertical during dwells.
     pub rotations: Vec<SimRotation>,
 }
 
-setters!(GyroSim { scale: f64, matrix_bound: f64, matrix: Option<[[f64; 3]; 3]>, bias_bound: f64, bias: Option<[f64; 3]>, g_sensitivity_bound: f64, noise: Noise, offset: [f64; 3], quantize: bool, latitude_deg: Option<f64>, heading_bound: f64, rotations: Vec<SimRotation> });
+setters!(GyroSim { scale: f64, matrix_bound: f64, matrix: Option<[[f64; 3]; 3]>, bias_bound: f64, bias: Option<[f64; 3]>, g_sensitivity_bound: f64, noise: Noise, offset: [f64; 3], quantize: bool, latitude_deg: Option<f64>, heading_bound: f64, bias_walk: f64, rotations: Vec<SimRotation> });
 
 impl Default for GyroSim {
     fn default() -> Self {
@@ -136,6 +141,7 @@ impl Default for GyroSim {
             latitude_deg: None,
             heading_bound: std::f64::consts::FRAC_PI_2,
             rotations: Vec::new(),
+            bias_walk: 0.0,
         }
     }
 }
@@ -161,6 +167,7 @@ impl GyroSim {
             ("bias_bound", self.bias_bound, 1.0),
             ("g_sensitivity_bound", self.g_sensitivity_bound, 0.1),
             ("heading_bound", self.heading_bound, std::f64::consts::PI),
+            ("bias_walk", self.bias_walk, 0.1),
         ] {
             if !(v.is_finite() && (0.0..=max).contains(&v)) {
                 return Err(bad(
@@ -342,10 +349,12 @@ struct GyroState {
     readings: Vec<[f64; 3]>,
     /// Integration steps taken (for the renormalisation).
     steps: u64,
+    /// The sample interval (s), for the bias walk.
+    dt: f64,
 }
 
 impl GyroState {
-    fn new(sim: &GyroSim, seed: u64, first_up: &Vector3<f64>, g: f64) -> GyroState {
+    fn new(sim: &GyroSim, seed: u64, first_up: &Vector3<f64>, g: f64, dt: f64) -> GyroState {
         let mut rng = Rng::new(seed ^ 0x6759_5EED);
         let x = match sim.matrix {
             Some(m) => Matrix3::from_fn(|i, j| m[i][j]),
@@ -380,6 +389,7 @@ impl GyroState {
             g,
             readings: Vec::new(),
             steps: 0,
+            dt,
         }
     }
 
@@ -391,6 +401,15 @@ impl GyroState {
             self.sim.noise.draw(&mut self.rng),
             self.sim.noise.draw(&mut self.rng),
         ) * self.sim.scale;
+        if self.sim.bias_walk > 0.0 {
+            // Drawn only when asked for: sessions without it stay those of earlier versions.
+            let step = self.sim.bias_walk * self.dt.sqrt() * self.sim.scale;
+            self.bias += Vector3::new(
+                self.rng.normal() * step,
+                self.rng.normal() * step,
+                self.rng.normal() * step,
+            );
+        }
         let raw = self.matrix * (w + earth) + self.bias + self.gsens * (f / self.g) + noise;
         let out = [0, 1, 2].map(|k| {
             let v = raw[k] + self.sim.offset[k];
@@ -607,7 +626,7 @@ pub fn simulate_session(sim: &Simulation, opts: &SessionOptions) -> Result<Simul
     let mut gyro = opts
         .gyro
         .as_ref()
-        .map(|gy| GyroState::new(gy, sim.seed, &truths[0], g));
+        .map(|gy| GyroState::new(gy, sim.seed, &truths[0], g, dt));
     let mut rotations = Vec::new();
     let mut rate_segments = Vec::new();
     let mut rests = Vec::new();
