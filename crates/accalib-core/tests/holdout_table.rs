@@ -428,3 +428,92 @@ fn stand_plan_estimators() {
         );
     }
 }
+
+/// The acceptance of a barely determined parameter (docs/method.md 4.14): on sessions of a
+/// factory-calibrated IMU whose poses never tilt axes 1 and 2 together, the default's hold-out
+/// error is within 1.1× that of the fit with skew_12 held at its true value and no worse than a
+/// plain least-squares fit of the same windows, at the median over the blocks.
+#[test]
+fn a_barely_determined_cross_term_is_held_at_the_prior_centre() {
+    let sc = SCENARIOS
+        .iter()
+        .find(|s| s.name.starts_with("factory-calibrated"))
+        .unwrap();
+    let (mut to_held, mut def, mut ls) = (Vec::new(), Vec::new(), Vec::new());
+    for seed in 0..12u64 {
+        let block = block_for(sc, seed);
+        let cal_s = session(sc, &block, seed, sc.poses, true);
+        let hold = session(sc, &block, 1_000 + seed, sc.holdout_poses, false);
+        let d = calibrate(&cal_s, Estimator::Regularised, false).unwrap();
+        let l = calibrate(&cal_s, Estimator::LeastSquares, false).unwrap();
+        let h = held_at_truth(&cal_s, &block).unwrap();
+        let (hd, hl, hh) = (holdout(&d, &hold), holdout(&l, &hold), holdout(&h, &hold));
+        eprintln!(
+            "seed {seed}: default {hd:.3e}, held at the truth {hh:.3e}, least squares {hl:.3e}"
+        );
+        to_held.push(hd / hh);
+        def.push(hd);
+        ls.push(hl);
+        // The report says which cross term it held.
+        let held: Vec<&str> = d
+            .point_estimate
+            .as_ref()
+            .unwrap()
+            .shrunk
+            .iter()
+            .map(|s| s.parameter.as_str())
+            .collect();
+        assert!(held.contains(&"skew_12"), "seed {seed}: {held:?}");
+    }
+    let (r, md, ml) = (median(&mut to_held), median(&mut def), median(&mut ls));
+    eprintln!(
+        "median: default / held at the truth {r:.3}; default {md:.3e}, least squares {ml:.3e}"
+    );
+    assert!(r <= 1.1, "{r}");
+    assert!(md <= ml, "{md} vs {ml}");
+}
+
+/// Informative guarantees on consumer MEMS (docs/method.md 4.16): on a hand-held BMI160-class
+/// session (non-linearity and hysteresis of 1e-3 g) every guaranteed interval is within bias
+/// 5e-3 g', scale 5e-3, skew 1e-2 rad, or the calibration says which budget entry makes it wide
+/// and what would narrow it; and where there is no guarantee at all, the verdict says which
+/// budget entry keeps the bound from contracting and what data would restore it.
+#[test]
+fn consumer_mems_guarantees_are_informative_or_explained() {
+    use accalib_core::guarantee::budget::INFORMATIVE;
+    let sc = SCENARIOS
+        .iter()
+        .find(|s| s.name.starts_with("BMI160"))
+        .unwrap();
+    for seed in 0..3u64 {
+        let block = block_for(sc, seed);
+        let s = session(sc, &block, seed, sc.poses, false);
+        let c = calibrate(&s, Estimator::Regularised, false).unwrap();
+        let Some(g) = c.guaranteed.as_ref() else {
+            // No guarantee: the verdict names the budget entry and what would restore it.
+            let v = c.verdict();
+            eprintln!("seed {seed}: {v}");
+            assert!(
+                v.contains("noise budget") && v.contains("more poses"),
+                "seed {seed}: {v}"
+            );
+            continue;
+        };
+        for j in 0..9 {
+            let Some([lo, hi]) = g.intervals.get(j) else {
+                continue;
+            };
+            let half = 0.5 * (hi - lo) / if j < 3 { c.g } else { 1.0 };
+            let name = accalib_core::Param::ALL[j].name();
+            let explained = g.wide.iter().find(|w| w.parameter == name);
+            eprintln!(
+                "seed {seed}: {name} ± {half:.2e}{}",
+                explained.map_or(String::new(), |w| format!(" — {}", w.message))
+            );
+            assert!(
+                half <= INFORMATIVE[j / 3] || explained.is_some(),
+                "seed {seed}: {name} ± {half:e} neither informative nor explained"
+            );
+        }
+    }
+}

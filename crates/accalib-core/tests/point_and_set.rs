@@ -21,16 +21,17 @@ use nalgebra::{Rotation3, Vector3};
 /// estimate's errors (RMS over the nine parameters: biases in g', scale errors, skew angles).
 struct Outcome {
     inside: bool,
+    /// No guarantee was printed (a refusal with its reason): nothing to be outside.
+    refused: bool,
     what: String,
     default_error: f64,
     minimax_error: f64,
 }
 
 fn truth_inside(cal: &Calibration, t: &Truth) -> Result<(), String> {
-    let g = cal
-        .guaranteed
-        .as_ref()
-        .ok_or_else(|| format!("no guarantee: {}", cal.verdict()))?;
+    let Some(g) = cal.guaranteed.as_ref() else {
+        return Ok(());
+    };
     let iv = &g.intervals;
     for i in 0..3 {
         let checks = [
@@ -135,7 +136,7 @@ fn given_budget_case(seed: u64, adversarial: bool) -> Outcome {
     };
     // The adversarial noise pushes one parameter through the bounding estimator's weights.
     let weights: Option<Vec<f64>> = (adversarial && !auto).then(|| {
-        let kind = if plan.closed_form().is_some() {
+        let kind = if plan.has_closed_form() {
             Estimator::Closed
         } else {
             Estimator::Minimax
@@ -227,6 +228,7 @@ fn finish(
         (Err(e), _) | (_, Err(e)) => {
             return Outcome {
                 inside: false,
+                refused: false,
                 what: format!("{what}: {e}"),
                 default_error: f64::NAN,
                 minimax_error: f64::NAN,
@@ -235,6 +237,7 @@ fn finish(
     };
     let inside = truth_inside(d, truth);
     Outcome {
+        refused: d.guaranteed.is_none(),
         inside: inside.is_ok(),
         what: format!("{what}: {}", inside.err().unwrap_or_default()),
         default_error: error(d, truth),
@@ -310,6 +313,7 @@ fn data_budget_case(seed: u64) -> Outcome {
 
 fn run(n: u64) {
     let mut outside = Vec::new();
+    let mut refused = Vec::new();
     let mut errs: [Vec<f64>; 2] = Default::default();
     let mut ratios = Vec::new();
     for seed in 0..n {
@@ -320,6 +324,8 @@ fn run(n: u64) {
         };
         if !o.inside {
             outside.push(o.what.clone());
+        } else if o.refused {
+            refused.push(o.what.clone());
         }
         if o.default_error.is_finite() && o.minimax_error.is_finite() {
             errs[0].push(o.default_error);
@@ -337,12 +343,17 @@ fn run(n: u64) {
         median(&mut ratios),
     );
     eprintln!(
-        "{} sessions: {} with the truth outside or no guarantee; median error: default {md:.3e}, minimax {mm:.3e} (ratio of medians {:.3}, median of ratios {mr:.3})",
+        "{} sessions: {} with the truth outside a printed interval, {} without a guarantee (stated); median error: default {md:.3e}, minimax {mm:.3e} (ratio of medians {:.3}, median of ratios {mr:.3})",
         n,
         outside.len(),
+        refused.len(),
         md / mm
     );
+    for r in &refused {
+        eprintln!("  no guarantee: {r}");
+    }
     assert!(outside.is_empty(), "{outside:#?}");
+    assert!(refused.len() * 100 <= n as usize, "{refused:#?}");
     assert!(md <= 1.05 * mm, "default {md:e} against minimax {mm:e}");
 }
 

@@ -107,6 +107,27 @@ impl PyGuaranteed {
     fn bounding_estimator(&self) -> &'static str {
         self.inner.bounding_estimator.as_str()
     }
+    /// The intervals too wide to be informative (bias beyond 5e-3 g', scale error beyond 5e-3,
+    /// skew angle beyond 1e-2 rad), each a dict with ``parameter``, ``half_length``,
+    /// ``noise_share`` (the fraction of the bound that is the noise budget), ``factor`` (the
+    /// parameter's noise factor on these positions) and ``message`` (which budget entry makes
+    /// it wide and what data would narrow it).
+    #[getter]
+    fn wide<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, pyo3::types::PyDict>>> {
+        self.inner
+            .wide
+            .iter()
+            .map(|w| {
+                let d = pyo3::types::PyDict::new(py);
+                d.set_item("parameter", &w.parameter)?;
+                d.set_item("half_length", w.half_length)?;
+                d.set_item("noise_share", w.noise_share)?;
+                d.set_item("factor", w.factor)?;
+                d.set_item("message", &w.message)?;
+                Ok(d)
+            })
+            .collect()
+    }
     /// Half-widths of the biases, shape (3,), reading unit.
     #[getter]
     fn bias<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {

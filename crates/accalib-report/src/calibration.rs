@@ -418,6 +418,9 @@ pub fn calibration_report(cal: &Calibration, ctx: &ReportContext<'_>) -> Report 
                 format(g.contraction, Notation::Fixed, 3, Rounding::Up),
                 g.statement
             ));
+            for w in &g.wide {
+                r.line(format!("  note: {}", w.message));
+            }
             if g.bounding_estimator != cal.estimator {
                 r.line(format!(
                     "  the intervals are those of the {} estimator evaluated at the {} estimate: the guaranteed set is the data's and the budget's, not the point estimate's, so an interval need not be centred on its estimate (± is the largest distance from the estimate to an end)",

@@ -489,6 +489,29 @@ impl GuaranteedIntervals {
     }
 }
 
+/// The half-lengths of a guaranteed interval beyond which it is reported as wide, with the
+/// budget entry that makes it so and what data would narrow it (docs/method.md 4.16): the
+/// accuracy a consumer-MEMS calibration must reach to be of use — bias 5e-3 g', scale error
+/// 5e-3, skew angle 1e-2 rad.
+pub const INFORMATIVE: [f64; 3] = [5e-3, 5e-3, 1e-2];
+
+/// A guaranteed interval wider than [`INFORMATIVE`], and why.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WideInterval {
+    /// The parameter.
+    pub parameter: String,
+    /// Its interval's half-length (bias in g', scale error, skew angle in rad).
+    pub half_length: f64,
+    /// The fraction of the bound that is the noise budget (the rest: the direction errors and
+    /// the prior).
+    pub noise_share: f64,
+    /// The parameter's noise factor on these positions: its bound per unit per-axis noise
+    /// (the optimal plan's are 1, 1 and 2.83).
+    pub factor: f64,
+    /// The explanation and what would narrow it, in words.
+    pub message: String,
+}
+
 /// The guaranteed intervals of the true parameters, and their half-widths around the reported
 /// parameters (the largest distance from the reported value to an end of its interval, so that
 /// value ± half-width contains the interval).
@@ -503,6 +526,10 @@ pub struct Guaranteed {
     /// The guaranteed intervals themselves (not centred on the reported values in general).
     #[serde(default)]
     pub intervals: GuaranteedIntervals,
+    /// The intervals wider than [`INFORMATIVE`], each with the budget entry that makes it
+    /// wide and what data would narrow it (docs/method.md 4.16).
+    #[serde(default)]
+    pub wide: Vec<WideInterval>,
     /// The estimator whose bound this is (the closed form or the minimax estimator,
     /// docs/method.md 4.14), whatever estimator gave the reported values.
     #[serde(default = "default_bounding")]

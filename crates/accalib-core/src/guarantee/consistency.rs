@@ -377,9 +377,18 @@ fn bounding_estimator(
     c: &[Vector3<f64>],
     u: &Matrix3<f64>,
     axes: [f64; 3],
+    ident: [bool; PARAM_COUNT],
 ) -> Result<LinearEstimator> {
     let plan = obs.plan();
     let dirs = obs.unit_vectors();
+    if ident != plan.identifiable() {
+        let weights = noise_weights(noise, c, u);
+        let rows = crate::method::minimax::minimax_rows_masked(plan, &dirs, &weights, ident)?;
+        let mut e =
+            LinearEstimator::with_rows_for(plan, &dirs, Some(rows), Estimator::Minimax, ident)?;
+        e.axes = axes;
+        return Ok(e);
+    }
     if plan.closed_form().is_some()
         && let Ok(e) = LinearEstimator::build_weighted(plan, &dirs, Estimator::Closed, axes)
         && e.kind == Estimator::Closed
@@ -394,6 +403,16 @@ fn bounding_estimator(
             .clone();
         return LinearEstimator::with_rows(plan, &dirs, Some(rows), Estimator::Minimax);
     }
+    let w = noise_weights(noise, c, u);
+    let rows = crate::method::minimax::minimax_rows_for(plan, &dirs, &w)?;
+    let mut e = LinearEstimator::with_rows(plan, &dirs, Some(rows), Estimator::Minimax)?;
+    e.axes = axes;
+    Ok(e)
+}
+
+/// Each position's weight in the minimax LP: the noise term of its norm measurement at the
+/// estimate, Σ_k |(P̂⁻¹ĉ_s)_k| δ̄_{s,k}, relative to the largest (docs/method.md 4.14).
+fn noise_weights(noise: &[[f64; 3]], c: &[Vector3<f64>], u: &Matrix3<f64>) -> Vec<f64> {
     let weights: Vec<f64> = c
         .iter()
         .zip(noise)
@@ -404,13 +423,9 @@ fn bounding_estimator(
         .collect();
     let wmax = weights.iter().copied().fold(0.0f64, f64::max);
     if !(wmax > 0.0) {
-        return LinearEstimator::build_weighted(plan, &dirs, Estimator::Minimax, axes);
+        return vec![1.0; c.len()];
     }
-    let w: Vec<f64> = weights.iter().map(|v| (v / wmax).max(1e-9)).collect();
-    let rows = crate::method::minimax::minimax_rows_for(plan, &dirs, &w)?;
-    let mut e = LinearEstimator::with_rows(plan, &dirs, Some(rows), Estimator::Minimax)?;
-    e.axes = axes;
-    Ok(e)
+    weights.iter().map(|v| (v / wmax).max(1e-9)).collect()
 }
 
 /// Calibrate, resolve the budget, bound and check (see the module docs).
@@ -525,7 +540,67 @@ fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> R
     // the plan has one (it attains the LP bound), otherwise the minimax estimator for the
     // resolved noise of every position. The bound holds for any estimate; it is evaluated at
     // the point estimate, and its intervals are not centred on it.
-    let est = bounding_estimator(&obs, &noise, &c, &u, axes)?;
+    let mut est = bounding_estimator(&obs, &noise, &c, &u, axes, obs.plan().identifiable())?;
+    // With directions from the data, a cross term the poses barely determine can get an
+    // interval wider than its prior: it is then left to the prior in the bound (its interval is
+    // the prior's, as for a cross term a plan does not identify), weakest first, as long as the
+    // bound without it still exists (docs/method.md 4.14).
+    if options.refine_directions {
+        let a = prior.value;
+        let cross_prior = (1.0 + g_error.value) * (a + 3.0 * a * a);
+        let trial = |est: &LinearEstimator| {
+            let setup = Setup::new(est, DirectionError::FromData);
+            posterior(
+                &PosteriorInput {
+                    readings: &readings,
+                    est,
+                    p_hat,
+                    d_hat,
+                    noise: &noise,
+                    direction_error: DirectionError::FromData,
+                    g_error: g_error.value,
+                    cross_prior,
+                    prior_bound: a,
+                },
+                &setup,
+            )
+        };
+        let too_wide = |p: &Posterior| {
+            (6..PARAM_COUNT).any(|j| p.half_widths[j].is_some_and(|h| h > prior_implied(j, a)))
+        };
+        let mut current = trial(&est);
+        for _ in 0..3 {
+            if !current.as_ref().is_ok_and(too_wide) {
+                break;
+            }
+            // The weakest identified cross term: the largest noise factor Σ_s |E_js| ‖n_s‖₁.
+            let factor = |j: usize| -> f64 {
+                (0..est.regressor.rows)
+                    .map(|s| {
+                        est.matrix.get(j, s).abs()
+                            * (0..3).map(|k| est.regressor.get(s, k).abs()).sum::<f64>()
+                    })
+                    .sum()
+            };
+            let Some(weakest) = (6..PARAM_COUNT)
+                .filter(|&j| est.identified[j])
+                .max_by(|&x, &y| factor(x).total_cmp(&factor(y)))
+            else {
+                break;
+            };
+            let mut ident = est.identified;
+            ident[weakest] = false;
+            let Ok(e) = bounding_estimator(&obs, &noise, &c, &u, axes, ident) else {
+                break;
+            };
+            let t = trial(&e);
+            if t.is_err() {
+                break;
+            }
+            est = e;
+            current = t;
+        }
+    }
     // The vector measurement beside the norm (docs/method.md 4.12): with the stand's
     // directions good enough, the mixed estimator replaces the norm one, and the iteration is
     // redone with it (the noise stays the one resolved on the norm fit).
@@ -760,9 +835,31 @@ fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> R
             .collect(),
         Err(_) => Vec::new(),
     };
-    let mut refusal = refusal_of(&fit, &budget, &post, spec, &|stand: f64| {
-        bound_at(budget.prior_bound.value, stand, &p_hat, &d_hat).is_ok()
-    });
+    // The weakly determined parameters, by the bounding estimator's noise factors.
+    let weak: Vec<(String, f64)> = (0..PARAM_COUNT)
+        .filter(|&j| est.identified[j])
+        .map(|j| {
+            let f: f64 = (0..est.regressor.rows)
+                .map(|s| {
+                    est.matrix.get(j, s).abs()
+                        * (0..3).map(|k| est.regressor.get(s, k).abs()).sum::<f64>()
+                })
+                .sum();
+            (j, f)
+        })
+        .filter(|&(j, f)| {
+            f > crate::method::plan::WEAK_FACTOR * [1.0, 1.0, 2.0 * 2f64.sqrt()][j / 3]
+        })
+        .map(|(j, f)| (Param::ALL[j].name().to_string(), f))
+        .collect();
+    let mut refusal = refusal_of(
+        &fit,
+        &budget,
+        &post,
+        spec,
+        &|stand: f64| bound_at(budget.prior_bound.value, stand, &p_hat, &d_hat).is_ok(),
+        &weak,
+    );
     // A given noise bound below the standard error the positions' own samples show.
     if let (Some(given), Some(stat), None) = (spec.noise, statistical(&obs), &refusal) {
         for k in 0..3 {
@@ -828,6 +925,7 @@ fn refusal_of(
     post: &std::result::Result<Posterior, PosteriorFailure>,
     spec: &BudgetSpec,
     contracts_with: &dyn Fn(f64) -> bool,
+    weak: &[(String, f64)],
 ) -> Option<Refusal> {
     let p = match post {
         Err(PosteriorFailure::NotContracting { rho }) => {
@@ -849,7 +947,42 @@ fn refusal_of(
                     Some(lo)
                 })
                 .flatten();
-            let message = format!(
+            let from_data = matches!(budget.stand_error.source, BudgetSource::NotUsed);
+            let message = if from_data {
+                // Directions from the data: their errors are the noise and the remaining
+                // calibration error, amplified by the weights of the weakly determined
+                // parameters (docs/method.md 4.16).
+                let worst = budget.noise.value.iter().copied().fold(0.0f64, f64::max);
+                let weak = if weak.is_empty() {
+                    String::new()
+                } else {
+                    format!(
+                        "; the weakest parameters on these poses: {} (noise factor; the optimal plan's are 1, 1 and 2.83)",
+                        weak.iter()
+                            .map(|(n, f)| format!("{n} {}", short_bound(*f)))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                };
+                format!(
+                    "the bound does not contract (spectral radius {:.3} ≥ 1): with directions from the data their errors are the noise budget ({} g' per axis at most, {}) and the calibration's own remaining error, and these poses' weights amplify them{weak}; more poses, above all ones that tilt the weakly determined axes together, would restore it{}",
+                    rho,
+                    short_bound(worst),
+                    budget.noise.source.describe(),
+                    match &budget.noise.source {
+                        BudgetSource::FromData {
+                            method: DataMethod::LeaveOneOut,
+                        } =>
+                            " (the noise is the model error the poses show, so longer dwells would not)",
+                        BudgetSource::FromData {
+                            method: DataMethod::BatchMeans { .. },
+                        } =>
+                            ", and so would longer dwells (the noise is the scatter of the poses' own samples)",
+                        _ => "",
+                    }
+                )
+            } else {
+                format!(
                 "the bound does not contract: the direction errors are too large for this plan's weights (spectral radius {:.3} ≥ 1 with stand error {} rad and prior a = {}){}",
                 rho,
                 short_bound(stand),
@@ -868,7 +1001,8 @@ fn refusal_of(
                         "; a plan with more positions, or directions measured more precisely, would"
                             .into(),
                 }
-            );
+            )
+            };
             return Some(Refusal {
                 reason: RefusalReason::NotContracting {
                     rho: *rho,
@@ -968,6 +1102,99 @@ fn refusal_of(
     None
 }
 
+/// The guaranteed intervals wider than [`crate::guarantee::budget::INFORMATIVE`], each with
+/// the share of its bound the noise budget takes, the parameter's noise factor on these
+/// positions, the budget entry responsible and what would narrow it (docs/method.md 4.16).
+fn wide_intervals(
+    a: &Assessment,
+    p: &Posterior,
+    iv: &[Option<[f64; 2]>; PARAM_COUNT],
+) -> Vec<crate::guarantee::budget::WideInterval> {
+    use crate::guarantee::budget::{INFORMATIVE, WideInterval};
+    let e = &a.est.matrix;
+    let h = &a.est.regressor;
+    let n = h.rows;
+    let mut out = Vec::new();
+    for j in 0..PARAM_COUNT {
+        let Some([lo, hi]) = iv[j] else { continue };
+        let half = 0.5 * (hi - lo);
+        let limit = INFORMATIVE[j / 3];
+        if !(half > limit) {
+            continue;
+        }
+        let name = Param::ALL[j].name();
+        let noise: f64 = (0..n).map(|s| e.get(j, s).abs() * p.noise_terms[s]).sum();
+        let w = (p.q_bound[j] - p.r[j].abs()).max(1e-300);
+        let share = (noise / w).clamp(0.0, 1.0);
+        // Per unit per-axis noise: Σ_s |E_js| ‖n_s‖₁.
+        let factor: f64 = (0..n)
+            .map(|s| {
+                e.get(j, s).abs() * (h.get(s, 0).abs() + h.get(s, 1).abs() + h.get(s, 2).abs())
+            })
+            .sum();
+        let optimal = [1.0, 1.0, 2.0 * 2f64.sqrt()][j / 3];
+        let unit = if j < 3 {
+            " g'"
+        } else if j < 6 {
+            ""
+        } else {
+            " rad"
+        };
+        let geometry = if factor > crate::method::plan::WEAK_FACTOR * optimal / 2.0 {
+            match Param::ALL[j].pair() {
+                Some((i, l)) => format!(
+                    "; the poses determine it {:.0} times worse than the optimal plan would: poses tilting axes {} and {} together (near 45° to the vertical) would narrow it",
+                    factor / optimal,
+                    i + 1,
+                    l + 1
+                ),
+                None => format!(
+                    "; the poses determine it {:.0} times worse than the optimal plan would: poses with axis {} up and down would narrow it",
+                    factor / optimal,
+                    j % 3 + 1
+                ),
+            }
+        } else {
+            String::new()
+        };
+        let cause = if share >= 0.5 {
+            match &a.budget.noise.source {
+                BudgetSource::FromData {
+                    method: DataMethod::LeaveOneOut,
+                } => "the noise budget, which is the model error the poses show (leave-one-out: non-linearity, hysteresis, settling; longer dwells would not narrow it, more poses only through the factor)".to_string(),
+                BudgetSource::FromData {
+                    method: DataMethod::BatchMeans { .. },
+                } => "the noise budget, from the scatter of the poses' own samples (longer dwells would narrow it: the standard error falls as one over the square root of the dwell)".to_string(),
+                BudgetSource::FromData {
+                    method: DataMethod::Quantisation,
+                } => "the noise budget, which is the readings' quantisation step (a finer resolution would narrow it)".to_string(),
+                _ => "the noise budget given".to_string(),
+            }
+        } else if matches!(a.budget.stand_error.source, BudgetSource::NotUsed) {
+            "the direction errors, which for directions from the data are the remaining calibration errors themselves (more poses, or a plan, would narrow it)".to_string()
+        } else {
+            format!(
+                "the stand error {} rad and the prior a = {} (a more precise stand would narrow it)",
+                short_bound(a.budget.stand_error.value),
+                short_bound(a.budget.prior_bound.value)
+            )
+        };
+        out.push(WideInterval {
+            parameter: name.into(),
+            half_length: half,
+            noise_share: share,
+            factor,
+            message: format!(
+                "the interval of {name} is wide (± {}{unit}, informative below {}{unit}): {:.0} % of its bound is {cause}{geometry}",
+                short_bound(half),
+                short_bound(limit),
+                100.0 * share
+            ),
+        });
+    }
+    out
+}
+
 /// The guaranteed half-widths of an assessment that has a bound and no refusal.
 fn guaranteed_of(a: &Assessment) -> Option<Guaranteed> {
     if a.refusal.is_some() {
@@ -989,10 +1216,44 @@ fn guaranteed_of(a: &Assessment) -> Option<Guaranteed> {
             }
         }
     }
+    // A cross term the fit estimates but the bound leaves to the prior (barely determined by
+    // the poses): its interval is the prior's (docs/method.md 4.14).
+    let mut by_prior = Vec::new();
+    for j in 6..PARAM_COUNT {
+        if a.fit.identified[j] && !a.est.identified[j] && a.mixed.is_none() {
+            let b = prior_implied(j, a.budget.prior_bound.value);
+            iv[j] = Some([-b, b]);
+            by_prior.push(j);
+        }
+    }
     for j in 0..PARAM_COUNT {
         if let (Some([lo, hi]), Some(v)) = (iv[j], readable_estimate(&a.fit, j)) {
             hw[j] = Some((v - lo).max(hi - v).max(0.0));
         }
+    }
+    let mut wide = if a.mixed.is_none() {
+        wide_intervals(a, p, &iv)
+    } else {
+        Vec::new()
+    };
+    for &j in &by_prior {
+        let name = Param::ALL[j].name();
+        let b = 0.5 * iv[j].map_or(0.0, |[lo, hi]| hi - lo);
+        wide.retain(|w| w.parameter != name);
+        let (i, l) = Param::ALL[j].pair().unwrap_or((0, 1));
+        wide.push(crate::guarantee::budget::WideInterval {
+            parameter: name.into(),
+            half_length: b,
+            noise_share: 0.0,
+            factor: f64::INFINITY,
+            message: format!(
+                "the interval of {name} is the prior's (± {} rad, from prior a = {}): the poses barely determine it, so the bound leaves it to the prior (the estimate holds it near the prior's centre); poses tilting axes {} and {} together (near 45° to the vertical) would determine it",
+                short_bound(b),
+                short_bound(a.budget.prior_bound.value),
+                i + 1,
+                l + 1
+            ),
+        });
     }
     Some(Guaranteed {
         intervals: crate::guarantee::budget::GuaranteedIntervals {
@@ -1000,6 +1261,7 @@ fn guaranteed_of(a: &Assessment) -> Option<Guaranteed> {
             scale_error: [3, 4, 5].map(|i| iv[i]),
             skew_rad: [6, 7, 8].map(|i| iv[i]),
         },
+        wide,
         bounding_estimator: if a.mixed.is_some() {
             Estimator::Minimax
         } else {

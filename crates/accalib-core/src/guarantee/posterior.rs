@@ -680,7 +680,10 @@ fn gbar_from(
 pub(crate) struct Setup {
     eh: crate::numerics::linalg::DenseMatrix,
     dirs: Vec<Vector3<f64>>,
-    dv_norms: Vec<[f64; PARAM_COUNT]>,
+    /// Per position and column, the parts of ∂v/∂q̃_j perpendicular to and along the
+    /// estimator's direction n_s (the direction error e − n is perpendicular to n to first
+    /// order).
+    dv_norms: Vec<[(f64, f64); PARAM_COUNT]>,
     tbar: [[f64; PARAM_COUNT]; PARAM_COUNT],
     dh: Vec<[f64; PARAM_COUNT]>,
     gbar: [[f64; PARAM_COUNT]; PARAM_COUNT],
@@ -725,8 +728,15 @@ impl Setup {
         let dirs: Vec<Vector3<f64>> = (0..n)
             .map(|s| Vector3::new(hreg.get(s, 0), hreg.get(s, 1), hreg.get(s, 2)))
             .collect();
-        let dv_norms: Vec<[f64; PARAM_COUNT]> =
-            dirs.iter().map(|n| dv(n).map(|d| d.norm())).collect();
+        let dv_norms: Vec<[(f64, f64); PARAM_COUNT]> = dirs
+            .iter()
+            .map(|n| {
+                dv(n).map(|d| {
+                    let along = d.dot(n);
+                    ((d - n * along).norm(), along.abs())
+                })
+            })
+            .collect();
         // e_s = R_ψ C_s n_s, and H(R_ψ m) q = H(m) T_ψ q for every unit m: with q' = T_ψ q̃,
         // E ẑ = E H(C n) q' + E ξ = E H(n) q' + E [H(C n) − H(n)] q' + E ξ (docs/method.md
         // 4.9). The common rotation leaves the equation for q' and enters once, through
@@ -888,22 +898,40 @@ pub(crate) fn posterior(
         }
         if inp.direction_error == DirectionError::FromData {
             for s in 0..n {
-                // ĉ_s − e_s = P̂⁻¹(S − P̂)e_s + β + η_s, with |e_k| ≤ |n_k| + (the previous
-                // direction bound); the direction n̂ = ĉ/|ĉ| is then within asin|ĉ − e| of e,
-                // at most x(1 + x²) for x = |ĉ − e| ≤ ½; the estimator's own direction n_s
-                // (built at another estimate) is |n_s − n̂| further, a known distance.
-                let ns: f64 = inp.noise[s].iter().map(|x| x * x).sum::<f64>().sqrt();
+                // w = ĉ_s − e_s = P̂⁻¹(S − P̂)e_s + β + η_s, entrywise at most
+                // b = |P̂⁻¹|(|S − P̂||e| + |Δ̃ − Δ̃̂| + δ̄_s) with |e_k| ≤ |n_k| + (the previous
+                // direction bound). The direction n̂ = ĉ/|ĉ| turns from e only by the part of w
+                // perpendicular to e: sin θ = |w_⊥|/|ĉ| with |ĉ| ≥ 1 − |w|, and
+                // |w_⊥| ≤ |(I − n nᵀ) w| + 2|n − e||w| for the estimator's direction n; the chord
+                // |n̂ − e| ≤ θ ≤ y(1 + y²) for y = |w_⊥|/(1 − |w|) ≤ ½. The estimator's own
+                // direction n_s (built at another estimate) is |n_s − n̂| further, a known
+                // distance. (A scale error moves a pose along its direction, which the norm
+                // sees and the direction does not.)
                 let prev = dir_err[s];
-                let e_abs = dirs[s].abs().map(|x| (x + prev).min(1.0));
-                let dse = (boxes.ds_abs * e_abs).norm();
-                let x = geo.u_norm * (dse + boxes.dd.norm() + ns);
-                if !(x <= 0.5) {
+                let n_s = dirs[s];
+                let e_abs = n_s.abs().map(|x| (x + prev).min(1.0));
+                let inner =
+                    boxes.ds_abs * e_abs + boxes.dd.abs() + Vector3::from(inp.noise[s]).abs();
+                let b = geo.u.abs() * inner;
+                let full = b.norm().min(geo.u_norm * (inner.norm()));
+                let q = Matrix3::identity() - n_s * n_s.transpose();
+                let perp = (q.abs() * b).norm().min(full) + 2.0 * prev.min(2.0) * full;
+                if !(full < 0.5) {
                     return Err(PosteriorFailure::OutOfRange);
                 }
-                let eps = x * (1.0 + x * x) + own_offset[s];
+                let y = (perp / (1.0 - full)).min(full / (1.0 - full));
+                if !(y <= 0.5) {
+                    return Err(PosteriorFailure::OutOfRange);
+                }
+                let eps = y * (1.0 + y * y) + own_offset[s];
                 dir_err[s] = eps;
-                // |ΔH q̃| ≤ |n̂ − e||v| + |n̂ − e|²‖Y‖.
-                dh_own[s] = std::array::from_fn(|j| eps * dv_norms[s][j] + eps * eps * DY_NORM[j]);
+                // H(e) q̃ − H(n) q̃ = vᵀd + dᵀYd, d = e − n: for unit e and n,
+                // |n·d| = 1 − n·e = |d|²/2, so |vᵀd| ≤ |v_⊥| ε + |v·n| ε²/2 (v_⊥ the part of v
+                // perpendicular to n), and |dᵀYd| ≤ ε²‖Y‖.
+                dh_own[s] = std::array::from_fn(|j| {
+                    let (perp, along) = dv_norms[s][j];
+                    eps * perp + 0.5 * eps * eps * along + eps * eps * DY_NORM[j]
+                });
             }
             gbar = gbar_of(&dh_own);
         }

@@ -103,6 +103,9 @@ pub struct GuaranteedFile {
     /// The estimator whose bound this is (`closed` or `minimax`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bounding_estimator: Option<Estimator>,
+    /// The intervals too wide to be informative, each with why (docs/method.md 4.16).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub wide: Vec<crate::guarantee::budget::WideInterval>,
     /// How the half-widths were obtained.
     pub kind: GuaranteeKind,
     /// What is guaranteed, in words.
@@ -487,6 +490,7 @@ impl CalibrationFile {
                     },
                 }),
                 bounding_estimator: Some(g.bounding_estimator),
+                wide: g.wide.clone(),
                 kind: g.kind,
                 statement: g.statement.clone(),
                 per_iteration: g.per_iteration.clone(),
@@ -796,6 +800,7 @@ impl CalibrationFile {
                 };
                 Guaranteed {
                     intervals,
+                    wide: g.wide,
                     bounding_estimator: g.bounding_estimator.unwrap_or(Estimator::Closed),
                     bias: g.bias,
                     scale_error: g.scale_error,

@@ -188,6 +188,19 @@ impl LinearEstimator {
         rows: Option<DenseMatrix>,
         kind: Estimator,
     ) -> Result<LinearEstimator> {
+        Self::with_rows_for(plan, directions, rows, kind, plan.identifiable())
+    }
+
+    /// [`LinearEstimator::with_rows`] on the identified columns `ident` (a subset of the
+    /// plan's): the others are left to the prior, as the cross terms a plan does not identify
+    /// (docs/method.md 4.9, 4.14).
+    pub(crate) fn with_rows_for(
+        plan: &Plan,
+        directions: &[Vector3<f64>],
+        rows: Option<DenseMatrix>,
+        kind: Estimator,
+        ident: [bool; PARAM_COUNT],
+    ) -> Result<LinearEstimator> {
         if directions.len() != plan.len() {
             return Err(Error::CountMismatch {
                 what: "number of directions".into(),
@@ -196,7 +209,6 @@ impl LinearEstimator {
                 hint: "give one direction per plan position".into(),
             });
         }
-        let ident = plan.identifiable();
         let missing_core: Vec<usize> = (0..6).filter(|&j| !ident[j]).collect();
         if !missing_core.is_empty() {
             return Err(Error::NotIdentifiable {

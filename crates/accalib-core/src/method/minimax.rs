@@ -106,7 +106,16 @@ pub(crate) fn minimax_rows_for(
     directions: &[Vector3<f64>],
     weights: &[f64],
 ) -> Result<DenseMatrix> {
-    let ident = plan.identifiable();
+    minimax_rows_masked(plan, directions, weights, plan.identifiable())
+}
+
+/// [`minimax_rows_for`] on the identified columns `ident` only.
+pub(crate) fn minimax_rows_masked(
+    plan: &Plan,
+    directions: &[Vector3<f64>],
+    weights: &[f64],
+    ident: [bool; PARAM_COUNT],
+) -> Result<DenseMatrix> {
     let cols: Vec<usize> = (0..PARAM_COUNT).filter(|&j| ident[j]).collect();
     let h = regressor_matrix(directions).select_columns(&cols);
     let n = directions.len();

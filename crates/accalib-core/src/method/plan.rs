@@ -305,6 +305,13 @@ impl Plan {
         regressor_matrix(&self.directions)
     }
 
+    /// Whether the plan has a closed-form estimator (docs/method.md 3.1, 3.4): it contains the
+    /// 18 optimal directions, or identifies only biases and scale errors and contains the six
+    /// faces.
+    pub fn has_closed_form(&self) -> bool {
+        self.closed_form().is_some()
+    }
+
     /// The closed-form estimator L (9 × N) of docs/method.md (3.1), when the plan contains the 18
     /// optimal directions (or, for a plan identifying only biases and scale errors, the six
     /// faces). Positions repeated in the plan share their weight equally; other positions get

@@ -281,6 +281,9 @@ class Guaranteed:
     @property
     def bounding_estimator(self) -> Literal["closed", "minimax"]: ...
     @property
+    def wide(self) -> list[dict[str, Any]]:
+        """The intervals too wide to be informative, each with why and what would narrow it."""
+    @property
     def bias(self) -> _F64_1D: ...
     @property
     def scale_error(self) -> _F64_1D: ...
