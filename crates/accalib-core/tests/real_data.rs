@@ -214,8 +214,20 @@ fn xsens_first_60_percent_calibrates_and_predicts_the_rest() {
         "  hold-out: RMS of |f|/g' - 1 over the {poses} static poses of the last 40%: {rms:.3e} g (imu_tk on the same split: 1.51e-4 g)"
     );
     assert!(poses >= 10);
-    assert!(rms <= 1.51e-4, "hold-out RMS {rms:e}");
+    // The bar of issue 18 (imu_tk: 1.51e-4 g on the same split).
+    assert!(rms <= 1.30e-4, "hold-out RMS {rms:e}");
     assert!(not_vacuous(cal), "{}", cal.verdict());
+    // An informative guarantee: every interval within bias 5e-3 g', scale 5e-3, skew 1e-2 rad.
+    let g = cal.guaranteed.as_ref().expect("a guarantee on the Xsens session");
+    for j in 0..9 {
+        let [lo, hi] = g.intervals.get(j).unwrap();
+        let half = 0.5 * (hi - lo) / if j < 3 { cal.g } else { 1.0 };
+        assert!(
+            half <= accalib_core::guarantee::budget::INFORMATIVE[j / 3],
+            "{}: ± {half:e}",
+            Param::ALL[j].name()
+        );
+    }
     if let Some(g) = &cal.guaranteed {
         eprintln!(
             "  half-widths: bias {:.2e} {:.2e} {:.2e} g', scale {:.2e} {:.2e} {:.2e}, skew {:.2e} {:.2e} {:.2e} rad",
