@@ -218,7 +218,10 @@ fn xsens_first_60_percent_calibrates_and_predicts_the_rest() {
     assert!(rms <= 1.30e-4, "hold-out RMS {rms:e}");
     assert!(not_vacuous(cal), "{}", cal.verdict());
     // An informative guarantee: every interval within bias 5e-3 g', scale 5e-3, skew 1e-2 rad.
-    let g = cal.guaranteed.as_ref().expect("a guarantee on the Xsens session");
+    let g = cal
+        .guaranteed
+        .as_ref()
+        .expect("a guarantee on the Xsens session");
     for j in 0..9 {
         let [lo, hi] = g.intervals.get(j).unwrap();
         let half = 0.5 * (hi - lo) / if j < 3 { cal.g } else { 1.0 };
