@@ -9,7 +9,7 @@
 //! otherwise fit: twelve parameters to it, and unseen motions carried worse than with the
 //! nominal gyro.
 //!
-//! Entry points: [`GyroModelKind`], [`GyroModelChoice`], [`leave_motions_out`].
+//! Entry points: [`GyroModelKind`], [`GyroModelChoice`], `leave_motions_out`.
 
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};

@@ -15,18 +15,19 @@
 //!   information) — the hold-out metric M = E_n[H(n)ᵀH(n)] over the sphere is I/15 on them —
 //!   are shrunk where the poses barely determine them — a coordinate whose standard error is
 //!   more than WEAK_FACTOR (10) times what poses covering the sphere would give; elsewhere the
-//!   estimate is plain least squares — coordinate by coordinate ([`keep_fraction`]): by the
+//!   estimate is plain least squares — coordinate by coordinate (`keep_fraction`): by the
 //!   posterior mean of a prior
 //!   N(0, τ²) whose spread τ² the sensor's own three cross terms give (empirical Bayes,
-//!   [`cross_prior_variance`]), but never below the positive-part rule (1 − 4 var_k/w_k²)₊ that
+//!   `cross_prior_variance`), but never below the positive-part rule (1 − 4 var_k/w_k²)₊ that
 //!   keeps an estimate more than two standard errors out. A coordinate the poses barely
 //!   determine is held at the prior's centre, since the data cannot tell it from there and
 //!   fitting it would add its variance to every unseen pose; a well determined one is kept; the
 //!   biases and scale errors then follow by least squares given the cross terms;
 //! * the step moves the estimate to that target.
 //!
-//! Entry points: [`iterate_weighted`] (used by [`crate::method::iterate::iterate`] for
-//! [`crate::Estimator::Weighted`]), [`Shrunk`].
+//! Entry points: `WeightedSteps` (the step [`crate::method::iterate::iterate`] takes for
+//! [`crate::Estimator::Regularised`] and [`crate::Estimator::Weighted`]), [`PointEstimate`],
+//! [`Shrunk`].
 
 use crate::error::{Error, Result};
 use crate::method::estimate::{Estimator, LinearEstimator};
@@ -136,7 +137,7 @@ fn paule_mandel(e: &[f64], sigma2: &[f64], dof: usize) -> f64 {
 
 /// The fraction of a cross-term coordinate's least-squares estimate w kept (docs/method.md
 /// 4.14), from its variance v and the spread τ² of the sensor's cross terms
-/// ([`cross_prior_variance`]): the posterior mean τ²/(τ² + v) of a prior N(0, τ²) whose spread
+/// (`cross_prior_variance`): the posterior mean τ²/(τ² + v) of a prior N(0, τ²) whose spread
 /// the sensor's own cross terms give, but never less than (1 − 4v/w²)₊, so that an estimate more
 /// than two standard errors out (not noise at the 5 % level) is not pulled to the centre by a
 /// prior learnt from the other, smaller terms. A coordinate the poses barely determine
