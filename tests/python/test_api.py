@@ -60,7 +60,7 @@ def test_exact_stand_recovers_the_truth(exact18) -> None:
     obs, truth = exact18
     cal = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g)
     assert cal.converged and cal.stop == "converged"
-    assert cal.estimator == "closed" and cal.plan == "optimal18" and cal.g == obs.g
+    assert cal.estimator == "regularised-least-squares" and cal.plan == "optimal18" and cal.g == obs.g
     assert max_abs(cal.bias, truth.bias) < 1e-9
     assert max_abs(cal.scale_error, truth.scale_error_relative_to_assumed_g) < 1e-10
     assert max_abs(cal.skew_rad, truth.skew_rad) < 1e-10
@@ -182,7 +182,7 @@ def test_iterations_and_estimators(rough18) -> None:
     assert repr(first).startswith("IterationRecord(iteration=1, update=")
     free = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g)
     assert 3 <= free.iterations <= 10
-    for name in ("closed", "least-squares", "minimax"):
+    for name in ("regularised-least-squares", "weighted-least-squares", "closed", "least-squares", "minimax"):
         cal = accalib.calibrate(obs.readings, plan=obs.plan, g=obs.g, estimator=name)
         assert cal.estimator == name
         assert max_abs(cal.skew_rad, truth.skew_rad) < 1e-4
@@ -190,10 +190,10 @@ def test_iterations_and_estimators(rough18) -> None:
     assert accalib.calibrate(obs.readings, g=obs.g, estimator="least_squares").estimator == (
         "least-squares"
     )
-    # Plans without a closed form fall back to least squares and say so.
+    # The default is the same on every plan (docs/method.md 4.15), with or without a closed form.
     fourteen, _ = accalib.simulate("fourteen", seed=4)
     assert accalib.calibrate(fourteen.readings, plan="fourteen", g=fourteen.g).estimator == (
-        "least-squares"
+        "regularised-least-squares"
     )
 
 
@@ -428,7 +428,7 @@ def test_repr_pickle_and_equality(rough18) -> None:
     text = repr(cal)
     assert "\n" not in text
     assert text == (
-        f'<Calibration plan="optimal18" estimator="closed" iterations={cal.iterations}: '
+        f'<Calibration plan="optimal18" estimator="regularised-least-squares" iterations={cal.iterations}: '
         f"{cal.verdict}>"
     )
     html = cal._repr_html_()
@@ -485,13 +485,13 @@ def test_signatures_show_the_real_defaults() -> None:
         "positions": None,
         "g": 9.80665,
         "iterations": None,
-        "estimator": "closed",
+        "estimator": "regularised-least-squares",
         "budget": None,
         "drop_inconsistent": False,
     }
     assert list(inspect.signature(accalib.calibrate).parameters)[0] == "readings"
     rec = defaults(accalib.calibrate_recording)
-    assert rec["plan"] == "optimal18" and rec["g"] == 9.80665 and rec["estimator"] == "closed"
+    assert rec["plan"] == "optimal18" and rec["g"] == 9.80665 and rec["estimator"] == "regularised-least-squares"
     assert rec["options"] is None and rec["sensor"] is None
     assert defaults(accalib.segment)["g"] == 9.80665
     assert defaults(accalib.SegmentOptions) == {
@@ -502,6 +502,7 @@ def test_signatures_show_the_real_defaults() -> None:
         "initial_rest_s": 2.0,
         "floor_quantile": 0.1,
         "drift_factor": 2.0,
+        "trim_by_data": True,
     }
     assert defaults(accalib.Recording.read)["channels"] == 3
     assert defaults(accalib.Recording.read)["raw_units"] == "physical"

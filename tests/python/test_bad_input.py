@@ -195,8 +195,8 @@ def test_plan_cannot_be_inferred() -> None:
 
 def test_unknown_estimator_name(data) -> None:
     with raises_input(
-        "invalid option `estimator`: unknown estimator `newton`; choose closed, minimax or "
-        "least-squares"
+        "invalid option `estimator`: unknown estimator `newton`; choose regularised-least-squares "
+        "(the default), weighted-least-squares, least-squares, minimax or closed"
     ) as info:
         accalib.calibrate(data.readings, g=data.g, estimator="newton")
     assert info.value.variant == "InvalidOption"

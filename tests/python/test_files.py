@@ -54,7 +54,7 @@ def test_to_json_is_the_calibration_file_format(calibration) -> None:
     doc = json.loads(calibration.to_json())
     assert doc["format"] == "accalib.calibration/1"
     assert doc["version"] == accalib.__version__
-    assert doc["plan"] == "optimal18" and doc["estimator"] == "closed"
+    assert doc["plan"] == "optimal18" and doc["estimator"] == "regularised-least-squares"
     assert doc["bias"] == calibration.bias.tolist()
     assert doc["matrix"] == calibration.matrix.tolist()
     assert [doc["skew_rad"][k] for k in ("12", "13", "23")] == calibration.skew_rad.tolist()

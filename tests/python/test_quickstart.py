@@ -108,7 +108,7 @@ def run_snippet(code: str, tmp_path, monkeypatch) -> pathlib.Path:
 def test_quickstart_copy_runs(tmp_path, capsys, monkeypatch) -> None:
     where = run_snippet(QUICKSTART, tmp_path, monkeypatch)
     out = capsys.readouterr().out
-    assert out.startswith('<Calibration plan="optimal18" estimator="closed" iterations=')
+    assert out.startswith('<Calibration plan="optimal18" estimator="regularised-least-squares" iterations=')
     assert "the readings look like they are in g: pass g = 1" in out
     # str(cal) is the report `accalib calibrate` prints; the file went to a scratch folder.
     assert "\nParameters\n" in out and "Iteration trace" in out

@@ -252,8 +252,10 @@ def test_auto_plan_recovers_a_hand_held_session(seed: int) -> None:
     assert seg is not None and seg.matching.plan is not None and seg.matching.plan.name == "auto"
     assert len(seg.matching.coverage) == n and len(seg.matching.plan) == n, seg.summary()
     assert [s.position for s in seg.detection.kept] == list(range(1, n + 1))
-    # No closed form for the data's own directions: with a budget the minimax estimator.
-    assert cal.estimator == "minimax"
+    # The point estimate is the default; no closed form for the data's own directions, so the
+    # guaranteed set is bounded through the minimax estimator (docs/method.md 4.14).
+    assert cal.estimator == "regularised-least-squares"
+    assert cal.guaranteed is not None and cal.guaranteed.bounding_estimator == "minimax"
     e = errors(cal, truth)
     g_half = cal.guaranteed
     print(
@@ -562,7 +564,10 @@ def test_simulate_session_options() -> None:
     rec2, truth2 = accalib.simulate_session("six", seed=1, rate_hz=50.0, dwell_s=8.0,
                                             dwell_jitter_s=0.0, move_s=1.0, initial_rest_s=0.0)
     t2 = rec2.times
-    np.testing.assert_allclose(np.diff(truth2.dwells, axis=1)[1:, 0], 8.0, atol=0.021)
+    # Each dwell is dwell_s of rest after the settling has decayed to the noise (here none, so
+    # to 1e-7 g): settle_s * ln(settle_amplitude / 1e-7) with the defaults 0.3 s and 0.02 g.
+    settle = 0.3 * np.log(0.02 / 1e-7)
+    np.testing.assert_allclose(np.diff(truth2.dwells, axis=1)[1:, 0], 8.0 + settle, atol=0.021)
     assert np.all(np.diff(t2) > 0.0199)
     with raises_input("invalid option `rate_hz`: must be positive, got 0"):
         accalib.simulate_session("six", seed=1, rate_hz=0.0)
@@ -609,3 +614,20 @@ def test_segment_releases_the_gil() -> None:
     print(f"segment of {len(long)} samples: {t1 - t0:.3f} s; main thread ran {len(inside)} turns")
     assert t1 - t0 > 4 * margin, f"segmentation took only {t1 - t0:.3f} s"
     assert len(inside) > 100, "the GIL was not released during the detection"
+
+
+def test_the_settling_is_trimmed_by_the_data_unless_asked_not_to() -> None:
+    # A slow, large settling after each move (0.6 s time constant, 0.05 g): the detector trims
+    # what the window means show beyond trim_s (docs/method.md 4.8); trim_by_data=False keeps
+    # exactly trim_s off each end, so its intervals are longer and start in the settling.
+    rec, _ = accalib.simulate_session("six", seed=7, noise=1e-4, settle_s=0.6, settle_amplitude=0.05)
+    by_data = accalib.segment(rec, options=accalib.SegmentOptions())
+    fixed = accalib.segment(rec, options=accalib.SegmentOptions(trim_by_data=False))
+    assert accalib.SegmentOptions(trim_by_data=False).trim_by_data is False
+    assert "trim_by_data=False" in repr(accalib.SegmentOptions(trim_by_data=False))
+    a = {round(s.end_s): s for s in by_data.detection.kept}
+    b = {round(s.end_s): s for s in fixed.detection.kept}
+    common = [k for k in a if k in b]
+    assert len(common) >= 4
+    assert all(a[k].start_s >= b[k].start_s for k in common)
+    assert sum(b[k].samples - a[k].samples for k in common) > 0

@@ -43,11 +43,15 @@ def test_str_is_the_report_with_bounds_rounded_outward(guaranteed) -> None:
     halves = list(g.bias) + list(g.scale_error) + list(g.skew_rad)
     rows = parameter_rows(text)
     assert len(rows) == 9
-    for name, v, h in zip(cal.identified, values, halves):
+    for j, (name, v, h) in enumerate(zip(cal.identified, values, halves)):
         cells = rows[name]
         assert float(cells[2]) >= h, (name, cells[2], h)
+        # The printed interval contains the guaranteed one (rounded outward); it need not be
+        # centred on the estimate, and the half-width is the larger distance to its ends.
         lo, hi = (float(x) for x in cells[3].strip("[]").split(","))
-        assert lo <= v - h and hi >= v + h, (name, cells[3], v, h)
+        true_lo, true_hi = g.intervals[j]
+        assert lo <= true_lo and hi >= true_hi, (name, cells[3], true_lo, true_hi)
+        assert v - h <= true_lo + 1e-15 * abs(v) and true_hi <= v + h + 1e-15 * abs(v), (name, v, h)
     # The HTML is the same report: every cell of the parameter table is in it.
     html = cal._repr_html_()
     for cells in rows.values():

@@ -402,9 +402,14 @@ pub struct DetectorArgs {
     #[arg(long, value_name = "S", default_value_t = defaults().min_dwell_s, value_parser = crate::args::positive)]
     pub min_dwell: f64,
 
-    /// Trimmed from both ends of each static interval (s), to drop settling transients.
+    /// Trimmed from both ends of each static interval (s) at least; the settling the data show
+    /// beyond it is trimmed too (docs/method.md 4.8), unless --fixed-trim.
     #[arg(long, value_name = "S", default_value_t = defaults().trim_s, value_parser = crate::args::non_negative)]
     pub trim: f64,
+
+    /// Trim exactly --trim from each end of a static interval, not the settling the data show.
+    #[arg(long)]
+    pub fixed_trim: bool,
 
     /// The initial rest (s) that gives the noise floor; when it is not quiet, a quantile of all
     /// window spreads is used instead (--floor-quantile).
@@ -431,6 +436,7 @@ impl DetectorArgs {
             .initial_rest_s(self.initial_rest)
             .floor_quantile(self.floor_quantile)
             .drift_factor(self.drift_factor)
+            .trim_by_data(!self.fixed_trim)
     }
 }
 

@@ -701,3 +701,42 @@ fn recording_flags_need_raw_and_exclude_input() {
     run.expect_code(2).expect_stderr("--continuous");
     assert!(listing(&dir).is_empty(), "{:?}", listing(&dir));
 }
+
+/// The kept segments' (start, samples) of `segments --json`.
+fn kept_spans(dir: &Path, extra: &[&str]) -> Vec<(f64, u64)> {
+    let mut args = vec!["segments", "slow.csv", "--json"];
+    args.extend_from_slice(extra);
+    let run = accalib_in(dir, &args);
+    run.expect_code(0);
+    let doc: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    doc["segmentation"]["segments"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|s| s["status"]["status"] == "kept")
+        .map(|s| (f(&s["start_s"]), s["samples"].as_u64().unwrap()))
+        .collect()
+}
+
+#[test]
+fn the_settling_is_trimmed_by_the_data_unless_fixed_trim() {
+    // A slow, large settling after each move (0.6 s, 0.05 g): by default the detector trims what
+    // the window means show beyond --trim (docs/method.md 4.8); --fixed-trim keeps exactly
+    // --trim off each end, so its intervals start earlier, in the settling.
+    let dir = scratch("rec-fixed-trim");
+    let opts = SessionOptions::default()
+        .settle_s(0.6)
+        .settle_amplitude(0.05);
+    let session = simulate_session(&noisy(Plan::six(), 7), &opts).unwrap();
+    write_session(&dir, "slow.csv", &session);
+    let by_data = kept_spans(&dir, &[]);
+    let fixed = kept_spans(&dir, &["--fixed-trim"]);
+    assert_eq!(by_data.len(), fixed.len());
+    assert!(by_data.len() >= 6);
+    let mut later = 0;
+    for (a, b) in by_data.iter().zip(&fixed) {
+        assert!(a.0 >= b.0 - 1e-9 && a.1 <= b.1, "{a:?} against {b:?}");
+        later += usize::from(a.1 < b.1);
+    }
+    assert!(later >= 3, "{by_data:?} against {fixed:?}");
+}

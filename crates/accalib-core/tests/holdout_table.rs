@@ -44,7 +44,7 @@ struct Scenario {
 
 const SCENARIOS: [Scenario; 7] = [
     Scenario {
-        name: "Xsens-like, 38 hand-held poses, counts",
+        name: "Xsens-like, 23 hand-held poses, counts",
         noise: 1e-3,
         quadratic: 3e-4,
         hysteresis: 1e-4,

@@ -54,13 +54,16 @@ pub(crate) fn accel_names(obj: &Bound<'_, PyAny>) -> PyResult<[String; 3]> {
 /// min_dwell_s : float
 ///     The shortest static interval kept, s.
 /// trim_s : float
-///     Trimmed from both ends of each static interval, s.
+///     Trimmed from both ends of each static interval at least, s.
 /// initial_rest_s : float
 ///     The initial rest the noise floor is taken from, s.
 /// floor_quantile : float
 ///     The quantile of window spreads used as the floor without a quiet initial rest.
 /// drift_factor : float
 ///     A kept interval's total spread may be at most this many thresholds.
+/// trim_by_data : bool
+///     Also trim the settling the data show beyond ``trim_s`` (window means still moving
+///     towards the settled level, docs/method.md 4.8); False trims exactly ``trim_s``.
 ///
 /// Raises
 /// ------
@@ -75,7 +78,7 @@ pub struct PySegmentOptions {
 #[pymethods]
 impl PySegmentOptions {
     #[new]
-    #[pyo3(signature = (*, window_s = 0.25, threshold = 4.0, min_dwell_s = 2.0, trim_s = 0.25, initial_rest_s = 2.0, floor_quantile = 0.1, drift_factor = 2.0))]
+    #[pyo3(signature = (*, window_s = 0.25, threshold = 4.0, min_dwell_s = 2.0, trim_s = 0.25, initial_rest_s = 2.0, floor_quantile = 0.1, drift_factor = 2.0, trim_by_data = true))]
     #[allow(clippy::too_many_arguments)]
     fn py_new(
         window_s: f64,
@@ -85,6 +88,7 @@ impl PySegmentOptions {
         initial_rest_s: f64,
         floor_quantile: f64,
         drift_factor: f64,
+        trim_by_data: bool,
     ) -> PyResult<PySegmentOptions> {
         let inner = SegmentOptions::default()
             .window_s(window_s)
@@ -93,7 +97,8 @@ impl PySegmentOptions {
             .trim_s(trim_s)
             .initial_rest_s(initial_rest_s)
             .floor_quantile(floor_quantile)
-            .drift_factor(drift_factor);
+            .drift_factor(drift_factor)
+            .trim_by_data(trim_by_data);
         inner.validate().map_err(CoreError)?;
         Ok(PySegmentOptions { inner })
     }
@@ -133,25 +138,31 @@ impl PySegmentOptions {
     fn drift_factor(&self) -> f64 {
         self.inner.drift_factor
     }
+    /// Whether the settling the data show beyond ``trim_s`` is trimmed too.
+    #[getter]
+    fn trim_by_data(&self) -> bool {
+        self.inner.trim_by_data
+    }
     /// The options as a dict (the keyword arguments of ``SegmentOptions``).
     ///
     /// Returns
     /// -------
-    /// dict of str to float
+    /// dict of str to float or bool
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         to_value(py, &self.inner)
     }
     fn __repr__(&self) -> String {
         let o = &self.inner;
         format!(
-            "SegmentOptions(window_s={}, threshold={}, min_dwell_s={}, trim_s={}, initial_rest_s={}, floor_quantile={}, drift_factor={})",
+            "SegmentOptions(window_s={}, threshold={}, min_dwell_s={}, trim_s={}, initial_rest_s={}, floor_quantile={}, drift_factor={}, trim_by_data={})",
             o.window_s,
             o.threshold,
             o.min_dwell_s,
             o.trim_s,
             o.initial_rest_s,
             o.floor_quantile,
-            o.drift_factor
+            o.drift_factor,
+            if o.trim_by_data { "True" } else { "False" }
         )
     }
 }
