@@ -52,13 +52,22 @@ fn tag(value: &impl serde::Serialize, key: &str) -> String {
 
 /// Guaranteed half-widths of the intervals around the reported parameters (docs/method.md 4.9).
 ///
-/// Every true parameter lies within the reported value +- its half-width when the budget
-/// (``Calibration.budget``) holds; ``statement`` says exactly what is assumed.
+/// Every true parameter lies within its guaranteed interval (``intervals``) when the budget
+/// (``Calibration.budget``) holds; ``statement`` says exactly what is assumed. The intervals
+/// are the data's and the budget's, computed with the bounding estimator
+/// (``bounding_estimator``) at the reported estimate; they need not be centred on the
+/// estimate, and the half-widths are the largest distances from the estimate to their ends.
 ///
 /// Attributes
 /// ----------
+/// intervals : numpy.ndarray, shape (9, 2), float64
+///     [lo, hi] of each true parameter in parameter order (biases in the reading unit, scale
+///     errors, skew angles in rad); NaN where not identified.
+/// bounding_estimator : str
+///     ``"closed"`` or ``"minimax"``: the estimator whose bound this is.
 /// bias : numpy.ndarray, shape (3,), float64
-///     Half-widths of the biases, reading unit; NaN where not identified.
+///     Half-widths of the biases around the reported biases, reading unit; NaN where not
+///     identified.
 /// scale_error : numpy.ndarray, shape (3,), float64
 ///     Half-widths of the scale errors (against the physical scale, so the error of g'
 ///     is included), dimensionless.
@@ -83,6 +92,42 @@ pub struct PyGuaranteed {
 
 #[pymethods]
 impl PyGuaranteed {
+    /// The guaranteed intervals [lo, hi], shape (9, 2), parameter order (biases in the reading
+    /// unit); NaN where not identified.
+    #[getter]
+    fn intervals<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let iv = &self.inner.intervals;
+        Array2::from_shape_fn((PARAM_COUNT, 2), |(j, e)| {
+            iv.get(j).map_or(f64::NAN, |v| v[e])
+        })
+        .into_pyarray(py)
+    }
+    /// ``"closed"`` or ``"minimax"``: the estimator whose bound this is.
+    #[getter]
+    fn bounding_estimator(&self) -> &'static str {
+        self.inner.bounding_estimator.as_str()
+    }
+    /// The intervals too wide to be informative (bias beyond 5e-3 g', scale error beyond 5e-3,
+    /// skew angle beyond 1e-2 rad), each a dict with ``parameter``, ``half_length``,
+    /// ``noise_share`` (the fraction of the bound that is the noise budget), ``factor`` (the
+    /// parameter's noise factor on these positions) and ``message`` (which budget entry makes
+    /// it wide and what data would narrow it).
+    #[getter]
+    fn wide<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, pyo3::types::PyDict>>> {
+        self.inner
+            .wide
+            .iter()
+            .map(|w| {
+                let d = pyo3::types::PyDict::new(py);
+                d.set_item("parameter", &w.parameter)?;
+                d.set_item("half_length", w.half_length)?;
+                d.set_item("noise_share", w.noise_share)?;
+                d.set_item("factor", w.factor)?;
+                d.set_item("message", &w.message)?;
+                Ok(d)
+            })
+            .collect()
+    }
     /// Half-widths of the biases, shape (3,), reading unit.
     #[getter]
     fn bias<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {

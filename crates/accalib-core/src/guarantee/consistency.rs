@@ -30,8 +30,9 @@ use crate::guarantee::posterior::{
     DirectionError, MixedInput, Posterior, PosteriorFailure, PosteriorInput, Setup, posterior,
     posterior_mixed,
 };
+use crate::io::number::short_bound;
 use crate::method::estimate::{Estimator, LinearEstimator};
-use crate::method::iterate::{IterationOptions, METHOD_RANGE, iterate_with, refined_directions};
+use crate::method::iterate::{IterationOptions, METHOD_RANGE, iterate_from, refined_directions};
 use crate::method::observe::Observations;
 use crate::method::param::{PARAM_COUNT, Param};
 use crate::method::result::{Fit, matrix3, normalised_bias};
@@ -77,6 +78,8 @@ pub struct Checked {
     pub mounting_rotation: Option<MountingRotation>,
     /// Which measurements carried each parameter (`None`: not identified).
     pub carried_by: [Option<Carrier>; PARAM_COUNT],
+    /// What the weighted point estimate found (docs/method.md 4.14).
+    pub point_estimate: Option<crate::method::weighted::PointEstimate>,
 }
 
 /// The most positions the consistency check will remove.
@@ -178,7 +181,13 @@ fn readable_estimate(fit: &Fit, j: usize) -> Option<f64> {
 #[derive(Debug, Clone)]
 struct Assessment {
     fit: Fit,
+    /// The estimator whose bound is reported.
     est: LinearEstimator,
+    /// Least squares on the final directions: the fit residuals and their bounds.
+    ls: LinearEstimator,
+    /// What the weighted point estimate adds (its model error, the directions held at the
+    /// prior's centre), for [`Estimator::Regularised`] and [`Estimator::Weighted`].
+    point: Option<crate::method::weighted::PointEstimate>,
     budget: Budget,
     post: std::result::Result<Posterior, PosteriorFailure>,
     refusal: Option<Refusal>,
@@ -194,6 +203,9 @@ struct Assessment {
     noise_given: bool,
     /// The mixed estimator, when the vector rows carried weight (docs/method.md 4.12).
     mixed: Option<MixedState>,
+    /// The bound at the bounding estimator's own fixed point (docs/method.md 4.14), whose
+    /// intervals are intersected with those at the point estimate.
+    post_fixed: Option<Posterior>,
 }
 
 /// The mixed path of an assessment: the estimator, the mounting rotation R̂ and the bound on
@@ -353,34 +365,102 @@ fn resolve_noise(
     })
 }
 
+/// The estimator whose guaranteed bound is reported (docs/method.md 4.14): the plan's closed
+/// form where it has one (it attains the LP bound of docs/method.md 4.4 and costs nothing),
+/// otherwise the minimax estimator of docs/method.md (4.1): for a stand plan on its nominal
+/// directions the plan's own rows (built once per plan), else each position weighed by the
+/// noise term of its norm measurement at the estimate, Σ_k |(P̂⁻¹ĉ_s)_k| δ̄_{s,k} — the noise
+/// part of the bound of docs/method.md 4.9, which this choice minimises.
+fn bounding_estimator(
+    obs: &Observations,
+    noise: &[[f64; 3]],
+    c: &[Vector3<f64>],
+    u: &Matrix3<f64>,
+    axes: [f64; 3],
+    ident: [bool; PARAM_COUNT],
+) -> Result<LinearEstimator> {
+    let plan = obs.plan();
+    let dirs = obs.unit_vectors();
+    if ident != plan.identifiable() {
+        let weights = noise_weights(noise, c, u);
+        let rows = crate::method::minimax::minimax_rows_masked(plan, &dirs, &weights, ident)?;
+        let mut e =
+            LinearEstimator::with_rows_for(plan, &dirs, Some(rows), Estimator::Minimax, ident)?;
+        e.axes = axes;
+        return Ok(e);
+    }
+    if plan.closed_form().is_some()
+        && let Ok(e) = LinearEstimator::build_weighted(plan, &dirs, Estimator::Closed, axes)
+        && e.kind == Estimator::Closed
+    {
+        return Ok(e);
+    }
+    // A stand plan on its nominal directions with equal per-axis bounds: the plan's rows, built
+    // once (the same for every unit of a production line, docs/method.md 4.14).
+    if dirs == plan.unit_vectors() && axes == [1.0; 3] {
+        let rows = plan
+            .nominal_minimax(|| crate::method::minimax::minimax_rows(plan, &dirs, axes))?
+            .clone();
+        return LinearEstimator::with_rows(plan, &dirs, Some(rows), Estimator::Minimax);
+    }
+    let w = noise_weights(noise, c, u);
+    let rows = crate::method::minimax::minimax_rows_for(plan, &dirs, &w)?;
+    let mut e = LinearEstimator::with_rows(plan, &dirs, Some(rows), Estimator::Minimax)?;
+    e.axes = axes;
+    Ok(e)
+}
+
+/// Each position's weight in the minimax LP: the noise term of its norm measurement at the
+/// estimate, Σ_k |(P̂⁻¹ĉ_s)_k| δ̄_{s,k}, relative to the largest (docs/method.md 4.14).
+fn noise_weights(noise: &[[f64; 3]], c: &[Vector3<f64>], u: &Matrix3<f64>) -> Vec<f64> {
+    let weights: Vec<f64> = c
+        .iter()
+        .zip(noise)
+        .map(|(cs, d)| {
+            let v = u * cs;
+            (0..3).map(|k| v[k].abs() * d[k]).sum::<f64>()
+        })
+        .collect();
+    let wmax = weights.iter().copied().fold(0.0f64, f64::max);
+    if !(wmax > 0.0) {
+        return vec![1.0; c.len()];
+    }
+    weights.iter().map(|v| (v / wmax).max(1e-9)).collect()
+}
+
 /// Calibrate, resolve the budget, bound and check (see the module docs).
 fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> Result<Assessment> {
     let axes = spec.noise.map_or([1.0; 3], |n| {
         let m = n.max();
         n.0.map(|v| v / m)
     });
-    let est0 =
+    let point_est =
         LinearEstimator::build_weighted(obs.plan(), &obs.unit_vectors(), options.estimator, axes)?;
-    let mut fit = iterate_with(&obs, &est0, options)?;
+    let (mut fit, point) = iterate_from(&obs, &point_est, options, None)?;
     let mut p_hat = matrix3(&fit.model);
     let mut d_hat = normalised_bias(&fit.model, fit.g);
-    let (obs, est) = if options.refine_directions {
+    let obs = if options.refine_directions {
         // Directions from the data: bound on the final refined directions (docs/method.md 3.5).
         let a = obs.normalised_readings();
         let dirs = refined_directions(&a, &p_hat, &d_hat);
-        let obs = obs.with_directions(&dirs.iter().map(|n| [n.x, n.y, n.z]).collect::<Vec<_>>())?;
-        let est =
-            LinearEstimator::build_weighted(obs.plan(), &obs.unit_vectors(), fit.estimator, axes)?;
-        (obs, est)
+        obs.with_directions(&dirs.iter().map(|n| [n.x, n.y, n.z]).collect::<Vec<_>>())?
     } else {
-        (obs, est0)
+        obs
     };
+    // Least squares on the final directions: its hat matrix gives the drop-one residuals and
+    // the model-error level of the noise from the data (docs/method.md 4.8).
+    let ls = LinearEstimator::build_weighted(
+        obs.plan(),
+        &obs.unit_vectors(),
+        Estimator::LeastSquares,
+        axes,
+    )?;
     let readings = obs.normalised_readings();
     let mut u = p_hat.try_inverse().unwrap_or_else(Matrix3::identity);
     let mut c: Vec<Vector3<f64>> = readings.iter().map(|a| u * (a - d_hat)).collect();
     let mut z: Vec<f64> = c.iter().map(|c| 0.5 * (c.norm_squared() - 1.0)).collect();
     let mut weights: Vec<f64> = c.iter().map(|c| (u * c).abs().sum()).collect();
-    let drop = DropOne::new(&est.regressor, &est.identified);
+    let drop = DropOne::new(&ls.regressor, &ls.identified);
     let positions: Vec<usize> = obs.positions().iter().map(|p| p.position).collect();
 
     let g_error = BudgetEntry {
@@ -417,8 +497,8 @@ fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> R
         &obs,
         spec,
         drop.as_ref(),
-        &est.regressor,
-        &est.identified,
+        &ls.regressor,
+        &ls.identified,
         &z,
         &weights,
     );
@@ -438,7 +518,9 @@ fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> R
             };
             return Ok(Assessment {
                 fit,
-                est,
+                est: ls.clone(),
+                ls,
+                point,
                 budget,
                 post: Err(PosteriorFailure::OutOfRange),
                 refusal: Some(refusal),
@@ -450,9 +532,75 @@ fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> R
                 positions,
                 noise_given: false,
                 mixed: None,
+                post_fixed: None,
             });
         }
     };
+    // The estimator whose bound is reported (docs/method.md 4.9, 4.14): the closed form where
+    // the plan has one (it attains the LP bound), otherwise the minimax estimator for the
+    // resolved noise of every position. The bound holds for any estimate; it is evaluated at
+    // the point estimate, and its intervals are not centred on it.
+    let mut est = bounding_estimator(&obs, &noise, &c, &u, axes, obs.plan().identifiable())?;
+    // With directions from the data, a cross term the poses barely determine can get an
+    // interval wider than its prior: it is then left to the prior in the bound (its interval is
+    // the prior's, as for a cross term a plan does not identify), weakest first, as long as the
+    // bound without it still exists (docs/method.md 4.14).
+    if options.refine_directions {
+        let a = prior.value;
+        let cross_prior = (1.0 + g_error.value) * (a + 3.0 * a * a);
+        let trial = |est: &LinearEstimator| {
+            let setup = Setup::new(est, DirectionError::FromData);
+            posterior(
+                &PosteriorInput {
+                    readings: &readings,
+                    est,
+                    p_hat,
+                    d_hat,
+                    noise: &noise,
+                    direction_error: DirectionError::FromData,
+                    g_error: g_error.value,
+                    cross_prior,
+                    prior_bound: a,
+                },
+                &setup,
+            )
+        };
+        let too_wide = |p: &Posterior| {
+            (6..PARAM_COUNT).any(|j| p.half_widths[j].is_some_and(|h| h > prior_implied(j, a)))
+        };
+        let mut current = trial(&est);
+        for _ in 0..3 {
+            if !current.as_ref().is_ok_and(too_wide) {
+                break;
+            }
+            // The weakest identified cross term: the largest noise factor Σ_s |E_js| ‖n_s‖₁.
+            let factor = |j: usize| -> f64 {
+                (0..est.regressor.rows)
+                    .map(|s| {
+                        est.matrix.get(j, s).abs()
+                            * (0..3).map(|k| est.regressor.get(s, k).abs()).sum::<f64>()
+                    })
+                    .sum()
+            };
+            let Some(weakest) = (6..PARAM_COUNT)
+                .filter(|&j| est.identified[j])
+                .max_by(|&x, &y| factor(x).total_cmp(&factor(y)))
+            else {
+                break;
+            };
+            let mut ident = est.identified;
+            ident[weakest] = false;
+            let Ok(e) = bounding_estimator(&obs, &noise, &c, &u, axes, ident) else {
+                break;
+            };
+            let t = trial(&e);
+            if t.is_err() {
+                break;
+            }
+            est = e;
+            current = t;
+        }
+    }
     // The vector measurement beside the norm (docs/method.md 4.12): with the stand's
     // directions good enough, the mixed estimator replaces the norm one, and the iteration is
     // redone with it (the noise stays the one resolved on the norm fit).
@@ -653,6 +801,27 @@ fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> R
                 Some(consistency(&est.regressor, &est.identified, &z, &pattern)?);
         }
     }
+    // The guaranteed set is a property of the data and the budget, not of the point estimate:
+    // the bounding estimator's bound is tightest at its own fixed point (where its next update
+    // r is zero), reached in a few steps from the point estimate; it is intersected with the
+    // bound at the point estimate (docs/method.md 4.14).
+    let post_fixed = match (&post, &mixed) {
+        (Ok(_), None) => {
+            let opts = IterationOptions::default()
+                .estimator(est.kind)
+                .min_iterations(1)
+                .max_iterations(50)
+                .tolerance(1e-12);
+            iterate_from(&obs, &est, &opts, Some((p_hat, d_hat)))
+                .ok()
+                .and_then(|(f, _)| {
+                    let p = matrix3(&f.model);
+                    let d = normalised_bias(&f.model, f.g);
+                    bound_at(budget.prior_bound.value, budget.stand_error.value, &p, &d).ok()
+                })
+        }
+        _ => None,
+    };
     let per_iteration = match &post {
         Ok(_) => fit
             .iterations
@@ -666,9 +835,31 @@ fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> R
             .collect(),
         Err(_) => Vec::new(),
     };
-    let mut refusal = refusal_of(&fit, &budget, &post, spec, &|stand: f64| {
-        bound_at(budget.prior_bound.value, stand, &p_hat, &d_hat).is_ok()
-    });
+    // The weakly determined parameters, by the bounding estimator's noise factors.
+    let weak: Vec<(String, f64)> = (0..PARAM_COUNT)
+        .filter(|&j| est.identified[j])
+        .map(|j| {
+            let f: f64 = (0..est.regressor.rows)
+                .map(|s| {
+                    est.matrix.get(j, s).abs()
+                        * (0..3).map(|k| est.regressor.get(s, k).abs()).sum::<f64>()
+                })
+                .sum();
+            (j, f)
+        })
+        .filter(|&(j, f)| {
+            f > crate::method::plan::WEAK_FACTOR * [1.0, 1.0, 2.0 * 2f64.sqrt()][j / 3]
+        })
+        .map(|(j, f)| (Param::ALL[j].name().to_string(), f))
+        .collect();
+    let mut refusal = refusal_of(
+        &fit,
+        &budget,
+        &post,
+        spec,
+        &|stand: f64| bound_at(budget.prior_bound.value, stand, &p_hat, &d_hat).is_ok(),
+        &weak,
+    );
     // A given noise bound below the standard error the positions' own samples show.
     if let (Some(given), Some(stat), None) = (spec.noise, statistical(&obs), &refusal) {
         for k in 0..3 {
@@ -690,7 +881,7 @@ fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> R
                         short(given.0[k]),
                         k + 1,
                         short(se),
-                        short(stat.worst[k].max(stat.quantisation[k])),
+                        short_bound(stat.worst[k].max(stat.quantisation[k])),
                         crate::guarantee::noise::KAPPA
                     ),
                 });
@@ -710,6 +901,8 @@ fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> R
     Ok(Assessment {
         fit,
         est,
+        ls,
+        point,
         budget,
         post,
         refusal,
@@ -721,6 +914,7 @@ fn assess(obs: Observations, options: &IterationOptions, spec: &BudgetSpec) -> R
         positions,
         noise_given: spec.noise.is_some(),
         mixed: mixed_out,
+        post_fixed,
     })
 }
 
@@ -731,6 +925,7 @@ fn refusal_of(
     post: &std::result::Result<Posterior, PosteriorFailure>,
     spec: &BudgetSpec,
     contracts_with: &dyn Fn(f64) -> bool,
+    weak: &[(String, f64)],
 ) -> Option<Refusal> {
     let p = match post {
         Err(PosteriorFailure::NotContracting { rho }) => {
@@ -752,18 +947,62 @@ fn refusal_of(
                     Some(lo)
                 })
                 .flatten();
-            let message = format!(
+            let from_data = matches!(budget.stand_error.source, BudgetSource::NotUsed);
+            let message = if from_data {
+                // Directions from the data: their errors are the noise and the remaining
+                // calibration error, amplified by the weights of the weakly determined
+                // parameters (docs/method.md 4.16).
+                let worst = budget.noise.value.iter().copied().fold(0.0f64, f64::max);
+                let weak = if weak.is_empty() {
+                    String::new()
+                } else {
+                    format!(
+                        "; the weakest parameters on these poses: {} (noise factor; the optimal plan's are 1, 1 and 2.83)",
+                        weak.iter()
+                            .map(|(n, f)| format!("{n} {}", short_bound(*f)))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                };
+                format!(
+                    "the bound does not contract (spectral radius {:.3} ≥ 1): with directions from the data their errors are the noise budget ({} g' per axis at most, {}) and the calibration's own remaining error, and these poses' weights amplify them{weak}; more poses, above all ones that tilt the weakly determined axes together, would restore it{}",
+                    rho,
+                    short_bound(worst),
+                    budget.noise.source.describe(),
+                    match &budget.noise.source {
+                        BudgetSource::FromData {
+                            method: DataMethod::LeaveOneOut,
+                        } =>
+                            " (the noise is the model error the poses show, so longer dwells would not)",
+                        BudgetSource::FromData {
+                            method: DataMethod::BatchMeans { .. },
+                        } =>
+                            ", and so would longer dwells (the noise is the scatter of the poses' own samples)",
+                        _ => "",
+                    }
+                )
+            } else {
+                format!(
                 "the bound does not contract: the direction errors are too large for this plan's weights (spectral radius {:.3} ≥ 1 with stand error {} rad and prior a = {}){}",
                 rho,
-                short(stand),
-                short(budget.prior_bound.value),
+                short_bound(stand),
+                short_bound(budget.prior_bound.value),
                 match supported {
-                    Some(s) => format!("; with a stand error of at most {} rad it would", short(s)),
+                    Some(s) => format!(
+                        "; with a stand error of at most {} rad it would",
+                        crate::io::number::format(
+                            s,
+                            crate::io::number::Notation::Short,
+                            4,
+                            crate::io::number::Rounding::Down
+                        )
+                    ),
                     None =>
                         "; a plan with more positions, or directions measured more precisely, would"
                             .into(),
                 }
-            );
+            )
+            };
             return Some(Refusal {
                 reason: RefusalReason::NotContracting {
                     rho: *rho,
@@ -824,10 +1063,10 @@ fn refusal_of(
                 },
                 message: format!(
                     "the {what} (± {}) lies beyond the bound {} that the prior {entry} = {} allows; the data would support {entry} ≥ {} (give that, or leave {entry} out to take it from the estimate)",
-                    short(hw),
-                    short(bound),
-                    short(if j < 3 { budget.bias_bound.value } else { a }),
-                    short(supported * (1.0 + 1e-3))
+                    short_bound(hw),
+                    short_bound(bound),
+                    short_bound(if j < 3 { budget.bias_bound.value } else { a }),
+                    short_bound(supported * (1.0 + 1e-3))
                 ),
             });
         }
@@ -854,13 +1093,106 @@ fn refusal_of(
                 message: format!(
                     "the half-width of {} ({}) is beyond its prior bound {}: the interval would say nothing the prior did not; a smaller noise or stand error, or a plan with more positions, would",
                     Param::ALL[j].name(),
-                    short(hw),
-                    short(prior)
+                    short_bound(hw),
+                    short_bound(prior)
                 ),
             });
         }
     }
     None
+}
+
+/// The guaranteed intervals wider than [`crate::guarantee::budget::INFORMATIVE`], each with
+/// the share of its bound the noise budget takes, the parameter's noise factor on these
+/// positions, the budget entry responsible and what would narrow it (docs/method.md 4.16).
+fn wide_intervals(
+    a: &Assessment,
+    p: &Posterior,
+    iv: &[Option<[f64; 2]>; PARAM_COUNT],
+) -> Vec<crate::guarantee::budget::WideInterval> {
+    use crate::guarantee::budget::{INFORMATIVE, WideInterval};
+    let e = &a.est.matrix;
+    let h = &a.est.regressor;
+    let n = h.rows;
+    let mut out = Vec::new();
+    for j in 0..PARAM_COUNT {
+        let Some([lo, hi]) = iv[j] else { continue };
+        let half = 0.5 * (hi - lo);
+        let limit = INFORMATIVE[j / 3];
+        if !(half > limit) {
+            continue;
+        }
+        let name = Param::ALL[j].name();
+        let noise: f64 = (0..n).map(|s| e.get(j, s).abs() * p.noise_terms[s]).sum();
+        let w = (p.q_bound[j] - p.r[j].abs()).max(1e-300);
+        let share = (noise / w).clamp(0.0, 1.0);
+        // Per unit per-axis noise: Σ_s |E_js| ‖n_s‖₁.
+        let factor: f64 = (0..n)
+            .map(|s| {
+                e.get(j, s).abs() * (h.get(s, 0).abs() + h.get(s, 1).abs() + h.get(s, 2).abs())
+            })
+            .sum();
+        let optimal = [1.0, 1.0, 2.0 * 2f64.sqrt()][j / 3];
+        let unit = if j < 3 {
+            " g'"
+        } else if j < 6 {
+            ""
+        } else {
+            " rad"
+        };
+        let geometry = if factor > crate::method::plan::WEAK_FACTOR * optimal / 2.0 {
+            match Param::ALL[j].pair() {
+                Some((i, l)) => format!(
+                    "; the poses determine it {:.0} times worse than the optimal plan would: poses tilting axes {} and {} together (near 45° to the vertical) would narrow it",
+                    factor / optimal,
+                    i + 1,
+                    l + 1
+                ),
+                None => format!(
+                    "; the poses determine it {:.0} times worse than the optimal plan would: poses with axis {} up and down would narrow it",
+                    factor / optimal,
+                    j % 3 + 1
+                ),
+            }
+        } else {
+            String::new()
+        };
+        let cause = if share >= 0.5 {
+            match &a.budget.noise.source {
+                BudgetSource::FromData {
+                    method: DataMethod::LeaveOneOut,
+                } => "the noise budget, which is the model error the poses show (leave-one-out: non-linearity, hysteresis, settling; longer dwells would not narrow it, more poses only through the factor)".to_string(),
+                BudgetSource::FromData {
+                    method: DataMethod::BatchMeans { .. },
+                } => "the noise budget, from the scatter of the poses' own samples (longer dwells would narrow it: the standard error falls as one over the square root of the dwell)".to_string(),
+                BudgetSource::FromData {
+                    method: DataMethod::Quantisation,
+                } => "the noise budget, which is the readings' quantisation step (a finer resolution would narrow it)".to_string(),
+                _ => "the noise budget given".to_string(),
+            }
+        } else if matches!(a.budget.stand_error.source, BudgetSource::NotUsed) {
+            "the direction errors, which for directions from the data are the remaining calibration errors themselves (more poses, or a plan, would narrow it)".to_string()
+        } else {
+            format!(
+                "the stand error {} rad and the prior a = {} (a more precise stand would narrow it)",
+                short_bound(a.budget.stand_error.value),
+                short_bound(a.budget.prior_bound.value)
+            )
+        };
+        out.push(WideInterval {
+            parameter: name.into(),
+            half_length: half,
+            noise_share: share,
+            factor,
+            message: format!(
+                "the interval of {name} is wide (± {}{unit}, informative below {}{unit}): {:.0} % of its bound is {cause}{geometry}",
+                short_bound(half),
+                short_bound(limit),
+                100.0 * share
+            ),
+        });
+    }
+    out
 }
 
 /// The guaranteed half-widths of an assessment that has a bound and no refusal.
@@ -870,8 +1202,71 @@ fn guaranteed_of(a: &Assessment) -> Option<Guaranteed> {
     }
     let p = a.post.as_ref().ok()?;
     let g = a.fit.g;
-    let hw = p.half_widths;
+    // The intersection of the intervals at the point estimate and at the bounding estimator's
+    // fixed point; the half-widths are the largest distances from the reported values to it.
+    let mut iv = p.intervals;
+    let mut hw = p.half_widths;
+    if let Some(f) = &a.post_fixed {
+        for j in 0..PARAM_COUNT {
+            if let (Some([lo, hi]), Some([flo, fhi])) = (iv[j], f.intervals[j]) {
+                let (l, h) = (lo.max(flo), hi.min(fhi));
+                if l <= h {
+                    iv[j] = Some([l, h]);
+                }
+            }
+        }
+    }
+    // A cross term the fit estimates but the bound leaves to the prior (barely determined by
+    // the poses): its interval is the prior's (docs/method.md 4.14).
+    let mut by_prior = Vec::new();
+    for j in 6..PARAM_COUNT {
+        if a.fit.identified[j] && !a.est.identified[j] && a.mixed.is_none() {
+            let b = prior_implied(j, a.budget.prior_bound.value);
+            iv[j] = Some([-b, b]);
+            by_prior.push(j);
+        }
+    }
+    for j in 0..PARAM_COUNT {
+        if let (Some([lo, hi]), Some(v)) = (iv[j], readable_estimate(&a.fit, j)) {
+            hw[j] = Some((v - lo).max(hi - v).max(0.0));
+        }
+    }
+    let mut wide = if a.mixed.is_none() {
+        wide_intervals(a, p, &iv)
+    } else {
+        Vec::new()
+    };
+    for &j in &by_prior {
+        let name = Param::ALL[j].name();
+        let b = 0.5 * iv[j].map_or(0.0, |[lo, hi]| hi - lo);
+        wide.retain(|w| w.parameter != name);
+        let (i, l) = Param::ALL[j].pair().unwrap_or((0, 1));
+        wide.push(crate::guarantee::budget::WideInterval {
+            parameter: name.into(),
+            half_length: b,
+            noise_share: 0.0,
+            factor: f64::INFINITY,
+            message: format!(
+                "the interval of {name} is the prior's (± {} rad, from prior a = {}): the poses barely determine it, so the bound leaves it to the prior (the estimate holds it near the prior's centre); poses tilting axes {} and {} together (near 45° to the vertical) would determine it",
+                short_bound(b),
+                short_bound(a.budget.prior_bound.value),
+                i + 1,
+                l + 1
+            ),
+        });
+    }
     Some(Guaranteed {
+        intervals: crate::guarantee::budget::GuaranteedIntervals {
+            bias: [0, 1, 2].map(|i| iv[i].map(|[lo, hi]| [lo * g, hi * g])),
+            scale_error: [3, 4, 5].map(|i| iv[i]),
+            skew_rad: [6, 7, 8].map(|i| iv[i]),
+        },
+        wide,
+        bounding_estimator: if a.mixed.is_some() {
+            Estimator::Minimax
+        } else {
+            a.est.kind
+        },
         bias: [0, 1, 2].map(|i| hw[i].map(|v| v * g)),
         scale_error: [3, 4, 5].map(|i| hw[i]),
         skew_rad: [6, 7, 8].map(|i| hw[i]),
@@ -916,15 +1311,18 @@ fn finish_fit(a: &Assessment) -> Fit {
             r.bound = Some(bound);
         }
     } else if let Ok(p) = &a.post {
-        // The bound on each fit residual: |((I − H E) ζ)_s| ≤ Σ_t |(I − H E)_st| β_t.
-        let he = a.est.regressor.matmul(&a.est.matrix);
+        // The least-squares fit residual of each position and its bound: for any unbiased E,
+        // (I − H E) ẑ = (I − H E) ζ, so |((I − H E) ẑ)_s| ≤ Σ_t |(I − H E)_st| β_t.
+        let he = a.ls.regressor.matmul(&a.ls.matrix);
         let n = he.rows;
+        let q = a.ls.apply(&a.z);
         for (s, r) in fit.residuals.iter_mut().enumerate() {
             let bound: f64 = (0..n)
                 .map(|t| {
                     ((if s == t { 1.0 } else { 0.0 }) - he.get(s, t)).abs() * p.position_bounds[t]
                 })
                 .sum();
+            r.fit_residual = a.z[s] - a.ls.fitted(s, &q);
             r.bound = Some(bound);
         }
     }
@@ -957,6 +1355,7 @@ pub fn bound_and_check(
             refusal: full.refusal.clone(),
             budget: full.budget.clone(),
             inconsistent_positions: Vec::new(),
+            point_estimate: full.point.clone(),
         });
     }
     // The drop-one ranking: positions whose prediction by the others is furthest beyond its
@@ -1054,6 +1453,7 @@ pub fn bound_and_check(
             refusal: c.refusal.clone(),
             budget: c.budget.clone(),
             inconsistent_positions,
+            point_estimate: c.point.clone(),
         });
     }
     let list = inconsistent_positions
@@ -1074,8 +1474,8 @@ pub fn bound_and_check(
             reason: RefusalReason::NoiseContradicted { given, floor },
             message: format!(
                 "the data contradict the noise bound {} g': no parameter vector explains every position within it (the Chebyshev residual needs at least {} g'; positions furthest beyond: {list}); give a noise bound of at least that, or leave it out to take it from the data",
-                short(given),
-                short(floor)
+                short_bound(given),
+                short_bound(floor)
             ),
         }
     } else {
@@ -1104,5 +1504,6 @@ pub fn bound_and_check(
         refusal: Some(refusal),
         budget: full.budget.clone(),
         inconsistent_positions,
+        point_estimate: full.point.clone(),
     })
 }
