@@ -453,7 +453,8 @@ pub const SETTLE_SIGMAS: f64 = 4.0;
 /// (in the first half) or the tail (in the last half) whose mean lies more than
 /// [`SETTLE_SIGMAS`] scatters from the settled level on any axis, or whose spread is more than
 /// twice the run's median spread (never below the detector's noise floor `floor`), is still
-/// settling, and the trim reaches past the last such window. At least `min_trim` windows go at
+/// settling, and the trim reaches past the last such window connected to the edge (fewer than
+/// `SETTLED_WINDOWS` settled windows in a row before it, `settling_from_edge`). At least `min_trim` windows go at
 /// each end (`trim_s`); `head_done`: the head of a long run was trimmed already.
 fn settled_part(windows: &[Acc], min_trim: usize, head_done: bool, floor: f64) -> (usize, usize) {
     let n = windows.len();
@@ -497,19 +498,40 @@ fn settled_part(windows: &[Acc], min_trim: usize, head_done: bool, floor: f64) -
     let head = if head_done {
         0
     } else {
-        windows[..n / 2]
-            .iter()
-            .rposition(settling)
-            .map_or(0, |i| i + 1)
-            .max(head_min)
+        settling_from_edge(windows[..n / 2].iter(), &settling).max(head_min)
     };
-    let tail = windows[n - n / 2..]
-        .iter()
-        .position(settling)
-        .map_or(0, |i| n / 2 - i)
-        .max(min_trim);
+    let tail = settling_from_edge(windows[n - n / 2..].iter().rev(), &settling).max(min_trim);
     (head, tail)
 }
+
+/// How many windows from the edge of a run the settling reaches: the windows are taken from
+/// the edge inwards, and the settling ends at the last settling window before
+/// [`SETTLED_WINDOWS`] settled ones in a row. Settling is connected to the move it follows
+/// (an oscillation may pass through the level for a window); a lone window far out by chance
+/// in the settled part (4 scatters: once in about 16,000 window means per axis) is not, and
+/// trims nothing.
+fn settling_from_edge<'a>(
+    windows: impl Iterator<Item = &'a Acc>,
+    settling: &impl Fn(&Acc) -> bool,
+) -> usize {
+    let mut reach = 0;
+    let mut settled = 0;
+    for (i, w) in windows.enumerate() {
+        if settling(w) {
+            reach = i + 1;
+            settled = 0;
+        } else {
+            settled += 1;
+            if settled >= SETTLED_WINDOWS {
+                break;
+            }
+        }
+    }
+    reach
+}
+
+/// Settled windows in a row that end the settling at the edge of a run.
+const SETTLED_WINDOWS: usize = 2;
 
 const HIST_MIN: f64 = -15.0;
 const HIST_BINS_PER_DECADE: f64 = 50.0;
@@ -737,4 +759,64 @@ pub fn detect_with_progress(
         duration_s: info.end_s - info.start_s,
         norm_trace: trace,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::simulate::Rng;
+
+    /// `n` windows of 20 samples of white noise σ around `level + offset(i)` (per axis 1).
+    fn windows(n: usize, sigma: f64, offset: impl Fn(usize) -> f64) -> Vec<Acc> {
+        let mut rng = Rng::new(5);
+        (0..n)
+            .map(|i| {
+                let mut w = Acc::default();
+                for s in 0..20 {
+                    let t = (i * 20 + s) as f64 * 0.0125;
+                    w.push(
+                        t,
+                        [
+                            1.0 + offset(i) + sigma * rng.normal(),
+                            sigma * rng.normal(),
+                            sigma * rng.normal(),
+                        ],
+                    );
+                }
+                w
+            })
+            .collect()
+    }
+
+    #[test]
+    fn settling_connected_to_the_edge_is_trimmed_and_a_lone_window_is_not() {
+        let sigma = 1e-4;
+        let se = sigma / 20f64.sqrt();
+        // A decaying settling over the first three windows and the last two.
+        let decay = windows(16, sigma, |i| match i {
+            0 => 80.0 * se,
+            1 => 30.0 * se,
+            2 => 10.0 * se,
+            14 => 12.0 * se,
+            15 => 50.0 * se,
+            _ => 0.0,
+        });
+        assert_eq!(settled_part(&decay, 1, false, 0.0), (3, 2));
+        // An oscillation passing through the level for one window is still settling.
+        let swing = windows(16, sigma, |i| match i {
+            0 => 60.0 * se,
+            1 => 0.0,
+            2 => -20.0 * se,
+            _ => 0.0,
+        });
+        assert_eq!(settled_part(&swing, 1, false, 0.0).0, 3);
+        // A lone window 6 standard errors out in the settled part trims nothing beyond the
+        // fixed trim, at either end.
+        let lone = windows(
+            16,
+            sigma,
+            |i| if i == 5 || i == 11 { 6.0 * se } else { 0.0 },
+        );
+        assert_eq!(settled_part(&lone, 1, false, 0.0), (1, 1));
+    }
 }
