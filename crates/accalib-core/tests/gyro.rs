@@ -738,6 +738,27 @@ fn xsens_hold_out_motions() {
     assert!(motions >= 10);
     assert!(fitted <= 0.70, "{fitted}");
     assert!(datasheet > 2.0, "{datasheet}");
+    // The first-order intervals of the scale and cross terms are wide on this hand-held log
+    // (± 0.2–0.5): the note names every one and the budget entry that makes most of it (the
+    // sample-noise bound, summed over every sample of each motion) and what would narrow it.
+    let iv = c.intervals.as_ref().expect("a consistent gyro budget");
+    let wide: Vec<String> = (0..3)
+        .filter(|&i| iv.scale_error[i] > accalib_core::gyro::GYRO_INFORMATIVE)
+        .map(|i| format!("gyro_scale_{} ± ", i + 1))
+        .collect();
+    assert!(!wide.is_empty());
+    let note = c
+        .notes
+        .iter()
+        .find(|n| n.starts_with("wide gyro intervals"))
+        .unwrap_or_else(|| panic!("no note on the wide intervals: {:?}", c.notes));
+    for w in &wide {
+        assert!(note.contains(w.as_str()), "{w} not in {note}");
+    }
+    assert!(
+        note.contains("the sample-noise bound") && note.contains("would narrow it"),
+        "{note}"
+    );
 }
 
 /// imucal's example session with its own section list: the six faces (bias, g-sensitivity) and

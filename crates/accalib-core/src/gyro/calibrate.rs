@@ -401,8 +401,8 @@ pub fn calibrate_gyro(
     };
     if direction.value > 1e-2 {
         notes.push(format!(
-            "the pose directions' error is {:.3e} rad ({}): the gyro's intervals are correspondingly wide",
-            direction.value,
+            "the pose directions' error is {} rad ({}): the gyro's intervals are correspondingly wide",
+            crate::io::number::short_bound(direction.value),
             direction.note
         ));
     }
@@ -1094,6 +1094,28 @@ pub fn calibrate_gyro(
         earth_rate,
         g_sensitivity: g_unmodelled,
     };
+    // Wide intervals: which budget entry makes each one wide (docs/method.md 10.7).
+    if consistent {
+        let mut weights: Vec<(String, f64, Vec<f64>)> = Vec::new();
+        for i in 0..3 {
+            weights.push((
+                format!("gyro_scale_{}", i + 1),
+                scale_hw[i],
+                scale_weights(i),
+            ));
+        }
+        for (k, &p) in GyroParam::CROSS.iter().enumerate() {
+            let (a, b) = p.entry();
+            weights.push((p.name().to_string(), cross_hw[k], row_l(3 * a + b)));
+        }
+        notes.extend(wide_gyro_notes(
+            &lin,
+            &final_rows.beta_parts,
+            &weights,
+            &budget,
+            sfit.g_half_width.is_some(),
+        ));
+    }
     let intervals = consistent.then(|| GyroIntervals {
         bias: v3(&sfit.bias_half_width),
         scale_error: scale_hw,
@@ -1142,6 +1164,117 @@ pub fn calibrate_gyro(
 /// Gauss–Newton on the entries `free` of X_g only, the others held (docs/method.md 10.12): the
 /// weighted residual rows of the fit, a few steps from `x0`. `None` when a step is singular or
 /// leaves the method's range.
+/// A gyro scale error or cross-axis term whose half-width is above this is not informative
+/// (a 1 % scale error, 10 mrad of misalignment).
+pub const GYRO_INFORMATIVE: f64 = 1e-2;
+
+/// One note per group of gyro parameters whose first-order half-width is wider than
+/// [`GYRO_INFORMATIVE`]: the share of the half-width each budget entry makes (the rows' bounds
+/// split by entry, `motions::BETA_PARTS`, and the systematic columns of the bias and the
+/// g-sensitivity), the entry that makes the most of it, and what would narrow it
+/// (docs/method.md 10.7).
+fn wide_gyro_notes(
+    lin: &Linearised,
+    parts: &[[f64; crate::gyro::motions::BETA_PARTS.len()]],
+    weights: &[(String, f64, Vec<f64>)],
+    budget: &GyroBudgetUsed,
+    g_estimated: bool,
+) -> Vec<String> {
+    use crate::gyro::motions::BETA_PARTS;
+    use crate::io::number::short_bound;
+    let mut by_cause: Vec<(usize, Vec<(String, f64, f64)>)> = Vec::new();
+    for (name, hw, l) in weights {
+        if !(*hw > GYRO_INFORMATIVE) {
+            continue;
+        }
+        // The shares: the rows' parts, then the bias's and the g-sensitivity's columns.
+        let mut share = vec![0.0; BETA_PARTS.len() + 2];
+        for (i, li) in l.iter().enumerate() {
+            for (e, v) in parts[i].iter().enumerate() {
+                share[e] += li.abs() * v;
+            }
+        }
+        for (k, (g, w)) in lin.systematic.iter().enumerate() {
+            let v = w * g.iter().zip(l).map(|(a, b)| a * b).sum::<f64>().abs();
+            share[if k < 3 {
+                BETA_PARTS.len()
+            } else {
+                BETA_PARTS.len() + 1
+            }] += v;
+        }
+        let total: f64 = share.iter().sum();
+        if !(total > 0.0) {
+            continue;
+        }
+        let (cause, v) = share
+            .iter()
+            .copied()
+            .enumerate()
+            .fold((0, 0.0), |a, (e, v)| if v > a.1 { (e, v) } else { a });
+        let frac = v / total;
+        match by_cause.iter_mut().find(|(c, _)| *c == cause) {
+            Some((_, list)) => list.push((name.clone(), *hw, frac)),
+            None => by_cause.push((cause, vec![(name.clone(), *hw, frac)])),
+        }
+    }
+    by_cause
+        .into_iter()
+        .map(|(cause, list)| {
+            let entry = |e: &crate::gyro::budget::BudgetEntry, unit: &str| {
+                format!("{} {unit} ({}, {})", short_bound(e.value), e.source, e.note)
+            };
+            let (what, advice) = match cause {
+                0 => (
+                    format!("the sample-noise bound {}", entry(&budget.sample_noise, "rad/s")),
+                    "bounded noise is summed over every sample of a motion in the worst case, so the bound grows with the motions' length: shorter, quicker turns, a quieter gyro, or turns through known angles (a section list with rotation angles, or a turntable) would narrow it",
+                ),
+                1 => (
+                    format!("the Earth-rate remainder {}", entry(&budget.earth_rate, "rad/s")),
+                    "giving the latitude (its vertical part is then removed) or shorter motions would narrow it",
+                ),
+                2 => (
+                    format!("the integration error {}", entry(&budget.integration, "rad")),
+                    "a higher sample rate would narrow it",
+                ),
+                3 => (
+                    format!("the pose directions' error {}", entry(&budget.direction, "rad")),
+                    "a tighter accelerometer calibration (more poses, or a stand plan) would narrow it",
+                ),
+                4 => (
+                    format!(
+                        "the known rotations' axis and angle errors {} and {}",
+                        entry(&budget.rotation_axis, "rad"),
+                        entry(&budget.rotation_angle, "rad")
+                    ),
+                    "a turntable, or rotations closed against a straight edge, would narrow it",
+                ),
+                5 => (
+                    format!("the bias's interval (from the static intervals' mean noise {})", entry(&budget.mean_noise, "rad/s")),
+                    "longer rests between the motions would narrow it",
+                ),
+                _ => (
+                    match (&budget.g_sensitivity, g_estimated) {
+                        (Some(e), false) => {
+                            format!("the unmodelled g-sensitivity {}", entry(e, "rad/s per g'"))
+                        }
+                        _ => "the g-sensitivity's interval".to_string(),
+                    },
+                    "more static poses in different orientations would narrow it",
+                ),
+            };
+            let names = list
+                .iter()
+                .map(|(n, hw, f)| format!("{n} ± {} ({:.0} %)", short_bound(*hw), 100.0 * f))
+                .collect::<Vec<_>>()
+                .join(", ");
+            format!(
+                "wide gyro intervals (informative below ± {}): {names}; the largest share of each is {what}: {advice}",
+                short_bound(GYRO_INFORMATIVE)
+            )
+        })
+        .collect()
+}
+
 fn restricted_fit(
     x0: &Matrix3<f64>,
     free: &[usize],

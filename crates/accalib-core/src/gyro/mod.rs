@@ -76,7 +76,7 @@ pub use budget::{
     DEFAULT_ROTATION_AXIS_ERROR, EARTH_RATE_RAD_S, GYRO_GUARANTEE_STATEMENT, GyroBudget,
     GyroBudgetUsed,
 };
-pub use calibrate::{calibrate_gyro, evaluate_motions};
+pub use calibrate::{GYRO_INFORMATIVE, calibrate_gyro, evaluate_motions};
 pub use input::{
     AccelReference, DEFAULT_ROTATION_ANGLE_DEG, GyroRecording, GyroUnit, KnownRotation,
     RotationKind, StaticInterval,

@@ -127,6 +127,17 @@ pub(crate) struct RowBudget {
     pub sigma_raw: Vector3<f64>,
 }
 
+/// The budget entries a row's bound is made of, in the order of [`Rows::beta_parts`]: the
+/// sample noise (with the unmodelled g-sensitivity), the Earth-rate remainder, the integration
+/// error, the pose directions and the known rotations' axes and angles.
+pub(crate) const BETA_PARTS: [&str; 5] = [
+    "sample noise",
+    "Earth-rate remainder",
+    "integration",
+    "pose direction",
+    "rotation axis and angle",
+];
+
 /// The rows at one matrix, with everything the guarantee needs.
 #[derive(Debug, Clone)]
 pub(crate) struct Rows {
@@ -134,6 +145,8 @@ pub(crate) struct Rows {
     pub j: DMatrix<f64>,
     /// Per row, its first-order error bound.
     pub beta: Vec<f64>,
+    /// Per row, the parts of its bound by budget entry ([`BETA_PARTS`]), summing to `beta`.
+    pub beta_parts: Vec<[f64; BETA_PARTS.len()]>,
     /// The bias's systematic columns (three) and the g-sensitivity's (nine, row-major), per row.
     pub bias_columns: [Vec<f64>; 3],
     pub g_columns: Vec<Vec<f64>>,
@@ -198,6 +211,7 @@ pub(crate) fn analyse(
     let mut d = DVector::zeros(n_rows);
     let mut j = DMatrix::zeros(n_rows, 9);
     let mut beta = vec![0.0; n_rows];
+    let mut beta_parts = vec![[0.0; BETA_PARTS.len()]; n_rows];
     let mut bias_columns: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; n_rows]);
     let mut g_columns = vec![vec![0.0; n_rows]; 9];
     let mut cov = Vec::with_capacity(motions.len() + rotations.len());
@@ -251,6 +265,8 @@ pub(crate) fn analyse(
         };
         // Rate errors: noise and unmodelled g-sensitivity (raw, through M⁻¹), Earth rate.
         let mut e_bound = [0.0; 3];
+        let mut e_noise = [0.0; 3];
+        let mut e_earth = [0.0; 3];
         let mut sum_cm = [[0.0; 3]; 3];
         let mut f_cm = [[[0.0; 3]; 3]; 3];
         let mut c_cov = [[0.0; 3]; 3];
@@ -278,6 +294,8 @@ pub(crate) fn analyse(
                     e2 = (e2 - dot * dot).max(0.0);
                 }
                 e_bound[k] += l1 * per_sample + e2.sqrt() * rem;
+                e_noise[k] += l1 * per_sample;
+                e_earth[k] += e2.sqrt() * rem;
                 for q in 0..3 {
                     sum_cm[k][q] += row[q];
                     for b in 0..3 {
@@ -302,11 +320,18 @@ pub(crate) fn analyse(
         let e_bound = Vector3::from(e_bound) + integration;
         for c in 0..3 {
             let mut b = 0.0;
+            let mut parts = [0.0; BETA_PARTS.len()];
             for k in 0..3 {
-                b += px[(c, k)].abs() * e_bound[k];
+                let a = px[(c, k)].abs();
+                b += a * e_bound[k];
+                parts[0] += a * e_noise[k];
+                parts[1] += a * e_earth[k];
+                parts[2] += a * integration[k];
             }
-            b += bud.direction * (r.column(c).abs().sum() + 1.0);
+            parts[3] = bud.direction * (r.column(c).abs().sum() + 1.0);
+            b += parts[3];
             beta[3 * m + c] = b.max(1e-300);
+            beta_parts[3 * m + c] = parts;
         }
         let sum_cm = from_m3(&sum_cm);
         for a in 0..3 {
@@ -367,6 +392,7 @@ pub(crate) fn analyse(
             };
             let b = noise + duration * rem + integration[c] + known;
             beta[off + 3 * k + c] = b.max(1e-300);
+            beta_parts[off + 3 * k + c] = [noise, duration * rem, integration[c], 0.0, known];
         }
         for a in 0..3 {
             let col = -(qm.column(a) * duration);
@@ -388,6 +414,7 @@ pub(crate) fn analyse(
         d,
         j,
         beta,
+        beta_parts,
         bias_columns,
         g_columns,
         cov,
