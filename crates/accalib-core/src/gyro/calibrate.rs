@@ -1182,7 +1182,9 @@ fn wide_gyro_notes(
 ) -> Vec<String> {
     use crate::gyro::motions::BETA_PARTS;
     use crate::io::number::short_bound;
-    let mut by_cause: Vec<(usize, Vec<(String, f64, f64)>)> = Vec::new();
+    // Per cause: the parameters (name, half-width, the cause's share).
+    type Wide = Vec<(String, f64, f64)>;
+    let mut by_cause: Vec<(usize, Wide)> = Vec::new();
     for (name, hw, l) in weights {
         if !(*hw > GYRO_INFORMATIVE) {
             continue;
