@@ -740,3 +740,44 @@ fn the_settling_is_trimmed_by_the_data_unless_fixed_trim() {
     }
     assert!(later >= 3, "{by_data:?} against {fixed:?}");
 }
+
+/// The simulator's defaults and the detector's agree at every noise level (issue 20): a
+/// navigation-grade sensor (1e-5 g) settles for longer after each move, and its dwells are
+/// counted from the end of that settling, so `calibrate --raw` with its defaults finds all 18.
+#[test]
+fn a_navigation_grade_session_calibrates_with_the_defaults() {
+    for seed in ["1", "2", "3"] {
+        let dir = scratch(&format!("rec-nav-{seed}"));
+        let sim = accalib_in(
+            &dir,
+            &[
+                "simulate",
+                "--plan",
+                "optimal18",
+                "--continuous",
+                "--noise",
+                "1e-5",
+                "--seed",
+                seed,
+                "-o",
+                "nav.csv",
+            ],
+        );
+        sim.expect_code(0);
+        let run = accalib_in(
+            &dir,
+            &[
+                "calibrate",
+                "--raw",
+                "nav.csv",
+                "--plan",
+                "optimal18",
+                "-o",
+                "nav.json",
+            ],
+        );
+        run.expect_code(0);
+        let cal = read_json(&dir.join("nav.json"));
+        assert!(cal["guaranteed"].is_object(), "seed {seed}: {}", run.stdout);
+    }
+}
