@@ -16,6 +16,12 @@ use std::sync::{Arc, OnceLock};
 /// Accepted deviation of a direction's norm from 1; within it directions are renormalised.
 pub const DIRECTION_NORM_TOLERANCE: f64 = 1e-3;
 
+/// A parameter whose guaranteed noise factor (or standard error) is more than this many times
+/// what the optimal plan (poses covering the sphere) gives is weakly determined by the poses:
+/// reported with the pose that would help most (docs/method.md 3.7) and, for a cross term,
+/// held towards the prior's centre by the point estimate (docs/method.md 4.14).
+pub const WEAK_FACTOR: f64 = 10.0;
+
 /// Relative singular-value threshold below which H(n) is taken to be rank deficient.
 pub const RANK_TOLERANCE: f64 = 1e-6;
 
@@ -76,7 +82,12 @@ pub(crate) struct CachedEstimator {
 /// The per-plan cache of the nominal closed-form estimator (`Err` keeps the message of a
 /// failed build, so a plan that cannot be estimated fails the same way every time).
 #[derive(Clone, Default)]
-pub(crate) struct NominalCache(Arc<OnceLock<std::result::Result<CachedEstimator, Error>>>);
+pub(crate) struct NominalCache(
+    Arc<OnceLock<std::result::Result<CachedEstimator, Error>>>,
+    /// The minimax rows for the nominal directions with equal per-axis bounds (the bounding
+    /// estimator of a plan without a closed form, docs/method.md 4.14): nine LPs, once per plan.
+    Arc<OnceLock<std::result::Result<DenseMatrix, Error>>>,
+);
 
 impl NominalCache {
     /// Whether the estimator has been built.
@@ -226,6 +237,19 @@ impl Plan {
             .map_err(Clone::clone)
     }
 
+    /// The minimax rows of the nominal directions with equal per-axis bounds, built once per
+    /// plan (shared by its clones).
+    pub(crate) fn nominal_minimax(
+        &self,
+        build: impl FnOnce() -> Result<DenseMatrix>,
+    ) -> Result<&DenseMatrix> {
+        self.nominal
+            .1
+            .get_or_init(build)
+            .as_ref()
+            .map_err(Clone::clone)
+    }
+
     /// The plan's name.
     pub fn name(&self) -> &str {
         &self.name
@@ -279,6 +303,13 @@ impl Plan {
     #[cfg(test)]
     pub(crate) fn regressor(&self) -> DenseMatrix {
         regressor_matrix(&self.directions)
+    }
+
+    /// Whether the plan has a closed-form estimator (docs/method.md 3.1, 3.4): it contains the
+    /// 18 optimal directions, or identifies only biases and scale errors and contains the six
+    /// faces.
+    pub fn has_closed_form(&self) -> bool {
+        self.closed_form().is_some()
     }
 
     /// The closed-form estimator L (9 × N) of docs/method.md (3.1), when the plan contains the 18
