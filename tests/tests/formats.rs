@@ -37,7 +37,8 @@ fn session(n: usize, seed: u64) -> SimulatedSession {
         Simulation::rough_stand(Plan::optimal18(), seed).noise(Noise::Gaussian { sigma: 2e-4 });
     let opts = SessionOptions::default().dwell_s(21.0);
     let probe = simulate_session(&sim, &opts).unwrap();
-    let rate = 100.0 * (n as f64 + 60.0) / probe.times.len() as f64;
+    // A few hundred samples to spare: each pose's samples are rounded at the new rate.
+    let rate = 100.0 * (n as f64 + 400.0) / probe.times.len() as f64;
     let mut s = simulate_session(&sim, &opts.rate_hz(rate)).unwrap();
     assert!(s.times.len() >= n, "{} samples", s.times.len());
     s.times.truncate(n);
