@@ -71,7 +71,9 @@
 //!   [`recording::calibrate_recording`];
 //! * [`simulate`](mod@simulate): synthetic data from an explicit seed ([`simulate()`]);
 //! * [`gyro`]: the gyro triad of the same session, in the accelerometer's calibrated frame
-//!   ([`gyro::calibrate_gyro`], docs/method.md 10).
+//!   ([`gyro::calibrate_gyro`], docs/method.md 10);
+//! * [`batch`]: production batches, many units in one run, each signed off against a spec,
+//!   the fleet's statistics, resumable ([`batch::run_batch`], docs/method.md 12).
 
 /// Chainable setters named after the fields, for the `#[non_exhaustive]` option structs:
 /// `Simulation::rough_stand(plan, 7).noise(Noise::Gaussian { sigma: 1e-5 }).samples(50)`.
@@ -90,6 +92,7 @@ macro_rules! setters {
     };
 }
 
+pub mod batch;
 pub mod error;
 pub mod guarantee;
 pub mod gyro;

@@ -1,0 +1,653 @@
+//! Running a batch into an output folder (docs/method.md 12.6): every unit in parallel over the
+//! cores (rayon), its calibration file `UNIT.json` written whole or not at all, a journal of
+//! finished units that a rerun reads to skip them, and at the end (or when interrupted) the
+//! summary of every finished unit in the units' order, with the fleet's z-scores.
+//!
+//! * **Nothing lost.** A unit that fails gives an `error` row and the others go on. Every
+//!   output is written through [`crate::io::atomic`]: `UNIT.json`, `summary.csv`,
+//!   `summary.jsonl` and the compacted journal appear whole or not at all, never over one of
+//!   the unit's inputs (or the batch's: manifest, spec, plan) and never over a read-only file
+//!   unless forced.
+//! * **The journal** (`journal.jsonl` in the output folder) gets one line per finished unit
+//!   once its calibration file is on disk: its summary row and a fingerprint of what it was
+//!   calibrated from (its settings, and the path, size and modification time of every input).
+//!   A rerun skips a unit whose journal line has the same fingerprint and whose calibration
+//!   file is there (unless [`BatchOptions::redo`]); a unit that ended in `error` is tried
+//!   again. A line cut short by a crash is ignored. The spec is not in the fingerprint: a rerun
+//!   with another spec signs every unit off again from its stored row, without recalibrating.
+//! * **Interrupted** ([`BatchControl::cancel`] set, the CLI does so on Ctrl-C): no unit is
+//!   started after it, the units being calibrated finish and are written, and the summary of
+//!   everything finished is written as at the end.
+//! * **Flat memory.** A unit's recording and calibration live only while it is calibrated and
+//!   written (a bounded queue between the calibrating threads and the writing threads); what
+//!   the batch keeps per unit is its name, its journal line's place and, for the fleet's
+//!   statistics, its nine estimates.
+//! * **Writing in parallel.** Each calibration file is synced before it is renamed; syncs are
+//!   slow one at a time (about 5 ms here) and fast together (the file system commits
+//!   concurrent syncs at once), so a pool of writing threads ([`BatchOptions::writers`])
+//!   does the writing while the calibrating threads go on.
+//!
+//! Entry points: [`run_batch`], [`calibrate_all`], [`BatchOptions`], [`BatchControl`],
+//! [`BatchProgress`], [`BatchReport`], [`fingerprint`], [`JOURNAL`], [`SUMMARY_CSV`],
+//! [`SUMMARY_JSONL`].
+
+use crate::batch::fleet::Fleet;
+use crate::batch::request::{BatchContext, UnitOutcome, UnitRequest, calibrate_unit};
+use crate::batch::spec::Verdict;
+use crate::batch::summary::{UnitSummary, csv_header, csv_row, json_line};
+use crate::error::{Error, Result};
+use crate::io::atomic::{AtomicFile, OutputGuard, write_atomic_guarded};
+use crate::method::param::{PARAM_COUNT, Param};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+use std::io::{Read, Seek, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, mpsc};
+use std::time::{Duration, Instant};
+
+/// The journal of finished units, in the output folder.
+pub const JOURNAL: &str = "journal.jsonl";
+/// The summary table, in the output folder.
+pub const SUMMARY_CSV: &str = "summary.csv";
+/// The summary as JSON lines, in the output folder.
+pub const SUMMARY_JSONL: &str = "summary.jsonl";
+
+/// How a batch runs.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct BatchOptions {
+    /// The output folder (created when missing).
+    pub out_dir: PathBuf,
+    /// Calibrate every unit again, even those the journal says are done.
+    pub redo: bool,
+    /// Replace read-only output files.
+    pub force: bool,
+    /// Calibrating threads; `None` uses every core.
+    pub threads: Option<usize>,
+    /// Writing threads (they wait on the disk, not the processor).
+    pub writers: usize,
+    /// The |z| above which a unit is suspect.
+    pub suspect_z: f64,
+    /// The batch's own input files (manifest, spec, plan file, ...), which no output may be.
+    pub inputs: Vec<PathBuf>,
+}
+
+impl BatchOptions {
+    /// Run into `out_dir`, every core, 16 writers, suspect beyond |z| = 3.5.
+    pub fn new(out_dir: impl Into<PathBuf>) -> BatchOptions {
+        BatchOptions {
+            out_dir: out_dir.into(),
+            redo: false,
+            force: false,
+            threads: None,
+            writers: 16,
+            suspect_z: crate::batch::fleet::SUSPECT_Z,
+            inputs: Vec::new(),
+        }
+    }
+}
+
+setters!(BatchOptions {
+    redo: bool,
+    force: bool,
+    threads: Option<usize>,
+    writers: usize,
+    suspect_z: f64,
+    inputs: Vec<PathBuf>
+});
+
+/// How far a batch is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BatchProgress {
+    /// Units finished (calibrated or skipped) so far.
+    pub done: usize,
+    /// Units in the batch.
+    pub total: usize,
+    /// Of those finished, skipped because the journal has them.
+    pub skipped: usize,
+    /// Of those finished, not passed (fail, no-guarantee or error).
+    pub failures: usize,
+}
+
+/// What a running batch is told and tells: a flag that stops it (Ctrl-C), and a callback
+/// after every finished unit.
+pub struct BatchControl<'a> {
+    /// Set to stop: no unit starts after it; the summary of what finished is written.
+    pub cancel: &'a AtomicBool,
+    /// Called after every finished unit (from the writing threads).
+    pub progress: &'a (dyn Fn(BatchProgress) + Sync),
+}
+
+/// A finished batch (or the part of it done when interrupted).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BatchReport {
+    /// Units in the batch.
+    pub total: usize,
+    /// Units calibrated in this run.
+    pub calibrated: usize,
+    /// Units skipped because the journal had them.
+    pub skipped: usize,
+    /// Units in the summary per verdict, in [`Verdict::ALL`]'s order.
+    pub counts: [usize; 4],
+    /// Whether the run was interrupted (some units not run).
+    pub interrupted: bool,
+    /// The fleet's statistics over the summary's calibrated units.
+    pub fleet: Fleet,
+    /// Per parameter, every calibrated unit's estimate (for the fleet picture).
+    pub values: [Vec<f64>; PARAM_COUNT],
+    /// The suspect units: (unit, parameter, estimate, z).
+    pub suspects: Vec<(String, Param, f64, f64)>,
+    /// The plan most units were calibrated with.
+    pub main_plan: Option<String>,
+    /// The summary files written.
+    pub summary_csv: PathBuf,
+    /// The JSON lines summary.
+    pub summary_jsonl: PathBuf,
+    /// Wall time of the run.
+    pub elapsed: Duration,
+}
+
+impl BatchReport {
+    /// Units in the summary with this verdict.
+    pub fn count(&self, v: Verdict) -> usize {
+        self.counts[Verdict::ALL.iter().position(|x| *x == v).unwrap_or(0)]
+    }
+
+    /// Whether every unit of the batch ran and passed.
+    pub fn all_passed(&self) -> bool {
+        !self.interrupted && self.count(Verdict::Pass) == self.total
+    }
+}
+
+/// FNV-1a, 64 bits: a hash that stays the same across builds and versions.
+fn fnv(bytes: &[u8], mut h: u64) -> u64 {
+    for b in bytes {
+        h ^= u64::from(*b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// What a unit was calibrated from, as a hash: its name, its settings, and the path, size and
+/// modification time of each of its inputs (a missing input hashes as missing).
+pub fn fingerprint(req: &UnitRequest) -> String {
+    let mut h = fnv(req.unit.as_bytes(), 0xcbf2_9ce4_8422_2325);
+    h = fnv(b"\0", h);
+    h = fnv(req.settings.as_bytes(), h);
+    for p in &req.inputs {
+        h = fnv(b"\0", h);
+        h = fnv(p.to_string_lossy().as_bytes(), h);
+        match std::fs::metadata(p) {
+            Ok(m) => {
+                h = fnv(&m.len().to_le_bytes(), h);
+                let t = m
+                    .modified()
+                    .ok()
+                    .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
+                    .map_or(0, |d| d.as_nanos());
+                h = fnv(&t.to_le_bytes(), h);
+            }
+            Err(_) => h = fnv(b"missing", h),
+        }
+    }
+    format!("{h:016x}")
+}
+
+/// One journal line.
+#[derive(Debug, Serialize, Deserialize)]
+struct JournalLine {
+    fingerprint: String,
+    summary: UnitSummary,
+}
+
+/// The journal's lines: each unit's last whole line (its byte range) and fingerprint.
+struct JournalIndex {
+    lines: HashMap<String, (u64, usize, String, Verdict)>,
+}
+
+impl JournalIndex {
+    fn read(path: &Path) -> Result<JournalIndex> {
+        let mut lines = HashMap::new();
+        let bytes = match std::fs::read(path) {
+            Ok(b) => b,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
+            Err(e) => return Err(Error::io(path, e, "cannot read the batch's journal")),
+        };
+        let mut start = 0usize;
+        while start < bytes.len() {
+            let end = bytes[start..]
+                .iter()
+                .position(|b| *b == b'\n')
+                .map_or(bytes.len(), |k| start + k);
+            if let Ok(line) = serde_json::from_slice::<JournalLine>(&bytes[start..end]) {
+                lines.insert(
+                    line.summary.unit.clone(),
+                    (
+                        start as u64,
+                        end - start,
+                        line.fingerprint,
+                        line.summary.verdict,
+                    ),
+                );
+            }
+            start = end + 1;
+        }
+        Ok(JournalIndex { lines })
+    }
+
+    fn get(&self, file: &mut std::fs::File, unit: &str) -> Option<JournalLine> {
+        let (offset, len, _, _) = self.lines.get(unit)?;
+        let mut buf = vec![0u8; *len];
+        file.seek(std::io::SeekFrom::Start(*offset)).ok()?;
+        file.read_exact(&mut buf).ok()?;
+        serde_json::from_slice(&buf).ok()
+    }
+}
+
+/// The journal opened for appending, ending in a newline (a line cut short stays alone).
+fn open_journal(path: &Path) -> Result<std::fs::File> {
+    let mut f = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .read(true)
+        .open(path)
+        .map_err(|e| Error::io(path, e, "cannot open the batch's journal"))?;
+    let len = f
+        .metadata()
+        .map_err(|e| Error::io(path, e, "cannot read the batch's journal"))?
+        .len();
+    if len > 0 {
+        let mut last = [0u8; 1];
+        f.seek(std::io::SeekFrom::Start(len - 1))
+            .and_then(|_| f.read_exact(&mut last))
+            .map_err(|e| Error::io(path, e, "cannot read the batch's journal"))?;
+        if last[0] != b'\n' {
+            f.write_all(b"\n")
+                .map_err(|e| Error::io(path, e, "cannot write the batch's journal"))?;
+        }
+    }
+    Ok(f)
+}
+
+/// The calibration file of a unit in the output folder.
+pub fn unit_file(out_dir: &Path, unit: &str) -> PathBuf {
+    out_dir.join(format!("{unit}.json"))
+}
+
+/// What the calibrating threads hand the writing threads.
+struct Finished {
+    summary: UnitSummary,
+    json: Option<String>,
+    guard: OutputGuard,
+    fingerprint: String,
+    skipped: bool,
+}
+
+/// A unit's input that lies in the output folder, where the batch writes.
+fn input_in_output(req: &UnitRequest, out_canon: &Path) -> Option<PathBuf> {
+    req.inputs.iter().find_map(|p| {
+        let dir = std::fs::canonicalize(p).ok()?.parent()?.to_path_buf();
+        (dir == out_canon).then(|| p.clone())
+    })
+}
+
+/// Calibrate the units `names` (in their order; `prepare(i)` makes unit `i`'s request, on the
+/// calibrating thread) into `options.out_dir`, skipping those the journal has, and write the
+/// summary of every finished unit ([`SUMMARY_CSV`], [`SUMMARY_JSONL`]). The units are
+/// signed off against `ctx`'s spec.
+///
+/// # Errors
+/// When the output folder cannot be made or written, or the journal or summary cannot be
+/// read or written; a unit's own failure is its `error` row, never an error of the batch.
+pub fn run_batch(
+    names: &[String],
+    prepare: &(dyn Fn(usize) -> Result<UnitRequest> + Sync),
+    ctx: &BatchContext,
+    options: &BatchOptions,
+    control: &BatchControl<'_>,
+) -> Result<BatchReport> {
+    let start = Instant::now();
+    let out = &options.out_dir;
+    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e, "cannot create the output folder"))?;
+    let out_canon = std::fs::canonicalize(out)
+        .map_err(|e| Error::io(out, e, "cannot resolve the output folder"))?;
+    let journal_path = out.join(JOURNAL);
+    let summary_csv = out.join(SUMMARY_CSV);
+    let summary_jsonl = out.join(SUMMARY_JSONL);
+    let batch_guard = OutputGuard::new(&options.inputs).force(options.force);
+    batch_guard.check_all(&[&summary_csv, &summary_jsonl, &journal_path])?;
+    let previous = if options.redo {
+        JournalIndex {
+            lines: HashMap::new(),
+        }
+    } else {
+        JournalIndex::read(&journal_path)?
+    };
+    let journal = Mutex::new(open_journal(&journal_path)?);
+    let total = names.len();
+    let done = AtomicUsize::new(0);
+    let skipped = AtomicUsize::new(0);
+    let failures = AtomicUsize::new(0);
+    let calibrated = AtomicUsize::new(0);
+    let write_error: Mutex<Option<Error>> = Mutex::new(None);
+    let writers = options.writers.max(1);
+    let (tx, rx) = mpsc::sync_channel::<Finished>(2 * writers);
+    let rx = Arc::new(Mutex::new(rx));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.threads.unwrap_or(0))
+        .thread_name(|k| format!("accalib-batch-{k}"))
+        .build()
+        .map_err(|e| Error::InvalidOption {
+            option: "threads".into(),
+            reason: format!("cannot start the calibrating threads: {e}"),
+        })?;
+    std::thread::scope(|scope| {
+        for _ in 0..writers {
+            let rx = Arc::clone(&rx);
+            let (journal, done, skipped, failures, write_error) =
+                (&journal, &done, &skipped, &failures, &write_error);
+            scope.spawn(move || {
+                loop {
+                    let item = match rx.lock().map(|r| r.recv()) {
+                        Ok(Ok(item)) => item,
+                        _ => break,
+                    };
+                    let mut summary = item.summary;
+                    let mut written = true;
+                    if let Some(json) = &item.json {
+                        let path = unit_file(out, &summary.unit);
+                        if let Err(e) = write_atomic_guarded(&path, json.as_bytes(), &item.guard)
+                        {
+                            summary = UnitSummary::error(
+                                &summary.unit,
+                                format!("the calibration was computed but its file cannot be written: {e}"),
+                            );
+                            written = false;
+                        } else {
+                            summary.file = path.file_name().map(|n| n.to_string_lossy().to_string());
+                        }
+                    }
+                    if !item.skipped {
+                        let line = JournalLine {
+                            fingerprint: item.fingerprint,
+                            summary,
+                        };
+                        let mut text = serde_json::to_string(&line)
+                            .expect("a summary row serialises (plain data)");
+                        text.push('\n');
+                        let appended = journal
+                            .lock()
+                            .map_err(|_| ())
+                            .and_then(|mut f| f.write_all(text.as_bytes()).map_err(|_| ()));
+                        if appended.is_err() {
+                            let mut w = write_error.lock().unwrap_or_else(|e| e.into_inner());
+                            w.get_or_insert_with(|| {
+                                Error::io_other(
+                                    out,
+                                    std::io::ErrorKind::Other,
+                                    "cannot append to the batch's journal (is the disk full?)".into(),
+                                )
+                            });
+                        }
+                        if line.summary.verdict != Verdict::Pass || !written {
+                            failures.fetch_add(1, Ordering::Relaxed);
+                        }
+                    } else {
+                        skipped.fetch_add(1, Ordering::Relaxed);
+                        if summary.verdict != Verdict::Pass {
+                            failures.fetch_add(1, Ordering::Relaxed);
+                        }
+                    }
+                    let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+                    (control.progress)(BatchProgress {
+                        done: d,
+                        total,
+                        skipped: skipped.load(Ordering::Relaxed),
+                        failures: failures.load(Ordering::Relaxed),
+                    });
+                }
+            });
+        }
+        let unit_guard = |req: &UnitRequest| {
+            let mut g = OutputGuard::new(req.inputs.iter().chain(&options.inputs)).force(options.force);
+            g.add_input(&journal_path);
+            g
+        };
+        pool.install(|| {
+            (0..total).into_par_iter().for_each_with(tx, |tx, i| {
+                if control.cancel.load(Ordering::Relaxed) {
+                    return;
+                }
+                let item = match prepare(i) {
+                    Err(e) => Finished {
+                        summary: UnitSummary::error(&names[i], e.to_string()),
+                        json: None,
+                        guard: OutputGuard::default(),
+                        fingerprint: String::new(),
+                        skipped: false,
+                    },
+                    Ok(req) => {
+                        let fp = fingerprint(&req);
+                        let known = previous.lines.get(&req.unit);
+                        let file_there = unit_file(out, &req.unit).is_file();
+                        match known {
+                            Some((_, _, f, v)) if *f == fp && *v != Verdict::Error && file_there => {
+                                Finished {
+                                    summary: UnitSummary::error(&req.unit, String::new())
+                                        .with_verdict(*v),
+                                    json: None,
+                                    guard: OutputGuard::default(),
+                                    fingerprint: fp,
+                                    skipped: true,
+                                }
+                            }
+                            _ => {
+                                calibrated.fetch_add(1, Ordering::Relaxed);
+                                if let Some(p) = input_in_output(&req, &out_canon) {
+                                    Finished {
+                                        summary: UnitSummary::error(
+                                            &req.unit,
+                                            format!("its file `{}` is in the output folder, where the batch writes; move the units' files out of it or write elsewhere (-o)", p.display()),
+                                        ),
+                                        json: None,
+                                        guard: OutputGuard::default(),
+                                        fingerprint: fp,
+                                        skipped: false,
+                                    }
+                                } else {
+                                    let UnitOutcome {
+                                        summary,
+                                        calibration,
+                                    } = calibrate_unit(&req, ctx);
+                                    Finished {
+                                        json: calibration.map(|c| {
+                                            let mut t = c.to_json();
+                                            t.push('\n');
+                                            t
+                                        }),
+                                        summary,
+                                        guard: unit_guard(&req),
+                                        fingerprint: fp,
+                                        skipped: false,
+                                    }
+                                }
+                            }
+                        }
+                    }
+                };
+                let _ = tx.send(item);
+            });
+        });
+    });
+    if let Some(e) = write_error.lock().unwrap_or_else(|e| e.into_inner()).take() {
+        return Err(e);
+    }
+    let interrupted = control.cancel.load(Ordering::Relaxed) && done.load(Ordering::Relaxed) < total;
+    drop(journal);
+    let mut report = write_summary(names, &journal_path, ctx, options, &batch_guard)?;
+    report.total = total;
+    report.calibrated = calibrated.load(Ordering::Relaxed);
+    report.skipped = skipped.load(Ordering::Relaxed);
+    report.interrupted = interrupted;
+    report.summary_csv = summary_csv;
+    report.summary_jsonl = summary_jsonl;
+    report.elapsed = start.elapsed();
+    Ok(report)
+}
+
+impl UnitSummary {
+    fn with_verdict(mut self, v: Verdict) -> UnitSummary {
+        self.verdict = v;
+        self
+    }
+}
+
+/// A unit's row as the summary shows it: signed off again against today's spec (a stored row
+/// keeps its checks' reasons; the limits are applied anew).
+fn resign(row: UnitSummary, ctx: &BatchContext) -> UnitSummary {
+    crate::batch::spec::resign(row, ctx.spec.as_ref())
+}
+
+/// Read the journal, and write the summary (in the units' order, only units that finished)
+/// and the compacted journal.
+fn write_summary(
+    names: &[String],
+    journal_path: &Path,
+    ctx: &BatchContext,
+    options: &BatchOptions,
+    guard: &OutputGuard,
+) -> Result<BatchReport> {
+    let index = JournalIndex::read(journal_path)?;
+    let mut file = std::fs::File::open(journal_path)
+        .map_err(|e| Error::io(journal_path, e, "cannot read the batch's journal"))?;
+    let mut values: [Vec<f64>; PARAM_COUNT] = Default::default();
+    let mut plans: HashMap<String, usize> = HashMap::new();
+    for name in names {
+        if let Some(line) = index.get(&mut file, name)
+            && line.summary.calibrated()
+        {
+            for (j, p) in line.summary.parameters.iter().enumerate() {
+                if let Some(v) = p.value {
+                    values[j].push(v);
+                }
+            }
+            if let Some(p) = &line.summary.plan {
+                *plans.entry(p.clone()).or_default() += 1;
+            }
+        }
+    }
+    let fleet = Fleet::from_values(&values, options.suspect_z);
+    let mut csv_file = AtomicFile::create_guarded(&options.out_dir.join(SUMMARY_CSV), guard)?;
+    let mut jsonl_file = AtomicFile::create_guarded(&options.out_dir.join(SUMMARY_JSONL), guard)?;
+    let mut journal_out = AtomicFile::create_guarded(journal_path, guard)?;
+    fn io(p: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
+        move |e| Error::io(p, e, "cannot write the batch's summary")
+    }
+    let csv_path = options.out_dir.join(SUMMARY_CSV);
+    {
+        let mut w = csv::Writer::from_writer(csv_file.writer());
+        w.write_record(csv_header())
+            .map_err(|e| Error::io_other(&csv_path, std::io::ErrorKind::Other, e.to_string()))?;
+        let mut counts = [0usize; 4];
+        let mut suspects = Vec::new();
+        let mut in_summary: std::collections::HashSet<&str> = Default::default();
+        for name in names {
+            let Some(line) = index.get(&mut file, name) else {
+                continue;
+            };
+            in_summary.insert(name);
+            let mut raw = serde_json::to_string(&line).expect("a summary row serialises");
+            raw.push('\n');
+            journal_out.write_all(raw.as_bytes()).map_err(io(journal_path))?;
+            let row = resign(line.summary, ctx);
+            let vals: [Option<f64>; PARAM_COUNT] = std::array::from_fn(|j| row.parameters[j].value);
+            let z = if row.calibrated() {
+                fleet.z(&vals)
+            } else {
+                [None; PARAM_COUNT]
+            };
+            let sus = fleet.suspect(&z);
+            for p in &sus {
+                suspects.push((
+                    row.unit.clone(),
+                    *p,
+                    vals[p.index()].unwrap_or(f64::NAN),
+                    z[p.index()].unwrap_or(f64::NAN),
+                ));
+            }
+            counts[Verdict::ALL.iter().position(|v| *v == row.verdict).unwrap_or(3)] += 1;
+            w.write_record(csv_row(&row, &z, &sus))
+                .map_err(|e| Error::io_other(&csv_path, std::io::ErrorKind::Other, e.to_string()))?;
+            let mut l = json_line(&row, &z, &sus);
+            l.push('\n');
+            jsonl_file
+                .write_all(l.as_bytes())
+                .map_err(io(&options.out_dir.join(SUMMARY_JSONL)))?;
+        }
+        // Units of other manifests stay in the journal.
+        let mut others: Vec<(&String, &(u64, usize, String, Verdict))> = index
+            .lines
+            .iter()
+            .filter(|(u, _)| !in_summary.contains(u.as_str()))
+            .collect();
+        others.sort_by_key(|(_, v)| v.0);
+        for (u, _) in others {
+            if let Some(line) = index.get(&mut file, u) {
+                let mut raw = serde_json::to_string(&line).expect("a summary row serialises");
+                raw.push('\n');
+                journal_out.write_all(raw.as_bytes()).map_err(io(journal_path))?;
+            }
+        }
+        w.flush()
+            .map_err(|e| Error::io(&csv_path, e, "cannot write the batch's summary"))?;
+        drop(w);
+        let main_plan = plans.into_iter().max_by_key(|(p, n)| (*n, std::cmp::Reverse(p.clone()))).map(|(p, _)| p);
+        crate::io::atomic::commit_all(vec![csv_file, jsonl_file, journal_out])?;
+        Ok(BatchReport {
+            total: names.len(),
+            calibrated: 0,
+            skipped: 0,
+            counts,
+            interrupted: false,
+            fleet,
+            values,
+            suspects,
+            main_plan,
+            summary_csv: PathBuf::new(),
+            summary_jsonl: PathBuf::new(),
+            elapsed: Duration::ZERO,
+        })
+    }
+}
+
+/// Calibrate units held in memory, in parallel (`threads`, `None` every core), each signed
+/// off against `ctx`'s spec: the outcomes in the requests' order. No file is written.
+pub fn calibrate_all(
+    requests: &[UnitRequest],
+    ctx: &BatchContext,
+    threads: Option<usize>,
+) -> Result<Vec<UnitOutcome>> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| Error::InvalidOption {
+            option: "threads".into(),
+            reason: format!("cannot start the calibrating threads: {e}"),
+        })?;
+    Ok(pool.install(|| requests.par_iter().map(|r| calibrate_unit(r, ctx)).collect()))
+}
+
+/// The fleet statistics of a set of rows (their calibrated units' estimates).
+pub fn fleet_of(rows: &[UnitSummary], threshold: f64) -> Fleet {
+    let mut values: [Vec<f64>; PARAM_COUNT] = Default::default();
+    for r in rows.iter().filter(|r| r.calibrated()) {
+        for (j, p) in r.parameters.iter().enumerate() {
+            if let Some(v) = p.value {
+                values[j].push(v);
+            }
+        }
+    }
+    Fleet::from_values(&values, threshold)
+}
