@@ -81,7 +81,9 @@ pub fn recorded_order(matched: &Matched, plan: &PlanChoice) -> Option<String> {
     if order == sorted {
         return None;
     }
-    let off: Vec<usize> = (0..order.len()).filter(|&i| order[i] != sorted[i]).collect();
+    let off: Vec<usize> = (0..order.len())
+        .filter(|&i| order[i] != sorted[i])
+        .collect();
     if let [a, b] = off[..]
         && order[a] == sorted[b]
         && order[b] == sorted[a]

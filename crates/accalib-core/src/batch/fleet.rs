@@ -136,7 +136,9 @@ mod tests {
 
     #[test]
     fn a_wild_unit_stands_out_and_does_not_move_the_fleet() {
-        let mut v: Vec<f64> = (0..99).map(|k| 1e-3 + 1e-5 * ((k * 37 % 99) as f64 - 49.0) / 49.0).collect();
+        let mut v: Vec<f64> = (0..99)
+            .map(|k| 1e-3 + 1e-5 * ((k * 37 % 99) as f64 - 49.0) / 49.0)
+            .collect();
         let clean = robust_stats(&v).unwrap();
         v.push(0.5);
         let s = robust_stats(&v).unwrap();

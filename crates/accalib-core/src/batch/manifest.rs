@@ -144,8 +144,7 @@ impl Names {
                 )
             });
         }
-        self.0
-            .insert(name.to_lowercase(), (name.to_string(), line));
+        self.0.insert(name.to_lowercase(), (name.to_string(), line));
         Ok(())
     }
 }
@@ -161,7 +160,6 @@ pub fn parse_manifest(text: &str, label: &str, base: &Path) -> Result<Manifest> 
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(false)
         .flexible(true)
-        .comment(Some(b'#'))
         .trim(csv::Trim::All)
         .from_reader(text.as_bytes());
     let mut records = reader.records();
@@ -175,11 +173,12 @@ pub fn parse_manifest(text: &str, label: &str, base: &Path) -> Result<Manifest> 
                 });
             }
             Some(Err(e)) => return Err(csv_error(label, &e)),
-            Some(Ok(r)) if r.iter().all(str::is_empty) => continue,
+            Some(Ok(r)) if skipped(&r) => continue,
             Some(Ok(r)) => break r,
         }
     };
-    let header_line = header.position().map_or(1, |p| p.line() as usize);
+    let line_of = |r: &csv::StringRecord| r.position().map_or(0, |p| p.line() as usize);
+    let header_line = line_of(&header);
     let names: Vec<String> = header.iter().map(flag_name).collect();
     if names.len() < 2 || names[0] != "unit" || names[1] != "file" {
         return Err(parse_error(
@@ -215,10 +214,10 @@ pub fn parse_manifest(text: &str, label: &str, base: &Path) -> Result<Manifest> 
     let mut entries = Vec::new();
     for record in records {
         let record = record.map_err(|e| csv_error(label, &e))?;
-        if record.iter().all(str::is_empty) {
+        if skipped(&record) {
             continue;
         }
-        let line = record.position().map_or(0, |p| p.line() as usize);
+        let line = line_of(&record);
         if record.len() > names.len() {
             return Err(parse_error(
                 label,
@@ -279,6 +278,11 @@ pub fn parse_manifest(text: &str, label: &str, base: &Path) -> Result<Manifest> 
         flag_columns,
         entries,
     })
+}
+
+/// A blank line, or a comment (its first cell starts with `#`).
+fn skipped(r: &csv::StringRecord) -> bool {
+    r.iter().all(str::is_empty) || r.get(0).is_some_and(|c| c.starts_with('#'))
 }
 
 fn csv_error(label: &str, e: &csv::Error) -> Error {
@@ -368,10 +372,7 @@ mod tests {
                 PathBuf::from("/base/b_gyro.txt")
             ]
         );
-        assert_eq!(
-            m.entries[1].flags,
-            [("stand-error".into(), "0.01".into())]
-        );
+        assert_eq!(m.entries[1].flags, [("stand-error".into(), "0.01".into())]);
     }
 
     #[test]

@@ -190,8 +190,7 @@ pub fn holdout_rms(cal: &Calibration, holdout: &HoldOut) -> Result<f64> {
     if means.is_empty() {
         return Err(Error::Empty {
             what: "the hold-out recording's static poses".into(),
-            hint: "the detector found no rest in it; check the file or its detector options"
-                .into(),
+            hint: "the detector found no rest in it; check the file or its detector options".into(),
         });
     }
     let sum: f64 = means
@@ -228,7 +227,12 @@ fn one_sensor(
 
 /// Why a recording could not be calibrated, with a dead axis named when the segments show
 /// one.
-fn with_diagnosis(e: Error, source: &RecordingSource<'_>, intervals: &Intervals, plan: &PlanChoice) -> String {
+fn with_diagnosis(
+    e: Error,
+    source: &RecordingSource<'_>,
+    intervals: &Intervals,
+    plan: &PlanChoice,
+) -> String {
     let found = segmentations(source, intervals, &mut |_| {})
         .ok()
         .and_then(|(triads, segs)| {
@@ -255,17 +259,10 @@ fn calibrate_source(
     request: &CalibrateRequest,
 ) -> std::result::Result<(Calibration, Vec<String>), String> {
     let done = match imu {
-        Some(o) => crate::gyro::calibrate_imu(
-            source,
-            intervals,
-            plan,
-            units,
-            g,
-            request,
-            o,
-            &mut |_| {},
-        )
-        .map(|c| c.accel),
+        Some(o) => {
+            crate::gyro::calibrate_imu(source, intervals, plan, units, g, request, o, &mut |_| {})
+                .map(|c| c.accel)
+        }
         None => calibrate_sensors(source, intervals, plan, units, g, request, &mut |_| {})
             .and_then(one_sensor),
     };
@@ -288,7 +285,9 @@ fn calibrate_input(
             let plan = match plan {
                 Some(p) => p.clone(),
                 None => crate::io::infer_plan(&samples).map_err(|e| {
-                    format!("cannot tell which plan the data follow ({e}); name it with the plan flag")
+                    format!(
+                        "cannot tell which plan the data follow ({e}); name it with the plan flag"
+                    )
                 })?,
             };
             // Built-in and repeated plans: the batch's one value.
@@ -353,9 +352,7 @@ fn calibrate_input(
 /// Calibrate one unit, sign it off against the context's spec and make its summary row. Never
 /// fails: an error (or a panic, which is a bug) becomes the row's reason.
 pub fn calibrate_unit(req: &UnitRequest, ctx: &BatchContext) -> UnitOutcome {
-    let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        calibrate_input(req, ctx)
-    }));
+    let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| calibrate_input(req, ctx)));
     let (cal, mut notes) = match run {
         Ok(Ok(done)) => done,
         Ok(Err(reason)) => {
@@ -373,7 +370,9 @@ pub fn calibrate_unit(req: &UnitRequest, ctx: &BatchContext) -> UnitOutcome {
             return UnitOutcome {
                 summary: UnitSummary::error(
                     &req.unit,
-                    format!("internal error while calibrating this unit (a bug in accalib; please report it with the unit's files): {what}"),
+                    format!(
+                        "internal error while calibrating this unit (a bug in accalib; please report it with the unit's files): {what}"
+                    ),
                 ),
                 calibration: None,
             };

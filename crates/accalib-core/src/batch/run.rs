@@ -310,7 +310,8 @@ pub fn run_batch(
 ) -> Result<BatchReport> {
     let start = Instant::now();
     let out = &options.out_dir;
-    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e, "cannot create the output folder"))?;
+    std::fs::create_dir_all(out)
+        .map_err(|e| Error::io(out, e, "cannot create the output folder"))?;
     let out_canon = std::fs::canonicalize(out)
         .map_err(|e| Error::io(out, e, "cannot resolve the output folder"))?;
     let journal_path = out.join(JOURNAL);
@@ -411,7 +412,8 @@ pub fn run_batch(
             });
         }
         let unit_guard = |req: &UnitRequest| {
-            let mut g = OutputGuard::new(req.inputs.iter().chain(&options.inputs)).force(options.force);
+            let mut g =
+                OutputGuard::new(req.inputs.iter().chain(&options.inputs)).force(options.force);
             g.add_input(&journal_path);
             g
         };
@@ -484,7 +486,8 @@ pub fn run_batch(
     if let Some(e) = write_error.lock().unwrap_or_else(|e| e.into_inner()).take() {
         return Err(e);
     }
-    let interrupted = control.cancel.load(Ordering::Relaxed) && done.load(Ordering::Relaxed) < total;
+    let interrupted =
+        control.cancel.load(Ordering::Relaxed) && done.load(Ordering::Relaxed) < total;
     drop(journal);
     let mut report = write_summary(names, &journal_path, ctx, options, &batch_guard)?;
     report.total = total;
@@ -560,7 +563,9 @@ fn write_summary(
             in_summary.insert(name);
             let mut raw = serde_json::to_string(&line).expect("a summary row serialises");
             raw.push('\n');
-            journal_out.write_all(raw.as_bytes()).map_err(io(journal_path))?;
+            journal_out
+                .write_all(raw.as_bytes())
+                .map_err(io(journal_path))?;
             let row = resign(line.summary, ctx);
             let vals: [Option<f64>; PARAM_COUNT] = std::array::from_fn(|j| row.parameters[j].value);
             let z = if row.calibrated() {
@@ -577,9 +582,13 @@ fn write_summary(
                     z[p.index()].unwrap_or(f64::NAN),
                 ));
             }
-            counts[Verdict::ALL.iter().position(|v| *v == row.verdict).unwrap_or(3)] += 1;
-            w.write_record(csv_row(&row, &z, &sus))
-                .map_err(|e| Error::io_other(&csv_path, std::io::ErrorKind::Other, e.to_string()))?;
+            counts[Verdict::ALL
+                .iter()
+                .position(|v| *v == row.verdict)
+                .unwrap_or(3)] += 1;
+            w.write_record(csv_row(&row, &z, &sus)).map_err(|e| {
+                Error::io_other(&csv_path, std::io::ErrorKind::Other, e.to_string())
+            })?;
             let mut l = json_line(&row, &z, &sus);
             l.push('\n');
             jsonl_file
@@ -597,13 +606,18 @@ fn write_summary(
             if let Some(line) = index.get(&mut file, u) {
                 let mut raw = serde_json::to_string(&line).expect("a summary row serialises");
                 raw.push('\n');
-                journal_out.write_all(raw.as_bytes()).map_err(io(journal_path))?;
+                journal_out
+                    .write_all(raw.as_bytes())
+                    .map_err(io(journal_path))?;
             }
         }
         w.flush()
             .map_err(|e| Error::io(&csv_path, e, "cannot write the batch's summary"))?;
         drop(w);
-        let main_plan = plans.into_iter().max_by_key(|(p, n)| (*n, std::cmp::Reverse(p.clone()))).map(|(p, _)| p);
+        let main_plan = plans
+            .into_iter()
+            .max_by_key(|(p, n)| (*n, std::cmp::Reverse(p.clone())))
+            .map(|(p, _)| p);
         crate::io::atomic::commit_all(vec![csv_file, jsonl_file, journal_out])?;
         Ok(BatchReport {
             total: names.len(),
@@ -636,7 +650,12 @@ pub fn calibrate_all(
             option: "threads".into(),
             reason: format!("cannot start the calibrating threads: {e}"),
         })?;
-    Ok(pool.install(|| requests.par_iter().map(|r| calibrate_unit(r, ctx)).collect()))
+    Ok(pool.install(|| {
+        requests
+            .par_iter()
+            .map(|r| calibrate_unit(r, ctx))
+            .collect()
+    }))
 }
 
 /// The fleet statistics of a set of rows (their calibrated units' estimates).

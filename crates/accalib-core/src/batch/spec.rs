@@ -319,8 +319,9 @@ impl std::fmt::Display for Verdict {
     }
 }
 
+/// A number of a reason: four significant digits (`8.925e-3`, `5e-3`, `0.0271`).
 fn compact(v: f64, rounding: Rounding) -> String {
-    format(v, Notation::Compact, 3, rounding)
+    format(v, Notation::Short, 4, rounding)
 }
 
 /// The checks a calibration must pass (the ones `accalib calibrate` exits 1 for), in words;
@@ -334,7 +335,7 @@ pub fn check_failures(cal: &Calibration, tolerance: Option<f64>) -> Vec<String> 
         out.push(format!(
             "the iteration did not converge in {} iterations (last update {}{}{}); the data may be outside the method's small-error range",
             cal.iterations.len(),
-            compact(last, Rounding::Nearest),
+            format(last, Notation::Compact, 3, Rounding::Nearest),
             tolerance.map_or_else(String::new, |t| format!(", tolerance {t:e}")),
             match rate {
                 Some(c) if c < 1.0 => format!(
@@ -420,7 +421,10 @@ pub fn sign_off(
 
 /// A stored summary row signed off again against `spec` (its checks' verdict and reasons are
 /// kept; the limits are applied anew). A row of a unit in error is returned as it is.
-pub fn resign(mut row: super::summary::UnitSummary, spec: Option<&Spec>) -> super::summary::UnitSummary {
+pub fn resign(
+    mut row: super::summary::UnitSummary,
+    spec: Option<&Spec>,
+) -> super::summary::UnitSummary {
     if row.check_verdict == Verdict::Error {
         return row;
     }
@@ -570,16 +574,32 @@ mod tests {
         )
         .unwrap();
         let l = s.limits("optimal18").unwrap();
-        assert_eq!(l.params[0], Limit { min: Some(-1.0), max: Some(1.0), max_half_width: Some(0.01) });
-        assert_eq!(l.params[1], Limit { min: Some(-1.0), max: Some(2.0), max_half_width: Some(0.01) });
+        assert_eq!(
+            l.params[0],
+            Limit {
+                min: Some(-1.0),
+                max: Some(1.0),
+                max_half_width: Some(0.01)
+            }
+        );
+        assert_eq!(
+            l.params[1],
+            Limit {
+                min: Some(-1.0),
+                max: Some(2.0),
+                max_half_width: Some(0.01)
+            }
+        );
         assert!(l.params[3].is_empty());
         assert_eq!(l.holdout_rms, Some(1e-4));
         let any = s.limits("six").unwrap();
         assert_eq!(any.params[6].max_half_width, Some(1e-3));
-        assert!(parse_spec(r#"{"plans": {"six": {"bias": {"max": 1}}}}"#, "s")
-            .unwrap()
-            .limits("optimal18")
-            .is_none());
+        assert!(
+            parse_spec(r#"{"plans": {"six": {"bias": {"max": 1}}}}"#, "s")
+                .unwrap()
+                .limits("optimal18")
+                .is_none()
+        );
     }
 
     #[test]
@@ -588,13 +608,31 @@ mod tests {
             ("[1]", "must be a JSON object"),
             ("{\"plan\": {}}", "unknown key `plan`"),
             ("{\"plans\": {}}", "is empty"),
-            ("{\"format\": \"x\", \"plans\": {\"*\": {}}}", "this version reads"),
-            ("{\"plans\": {\"*\": {\"bias_4\": {\"max\": 1}}}}", "unknown key `bias_4`"),
-            ("{\"plans\": {\"*\": {\"bias\": {\"maximum\": 1}}}}", "unknown field `maximum`"),
-            ("{\"plans\": {\"*\": {\"bias\": {\"min\": 2, \"max\": 1}}}}", "is above `max`"),
-            ("{\"plans\": {\"*\": {\"bias\": {\"max_half_width\": 0}}}}", "must be positive"),
+            (
+                "{\"format\": \"x\", \"plans\": {\"*\": {}}}",
+                "this version reads",
+            ),
+            (
+                "{\"plans\": {\"*\": {\"bias_4\": {\"max\": 1}}}}",
+                "unknown key `bias_4`",
+            ),
+            (
+                "{\"plans\": {\"*\": {\"bias\": {\"maximum\": 1}}}}",
+                "unknown field `maximum`",
+            ),
+            (
+                "{\"plans\": {\"*\": {\"bias\": {\"min\": 2, \"max\": 1}}}}",
+                "is above `max`",
+            ),
+            (
+                "{\"plans\": {\"*\": {\"bias\": {\"max_half_width\": 0}}}}",
+                "must be positive",
+            ),
             ("{\"plans\": {\"*\": {\"bias\": {}}}}", "the limit is empty"),
-            ("{\"plans\": {\"*\": {\"holdout_rms\": {\"min\": 0}}}}", "give only `max`"),
+            (
+                "{\"plans\": {\"*\": {\"holdout_rms\": {\"min\": 0}}}}",
+                "give only `max`",
+            ),
             ("{\"plans\": {\"*\": 3}}", "must be an object of limits"),
             ("{\"plans\": ", "not valid JSON"),
         ];

@@ -197,7 +197,11 @@ pub fn csv_row(
         row.unit.clone(),
         row.verdict.as_str().to_string(),
         row.reason(),
-        suspect.iter().map(|p| p.name()).collect::<Vec<_>>().join(" "),
+        suspect
+            .iter()
+            .map(|p| p.name())
+            .collect::<Vec<_>>()
+            .join(" "),
         row.notes.join("; "),
         row.plan.clone().unwrap_or_default(),
         estimate(row.g),
@@ -229,15 +233,14 @@ fn json_string(s: &str) -> String {
 
 /// A unit's line of `summary.jsonl`: the same content as its CSV row, as one JSON object
 /// (`parameters` keyed by name, each with `value`, `lo`, `hi`, `half_width`, `z`).
-pub fn json_line(
-    row: &UnitSummary,
-    z: &[Option<f64>; PARAM_COUNT],
-    suspect: &[Param],
-) -> String {
+pub fn json_line(row: &UnitSummary, z: &[Option<f64>; PARAM_COUNT], suspect: &[Param]) -> String {
     let list = |v: &[String]| {
         format!(
             "[{}]",
-            v.iter().map(|s| json_string(s)).collect::<Vec<_>>().join(",")
+            v.iter()
+                .map(|s| json_string(s))
+                .collect::<Vec<_>>()
+                .join(",")
         )
     };
     let opt_str = |s: &Option<String>| s.as_deref().map_or("null".into(), json_string);
@@ -247,7 +250,12 @@ pub fn json_line(
         row.verdict.as_str(),
         json_string(&row.reason()),
         list(&row.reasons),
-        list(&suspect.iter().map(|p| p.name().to_string()).collect::<Vec<_>>()),
+        list(
+            &suspect
+                .iter()
+                .map(|p| p.name().to_string())
+                .collect::<Vec<_>>()
+        ),
         list(&row.notes),
         opt_str(&row.plan),
         json_number(estimate(row.g)),
