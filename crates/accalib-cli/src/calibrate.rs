@@ -112,6 +112,27 @@ pub struct CalibrateArgs {
     #[arg(long, value_name = "RECORDING")]
     pub raw: Option<PathBuf>,
 
+    #[command(flatten)]
+    pub flags: CalibrateFlags,
+
+    /// Print the calibration file (JSON, `accalib.calibration/1`) instead of the report.
+    #[arg(long, help_heading = None)]
+    pub json: bool,
+
+    /// Write the calibration file here (whole or not at all; never over an input). With several
+    /// accelerometers, OUT.NAME.json for each.
+    #[arg(short, long, value_name = "CAL.json", help_heading = None)]
+    pub output: Option<PathBuf>,
+
+    #[command(flatten)]
+    pub force: crate::io::ForceArg,
+}
+
+/// The flags of a calibration, shared by `accalib calibrate` and `accalib batch` (every unit of
+/// a batch is calibrated as `calibrate` would with them): the plan, g', the estimator, the
+/// budget, the recording's reader, detector, raw units and gyro.
+#[derive(Debug, Clone, clap::Args)]
+pub struct CalibrateFlags {
     /// The plan that was run: optimal18, six, twelve, fourteen, or a plan file (CSV with the
     /// header `n1,n2,n3`, or JSON `{"directions": [[n1, n2, n3], ...]}`). Default: optimal18
     /// for 18 positions, six for 6, otherwise the measured directions n1,n2,n3. With --raw:
@@ -168,15 +189,6 @@ pub struct CalibrateArgs {
     #[arg(long)]
     pub drop_inconsistent: bool,
 
-    /// Print the calibration file (JSON, `accalib.calibration/1`) instead of the report.
-    #[arg(long)]
-    pub json: bool,
-
-    /// Write the calibration file here (whole or not at all; never over an input). With several
-    /// accelerometers, OUT.NAME.json for each.
-    #[arg(short, long, value_name = "CAL.json")]
-    pub output: Option<PathBuf>,
-
     #[command(flatten)]
     pub reader: ReaderArgs,
 
@@ -188,24 +200,12 @@ pub struct CalibrateArgs {
 
     #[command(flatten)]
     pub gyro: crate::gyro::GyroArgs,
-
-    #[command(flatten)]
-    pub force: crate::io::ForceArg,
 }
 
-impl CalibrateArgs {
-    /// What `-o` may not overwrite: the observations or the recording with its sections,
-    /// segments and gyro file, and the plan file.
-    fn output_guard(&self) -> accalib_core::io::OutputGuard {
-        let mut inputs: Vec<PathBuf> = self.input.iter().cloned().collect();
-        if let Some(raw) = &self.raw {
-            inputs.extend(self.reader.inputs(raw).into_iter().map(Path::to_path_buf));
-        }
-        inputs.extend(crate::io::file_input(self.plan.as_deref()));
-        crate::io::guard(inputs, self.force)
-    }
-
-    fn request(&self) -> CalibrateRequest {
+impl CalibrateFlags {
+    /// The core's request: the estimator, the iterations and the budget (every entry given
+    /// used as given, the others from the data).
+    pub fn request(&self) -> CalibrateRequest {
         let mut options = match self.iterations {
             Some(n) => IterationOptions::fixed_iterations(n),
             None => IterationOptions::default(),
@@ -237,6 +237,25 @@ impl CalibrateArgs {
     }
 }
 
+impl CalibrateArgs {
+    /// What `-o` may not overwrite: the observations or the recording with its sections,
+    /// segments and gyro file, and the plan file.
+    fn output_guard(&self) -> accalib_core::io::OutputGuard {
+        let mut inputs: Vec<PathBuf> = self.input.iter().cloned().collect();
+        if let Some(raw) = &self.raw {
+            inputs.extend(
+                self.flags
+                    .reader
+                    .inputs(raw)
+                    .into_iter()
+                    .map(Path::to_path_buf),
+            );
+        }
+        inputs.extend(crate::io::file_input(self.flags.plan.as_deref()));
+        crate::io::guard(inputs, self.force)
+    }
+}
+
 /// Run `accalib calibrate`.
 pub fn run(args: &CalibrateArgs) -> Result<ExitCode> {
     let guard = args.output_guard();
@@ -254,19 +273,19 @@ pub fn run(args: &CalibrateArgs) -> Result<ExitCode> {
     let input = input_path.display().to_string();
     let samples =
         read_samples(input_path).context(|| "cannot read the observations".to_string())?;
-    let plan = match &args.plan {
+    let plan = match &args.flags.plan {
         Some(p) => read_plan(p).context(|| format!("cannot use the plan `{p}`"))?,
         None => infer_plan(&samples)
             .context(|| "cannot tell which plan the data follow; name it with --plan".into())?,
     };
-    let obs = Observations::from_samples(&plan, &samples, args.g).context(|| {
+    let obs = Observations::from_samples(&plan, &samples, args.flags.g).context(|| {
         format!(
             "the observations in `{input}` do not fit plan `{}` with g' = {}",
             plan.name(),
-            args.g
+            args.flags.g
         )
     })?;
-    let request = args.request();
+    let request = args.flags.request();
     let cal = accalib_core::calibrate(&obs, &request)
         .context(|| format!("cannot calibrate from `{input}`"))?;
     finish(args, &guard, &cal, &request, || {
@@ -287,16 +306,18 @@ pub fn run(args: &CalibrateArgs) -> Result<ExitCode> {
 /// accelerometer when the recording has several, [`crate::sensors`]).
 fn run_raw(args: &CalibrateArgs, raw: &Path, guard: &OutputGuard) -> Result<ExitCode> {
     let input = raw.display().to_string();
-    let source = args.reader.source(raw)?;
-    let intervals = args.reader.intervals(&args.detector)?;
+    let source = args.flags.reader.source(raw)?;
+    let intervals = args.flags.reader.intervals(&args.flags.detector)?;
     let plan = plan_choice(
-        args.plan
+        args.flags
+            .plan
             .as_deref()
             .unwrap_or(accalib_core::recording::DEFAULT_RECORDING_PLAN),
     )?;
-    let request = args.request();
-    let has_gyro = args.reader.gyro_columns.is_some() || args.reader.gyro_file.is_some();
-    if let Some(options) = args.gyro.options(has_gyro)? {
+    let request = args.flags.request();
+    let has_gyro =
+        args.flags.reader.gyro_columns.is_some() || args.flags.reader.gyro_file.is_some();
+    if let Some(options) = args.flags.gyro.options(has_gyro)? {
         return run_imu(
             args, guard, &input, &source, &intervals, &plan, &request, &options,
         );
@@ -306,8 +327,8 @@ fn run_raw(args: &CalibrateArgs, raw: &Path, guard: &OutputGuard) -> Result<Exit
         &source,
         &intervals,
         &plan,
-        args.units.units(),
-        args.g,
+        args.flags.units.units(),
+        args.flags.g,
         &request,
         &mut progress,
     );
@@ -367,8 +388,8 @@ fn run_imu(
         source,
         intervals,
         plan,
-        args.units.units(),
-        args.g,
+        args.flags.units.units(),
+        args.flags.g,
         request,
         options,
         &mut progress,

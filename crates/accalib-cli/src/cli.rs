@@ -26,6 +26,7 @@ pub struct Cli {
 #[allow(missing_docs)]
 pub enum Command {
     Calibrate(Box<crate::calibrate::CalibrateArgs>),
+    Batch(Box<crate::batch::BatchArgs>),
     Plan(crate::plan::PlanArgs),
     Bound(crate::bound::BoundArgs),
     Simulate(crate::simulate::SimulateArgs),
@@ -83,6 +84,7 @@ pub fn parse() -> Cli {
 pub fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command {
         Command::Calibrate(a) => crate::calibrate::run(&a),
+        Command::Batch(a) => crate::batch::run(&a),
         Command::Plan(a) => crate::plan::run(&a),
         Command::Bound(a) => crate::bound::run(&a),
         Command::Simulate(a) => crate::simulate::run(&a),

@@ -9,7 +9,7 @@
 //!
 //! Entry points: [`print()`], [`progress_bar`], [`ForceArg`], [`guard`], [`file_input`],
 //! [`check_outputs`], [`write_file_atomically`], [`write_file`],
-//! [`remove_temporaries_on_signals`].
+//! [`remove_temporaries_on_signals`], [`stop_gracefully`], [`stop_signal`].
 
 use crate::error::{Context, Result};
 use accalib_core::io::{AtomicFile, OutputGuard};
@@ -17,6 +17,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::fs::File;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 
 /// `--force`, the flag of every command that writes files.
 #[derive(Debug, Clone, Copy, Default, clap::Args)]
@@ -114,15 +115,49 @@ pub fn write_file_atomically<T>(
     Ok(value)
 }
 
+/// Set by the first signal while a command stops gracefully ([`stop_gracefully`]).
+static STOP: AtomicBool = AtomicBool::new(false);
+/// Whether the running command stops gracefully (`accalib batch`).
+static GRACEFUL: AtomicBool = AtomicBool::new(false);
+/// The signal that asked to stop.
+static SIGNAL: AtomicI32 = AtomicI32::new(0);
+
+/// From now on the first SIGINT, SIGTERM or SIGHUP only sets the returned flag (the command
+/// finishes what it is doing and writes what it has; `accalib batch`); a second one exits at
+/// once as without this ([`remove_temporaries_on_signals`]).
+pub fn stop_gracefully() -> &'static AtomicBool {
+    GRACEFUL.store(true, Ordering::SeqCst);
+    &STOP
+}
+
+/// The signal that stopped a graceful command, when one did.
+pub fn stop_signal() -> Option<i32> {
+    match SIGNAL.load(Ordering::SeqCst) {
+        0 => None,
+        s => Some(s),
+    }
+}
+
 /// On SIGINT, SIGTERM or SIGHUP: remove the temporary files of outputs being written, say so,
-/// and exit with 128 + the signal number (the targets are left as they were).
+/// and exit with 128 + the signal number (the targets are left as they were). While a command
+/// stops gracefully ([`stop_gracefully`]), the first signal sets its flag instead.
 pub fn remove_temporaries_on_signals() {
     use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
     let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) else {
         return;
     };
     std::thread::spawn(move || {
-        if let Some(sig) = signals.forever().next() {
+        for sig in signals.forever() {
+            if GRACEFUL.load(Ordering::SeqCst) && !STOP.swap(true, Ordering::SeqCst) {
+                SIGNAL.store(sig, Ordering::SeqCst);
+                let mut err = std::io::stderr().lock();
+                let _ = writeln!(
+                    err,
+                    "\ninterrupted by signal {sig}: finishing the units being calibrated and writing the summary of those done (signal again to stop at once)"
+                );
+                let _ = err.flush();
+                continue;
+            }
             let removed = accalib_core::io::remove_pending();
             let mut err = std::io::stderr().lock();
             let _ = writeln!(

@@ -6,6 +6,7 @@
 
 mod apply;
 mod args;
+mod batch;
 mod bound;
 mod calibrate;
 mod cli;

@@ -7,8 +7,9 @@ mod common;
 use common::*;
 use std::path::Path;
 
-const SUBCOMMANDS: [&str; 9] = [
+const SUBCOMMANDS: [&str; 10] = [
     "calibrate",
+    "batch",
     "plan",
     "bound",
     "simulate",

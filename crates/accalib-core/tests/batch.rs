@@ -207,7 +207,7 @@ fn a_batch_of_200_names_its_faults_covers_the_truth_and_resumes_after_an_interru
     let truths = write_units(&data);
     let names: Vec<String> = (0..UNITS).map(name).collect();
     let plan = PlanChoice::Plan(Plan::optimal18());
-    let prepare = |i: usize| Ok(request(&data, i, &plan));
+    let prepare = |i: usize| Ok::<_, String>(request(&data, i, &plan));
     let ctx = BatchContext::new(None);
     let options = BatchOptions::new(&out).threads(Some(2)).writers(8);
 

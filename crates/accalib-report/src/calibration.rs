@@ -77,51 +77,10 @@ pub fn parameter_rows(cal: &Calibration) -> [ParameterRow; 9] {
 }
 
 /// The checks a calibration must pass to exit 0, in words (empty when all pass). `tolerance`
-/// is the iteration's, when known.
+/// is the iteration's, when known. They are the core's
+/// ([`accalib_core::batch::spec::check_failures`]), which a batch signs units off with.
 pub fn check_failures(cal: &Calibration, tolerance: Option<f64>) -> Vec<String> {
-    let mut out = Vec::new();
-    if cal.stop == Stop::MaxIterations {
-        let u: Vec<f64> = cal.iterations.iter().map(|r| r.update).collect();
-        let last = u.last().copied().unwrap_or(f64::NAN);
-        let rate = (u.len() >= 2).then(|| u[u.len() - 1] / u[u.len() - 2]);
-        out.push(format!(
-            "the iteration did not converge in {} iterations (last update {}{}{}); the data may be outside the method's small-error range",
-            cal.iterations.len(),
-            format(last, Notation::Compact, 3, Rounding::Nearest),
-            tolerance.map_or_else(String::new, |t| format!(", tolerance {t:e}")),
-            match rate {
-                Some(c) if c < 1.0 => format!(
-                    "; still contracting by {} per iteration",
-                    format(c, Notation::Fixed, 3, Rounding::Nearest)
-                ),
-                _ => String::new(),
-            }
-        ));
-    }
-    if !cal.inconsistent_positions.is_empty() {
-        let list: Vec<String> = cal
-            .inconsistent_positions
-            .iter()
-            .map(|p| p.position.to_string())
-            .collect();
-        let dropped = cal.inconsistent_positions.iter().all(|p| p.dropped);
-        out.push(format!(
-            "position(s) {} are inconsistent with the error budget{}; check those positions on the stand, or the budget",
-            list.join(", "),
-            if dropped {
-                " (the calibration was redone without them)"
-            } else {
-                ""
-            }
-        ));
-    }
-    if let Some(r) = &cal.no_guarantee {
-        out.push(format!("no guarantee: {}", r.message));
-    }
-    if let Some(g) = &cal.gyro {
-        out.extend(crate::gyro::gyro_failures(g));
-    }
-    out
+    accalib_core::batch::spec::check_failures(cal, tolerance)
 }
 
 /// The reading unit's name for the tables: the probable unit, or `reading unit`.

@@ -289,20 +289,8 @@ pub fn gyro_section(g: &GyroCalibration, rows: Option<(usize, usize, usize)>) ->
     r
 }
 
-/// The gyro's checks, in words (empty when all pass): not converged, or no guarantee.
+/// The gyro's checks, in words (empty when all pass): not converged, or no guarantee (the
+/// core's, [`accalib_core::batch::spec::gyro_failures`]).
 pub fn gyro_failures(g: &GyroCalibration) -> Vec<String> {
-    let mut out = Vec::new();
-    if !g.converged {
-        out.push(format!(
-            "gyro: the Levenberg–Marquardt fit did not converge in {} steps",
-            g.iterations
-        ));
-    }
-    if g.intervals.is_none() {
-        out.push(format!(
-            "gyro: no guarantee: the data contradict the gyro budget (consistency ratio {})",
-            fixed(g.consistency.ratio, 3)
-        ));
-    }
-    out
+    accalib_core::batch::spec::gyro_failures(g)
 }

@@ -8,10 +8,12 @@
 //! docs/method.md 4.8–4.10 (what the report says), 8 ("Printed numbers"), 10.11 (the gyro).
 //!
 //! Entry points: [`calibration_report`], [`ReportContext`], [`Report`], [`check_failures`],
-//! [`render_svg`], [`Table`], [`number`].
+//! [`render_svg`], [`Table`], [`number`]; for a batch, [`fleet_svg`] and [`fleet_report`]
+//! (docs/method.md 12.4).
 
 mod calibration;
 mod document;
+mod fleet;
 mod gyro;
 mod svg;
 mod table;
@@ -21,6 +23,7 @@ pub use calibration::{
     ParameterRow, ReportContext, calibration_report, check_failures, parameter_rows,
 };
 pub use document::{Block, Report};
+pub use fleet::{FleetView, LISTED, fleet_report, fleet_svg};
 pub use gyro::{GyroParameterRow, gyro_failures, gyro_parameter_rows, gyro_section};
 pub use svg::{RenderError, render_svg};
 pub use table::{Align, Table, escape};

@@ -125,7 +125,7 @@ pub struct BatchControl<'a> {
 pub struct BatchReport {
     /// Units in the batch.
     pub total: usize,
-    /// Units calibrated in this run.
+    /// Units tried in this run (calibrated, or found in error).
     pub calibrated: usize,
     /// Units skipped because the journal had them.
     pub skipped: usize,
@@ -139,6 +139,8 @@ pub struct BatchReport {
     pub values: [Vec<f64>; PARAM_COUNT],
     /// The suspect units: (unit, parameter, estimate, z).
     pub suspects: Vec<(String, Param, f64, f64)>,
+    /// The units that did not pass: (unit, verdict, reason).
+    pub not_passed: Vec<(String, Verdict, String)>,
     /// The plan most units were calibrated with.
     pub main_plan: Option<String>,
     /// The summary files written.
@@ -293,8 +295,8 @@ fn input_in_output(req: &UnitRequest, out_canon: &Path) -> Option<PathBuf> {
     })
 }
 
-/// Calibrate the units `names` (in their order; `prepare(i)` makes unit `i`'s request, on the
-/// calibrating thread) into `options.out_dir`, skipping those the journal has, and write the
+/// Calibrate the units `names` (in their order; `prepare(i)` makes unit `i`'s request on the
+/// calibrating thread, or says why it cannot: that unit's `error`) into `options.out_dir`, skipping those the journal has, and write the
 /// summary of every finished unit ([`SUMMARY_CSV`], [`SUMMARY_JSONL`]). The units are
 /// signed off against `ctx`'s spec.
 ///
@@ -303,7 +305,7 @@ fn input_in_output(req: &UnitRequest, out_canon: &Path) -> Option<PathBuf> {
 /// read or written; a unit's own failure is its `error` row, never an error of the batch.
 pub fn run_batch(
     names: &[String],
-    prepare: &(dyn Fn(usize) -> Result<UnitRequest> + Sync),
+    prepare: &(dyn Fn(usize) -> std::result::Result<UnitRequest, String> + Sync),
     ctx: &BatchContext,
     options: &BatchOptions,
     control: &BatchControl<'_>,
@@ -423,13 +425,16 @@ pub fn run_batch(
                     return;
                 }
                 let item = match prepare(i) {
-                    Err(e) => Finished {
-                        summary: UnitSummary::error(&names[i], e.to_string()),
+                    Err(reason) => {
+                        calibrated.fetch_add(1, Ordering::Relaxed);
+                        Finished {
+                        summary: UnitSummary::error(&names[i], reason),
                         json: None,
                         guard: OutputGuard::default(),
                         fingerprint: String::new(),
                         skipped: false,
-                    },
+                    }
+                    }
                     Ok(req) => {
                         let fp = fingerprint(&req);
                         let known = previous.lines.get(&req.unit);
@@ -555,6 +560,7 @@ fn write_summary(
             .map_err(|e| Error::io_other(&csv_path, std::io::ErrorKind::Other, e.to_string()))?;
         let mut counts = [0usize; 4];
         let mut suspects = Vec::new();
+        let mut not_passed = Vec::new();
         let mut in_summary: std::collections::HashSet<&str> = Default::default();
         for name in names {
             let Some(line) = index.get(&mut file, name) else {
@@ -586,6 +592,9 @@ fn write_summary(
                 .iter()
                 .position(|v| *v == row.verdict)
                 .unwrap_or(3)] += 1;
+            if row.verdict != Verdict::Pass {
+                not_passed.push((row.unit.clone(), row.verdict, row.reason()));
+            }
             w.write_record(csv_row(&row, &z, &sus)).map_err(|e| {
                 Error::io_other(&csv_path, std::io::ErrorKind::Other, e.to_string())
             })?;
@@ -628,6 +637,7 @@ fn write_summary(
             fleet,
             values,
             suspects,
+            not_passed,
             main_plan,
             summary_csv: PathBuf::new(),
             summary_jsonl: PathBuf::new(),

@@ -36,7 +36,8 @@
 //! not met; `pass` otherwise.
 //!
 //! Entry points: [`Spec`], [`read_spec`], [`parse_spec`], [`Limits`], [`Limit`], [`Verdict`],
-//! [`sign_off`], [`check_verdict`], [`apply_spec`], [`resign`], [`check_failures`].
+//! [`sign_off`], [`check_verdict`], [`apply_spec`], [`resign`], [`check_failures`],
+//! [`gyro_failures`].
 
 use crate::error::{Error, Result};
 use crate::io::columns::quote;
@@ -367,18 +368,25 @@ pub fn check_failures(cal: &Calibration, tolerance: Option<f64>) -> Vec<String> 
         out.push(format!("no guarantee: {}", r.message));
     }
     if let Some(g) = &cal.gyro {
-        if !g.converged {
-            out.push(format!(
-                "gyro: the Levenberg–Marquardt fit did not converge in {} steps",
-                g.iterations
-            ));
-        }
-        if g.intervals.is_none() {
-            out.push(format!(
-                "gyro: no guarantee: the data contradict the gyro budget (consistency ratio {})",
-                format(g.consistency.ratio, Notation::Fixed, 3, Rounding::Nearest)
-            ));
-        }
+        out.extend(gyro_failures(g));
+    }
+    out
+}
+
+/// The gyro's checks, in words (empty when all pass): not converged, or no guarantee.
+pub fn gyro_failures(g: &crate::gyro::GyroCalibration) -> Vec<String> {
+    let mut out = Vec::new();
+    if !g.converged {
+        out.push(format!(
+            "gyro: the Levenberg–Marquardt fit did not converge in {} steps",
+            g.iterations
+        ));
+    }
+    if g.intervals.is_none() {
+        out.push(format!(
+            "gyro: no guarantee: the data contradict the gyro budget (consistency ratio {})",
+            format(g.consistency.ratio, Notation::Fixed, 3, Rounding::Nearest)
+        ));
     }
     out
 }
