@@ -174,7 +174,7 @@ fn fnv(bytes: &[u8], mut h: u64) -> u64 {
 
 /// What a unit was calibrated from, as a hash: its name, its settings, and the path, size and
 /// modification time of each of its inputs (a missing input hashes as missing).
-pub fn fingerprint(req: &UnitRequest) -> String {
+pub fn fingerprint(req: &UnitRequest) -> u64 {
     let mut h = fnv(req.unit.as_bytes(), 0xcbf2_9ce4_8422_2325);
     h = fnv(b"\0", h);
     h = fnv(req.settings.as_bytes(), h);
@@ -194,7 +194,7 @@ pub fn fingerprint(req: &UnitRequest) -> String {
             Err(_) => h = fnv(b"missing", h),
         }
     }
-    format!("{h:016x}")
+    h
 }
 
 /// One journal line.
@@ -204,41 +204,63 @@ struct JournalLine {
     summary: UnitSummary,
 }
 
-/// The journal's lines: each unit's last whole line (its byte range) and fingerprint.
+/// The journal's lines: each unit's last whole line (its byte range), fingerprint and verdict.
+/// Read line by line: the journal is never held in memory.
 struct JournalIndex {
-    lines: HashMap<String, (u64, usize, String, Verdict)>,
+    lines: HashMap<String, (u64, usize, u64, Verdict)>,
+}
+
+/// What the index needs of a journal line (the rest is read again when the summary is
+/// written).
+#[derive(Deserialize)]
+struct JournalHead {
+    fingerprint: String,
+    summary: SummaryHead,
+}
+
+#[derive(Deserialize)]
+struct SummaryHead {
+    unit: String,
+    verdict: Verdict,
 }
 
 impl JournalIndex {
     fn read(path: &Path) -> Result<JournalIndex> {
+        use std::io::BufRead;
         let mut lines = HashMap::new();
-        let bytes = match std::fs::read(path) {
-            Ok(b) => b,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
+        let file = match std::fs::File::open(path) {
+            Ok(f) => f,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                return Ok(JournalIndex { lines });
+            }
             Err(e) => return Err(Error::io(path, e, "cannot read the batch's journal")),
         };
-        let mut start = 0usize;
-        while start < bytes.len() {
-            let end = bytes[start..]
-                .iter()
-                .position(|b| *b == b'\n')
-                .map_or(bytes.len(), |k| start + k);
-            if let Ok(line) = serde_json::from_slice::<JournalLine>(&bytes[start..end]) {
+        let mut reader = std::io::BufReader::new(file);
+        let mut buf = Vec::new();
+        let mut offset = 0u64;
+        loop {
+            buf.clear();
+            let n = reader
+                .read_until(b'\n', &mut buf)
+                .map_err(|e| Error::io(path, e, "cannot read the batch's journal"))?;
+            if n == 0 {
+                break;
+            }
+            let body = buf.strip_suffix(b"\n").unwrap_or(&buf);
+            // A line cut short (no newline, or not JSON) is not a finished unit.
+            if buf.ends_with(b"\n")
+                && let Ok(line) = serde_json::from_slice::<JournalHead>(body)
+                && let Ok(fp) = u64::from_str_radix(&line.fingerprint, 16)
+            {
                 lines.insert(
-                    line.summary.unit.clone(),
-                    (
-                        start as u64,
-                        end - start,
-                        line.fingerprint,
-                        line.summary.verdict,
-                    ),
+                    line.summary.unit,
+                    (offset, body.len(), fp, line.summary.verdict),
                 );
             }
-            start = end + 1;
+            offset += n as u64;
         }
         Ok(JournalIndex { lines })
     }
-
     fn get(&self, file: &mut std::fs::File, unit: &str) -> Option<JournalLine> {
         let (offset, len, _, _) = self.lines.get(unit)?;
         let mut buf = vec![0u8; *len];
@@ -283,7 +305,7 @@ struct Finished {
     summary: UnitSummary,
     json: Option<String>,
     guard: OutputGuard,
-    fingerprint: String,
+    fingerprint: u64,
     skipped: bool,
 }
 
@@ -374,7 +396,7 @@ pub fn run_batch(
                     }
                     if !item.skipped {
                         let line = JournalLine {
-                            fingerprint: item.fingerprint,
+                            fingerprint: format!("{:016x}", item.fingerprint),
                             summary,
                         };
                         let mut text = serde_json::to_string(&line)
@@ -431,7 +453,7 @@ pub fn run_batch(
                         summary: UnitSummary::error(&names[i], reason),
                         json: None,
                         guard: OutputGuard::default(),
-                        fingerprint: String::new(),
+                        fingerprint: 0,
                         skipped: false,
                     }
                     }
@@ -605,7 +627,7 @@ fn write_summary(
                 .map_err(io(&options.out_dir.join(SUMMARY_JSONL)))?;
         }
         // Units of other manifests stay in the journal.
-        let mut others: Vec<(&String, &(u64, usize, String, Verdict))> = index
+        let mut others: Vec<(&String, &(u64, usize, u64, Verdict))> = index
             .lines
             .iter()
             .filter(|(u, _)| !in_summary.contains(u.as_str()))
