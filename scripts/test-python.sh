@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The Python side of the accalib test suite, run by scripts/test.sh after the Rust tests.
-# Creates its own virtual environment (.venv) with maturin, numpy, pandas, pytest, mypy and
+# Creates its own virtual environment (.venv) with maturin, numpy, pandas, pytest, mypy, dask
+# and distributed (tests/python/test_batch.py spreads a fleet over a Dask local cluster) and
 # imucal 2.6.0 (the peer whose files `accalib export --to imucal` writes; tests/python/test_export.py
 # loads them with imucal itself), builds and
 # installs the package from this tree exactly as `pip install .` does (release build, with the
@@ -18,7 +19,8 @@ if [ ! -x "$VENV/bin/python" ]; then
 fi
 "$VENV/bin/python" --version
 "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check \
-  "maturin>=1.9.4,<2" "numpy>=1.24" "pandas>=2" "pytest>=8" "mypy>=1.10" "imucal==2.6.0"
+  "maturin>=1.9.4,<2" "numpy>=1.24" "pandas>=2" "pytest>=8" "mypy>=1.10" "imucal==2.6.0" \
+  "dask>=2024.1" "distributed>=2024.1"
 
 echo "== Python: build and install accalib (pip install ., release, --locked) =="
 MATURIN_PEP517_ARGS=--locked "$VENV/bin/python" -m pip install --quiet \

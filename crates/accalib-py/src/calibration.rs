@@ -285,7 +285,7 @@ impl PyCalibration {
         }
     }
 
-    fn new(inner: Calibration) -> Self {
+    pub(crate) fn new(inner: Calibration) -> Self {
         PyCalibration {
             inner,
             segmentation: None,

@@ -6,6 +6,7 @@
 //! `python/accalib/_accalib.pyi`, which `mypy.stubtest` checks against this module.
 
 mod args;
+mod batch;
 mod bound;
 mod calibration;
 mod convert;
@@ -55,6 +56,9 @@ mod _accalib {
 
     #[pymodule_export]
     use crate::bound::bound;
+
+    #[pymodule_export]
+    use crate::batch::{PyBatch, PyUnitResult, calibrate_many};
 
     #[pymodule_export]
     use crate::files::{read_samples, write_samples};

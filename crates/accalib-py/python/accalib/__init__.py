@@ -24,6 +24,7 @@ A file: ``accalib.calibrate_recording(accalib.Recording.read("session.csv"))``.
 
 from ._accalib import (
     AccalibError,
+    Batch,
     Budget,
     BudgetEntry,
     BudgetUsed,
@@ -51,9 +52,11 @@ from ._accalib import (
     Segmentation,
     SolverError,
     Truth,
+    UnitResult,
     __version__,
     bound,
     calibrate,
+    calibrate_many,
     calibrate_recording,
     import_calibration,
     read_recording,
@@ -66,6 +69,7 @@ from ._accalib import (
 
 __all__ = [
     "AccalibError",
+    "Batch",
     "Budget",
     "BudgetEntry",
     "BudgetUsed",
@@ -93,9 +97,11 @@ __all__ = [
     "Segmentation",
     "SolverError",
     "Truth",
+    "UnitResult",
     "__version__",
     "bound",
     "calibrate",
+    "calibrate_many",
     "calibrate_recording",
     "import_calibration",
     "read_recording",

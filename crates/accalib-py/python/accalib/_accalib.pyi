@@ -23,6 +23,9 @@ __all__ = [
     "Truth",
     "calibrate",
     "calibrate_recording",
+    "calibrate_many",
+    "Batch",
+    "UnitResult",
     "Observations",
     "simulate",
     "simulate_session",
@@ -544,6 +547,85 @@ def calibrate_recording(
     (``cal.gyro``); ``sections`` rotations (imucal's x_rot, y_rot, z_rot) are taken as
     ``rotation_angle`` degrees (default -360), ``latitude`` removes the vertical Earth rate, and
     ``rows`` (``"A..B"``, ``"..60%"``) selects the rows of both sensors."""
+
+_Verdict = Literal["pass", "fail", "no-guarantee", "error"]
+
+@final
+class UnitResult:
+    """One unit of a batch: its verdict and reasons, its parameters with their guaranteed
+    intervals and fleet z-scores, and its calibration."""
+
+    @property
+    def name(self) -> str: ...
+    @property
+    def verdict(self) -> _Verdict: ...
+    @property
+    def reasons(self) -> list[str]: ...
+    @property
+    def reason(self) -> str: ...
+    @property
+    def notes(self) -> list[str]: ...
+    @property
+    def suspect(self) -> list[str]: ...
+    @property
+    def parameters(
+        self,
+    ) -> dict[str, tuple[float | None, float | None, float | None, float | None]]: ...
+    @property
+    def z(self) -> dict[str, float | None]: ...
+    @property
+    def holdout_rms(self) -> float | None: ...
+    @property
+    def calibration(self) -> Calibration | None: ...
+    def to_dict(self) -> dict[str, Any]: ...
+
+@final
+class Batch:
+    """A batch of units: every unit's result, the verdict counts, the fleet's statistics and
+    the suspect units; ``str()`` is its report, ``_repr_html_`` adds the fleet picture."""
+
+    @property
+    def units(self) -> list[UnitResult]: ...
+    @property
+    def counts(self) -> dict[_Verdict, int]: ...
+    @property
+    def all_passed(self) -> bool: ...
+    @property
+    def suspects(self) -> list[tuple[str, str, float, float]]: ...
+    @property
+    def stats(self) -> dict[str, dict[str, float] | None]: ...
+    def rows(self) -> list[dict[str, Any]]: ...
+    def svg(self) -> str: ...
+    @staticmethod
+    def from_rows(
+        rows: Sequence[dict[str, Any]],
+        *,
+        spec: _Path | dict[str, Any] | None = None,
+        suspect_z: float = 3.5,
+    ) -> Batch: ...
+    def __len__(self) -> int: ...
+    def _repr_html_(self) -> str: ...
+
+def calibrate_many(
+    units: Sequence[_ArrayLike | tuple[_ArrayLike, _ArrayLike] | Recording],
+    *,
+    names: Sequence[str] | None = None,
+    rate: float | None = None,
+    plan: Plan | str = "optimal18",
+    g: float = 9.80665,
+    iterations: int | None = None,
+    estimator: _Estimator = "closed",
+    budget: Budget | dict[str, Any] | None = None,
+    drop_inconsistent: bool = False,
+    options: SegmentOptions | None = None,
+    spec: _Path | dict[str, Any] | None = None,
+    threads: int | None = None,
+    suspect_z: float = 3.5,
+) -> Batch:
+    """Calibrate many units in one call, in parallel with the GIL released, each as
+    ``calibrate_recording`` would (budget from the data unless given), each signed off
+    against ``spec``; units are (N, 3) arrays with ``rate``, ``(times, readings)`` pairs or
+    Recordings. A unit that cannot be calibrated gets the verdict ``"error"``."""
 
 def simulate(
     plan: Plan | str,
