@@ -4,7 +4,10 @@
 //! The cases are those of `benches/calibrate.rs` of the same name (docs/method.md 8).
 //!
 //! Usage: `instructions CASE [N]`, CASE one of `calibrate`, `paper2`, `estimator`,
-//! `guaranteed`, `from-data`, `samples-given`, `samples-from-data`.
+//! `guaranteed`, `from-data`, `samples-given`, `samples-from-data`, and `python18`: what
+//! `accalib.calibrate(samples, positions=..., plan=plan18, g=g)` does in the core for 18
+//! positions × 100 samples (the averaging with its noise statistics, then the calibration
+//! without a budget; issue 21).
 
 use accalib_core::method::estimate::{Estimator, LinearEstimator};
 use accalib_core::{
@@ -18,7 +21,7 @@ fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let Some(case) = args.first() else {
         eprintln!(
-            "usage: instructions CASE [N]  (CASE: calibrate, paper2, estimator, guaranteed, from-data, samples-given, samples-from-data)"
+            "usage: instructions CASE [N]  (CASE: calibrate, paper2, estimator, guaranteed, from-data, samples-given, samples-from-data, python18)"
         );
         return ExitCode::from(2);
     };
@@ -32,9 +35,9 @@ fn main() -> ExitCode {
     };
     let sim = Simulation::rough_stand(Plan::optimal18(), 1).noise(Noise::Uniform { bound: 1e-5 });
     let data = simulate(&sim).expect("the bench's simulation");
-    let samples = simulate(&sim.clone().samples(100))
-        .expect("the bench's simulation")
-        .observations;
+    let sampled = simulate(&sim.clone().samples(100)).expect("the bench's simulation");
+    let raw = sampled.samples;
+    let samples = sampled.observations;
     let given = CalibrateRequest::default().budget(Some(PriorBudget::paper().noise(1.1e-5)));
     let from_data = CalibrateRequest::default().budget(Some(BudgetSpec::from_data()));
     let opts = IterationOptions::default();
@@ -57,6 +60,11 @@ fn main() -> ExitCode {
             ))),
             "samples-given" => drop(black_box(calibrate(black_box(&samples), &given))),
             "samples-from-data" => drop(black_box(calibrate(black_box(&samples), &from_data))),
+            "python18" => {
+                let obs = accalib_core::Observations::from_samples(&plan, black_box(&raw), 9.81)
+                    .expect("the bench's samples");
+                drop(black_box(calibrate(&obs, &CalibrateRequest::default())))
+            }
             other => {
                 eprintln!("unknown case `{other}`");
                 return ExitCode::from(2);

@@ -104,7 +104,7 @@ fn write_units(dir: &Path) -> Vec<Option<Truth>> {
             continue;
         }
         let s = simulate_unit(k);
-        if k % 10 == 0 {
+        if k.is_multiple_of(10) {
             let mut f = std::io::BufWriter::new(
                 std::fs::File::create(dir.join(format!("{}.csv", name(k)))).unwrap(),
             );
@@ -126,7 +126,7 @@ fn write_units(dir: &Path) -> Vec<Option<Truth>> {
 }
 
 fn unit_path(dir: &Path, k: usize) -> PathBuf {
-    let ext = if k % 10 == 0 || k == UNREADABLE || k == MISSING {
+    let ext = if k.is_multiple_of(10) || k == UNREADABLE || k == MISSING {
         "csv"
     } else {
         "f32"
@@ -180,7 +180,7 @@ fn rows(out: &Path) -> Vec<serde_json::Value> {
         .collect()
 }
 
-fn row<'a>(rows: &'a [serde_json::Value], k: usize) -> &'a serde_json::Value {
+fn row(rows: &[serde_json::Value], k: usize) -> &serde_json::Value {
     rows.iter()
         .find(|r| r["unit"] == name(k))
         .unwrap_or_else(|| panic!("{} not in the summary", name(k)))

@@ -24,12 +24,11 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString, PyTuple};
 use std::path::PathBuf;
 
+/// A unit's readings, their times (or none) and the rate (or none).
+type UnitArrays = (Vec<[f64; 3]>, Option<Vec<f64>>, Option<f64>);
+
 /// One unit's readings: an array, a `(times, readings)` pair, or a `Recording`.
-fn unit_arrays(
-    obj: &Bound<'_, PyAny>,
-    k: usize,
-    rate: Option<f64>,
-) -> PyResult<(Vec<[f64; 3]>, Option<Vec<f64>>, Option<f64>)> {
+fn unit_arrays(obj: &Bound<'_, PyAny>, k: usize, rate: Option<f64>) -> PyResult<UnitArrays> {
     let what = format!("units[{k}]");
     if let Ok(r) = obj.cast::<crate::read::PyRecording>() {
         let readings = rows3(&r.getattr("accel")?, &what)?;
@@ -553,7 +552,7 @@ pub fn calibrate_many(
                 readings,
                 times,
                 rate_hz,
-                intervals: Intervals::Detect(detector.clone()),
+                intervals: Intervals::Detect(detector),
                 plan: choice.clone(),
                 units: RawUnits::Physical,
             },

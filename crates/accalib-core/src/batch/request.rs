@@ -28,6 +28,7 @@ use std::sync::Mutex;
 
 /// What a unit's data are.
 #[derive(Debug, Clone, PartialEq)]
+#[allow(clippy::large_enum_variant)] // one per unit, moved once: boxing buys nothing
 pub enum UnitInput {
     /// An observation file (`accalib calibrate INPUT`): CSV or JSON of positions and readings.
     Observations {

@@ -207,8 +207,11 @@ struct JournalLine {
 /// The journal's lines: each unit's last whole line (its byte range), fingerprint and verdict.
 /// Read line by line: the journal is never held in memory.
 struct JournalIndex {
-    lines: HashMap<String, (u64, usize, u64, Verdict)>,
+    lines: HashMap<String, JournalEntry>,
 }
+
+/// Where a unit's line is in the journal (offset, length), its fingerprint and its verdict.
+type JournalEntry = (u64, usize, u64, Verdict);
 
 /// What the index needs of a journal line (the rest is read again when the summary is
 /// written).
@@ -261,12 +264,13 @@ impl JournalIndex {
         }
         Ok(JournalIndex { lines })
     }
-    fn get(&self, file: &mut std::fs::File, unit: &str) -> Option<JournalLine> {
+    /// The unit's last whole journal line, without its newline.
+    fn raw(&self, file: &mut std::fs::File, unit: &str) -> Option<Vec<u8>> {
         let (offset, len, _, _) = self.lines.get(unit)?;
         let mut buf = vec![0u8; *len];
         file.seek(std::io::SeekFrom::Start(*offset)).ok()?;
         file.read_exact(&mut buf).ok()?;
-        serde_json::from_slice(&buf).ok()
+        Some(buf)
     }
 }
 
@@ -516,7 +520,8 @@ pub fn run_batch(
     let interrupted =
         control.cancel.load(Ordering::Relaxed) && done.load(Ordering::Relaxed) < total;
     drop(journal);
-    let mut report = write_summary(names, &journal_path, ctx, options, &batch_guard)?;
+    let mut report =
+        pool.install(|| write_summary(names, &journal_path, ctx, options, &batch_guard))?;
     report.total = total;
     report.calibrated = calibrated.load(Ordering::Relaxed);
     report.skipped = skipped.load(Ordering::Relaxed);
@@ -540,8 +545,22 @@ fn resign(row: UnitSummary, ctx: &BatchContext) -> UnitSummary {
     crate::batch::spec::resign(row, ctx.spec.as_ref())
 }
 
+/// The units are read back from the journal and formatted in chunks of this many, each
+/// chunk in parallel (what the summary holds at once).
+const SUMMARY_CHUNK: usize = 1024;
+
+/// A unit's journal line, formatted for the summary.
+struct Formatted {
+    raw: Vec<u8>,
+    row: UnitSummary,
+    csv: Vec<String>,
+    json: String,
+    suspects: Vec<(Param, f64, f64)>,
+}
+
 /// Read the journal, and write the summary (in the units' order, only units that finished)
-/// and the compacted journal.
+/// and the compacted journal. The journal is read twice, chunk by chunk (the fleet's
+/// estimates, then the rows), and each chunk is parsed and formatted in parallel.
 fn write_summary(
     names: &[String],
     journal_path: &Path,
@@ -552,120 +571,138 @@ fn write_summary(
     let index = JournalIndex::read(journal_path)?;
     let mut file = std::fs::File::open(journal_path)
         .map_err(|e| Error::io(journal_path, e, "cannot read the batch's journal"))?;
+    // The raw journal lines of a chunk of units (those that finished).
+    let raw_lines = |file: &mut std::fs::File, chunk: &[String]| -> Vec<Vec<u8>> {
+        chunk.iter().filter_map(|n| index.raw(file, n)).collect()
+    };
     let mut values: [Vec<f64>; PARAM_COUNT] = Default::default();
     let mut plans: HashMap<String, usize> = HashMap::new();
-    for name in names {
-        if let Some(line) = index.get(&mut file, name)
-            && line.summary.calibrated()
-        {
-            for (j, p) in line.summary.parameters.iter().enumerate() {
+    for chunk in names.chunks(SUMMARY_CHUNK) {
+        let raw = raw_lines(&mut file, chunk);
+        let rows: Vec<UnitSummary> = raw
+            .par_iter()
+            .filter_map(|l| serde_json::from_slice::<JournalLine>(l).ok())
+            .map(|l| l.summary)
+            .collect();
+        for row in rows.iter().filter(|r| r.calibrated()) {
+            for (j, p) in row.parameters.iter().enumerate() {
                 if let Some(v) = p.value {
                     values[j].push(v);
                 }
             }
-            if let Some(p) = &line.summary.plan {
+            if let Some(p) = &row.plan {
                 *plans.entry(p.clone()).or_default() += 1;
             }
         }
     }
     let fleet = Fleet::from_values(&values, options.suspect_z);
-    let mut csv_file = AtomicFile::create_guarded(&options.out_dir.join(SUMMARY_CSV), guard)?;
-    let mut jsonl_file = AtomicFile::create_guarded(&options.out_dir.join(SUMMARY_JSONL), guard)?;
-    let mut journal_out = AtomicFile::create_guarded(journal_path, guard)?;
-    fn io(p: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
-        move |e| Error::io(p, e, "cannot write the batch's summary")
-    }
     let csv_path = options.out_dir.join(SUMMARY_CSV);
+    let jsonl_path = options.out_dir.join(SUMMARY_JSONL);
+    let mut csv_file = AtomicFile::create_guarded(&csv_path, guard)?;
+    let mut jsonl_file = AtomicFile::create_guarded(&jsonl_path, guard)?;
+    let mut journal_out = AtomicFile::create_guarded(journal_path, guard)?;
+    let csv_err =
+        |e: csv::Error| Error::io_other(&csv_path, std::io::ErrorKind::Other, e.to_string());
+    let io = |p: &Path, e: std::io::Error| Error::io(p, e, "cannot write the batch's summary");
+    let mut counts = [0usize; 4];
+    let mut suspects = Vec::new();
+    let mut not_passed = Vec::new();
     {
         let mut w = csv::Writer::from_writer(csv_file.writer());
-        w.write_record(csv_header())
-            .map_err(|e| Error::io_other(&csv_path, std::io::ErrorKind::Other, e.to_string()))?;
-        let mut counts = [0usize; 4];
-        let mut suspects = Vec::new();
-        let mut not_passed = Vec::new();
-        let mut in_summary: std::collections::HashSet<&str> = Default::default();
-        for name in names {
-            let Some(line) = index.get(&mut file, name) else {
-                continue;
-            };
-            in_summary.insert(name);
-            let mut raw = serde_json::to_string(&line).expect("a summary row serialises");
-            raw.push('\n');
-            journal_out
-                .write_all(raw.as_bytes())
-                .map_err(io(journal_path))?;
-            let row = resign(line.summary, ctx);
-            let vals: [Option<f64>; PARAM_COUNT] = std::array::from_fn(|j| row.parameters[j].value);
-            let z = if row.calibrated() {
-                fleet.z(&vals)
-            } else {
-                [None; PARAM_COUNT]
-            };
-            let sus = fleet.suspect(&z);
-            for p in &sus {
-                suspects.push((
-                    row.unit.clone(),
-                    *p,
-                    vals[p.index()].unwrap_or(f64::NAN),
-                    z[p.index()].unwrap_or(f64::NAN),
-                ));
+        w.write_record(csv_header()).map_err(csv_err)?;
+        for chunk in names.chunks(SUMMARY_CHUNK) {
+            let raw = raw_lines(&mut file, chunk);
+            let done: Vec<Formatted> = raw
+                .into_par_iter()
+                .filter_map(|raw| {
+                    let line = serde_json::from_slice::<JournalLine>(&raw).ok()?;
+                    let row = resign(line.summary, ctx);
+                    let vals: [Option<f64>; PARAM_COUNT] =
+                        std::array::from_fn(|j| row.parameters[j].value);
+                    let z = if row.calibrated() {
+                        fleet.z(&vals)
+                    } else {
+                        [None; PARAM_COUNT]
+                    };
+                    let sus = fleet.suspect(&z);
+                    Some(Formatted {
+                        csv: csv_row(&row, &z, &sus),
+                        json: json_line(&row, &z, &sus),
+                        suspects: sus
+                            .iter()
+                            .map(|p| {
+                                (
+                                    *p,
+                                    vals[p.index()].unwrap_or(f64::NAN),
+                                    z[p.index()].unwrap_or(f64::NAN),
+                                )
+                            })
+                            .collect(),
+                        raw,
+                        row,
+                    })
+                })
+                .collect();
+            for f in done {
+                journal_out
+                    .write_all(&f.raw)
+                    .and_then(|()| journal_out.write_all(b"\n"))
+                    .map_err(|e| io(journal_path, e))?;
+                for (p, v, z) in f.suspects {
+                    suspects.push((f.row.unit.clone(), p, v, z));
+                }
+                counts[Verdict::ALL
+                    .iter()
+                    .position(|v| *v == f.row.verdict)
+                    .unwrap_or(3)] += 1;
+                if f.row.verdict != Verdict::Pass {
+                    not_passed.push((f.row.unit.clone(), f.row.verdict, f.row.reason()));
+                }
+                w.write_record(&f.csv).map_err(csv_err)?;
+                jsonl_file
+                    .write_all(f.json.as_bytes())
+                    .and_then(|()| jsonl_file.write_all(b"\n"))
+                    .map_err(|e| io(&jsonl_path, e))?;
             }
-            counts[Verdict::ALL
-                .iter()
-                .position(|v| *v == row.verdict)
-                .unwrap_or(3)] += 1;
-            if row.verdict != Verdict::Pass {
-                not_passed.push((row.unit.clone(), row.verdict, row.reason()));
-            }
-            w.write_record(csv_row(&row, &z, &sus)).map_err(|e| {
-                Error::io_other(&csv_path, std::io::ErrorKind::Other, e.to_string())
-            })?;
-            let mut l = json_line(&row, &z, &sus);
-            l.push('\n');
-            jsonl_file
-                .write_all(l.as_bytes())
-                .map_err(io(&options.out_dir.join(SUMMARY_JSONL)))?;
         }
         // Units of other manifests stay in the journal.
-        let mut others: Vec<(&String, &(u64, usize, u64, Verdict))> = index
+        let ours: std::collections::HashSet<&str> = names.iter().map(String::as_str).collect();
+        let mut others: Vec<(&String, &JournalEntry)> = index
             .lines
             .iter()
-            .filter(|(u, _)| !in_summary.contains(u.as_str()))
+            .filter(|(u, _)| !ours.contains(u.as_str()))
             .collect();
         others.sort_by_key(|(_, v)| v.0);
         for (u, _) in others {
-            if let Some(line) = index.get(&mut file, u) {
-                let mut raw = serde_json::to_string(&line).expect("a summary row serialises");
-                raw.push('\n');
+            if let Some(raw) = index.raw(&mut file, u) {
                 journal_out
-                    .write_all(raw.as_bytes())
-                    .map_err(io(journal_path))?;
+                    .write_all(&raw)
+                    .and_then(|()| journal_out.write_all(b"\n"))
+                    .map_err(|e| io(journal_path, e))?;
             }
         }
-        w.flush()
-            .map_err(|e| Error::io(&csv_path, e, "cannot write the batch's summary"))?;
-        drop(w);
-        let main_plan = plans
-            .into_iter()
-            .max_by_key(|(p, n)| (*n, std::cmp::Reverse(p.clone())))
-            .map(|(p, _)| p);
-        crate::io::atomic::commit_all(vec![csv_file, jsonl_file, journal_out])?;
-        Ok(BatchReport {
-            total: names.len(),
-            calibrated: 0,
-            skipped: 0,
-            counts,
-            interrupted: false,
-            fleet,
-            values,
-            suspects,
-            not_passed,
-            main_plan,
-            summary_csv: PathBuf::new(),
-            summary_jsonl: PathBuf::new(),
-            elapsed: Duration::ZERO,
-        })
+        w.flush().map_err(|e| io(&csv_path, e))?;
     }
+    let main_plan = plans
+        .into_iter()
+        .max_by_key(|(p, n)| (*n, std::cmp::Reverse(p.clone())))
+        .map(|(p, _)| p);
+    crate::io::atomic::commit_all(vec![csv_file, jsonl_file, journal_out])?;
+    Ok(BatchReport {
+        total: names.len(),
+        calibrated: 0,
+        skipped: 0,
+        counts,
+        interrupted: false,
+        fleet,
+        values,
+        suspects,
+        not_passed,
+        main_plan,
+        summary_csv: PathBuf::new(),
+        summary_jsonl: PathBuf::new(),
+        elapsed: Duration::ZERO,
+    })
 }
 
 /// Calibrate units held in memory, in parallel (`threads`, `None` every core), each signed
