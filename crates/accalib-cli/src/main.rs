@@ -10,6 +10,7 @@ mod batch;
 mod bound;
 mod calibrate;
 mod cli;
+mod design;
 mod error;
 mod export;
 mod gyro;

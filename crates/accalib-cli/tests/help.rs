@@ -7,11 +7,12 @@ mod common;
 use common::*;
 use std::path::Path;
 
-const SUBCOMMANDS: [&str; 10] = [
+const SUBCOMMANDS: [&str; 11] = [
     "calibrate",
     "batch",
     "plan",
     "bound",
+    "design",
     "simulate",
     "segments",
     "apply",

@@ -10,6 +10,7 @@ mod batch;
 mod bound;
 mod calibration;
 mod convert;
+mod design;
 mod errors;
 mod export;
 mod files;
@@ -59,6 +60,9 @@ mod _accalib {
 
     #[pymodule_export]
     use crate::batch::{PyBatch, PyUnitResult, calibrate_many};
+
+    #[pymodule_export]
+    use crate::design::{PyDesign, design};
 
     #[pymodule_export]
     use crate::files::{read_samples, write_samples};
