@@ -222,6 +222,93 @@ impl BatchMeans {
     }
 }
 
+/// The samples of one position, held together (in their order), reduced at once: what
+/// [`BatchMeans`] gives when they are pushed one by one ([`BatchMeans::finish`] without a
+/// sample interval; bit for bit the same sums, in the same order), and the level-0 shifted
+/// sums `(shift, Σx, Σx²)` that the position's mean and spread are taken from. Level by level
+/// (each level's batch sums are the pairs of the level below), which costs a few additions per
+/// sample instead of [`BatchMeans::push`]'s bookkeeping: `Observations::from_samples` is the
+/// per-unit cost from raw samples (docs/method.md 4.8, 12.7).
+pub(crate) fn position_statistics(xs: &[[f64; 3]]) -> (PositionNoise, [[f64; 3]; 3]) {
+    let Some(&shift) = xs.first() else {
+        let empty = PositionNoise {
+            levels: Vec::new(),
+            resolution: [0.0; 3],
+            sample_interval_s: None,
+        };
+        return (empty, [[0.0; 3]; 3]);
+    };
+    // The smallest nonzero step between consecutive readings.
+    let mut step = [0.0f64; 3];
+    for w in xs.windows(2) {
+        for k in 0..3 {
+            let d = (w[1][k] - w[0][k]).abs();
+            if d > 0.0 && (step[k] == 0.0 || d < step[k]) {
+                step[k] = d;
+            }
+        }
+    }
+    // Level 0: the samples themselves, shifted by the first.
+    let mut cur: Vec<[f64; 3]> = xs
+        .iter()
+        .map(|r| [r[0] - shift[0], r[1] - shift[1], r[2] - shift[2]])
+        .collect();
+    let (mut sum1, mut sum2) = ([0.0f64; 3], [0.0f64; 3]);
+    for x in &cur {
+        for k in 0..3 {
+            sum1[k] += x[k];
+            sum2[k] += x[k] * x[k];
+        }
+    }
+    let variance = |s1: [f64; 3], s2: [f64; 3], c: usize| -> [f64; 3] {
+        let c = c as f64;
+        std::array::from_fn(|k| ((s2[k] - s1[k] * s1[k] / c) / (c - 1.0)).max(0.0))
+    };
+    let mut levels = Vec::new();
+    if cur.len() >= 2 {
+        levels.push(BatchLevel {
+            batch_samples: 1.0,
+            batches: cur.len(),
+            variance: variance(sum1, sum2, cur.len()),
+        });
+    }
+    // Level l: sums of 2^l samples, each the pair of level l − 1's sums (as BatchMeans adds
+    // them: 0 + a + b), its mean the sum over 2^l.
+    let mut weight = 1.0f64;
+    for _ in 1..MAX_LEVELS {
+        let pairs = cur.len() / 2;
+        if pairs < 2 {
+            break;
+        }
+        let samples = 0.0 + weight + weight;
+        let inv = 1.0 / samples;
+        let (mut s1, mut s2) = ([0.0f64; 3], [0.0f64; 3]);
+        for j in 0..pairs {
+            let (a, b) = (cur[2 * j], cur[2 * j + 1]);
+            let sum: [f64; 3] = std::array::from_fn(|k| 0.0 + a[k] + b[k]);
+            for k in 0..3 {
+                let m = sum[k] * inv;
+                s1[k] += m;
+                s2[k] += m * m;
+            }
+            cur[j] = sum;
+        }
+        cur.truncate(pairs);
+        levels.push(BatchLevel {
+            batch_samples: samples,
+            batches: pairs,
+            variance: variance(s1, s2, pairs),
+        });
+        weight = samples;
+    }
+    let noise = PositionNoise {
+        levels,
+        resolution: step,
+        sample_interval_s: None,
+    };
+    (noise, [shift, sum1, sum2])
+}
+
 /// One raw sample: its position label (1-based), its reading, and optionally the measured
 /// direction of the specific force at that sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -324,13 +411,9 @@ impl Observations {
         }
         let n = plan.len();
         let with_dirs = samples[0].direction.is_some();
-        let mut sum = vec![[0.0f64; 3]; n];
-        let mut sum_sq = vec![[0.0f64; 3]; n];
-        let mut dir_sum = vec![[0.0f64; 3]; n];
+        let mut dir_sum = vec![[0.0f64; 3]; if with_dirs { n } else { 0 }];
         let mut count = vec![0usize; n];
-        // Shifted sums for a stable spread: shift by the first sample of each position.
-        let mut shift: Vec<Option<[f64; 3]>> = vec![None; n];
-        let mut batches: Vec<BatchMeans> = vec![BatchMeans::default(); n];
+        // Every sample checked, in order (the first fault is the one named), and counted.
         for (i, smp) in samples.iter().enumerate() {
             if smp.position == 0 || smp.position > n {
                 return Err(Error::BadPosition {
@@ -343,24 +426,19 @@ impl Observations {
                     ),
                 });
             }
-            for (k, &x) in smp.reading.iter().enumerate() {
-                check_finite(x, || {
-                    format!(
-                        "reading of sample {} (position {}), axis a{}",
-                        i + 1,
-                        smp.position,
-                        k + 1
-                    )
-                })?;
+            if !smp.reading.iter().all(|x| x.is_finite()) {
+                for (k, &x) in smp.reading.iter().enumerate() {
+                    check_finite(x, || {
+                        format!(
+                            "reading of sample {} (position {}), axis a{}",
+                            i + 1,
+                            smp.position,
+                            k + 1
+                        )
+                    })?;
+                }
             }
             let s = smp.position - 1;
-            batches[s].push(smp.reading, 1);
-            let sh = *shift[s].get_or_insert(smp.reading);
-            for k in 0..3 {
-                let d = smp.reading[k] - sh[k];
-                sum[s][k] += d;
-                sum_sq[s][k] += d * d;
-            }
             match (with_dirs, smp.direction) {
                 (true, Some(d)) => {
                     for (k, &x) in d.iter().enumerate() {
@@ -398,17 +476,30 @@ impl Observations {
                 ),
             });
         }
+        // The readings grouped by position, each position's in their order (a counting sort).
+        let mut start = Vec::with_capacity(n + 1);
+        start.push(0usize);
+        for c in &count {
+            start.push(start[start.len() - 1] + c);
+        }
+        let mut grouped = vec![[0.0f64; 3]; samples.len()];
+        let mut next = start[..n].to_vec();
+        for smp in samples {
+            let s = smp.position - 1;
+            grouped[next[s]] = smp.reading;
+            next[s] += 1;
+        }
         let mut positions = Vec::with_capacity(n);
         for s in 0..n {
             let c = count[s] as f64;
-            let sh = shift[s].expect("every position has a sample (checked above)");
+            let (noise, [sh, sum, sum_sq]) = position_statistics(&grouped[start[s]..start[s + 1]]);
             let mut mean = [0.0; 3];
             let mut spread = [0.0; 3];
             for k in 0..3 {
-                let m = sum[s][k] / c;
+                let m = sum[k] / c;
                 mean[k] = sh[k] + m;
                 spread[k] = if count[s] > 1 {
-                    ((sum_sq[s][k] - c * m * m).max(0.0) / (c - 1.0)).sqrt()
+                    ((sum_sq[k] - c * m * m).max(0.0) / (c - 1.0)).sqrt()
                 } else {
                     0.0
                 };
@@ -428,7 +519,7 @@ impl Observations {
                 reading: mean,
                 samples: count[s],
                 spread,
-                noise: (count[s] > 1).then(|| batches[s].finish(None)),
+                noise: (count[s] > 1).then_some(noise),
             });
         }
         let obs = Observations {
@@ -657,6 +748,33 @@ mod tests {
         let plan = Plan::optimal18();
         let obs = Observations::from_means(&plan, &ideal_means(&plan, 9.81), 9.81).unwrap();
         assert!(obs.z().iter().all(|z| z.abs() < 1e-15));
+    }
+
+    #[test]
+    fn position_statistics_are_the_streamed_batch_means_bit_for_bit() {
+        let mut rng = crate::simulate::rng::Rng::new(21);
+        for n in [1usize, 2, 3, 4, 5, 7, 8, 100, 1000, 1025, 4097] {
+            let xs: Vec<[f64; 3]> = (0..n)
+                .map(|i| {
+                    [
+                        9.81 + 1e-3 * rng.normal(),
+                        -0.02 + ((i % 7) as f64) * 0.5e-4,
+                        if i % 3 == 0 { 0.0 } else { -0.0 },
+                    ]
+                })
+                .collect();
+            let mut bm = BatchMeans::default();
+            for x in &xs {
+                bm.push(*x, 1);
+            }
+            let (noise, [shift, s1, s2]) = position_statistics(&xs);
+            assert_eq!(noise, bm.finish(None), "n = {n}");
+            assert_eq!(shift, xs[0]);
+            let l0 = &bm.levels[0];
+            assert_eq!((s1, s2), (l0.sum1, l0.sum2), "n = {n}");
+        }
+        let (empty, _) = position_statistics(&[]);
+        assert!(empty.levels.is_empty());
     }
 
     #[test]

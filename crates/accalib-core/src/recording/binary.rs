@@ -7,7 +7,7 @@
 use crate::error::{Error, Result};
 use crate::recording::common::{BinaryType, check_rate, parse_err};
 use crate::recording::text::{Column, Triad};
-use std::io::{BufReader, Read};
+use std::io::Read;
 use std::path::Path;
 
 /// The channel indices of the triads, checked against the frame.
@@ -95,8 +95,8 @@ pub(crate) fn read_one(
         std::fs::File::open(path).map_err(|e| Error::io(path, e, "cannot open the recording"))?;
     let len = file.metadata().map(|m| m.len()).unwrap_or(0);
     check_length(len, frame, channels, width, &label)?;
-    let mut reader = BufReader::with_capacity(1 << 20, file);
-    let mut buf = vec![0u8; frame * (4usize << 20).div_ceil(frame)];
+    let mut reader = file;
+    let mut buf = vec![0u8; chunk_bytes(len, frame)];
     let mut index = 0usize;
     loop {
         let filled = fill(&mut reader, &mut buf, path)?;
@@ -136,7 +136,19 @@ pub(crate) fn read_one(
     Ok(())
 }
 
-/// Read until `buf` is full or the input ends; the bytes read.
+/// The buffer of whole frames read at once: about 4 MiB, or the whole file when it is smaller
+/// (a batch reads thousands of small files; zeroing 4 MiB for each was most of a unit's time).
+/// `len` 0 (unknown) takes the 4 MiB.
+fn chunk_bytes(len: u64, frame: usize) -> usize {
+    let most = frame * (4usize << 20).div_ceil(frame);
+    match usize::try_from(len) {
+        Ok(n) if n > 0 => most.min(n.div_ceil(frame).max(1) * frame),
+        _ => most,
+    }
+}
+
+/// Read until `buf` is full or the input ends; the bytes read (large reads straight from the
+/// file: no buffer in between).
 fn fill(reader: &mut impl Read, buf: &mut [u8], path: &Path) -> Result<usize> {
     let mut filled = 0;
     while filled < buf.len() {
@@ -210,9 +222,8 @@ fn read_from(
     };
     let frame = width * channels;
     check_length(len, frame, channels, width, label)?;
-    let mut reader = BufReader::with_capacity(1 << 20, file);
-    // About 4 MiB of whole frames per read.
-    let mut buf = vec![0u8; frame * (4usize << 20).div_ceil(frame)];
+    let mut reader = file;
+    let mut buf = vec![0u8; chunk_bytes(len, frame)];
     let mut index = 0usize;
     'frames: loop {
         let filled = fill(&mut reader, &mut buf, path)?;
@@ -264,4 +275,41 @@ fn read_from(
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_buffer_is_the_file_when_smaller_and_whole_frames_of_4_mib_otherwise() {
+        // 12-byte frames (3 × f32).
+        assert_eq!(chunk_bytes(62_000 * 12, 12), 62_000 * 12);
+        assert_eq!(chunk_bytes(12, 12), 12);
+        let most = chunk_bytes(1 << 40, 12);
+        assert_eq!(most % 12, 0);
+        assert!(most >= 4 << 20 && most < (4 << 20) + 12);
+        assert_eq!(chunk_bytes(0, 12), most);
+        // A length not a whole number of frames (refused before reading) still rounds up.
+        assert_eq!(chunk_bytes(13, 12), 24);
+    }
+
+    #[test]
+    fn every_frame_is_read_whatever_the_buffer() {
+        let frames: Vec<[f32; 4]> = (0..1000).map(|i| [i as f32, 1.0, 2.0, 3.0]).collect();
+        let bytes: Vec<u8> = frames
+            .iter()
+            .flat_map(|f| f.iter().flat_map(|v| v.to_le_bytes()))
+            .collect();
+        let triads = [Triad::accel("accel", [1, 2, 3].map(Column::Index))];
+        let mut seen = Vec::new();
+        read_bytes(&bytes, BinaryType::F32, 4, &triads, 100.0, |t, a| {
+            seen.push((t, a[0]));
+            Ok(true)
+        })
+        .unwrap();
+        assert_eq!(seen.len(), 1000);
+        assert_eq!(seen[999].1, [1.0, 2.0, 3.0]);
+        assert!((seen[999].0 - 9.99).abs() < 1e-12);
+    }
 }
