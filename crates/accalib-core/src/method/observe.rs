@@ -222,15 +222,98 @@ impl BatchMeans {
     }
 }
 
-/// The samples of one position, held together (in their order), reduced at once: what
-/// [`BatchMeans`] gives when they are pushed one by one ([`BatchMeans::finish`] without a
-/// sample interval; bit for bit the same sums, in the same order), and the level-0 shifted
-/// sums `(shift, Σx, Σx²)` that the position's mean and spread are taken from. Level by level
-/// (each level's batch sums are the pairs of the level below), which costs a few additions per
-/// sample instead of [`BatchMeans::push`]'s bookkeeping: `Observations::from_samples` is the
-/// per-unit cost from raw samples (docs/method.md 4.8, 12.7).
-pub(crate) fn position_statistics(xs: &[[f64; 3]]) -> (PositionNoise, [[f64; 3]; 3]) {
-    let Some(&shift) = xs.first() else {
+/// Independent running sums per loop, so that the loops run on packed numbers (the sums'
+/// order is fixed: the results do not depend on the machine).
+const LANES: usize = 4;
+
+/// `(Σx, Σx²)` of `x`, in [`LANES`] interleaved partial sums.
+fn sum_and_squares(x: &[f64]) -> (f64, f64) {
+    let (mut a1, mut a2) = ([0.0f64; LANES], [0.0f64; LANES]);
+    let (chunks, rest) = x.as_chunks::<LANES>();
+    for ch in chunks {
+        for l in 0..LANES {
+            a1[l] += ch[l];
+            a2[l] += ch[l] * ch[l];
+        }
+    }
+    let (mut s1, mut s2) = (
+        (a1[0] + a1[1]) + (a1[2] + a1[3]),
+        (a2[0] + a2[1]) + (a2[2] + a2[3]),
+    );
+    for v in rest {
+        s1 += v;
+        s2 += v * v;
+    }
+    (s1, s2)
+}
+
+/// The smallest nonzero |x[i + 1] − x[i]|, 0 when the values never change.
+fn least_step(x: &[f64]) -> f64 {
+    let Some(tail) = x.get(1..) else {
+        return 0.0;
+    };
+    let nonzero = |d: f64| if d > 0.0 { d } else { f64::INFINITY };
+    let mut least = [f64::INFINITY; LANES];
+    let (a, ra) = x[..tail.len()].as_chunks::<LANES>();
+    let (b, rb) = tail.as_chunks::<LANES>();
+    for (ca, cb) in a.iter().zip(b) {
+        for l in 0..LANES {
+            let d = nonzero((cb[l] - ca[l]).abs());
+            least[l] = if d < least[l] { d } else { least[l] };
+        }
+    }
+    let mut m = least.into_iter().fold(f64::INFINITY, f64::min);
+    for (p, q) in ra.iter().zip(rb) {
+        m = m.min(nonzero((q - p).abs()));
+    }
+    if m.is_finite() { m } else { 0.0 }
+}
+
+/// The pairs of `src` summed into `dst` (`dst[j] = src[2j] + src[2j + 1]`, `src` twice as
+/// long as `dst`), and `(Σm, Σm²)` of the pairs' means `m = sum · inv`.
+fn pair_sums(src: &[f64], dst: &mut [f64], inv: f64) -> (f64, f64) {
+    let (mut a1, mut a2) = ([0.0f64; LANES], [0.0f64; LANES]);
+    let (s, s_rest) = src.as_chunks::<{ 2 * LANES }>();
+    let (d, d_rest) = dst.as_chunks_mut::<LANES>();
+    for (cs, cd) in s.iter().zip(d.iter_mut()) {
+        for l in 0..LANES {
+            let sum = cs[2 * l] + cs[2 * l + 1];
+            let m = sum * inv;
+            a1[l] += m;
+            a2[l] += m * m;
+            cd[l] = sum;
+        }
+    }
+    let (mut s1, mut s2) = (
+        (a1[0] + a1[1]) + (a1[2] + a1[3]),
+        (a2[0] + a2[1]) + (a2[2] + a2[3]),
+    );
+    for (p, out) in s_rest.as_chunks::<2>().0.iter().zip(d_rest.iter_mut()) {
+        let sum = p[0] + p[1];
+        let m = sum * inv;
+        s1 += m;
+        s2 += m * m;
+        *out = sum;
+    }
+    (s1, s2)
+}
+
+/// The samples of one position, held together (in their order), reduced at once (`col` and
+/// `half` are scratch space, reused from one position to the next): the batch
+/// means of [`BatchMeans`] (levels with at least two batches, the quantisation step; the same
+/// statistics as pushing the samples one by one, up to the sums' rounding) and the level-0
+/// shifted sums `(shift, Σx, Σx²)` that the position's mean and spread are taken from. One
+/// axis at a time, level by level (each level's batch sums are the pairs of the level below):
+/// a few packed operations per sample instead of [`BatchMeans::push`]'s bookkeeping, since
+/// `Observations::from_samples` is the per-unit cost from raw samples (docs/method.md 4.8,
+/// 12.7).
+pub(crate) fn position_statistics(
+    xs: &[Sample],
+    col: &mut Vec<f64>,
+    half: &mut Vec<f64>,
+) -> (PositionNoise, [[f64; 3]; 3]) {
+    let n = xs.len();
+    let Some(shift) = xs.first().map(|x| x.reading) else {
         let empty = PositionNoise {
             levels: Vec::new(),
             resolution: [0.0; 3],
@@ -238,69 +321,62 @@ pub(crate) fn position_statistics(xs: &[[f64; 3]]) -> (PositionNoise, [[f64; 3];
         };
         return (empty, [[0.0; 3]; 3]);
     };
-    // The smallest nonzero step between consecutive readings.
-    let mut step = [0.0f64; 3];
-    for w in xs.windows(2) {
-        for k in 0..3 {
-            let d = (w[1][k] - w[0][k]).abs();
-            if d > 0.0 && (step[k] == 0.0 || d < step[k]) {
-                step[k] = d;
-            }
+    // The levels kept: those with at least two batches (level l has ⌊n / 2^l⌋).
+    let mut kept = 0;
+    while kept < MAX_LEVELS && (n >> kept) >= 2 {
+        kept += 1;
+    }
+    let mut level_sums = vec![([0.0f64; 3], [0.0f64; 3]); kept];
+    let (mut sum1, mut sum2, mut step) = ([0.0f64; 3], [0.0f64; 3], [0.0f64; 3]);
+    col.clear();
+    col.resize(n, 0.0);
+    half.clear();
+    half.resize(n / 2, 0.0);
+    for k in 0..3 {
+        for (c, r) in col.iter_mut().zip(xs) {
+            *c = r.reading[k];
+        }
+        // The step from the readings themselves, then the values shifted by the first.
+        step[k] = least_step(col);
+        for c in col.iter_mut() {
+            *c -= shift[k];
+        }
+        let (a1, a2) = sum_and_squares(col);
+        sum1[k] = a1;
+        sum2[k] = a2;
+        if kept > 0 {
+            level_sums[0].0[k] = a1;
+            level_sums[0].1[k] = a2;
+        }
+        // Level l: sums of 2^l samples, each the pair of level l − 1's sums, its mean the
+        // sum over 2^l.
+        let mut len = n;
+        let mut weight = 1.0f64;
+        for sums in level_sums.iter_mut().skip(1) {
+            let pairs = len / 2;
+            let inv = 1.0 / (weight + weight);
+            let (a1, a2) = pair_sums(&col[..2 * pairs], &mut half[..pairs], inv);
+            sums.0[k] = a1;
+            sums.1[k] = a2;
+            col[..pairs].copy_from_slice(&half[..pairs]);
+            len = pairs;
+            weight += weight;
         }
     }
-    // Level 0: the samples themselves, shifted by the first.
-    let mut cur: Vec<[f64; 3]> = xs
+    let levels = level_sums
         .iter()
-        .map(|r| [r[0] - shift[0], r[1] - shift[1], r[2] - shift[2]])
-        .collect();
-    let (mut sum1, mut sum2) = ([0.0f64; 3], [0.0f64; 3]);
-    for x in &cur {
-        for k in 0..3 {
-            sum1[k] += x[k];
-            sum2[k] += x[k] * x[k];
-        }
-    }
-    let variance = |s1: [f64; 3], s2: [f64; 3], c: usize| -> [f64; 3] {
-        let c = c as f64;
-        std::array::from_fn(|k| ((s2[k] - s1[k] * s1[k] / c) / (c - 1.0)).max(0.0))
-    };
-    let mut levels = Vec::new();
-    if cur.len() >= 2 {
-        levels.push(BatchLevel {
-            batch_samples: 1.0,
-            batches: cur.len(),
-            variance: variance(sum1, sum2, cur.len()),
-        });
-    }
-    // Level l: sums of 2^l samples, each the pair of level l − 1's sums (as BatchMeans adds
-    // them: 0 + a + b), its mean the sum over 2^l.
-    let mut weight = 1.0f64;
-    for _ in 1..MAX_LEVELS {
-        let pairs = cur.len() / 2;
-        if pairs < 2 {
-            break;
-        }
-        let samples = 0.0 + weight + weight;
-        let inv = 1.0 / samples;
-        let (mut s1, mut s2) = ([0.0f64; 3], [0.0f64; 3]);
-        for j in 0..pairs {
-            let (a, b) = (cur[2 * j], cur[2 * j + 1]);
-            let sum: [f64; 3] = std::array::from_fn(|k| 0.0 + a[k] + b[k]);
-            for k in 0..3 {
-                let m = sum[k] * inv;
-                s1[k] += m;
-                s2[k] += m * m;
+        .enumerate()
+        .map(|(l, (s1, s2))| {
+            let c = (n >> l) as f64;
+            BatchLevel {
+                batch_samples: (1u64 << l) as f64,
+                batches: n >> l,
+                variance: std::array::from_fn(|k| {
+                    ((s2[k] - s1[k] * s1[k] / c) / (c - 1.0)).max(0.0)
+                }),
             }
-            cur[j] = sum;
-        }
-        cur.truncate(pairs);
-        levels.push(BatchLevel {
-            batch_samples: samples,
-            batches: pairs,
-            variance: variance(s1, s2, pairs),
-        });
-        weight = samples;
-    }
+        })
+        .collect();
     let noise = PositionNoise {
         levels,
         resolution: step,
@@ -476,23 +552,33 @@ impl Observations {
                 ),
             });
         }
-        // The readings grouped by position, each position's in their order (a counting sort).
+        // The readings grouped by position, each position's in their order: as they are when
+        // the positions come in order (the usual case), else by a counting sort.
         let mut start = Vec::with_capacity(n + 1);
         start.push(0usize);
         for c in &count {
             start.push(start[start.len() - 1] + c);
         }
-        let mut grouped = vec![[0.0f64; 3]; samples.len()];
-        let mut next = start[..n].to_vec();
-        for smp in samples {
-            let s = smp.position - 1;
-            grouped[next[s]] = smp.reading;
-            next[s] += 1;
-        }
+        let sorted;
+        let grouped: &[Sample] = if samples.is_sorted_by_key(|smp| smp.position) {
+            samples
+        } else {
+            let mut order = vec![0usize; samples.len()];
+            let mut next = start[..n].to_vec();
+            for (i, smp) in samples.iter().enumerate() {
+                let s = smp.position - 1;
+                order[next[s]] = i;
+                next[s] += 1;
+            }
+            sorted = order.into_iter().map(|i| samples[i]).collect::<Vec<_>>();
+            &sorted
+        };
+        let (mut col, mut half) = (Vec::new(), Vec::new());
         let mut positions = Vec::with_capacity(n);
         for s in 0..n {
             let c = count[s] as f64;
-            let (noise, [sh, sum, sum_sq]) = position_statistics(&grouped[start[s]..start[s + 1]]);
+            let (noise, [sh, sum, sum_sq]) =
+                position_statistics(&grouped[start[s]..start[s + 1]], &mut col, &mut half);
             let mut mean = [0.0; 3];
             let mut spread = [0.0; 3];
             for k in 0..3 {
@@ -751,30 +837,87 @@ mod tests {
     }
 
     #[test]
-    fn position_statistics_are_the_streamed_batch_means_bit_for_bit() {
+    fn position_statistics_are_the_streamed_batch_means() {
         let mut rng = crate::simulate::rng::Rng::new(21);
         for n in [1usize, 2, 3, 4, 5, 7, 8, 100, 1000, 1025, 4097] {
-            let xs: Vec<[f64; 3]> = (0..n)
-                .map(|i| {
-                    [
+            let xs: Vec<Sample> = (0..n)
+                .map(|i| Sample {
+                    position: 1,
+                    direction: None,
+                    reading: [
                         9.81 + 1e-3 * rng.normal(),
                         -0.02 + ((i % 7) as f64) * 0.5e-4,
                         if i % 3 == 0 { 0.0 } else { -0.0 },
-                    ]
+                    ],
                 })
                 .collect();
             let mut bm = BatchMeans::default();
             for x in &xs {
-                bm.push(*x, 1);
+                bm.push(x.reading, 1);
             }
-            let (noise, [shift, s1, s2]) = position_statistics(&xs);
-            assert_eq!(noise, bm.finish(None), "n = {n}");
-            assert_eq!(shift, xs[0]);
+            let (noise, [shift, s1, s2]) =
+                position_statistics(&xs, &mut Vec::new(), &mut Vec::new());
+            let streamed = bm.finish(None);
+            // The same levels, batch counts and step exactly; the sums up to their rounding.
+            assert_eq!(noise.resolution, streamed.resolution, "n = {n}");
+            assert_eq!(noise.levels.len(), streamed.levels.len(), "n = {n}");
+            for (a, b) in noise.levels.iter().zip(&streamed.levels) {
+                assert_eq!((a.batches, a.batch_samples), (b.batches, b.batch_samples));
+                for k in 0..3 {
+                    let scale = b.variance[k].max(1e-300);
+                    assert!(
+                        (a.variance[k] - b.variance[k]).abs() <= 1e-9 * scale,
+                        "n = {n}, level {}: {} against {}",
+                        a.batch_samples,
+                        a.variance[k],
+                        b.variance[k]
+                    );
+                }
+            }
+            assert_eq!(shift, xs[0].reading);
             let l0 = &bm.levels[0];
-            assert_eq!((s1, s2), (l0.sum1, l0.sum2), "n = {n}");
+            for k in 0..3 {
+                assert!((s1[k] - l0.sum1[k]).abs() <= 1e-12 * (1.0 + l0.sum1[k].abs()));
+                assert!((s2[k] - l0.sum2[k]).abs() <= 1e-12 * l0.sum2[k].max(1e-300));
+            }
         }
-        let (empty, _) = position_statistics(&[]);
+        let (empty, _) = position_statistics(&[], &mut Vec::new(), &mut Vec::new());
         assert!(empty.levels.is_empty());
+    }
+
+    #[test]
+    fn interleaved_samples_give_the_same_observations_as_grouped_ones() {
+        let plan = Plan::six();
+        let mut rng = crate::simulate::rng::Rng::new(3);
+        let per: Vec<Vec<Sample>> = plan
+            .unit_vectors()
+            .iter()
+            .enumerate()
+            .map(|(s, n)| {
+                (0..37)
+                    .map(|_| Sample {
+                        position: s + 1,
+                        reading: [
+                            9.8 * n.x + 1e-3 * rng.normal(),
+                            9.8 * n.y + 1e-3 * rng.normal(),
+                            9.8 * n.z,
+                        ],
+                        direction: None,
+                    })
+                    .collect()
+            })
+            .collect();
+        let grouped: Vec<Sample> = per.iter().flatten().copied().collect();
+        // Round robin over the positions, each position's samples in their order.
+        let interleaved: Vec<Sample> = (0..37)
+            .flat_map(|i| per.iter().rev().map(move |p| p[i]))
+            .collect();
+        let a = Observations::from_samples(&plan, &grouped, 9.8).unwrap();
+        let b = Observations::from_samples(&plan, &interleaved, 9.8).unwrap();
+        assert_eq!(a, b);
+        let noise = a.positions()[2].noise.as_ref().unwrap();
+        assert_eq!(noise.levels[0].batches, 37);
+        assert_eq!(noise.levels.len(), 5); // batches of 1, 2, 4, 8, 16 samples (37, 18, 9, 4, 2)
     }
 
     #[test]
