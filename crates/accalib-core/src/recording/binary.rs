@@ -288,7 +288,7 @@ mod tests {
         assert_eq!(chunk_bytes(12, 12), 12);
         let most = chunk_bytes(1 << 40, 12);
         assert_eq!(most % 12, 0);
-        assert!(most >= 4 << 20 && most < (4 << 20) + 12);
+        assert!((4 << 20..(4 << 20) + 12).contains(&most));
         assert_eq!(chunk_bytes(0, 12), most);
         // A length not a whole number of frames (refused before reading) still rounds up.
         assert_eq!(chunk_bytes(13, 12), 24);
