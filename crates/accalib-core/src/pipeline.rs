@@ -153,7 +153,7 @@ impl CalibrateRequest {
 /// for, and it is better on average). An explicit least-squares or minimax request is kept.
 pub fn default_estimator(plan: &Plan, requested: Estimator, with_budget: bool) -> Estimator {
     match requested {
-        Estimator::Closed if plan.closed_form().is_none() => {
+        Estimator::Closed if !plan.has_closed_form() => {
             if with_budget {
                 Estimator::Minimax
             } else {

@@ -140,6 +140,12 @@ impl LinearEstimator {
         let l = match kind {
             Estimator::Closed => plan.closed_form(),
             Estimator::LeastSquares => None,
+            // The nominal directions: the rows depend on the plan and the weights only.
+            Estimator::Minimax if directions == plan.unit_vectors() => {
+                Some(plan.nominal_minimax(axes, || {
+                    crate::method::minimax::minimax_rows(plan, directions, axes)
+                })?)
+            }
             Estimator::Minimax => Some(crate::method::minimax::minimax_rows(
                 plan, directions, axes,
             )?),
@@ -322,6 +328,44 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn minimax_rows_are_solved_once_per_plan_and_weights() {
+        // The twelve-position plan has no closed form: a budget makes it minimax.
+        let plan = Plan::twelve();
+        let dirs = plan.unit_vectors().to_vec();
+        let axes = [1.0, 0.5, 2.0];
+        let first =
+            LinearEstimator::build_weighted(&plan, &dirs, Estimator::Minimax, axes).unwrap();
+        assert_eq!(plan.minimax.len(), 1);
+        // A clone (another unit of the batch) reuses the rows.
+        let unit = plan.clone();
+        let again =
+            LinearEstimator::build_weighted(&unit, &dirs, Estimator::Minimax, axes).unwrap();
+        assert_eq!(plan.minimax.len(), 1);
+        assert_eq!(first, again);
+        let fresh = crate::method::minimax::minimax_rows(&plan, &dirs, axes).unwrap();
+        assert_eq!(
+            plan.nominal_minimax(axes, || unreachable!()).unwrap(),
+            fresh
+        );
+        // Other weights are another budget: solved, and kept beside the first.
+        LinearEstimator::build_weighted(&plan, &dirs, Estimator::Minimax, [1.0; 3]).unwrap();
+        assert_eq!(plan.minimax.len(), 2);
+        // Directions off the plan's are the unit's own: never cached.
+        let off: Vec<Vector3<f64>> = dirs
+            .iter()
+            .map(|n| nalgebra::Rotation3::new(Vector3::new(0.01, 0.0, -0.02)) * n)
+            .collect();
+        LinearEstimator::build_weighted(&plan, &off, Estimator::Minimax, axes).unwrap();
+        assert_eq!(plan.minimax.len(), 2);
+        // The cache is bounded (budgets from each unit's data all differ).
+        for k in 0..20 {
+            let w = [1.0, 1.0 + k as f64 * 0.01, 1.0];
+            LinearEstimator::build_weighted(&plan, &dirs, Estimator::Minimax, w).unwrap();
+        }
+        assert_eq!(plan.minimax.len(), crate::method::plan::MINIMAX_CACHE);
     }
 
     #[test]

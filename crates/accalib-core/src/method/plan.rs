@@ -11,7 +11,7 @@ use crate::numerics::linalg::DenseMatrix;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_1_SQRT_2;
-use std::sync::{Arc, OnceLock};
+use std::sync::{Arc, Mutex, OnceLock};
 
 /// Accepted deviation of a direction's norm from 1; within it directions are renormalised.
 pub const DIRECTION_NORM_TOLERANCE: f64 = 1e-3;
@@ -47,6 +47,38 @@ pub struct Plan {
     /// The estimator for the nominal directions, built once (docs/method.md 8): it does not
     /// depend on the data. Shared by the plan's clones (a plan never changes).
     pub(crate) nominal: NominalCache,
+    /// The closed-form rows (docs/method.md 3.1), found once: they depend on the directions
+    /// only.
+    closed: Arc<OnceLock<Option<DenseMatrix>>>,
+    /// The minimax rows for the nominal directions (an LP per parameter, docs/method.md 4.4),
+    /// per relative per-axis noise bound: the same for every unit calibrated with this plan
+    /// under one budget, so a batch solves them once per plan and budget (docs/method.md 12.8).
+    pub(crate) minimax: MinimaxCache,
+}
+
+/// The per-plan cache of minimax rows, keyed by the per-axis weights (their bits); at most
+/// [`MINIMAX_CACHE`] entries (budgets taken from each unit's data all differ, and are not
+/// kept beyond that).
+#[derive(Clone, Default)]
+pub(crate) struct MinimaxCache(Arc<Mutex<Vec<MinimaxEntry>>>);
+
+type MinimaxEntry = ([u64; 3], std::result::Result<DenseMatrix, Error>);
+
+/// The most minimax row sets a plan keeps.
+pub(crate) const MINIMAX_CACHE: usize = 8;
+
+impl MinimaxCache {
+    /// How many row sets are kept.
+    #[cfg(test)]
+    pub(crate) fn len(&self) -> usize {
+        self.0.lock().map_or(0, |v| v.len())
+    }
+}
+
+impl std::fmt::Debug for MinimaxCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "MinimaxCache({})", self.0.lock().map_or(0, |v| v.len()))
+    }
 }
 
 impl PartialEq for Plan {
@@ -210,7 +242,32 @@ impl Plan {
             identifiable,
             rank,
             nominal: NominalCache::default(),
+            closed: Arc::default(),
+            minimax: MinimaxCache::default(),
         }
+    }
+
+    /// The minimax rows for the nominal directions under the per-axis weights `axes`, built
+    /// by `build` unless this plan (or a clone) already did for the same weights.
+    pub(crate) fn nominal_minimax(
+        &self,
+        axes: [f64; 3],
+        build: impl FnOnce() -> Result<DenseMatrix>,
+    ) -> Result<DenseMatrix> {
+        let key = axes.map(f64::to_bits);
+        let found = |v: &Vec<MinimaxEntry>| v.iter().find(|(k, _)| *k == key).map(|e| e.1.clone());
+        if let Some(r) = self.minimax.0.lock().ok().and_then(|v| found(&v)) {
+            return r;
+        }
+        // Built outside the lock: the LPs take a while, and other units go on meanwhile.
+        let rows = build();
+        if let Ok(mut v) = self.minimax.0.lock()
+            && v.len() < MINIMAX_CACHE
+            && found(&v).is_none()
+        {
+            v.push((key, rows.clone()));
+        }
+        rows
     }
 
     /// The cached closed-form estimator for the nominal directions, built by `build` on first
@@ -287,6 +344,17 @@ impl Plan {
     /// weight 0. Rows of parameters the plan does not identify are zero. `None` when no closed
     /// form applies.
     pub(crate) fn closed_form(&self) -> Option<DenseMatrix> {
+        self.closed.get_or_init(|| self.find_closed_form()).clone()
+    }
+
+    /// Whether the plan has a closed form ([`Plan::closed_form`]).
+    pub(crate) fn has_closed_form(&self) -> bool {
+        self.closed
+            .get_or_init(|| self.find_closed_form())
+            .is_some()
+    }
+
+    fn find_closed_form(&self) -> Option<DenseMatrix> {
         let reference = optimal18_directions();
         let needed = if self.identifiable.iter().all(|&b| b) {
             18
