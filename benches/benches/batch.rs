@@ -3,7 +3,7 @@
 //! Side by side in one run: one unit as one `accalib calibrate --raw FILE -o CAL.json` does it
 //! (its own plan, its calibration file written), the same without the file, and the whole
 //! batch (`run_batch`: files, journal, summary) on 1 and on 2 calibrating threads, and in
-//! memory (`calibrate_all`, no file written) on 2 threads.
+//! memory (`calibrate_all`, no file written) on 1 and on 2 threads.
 //!
 //! `cargo bench -p accalib-benches --bench batch`; the units are written once to
 //! target/tmp/bench-batch-units (by `accalib_benches::write_batch`).
@@ -100,9 +100,11 @@ fn benches(c: &mut Criterion) {
         });
     }
     let requests: Vec<_> = (0..UNITS).map(|i| unit_request(&dir, i, &plan)).collect();
-    group.bench_function(format!("{UNITS}_units_in_memory_2_threads"), |b| {
-        b.iter(|| calibrate_all(&requests, &BatchContext::new(None), Some(2)).unwrap())
-    });
+    for threads in [1usize, 2] {
+        group.bench_function(format!("{UNITS}_units_in_memory_{threads}_threads"), |b| {
+            b.iter(|| calibrate_all(&requests, &BatchContext::new(None), Some(threads)).unwrap())
+        });
+    }
     group.finish();
 }
 
