@@ -4,9 +4,9 @@
 //! The cases are those of `benches/calibrate.rs` of the same name (docs/method.md 8).
 //!
 //! Usage: `instructions CASE [N]`, CASE one of `calibrate`, `paper2`, `estimator`,
-//! `guaranteed`, `from-data`, `samples-given`, `samples-from-data`, and `python18`: what
+//! `guaranteed`, `from-data`, `samples-given`, `samples-from-data`, and `python18` (`python6`): what
 //! `accalib.calibrate(samples, positions=..., plan=plan18, g=g)` does in the core for 18
-//! positions × 100 samples (the averaging with its noise statistics, then the calibration
+//! (6) positions × 100 samples (the averaging with its noise statistics, then the calibration
 //! without a budget; issue 21).
 
 use accalib_core::method::estimate::{Estimator, LinearEstimator};
@@ -21,7 +21,7 @@ fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let Some(case) = args.first() else {
         eprintln!(
-            "usage: instructions CASE [N]  (CASE: calibrate, paper2, estimator, guaranteed, from-data, samples-given, samples-from-data, python18)"
+            "usage: instructions CASE [N]  (CASE: calibrate, paper2, estimator, guaranteed, from-data, samples-given, samples-from-data, python18, python6)"
         );
         return ExitCode::from(2);
     };
@@ -43,6 +43,14 @@ fn main() -> ExitCode {
     let opts = IterationOptions::default();
     let paper = IterationOptions::fixed_iterations(2);
     let plan = Plan::optimal18();
+    let six = Plan::six();
+    let raw6 = simulate(
+        &Simulation::rough_stand(Plan::six(), 1)
+            .noise(Noise::Uniform { bound: 1e-5 })
+            .samples(100),
+    )
+    .expect("the bench's simulation")
+    .samples;
     let dirs = data.observations.directions();
     for _ in 0..n {
         match case.as_str() {
@@ -62,6 +70,11 @@ fn main() -> ExitCode {
             "samples-from-data" => drop(black_box(calibrate(black_box(&samples), &from_data))),
             "python18" => {
                 let obs = accalib_core::Observations::from_samples(&plan, black_box(&raw), 9.81)
+                    .expect("the bench's samples");
+                drop(black_box(calibrate(&obs, &CalibrateRequest::default())))
+            }
+            "python6" => {
+                let obs = accalib_core::Observations::from_samples(&six, black_box(&raw6), 9.81)
                     .expect("the bench's samples");
                 drop(black_box(calibrate(&obs, &CalibrateRequest::default())))
             }
