@@ -381,6 +381,13 @@ pub fn run(args: &BatchArgs) -> Result<ExitCode> {
     let mut inputs: Vec<PathBuf> = vec![args.manifest.clone()];
     inputs.extend(args.spec.iter().cloned());
     inputs.extend(crate::io::file_input(args.flags.plan.as_deref()));
+    // The fleet picture is written after the units: check it now, with the core's outputs
+    // (run_batch checks those before the first unit).
+    let svg_path = args.output.join(FLEET_SVG);
+    let guard = OutputGuard::new(&inputs).force(args.force);
+    guard
+        .check(&svg_path)
+        .context(|| "cannot write the fleet picture".into())?;
     let ctx = BatchContext::new(spec);
     let batch = Batch {
         args,
@@ -437,8 +444,6 @@ pub fn run(args: &BatchArgs) -> Result<ExitCode> {
         plan: report.main_plan.as_deref(),
     };
     let svg = fleet_svg(&view).map_err(|e| CliError::Render(e.0))?;
-    let svg_path = args.output.join(FLEET_SVG);
-    let guard = OutputGuard::new(&inputs).force(args.force);
     crate::io::write_file(&svg_path, svg.as_bytes(), &guard, "the fleet picture")?;
     let mut text = fleet_report(&view).to_text();
     text.push_str(&written(&report, &args.output));

@@ -2,7 +2,8 @@
 //! (swapped positions, a glitch, a missing file, a bad flag column) gives each its verdict and
 //! reason, exit status 1, every file whole; a unit's own columns change its flags; a rerun
 //! skips what is done; Ctrl-C leaves a consistent summary that a rerun completes; raw
-//! recordings with a hold-out; bad manifests, specs and outputs are refused with exit 2.
+//! recordings with a hold-out; bad manifests, specs and outputs are refused with exit 2; an
+//! output that is an input is refused, a read-only one unless --force.
 
 mod common;
 
@@ -472,4 +473,124 @@ fn bad_manifests_specs_and_outputs_are_refused() {
             .unwrap()
             .starts_with("position")
     );
+}
+
+/// The outputs follow the rules of every command: none is one of the inputs (the manifest,
+/// the spec), a read-only output is refused unless --force, and nothing is written then.
+#[cfg(unix)]
+#[test]
+fn an_output_that_is_an_input_or_read_only_is_refused() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = scratch("batch-guard");
+    observation_units(&dir, 2, None, None);
+    manifest(
+        &dir,
+        "unit,file",
+        &["u00,u00.csv".into(), "u01,u01.csv".into()],
+    );
+    accalib_in(&dir, &["batch", "units.csv", "-o", "out"]).expect_code(0);
+    // The manifest (or the spec) in the output folder under an output's name.
+    std::fs::copy(dir.join("units.csv"), dir.join("out/summary.csv")).unwrap();
+    let before = std::fs::read(dir.join("out/summary.jsonl")).unwrap();
+    for force in [false, true] {
+        let mut args = vec!["batch", "out/summary.csv", "-o", "out"];
+        if force {
+            args.push("--force");
+        }
+        accalib_in(&dir, &args)
+            .expect_code(2)
+            .expect_stderr("is the same file as the input");
+    }
+    std::fs::write(
+        dir.join("out/fleet.svg"),
+        r#"{"format": "accalib.spec/1", "plans": {"*": {"bias": {"max": 1}}}}"#,
+    )
+    .unwrap();
+    accalib_in(
+        &dir,
+        &[
+            "batch",
+            "units.csv",
+            "-o",
+            "out",
+            "--spec",
+            "out/fleet.svg",
+            "--force",
+        ],
+    )
+    .expect_code(2)
+    .expect_stderr("cannot write the fleet picture");
+    assert_eq!(
+        std::fs::read(dir.join("out/summary.jsonl")).unwrap(),
+        before
+    );
+    // A read-only summary: refused before any unit runs, replaced with --force.
+    std::fs::remove_file(dir.join("out/fleet.svg")).unwrap();
+    accalib_in(&dir, &["batch", "units.csv", "-o", "out"]).expect_code(0);
+    let summary_csv = dir.join("out/summary.csv");
+    std::fs::set_permissions(&summary_csv, std::fs::Permissions::from_mode(0o444)).unwrap();
+    accalib_in(
+        &dir,
+        &["batch", "units.csv", "-o", "out", "--noise", "2e-5"],
+    )
+    .expect_code(2)
+    .expect_stderr("the output is a read-only file");
+    assert_eq!(
+        std::fs::read(dir.join("out/summary.jsonl")).unwrap(),
+        before
+    );
+    accalib_in(
+        &dir,
+        &[
+            "batch",
+            "units.csv",
+            "-o",
+            "out",
+            "--noise",
+            "2e-5",
+            "--force",
+        ],
+    )
+    .expect_code(0);
+    assert_ne!(
+        std::fs::read(dir.join("out/summary.jsonl")).unwrap(),
+        before
+    );
+    // (The replaced file keeps its mode.)
+    std::fs::set_permissions(&summary_csv, std::fs::Permissions::from_mode(0o644)).unwrap();
+    // A read-only calibration file: that unit's row says so; the others are written.
+    let u00 = dir.join("out/u00.json");
+    let cal_before = std::fs::read(&u00).unwrap();
+    std::fs::set_permissions(&u00, std::fs::Permissions::from_mode(0o444)).unwrap();
+    accalib_in(
+        &dir,
+        &["batch", "units.csv", "-o", "out", "--noise", "3e-5"],
+    )
+    .expect_code(1);
+    let rows = summary(&dir.join("out"));
+    assert_eq!(unit(&rows, "u00")["verdict"], "error");
+    assert!(
+        unit(&rows, "u00")["reason"]
+            .as_str()
+            .unwrap()
+            .contains("the output is a read-only file"),
+        "{}",
+        unit(&rows, "u00")
+    );
+    assert_eq!(unit(&rows, "u01")["verdict"], "pass");
+    assert_eq!(std::fs::read(&u00).unwrap(), cal_before);
+    accalib_in(
+        &dir,
+        &[
+            "batch",
+            "units.csv",
+            "-o",
+            "out",
+            "--noise",
+            "3e-5",
+            "--force",
+        ],
+    )
+    .expect_code(0);
+    assert_ne!(std::fs::read(&u00).unwrap(), cal_before);
 }
