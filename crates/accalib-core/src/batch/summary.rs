@@ -29,9 +29,11 @@ pub struct ParamSummary {
     pub interval: Option<(f64, f64)>,
 }
 
-/// A parameter's estimate and guaranteed interval in a calibration: today `value ±
-/// half-width` computed outward ([`interval_of`]). The batch's summary, sign-off and fleet
-/// picture read every interval here.
+/// A parameter's estimate and guaranteed interval in a calibration: the guaranteed interval
+/// itself (`guaranteed.intervals`, not centred on the estimate in general, docs/method.md
+/// 4.14), or for a file written before the intervals were kept, `value ± half-width` computed
+/// outward ([`interval_of`]). The batch's summary, sign-off and fleet picture read every
+/// interval here.
 pub fn parameter_interval(cal: &Calibration, p: Param) -> ParamSummary {
     let i = p.index() % 3;
     let g = cal.guaranteed.as_ref();
@@ -48,7 +50,10 @@ pub fn parameter_interval(cal: &Calibration, p: Param) -> ParamSummary {
     ParamSummary {
         value,
         half_width,
-        interval: value.zip(half_width).map(|(v, h)| interval_of(v, h)),
+        interval: value.zip(half_width).map(|(v, h)| {
+            g.and_then(|g| g.intervals.get(p.index()))
+                .map_or_else(|| interval_of(v, h), |[lo, hi]| (lo, hi))
+        }),
     }
 }
 

@@ -16,6 +16,12 @@ use std::sync::{Arc, Mutex, OnceLock};
 /// Accepted deviation of a direction's norm from 1; within it directions are renormalised.
 pub const DIRECTION_NORM_TOLERANCE: f64 = 1e-3;
 
+/// A parameter whose guaranteed noise factor (or standard error) is more than this many times
+/// what the optimal plan (poses covering the sphere) gives is weakly determined by the poses:
+/// reported with the pose that would help most (docs/method.md 3.7) and, for a cross term,
+/// held towards the prior's centre by the point estimate (docs/method.md 4.14).
+pub const WEAK_FACTOR: f64 = 10.0;
+
 /// Relative singular-value threshold below which H(n) is taken to be rank deficient.
 pub const RANK_TOLERANCE: f64 = 1e-6;
 
@@ -338,6 +344,15 @@ impl Plan {
         regressor_matrix(&self.directions)
     }
 
+    /// Whether the plan has a closed-form estimator (docs/method.md 3.1, 3.4): it contains the
+    /// 18 optimal directions, or identifies only biases and scale errors and contains the six
+    /// faces.
+    pub fn has_closed_form(&self) -> bool {
+        self.closed
+            .get_or_init(|| self.find_closed_form())
+            .is_some()
+    }
+
     /// The closed-form estimator L (9 × N) of docs/method.md (3.1), when the plan contains the 18
     /// optimal directions (or, for a plan identifying only biases and scale errors, the six
     /// faces). Positions repeated in the plan share their weight equally; other positions get
@@ -345,13 +360,6 @@ impl Plan {
     /// form applies.
     pub(crate) fn closed_form(&self) -> Option<DenseMatrix> {
         self.closed.get_or_init(|| self.find_closed_form()).clone()
-    }
-
-    /// Whether the plan has a closed form ([`Plan::closed_form`]).
-    pub(crate) fn has_closed_form(&self) -> bool {
-        self.closed
-            .get_or_init(|| self.find_closed_form())
-            .is_some()
     }
 
     fn find_closed_form(&self) -> Option<DenseMatrix> {

@@ -30,7 +30,9 @@ pub struct Adc {
 pub struct SessionOptions {
     /// Sample rate (Hz), default 100.
     pub rate_hz: f64,
-    /// Dwell per position (s), default 4.
+    /// Rest per position after its settling has decayed to the noise (s), default 4: the dwell
+    /// is this (plus the jitter) plus the settling time, settle_s · ln(settle_amplitude /
+    /// noise) + creep_s · ln(creep_amplitude / noise).
     pub dwell_s: f64,
     /// Random extra dwell, uniform in [0, this] (s), default 1.
     pub dwell_jitter_s: f64,
@@ -44,6 +46,19 @@ pub struct SessionOptions {
     pub settle_amplitude: f64,
     /// Amplitude of the dynamic acceleration during moves (g), default 0.3.
     pub motion_amplitude: f64,
+    /// Amplitude of a slow creep after each move (g), default 0: a hand-placed block settling
+    /// onto its support, an exponential decay along a random direction with time constant
+    /// `creep_s`, too slow to show in a window's spread.
+    #[serde(default)]
+    pub creep_amplitude: f64,
+    /// Time constant of the creep (s), default 0.6.
+    #[serde(default = "default_creep_s")]
+    pub creep_s: f64,
+    /// Hysteresis (g), default 0: each axis reads h · tanh(Δe_k / 0.2) g more, Δe the change of
+    /// the direction of gravity from the previous pose (a MEMS proof mass that remembers where it
+    /// came from), outside the calibration model.
+    #[serde(default)]
+    pub hysteresis: f64,
     /// Optional ADC scaling of the output.
     pub adc: Option<Adc>,
     /// Arbitrary pose directions instead of the plan's (a hand-held session); `None` uses the plan.
@@ -53,7 +68,11 @@ pub struct SessionOptions {
     pub gyro: Option<GyroSim>,
 }
 
-setters!(SessionOptions { rate_hz: f64, dwell_s: f64, dwell_jitter_s: f64, move_s: f64, initial_rest_s: f64, settle_s: f64, settle_amplitude: f64, motion_amplitude: f64, adc: Option<Adc>, poses: Option<Vec<[f64; 3]>>, gyro: Option<GyroSim> });
+setters!(SessionOptions { rate_hz: f64, dwell_s: f64, dwell_jitter_s: f64, move_s: f64, initial_rest_s: f64, settle_s: f64, settle_amplitude: f64, motion_amplitude: f64, creep_amplitude: f64, creep_s: f64, hysteresis: f64, adc: Option<Adc>, poses: Option<Vec<[f64; 3]>>, gyro: Option<GyroSim> });
+
+fn default_creep_s() -> f64 {
+    0.6
+}
 
 /// A known rotation about the vertical in the middle of a pose's dwell (Ferraris, turntables).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -96,11 +115,16 @@ pub struct GyroSim {
     /// Bound on the extra rotation about the vertical during each move (rad, uniform in ±;
     /// default π/2): the accelerometer does not see it, the gyro does.
     pub heading_bound: f64,
+    /// Bias instability: a random walk of the bias, rad/s per √s per axis (default 0). The
+    /// bias taken from the rests is then only an average, and the motions between them carry
+    /// the difference as integration error (hand-held MEMS).
+    #[serde(default)]
+    pub bias_walk: f64,
     /// Known rotations about the vertical during dwells.
     pub rotations: Vec<SimRotation>,
 }
 
-setters!(GyroSim { scale: f64, matrix_bound: f64, matrix: Option<[[f64; 3]; 3]>, bias_bound: f64, bias: Option<[f64; 3]>, g_sensitivity_bound: f64, noise: Noise, offset: [f64; 3], quantize: bool, latitude_deg: Option<f64>, heading_bound: f64, rotations: Vec<SimRotation> });
+setters!(GyroSim { scale: f64, matrix_bound: f64, matrix: Option<[[f64; 3]; 3]>, bias_bound: f64, bias: Option<[f64; 3]>, g_sensitivity_bound: f64, noise: Noise, offset: [f64; 3], quantize: bool, latitude_deg: Option<f64>, heading_bound: f64, bias_walk: f64, rotations: Vec<SimRotation> });
 
 impl Default for GyroSim {
     fn default() -> Self {
@@ -117,6 +141,7 @@ impl Default for GyroSim {
             latitude_deg: None,
             heading_bound: std::f64::consts::FRAC_PI_2,
             rotations: Vec::new(),
+            bias_walk: 0.0,
         }
     }
 }
@@ -142,6 +167,7 @@ impl GyroSim {
             ("bias_bound", self.bias_bound, 1.0),
             ("g_sensitivity_bound", self.g_sensitivity_bound, 0.1),
             ("heading_bound", self.heading_bound, std::f64::consts::PI),
+            ("bias_walk", self.bias_walk, 0.1),
         ] {
             if !(v.is_finite() && (0.0..=max).contains(&v)) {
                 return Err(bad(
@@ -251,6 +277,9 @@ impl Default for SessionOptions {
             settle_s: 0.3,
             settle_amplitude: 0.02,
             motion_amplitude: 0.3,
+            creep_amplitude: 0.0,
+            creep_s: default_creep_s(),
+            hysteresis: 0.0,
             adc: None,
             poses: None,
             gyro: None,
@@ -320,10 +349,12 @@ struct GyroState {
     readings: Vec<[f64; 3]>,
     /// Integration steps taken (for the renormalisation).
     steps: u64,
+    /// The sample interval (s), for the bias walk.
+    dt: f64,
 }
 
 impl GyroState {
-    fn new(sim: &GyroSim, seed: u64, first_up: &Vector3<f64>, g: f64) -> GyroState {
+    fn new(sim: &GyroSim, seed: u64, first_up: &Vector3<f64>, g: f64, dt: f64) -> GyroState {
         let mut rng = Rng::new(seed ^ 0x6759_5EED);
         let x = match sim.matrix {
             Some(m) => Matrix3::from_fn(|i, j| m[i][j]),
@@ -358,6 +389,7 @@ impl GyroState {
             g,
             readings: Vec::new(),
             steps: 0,
+            dt,
         }
     }
 
@@ -369,6 +401,15 @@ impl GyroState {
             self.sim.noise.draw(&mut self.rng),
             self.sim.noise.draw(&mut self.rng),
         ) * self.sim.scale;
+        if self.sim.bias_walk > 0.0 {
+            // Drawn only when asked for: sessions without it stay those of earlier versions.
+            let step = self.sim.bias_walk * self.dt.sqrt() * self.sim.scale;
+            self.bias += Vector3::new(
+                self.rng.normal() * step,
+                self.rng.normal() * step,
+                self.rng.normal() * step,
+            );
+        }
         let raw = self.matrix * (w + earth) + self.bias + self.gsens * (f / self.g) + noise;
         let out = [0, 1, 2].map(|k| {
             let v = raw[k] + self.sim.offset[k];
@@ -442,6 +483,8 @@ impl SessionOptions {
             ("initial_rest_s", self.initial_rest_s, 1e6),
             ("settle_amplitude", self.settle_amplitude, 10.0),
             ("motion_amplitude", self.motion_amplitude, 10.0),
+            ("creep_amplitude", self.creep_amplitude, 0.1),
+            ("hysteresis", self.hysteresis, 0.1),
         ];
         for (name, v, max) in non_negative {
             if !(v.is_finite() && (0.0..=max).contains(&v)) {
@@ -450,6 +493,15 @@ impl SessionOptions {
                     reason: format!("must be a number between 0 and {max}, got {v}"),
                 });
             }
+        }
+        if !(self.creep_s.is_finite() && self.creep_s > 0.0) {
+            return Err(Error::InvalidOption {
+                option: "creep_s".into(),
+                reason: format!(
+                    "the creep time constant must be positive, got {}",
+                    self.creep_s
+                ),
+            });
         }
         if !(self.settle_s.is_finite() && self.settle_s > 0.0) {
             return Err(Error::InvalidOption {
@@ -502,7 +554,7 @@ pub fn simulate_session(sim: &Simulation, opts: &SessionOptions) -> Result<Simul
     })?; // validates the recipe
     opts.validate()?;
     let n_poses = opts.poses.as_ref().map_or(sim.plan.len(), Vec::len) as f64;
-    let samples = (n_poses * (opts.dwell_s + opts.dwell_jitter_s + opts.move_s)
+    let samples = (n_poses * (opts.dwell_s + opts.dwell_jitter_s + opts.move_s + 10.0)
         + opts.initial_rest_s)
         * opts.rate_hz;
     if !(samples <= 2e7) {
@@ -574,26 +626,62 @@ pub fn simulate_session(sim: &Simulation, opts: &SessionOptions) -> Result<Simul
     let mut gyro = opts
         .gyro
         .as_ref()
-        .map(|gy| GyroState::new(gy, sim.seed, &truths[0], g));
+        .map(|gy| GyroState::new(gy, sim.seed, &truths[0], g, dt));
     let mut rotations = Vec::new();
     let mut rate_segments = Vec::new();
     let mut rests = Vec::new();
+    // The settling after a move lasts until its oscillation (and creep) has decayed to the
+    // noise of a sample: the dwell is `dwell_s` (plus jitter) of rest after that, whatever the
+    // noise, so that the detector's minimum dwell and the simulator's agree at every noise
+    // level (a navigation-grade 1e-5 g takes longer to settle to than 1e-3 g).
+    let level = match sim.noise {
+        Noise::Uniform { bound } => bound,
+        Noise::Gaussian { sigma } => sigma,
+        Noise::None => 0.0,
+    }
+    .max(opts.adc.map_or(0.0, |a| {
+        if a.quantize {
+            1.0 / a.counts_per_g
+        } else {
+            0.0
+        }
+    }))
+    .max(1e-7);
+    let settle_time = opts.settle_s * (opts.settle_amplitude / level).max(1.0).ln()
+        + opts.creep_s * (opts.creep_amplitude / level).max(1.0).ln();
     for (s, e) in truths.iter().enumerate() {
+        let settling = if s == 0 { 0.0 } else { settle_time };
         let dwell = opts.dwell_s
             + rng.unit() * opts.dwell_jitter_s
+            + settling
             + if s == 0 { opts.initial_rest_s } else { 0.0 };
+        let interior = settling.max(1.0);
         let settle_dir = Vector3::new(rng.normal(), rng.normal(), rng.normal()).normalize();
+        // Drawn only when asked for, so that sessions without creep stay those of earlier
+        // versions seed for seed.
+        let creep_dir = if opts.creep_amplitude > 0.0 {
+            Vector3::new(rng.normal(), rng.normal(), rng.normal()).normalize()
+        } else {
+            Vector3::zeros()
+        };
         let start = t;
-        let clean = block.reading_v(e, g);
+        let mut clean = block.reading_v(e, g);
+        if s > 0 && opts.hysteresis > 0.0 {
+            let prev = truths[s - 1];
+            for k in 0..3 {
+                clean[k] += opts.hysteresis * g * ((e[k] - prev[k]) / 0.2).tanh();
+            }
+        }
         let mut sum = Vector3::zeros();
         let mut count: f64 = 0.0;
         // A known rotation about the vertical in the middle of this dwell.
         let turn = gyro.as_ref().and_then(|gs| {
-            gs.sim
-                .rotations
-                .iter()
-                .find(|r| r.pose == s + 1)
-                .map(|r| (start + 0.5 * (dwell - r.duration_s), *r))
+            gs.sim.rotations.iter().find(|r| r.pose == s + 1).map(|r| {
+                (
+                    start + settling + 0.5 * (dwell - settling - r.duration_s),
+                    *r,
+                )
+            })
         });
         let dwell_rate = |time: f64| -> Vector3<f64> {
             match turn {
@@ -614,9 +702,10 @@ pub fn simulate_session(sim: &Simulation, opts: &SessionOptions) -> Result<Simul
                         * g
                         * (-since / opts.settle_s).exp()
                         * (2.0 * std::f64::consts::PI * 8.0 * since).sin())
+                    + creep_dir * (opts.creep_amplitude * g * (-since / opts.creep_s).exp())
             };
             let r = clean + settle + noise(&mut rng);
-            if since >= 1.0 && since <= dwell - 0.5 {
+            if since >= interior && since <= dwell - 0.5 {
                 let o = out(r);
                 sum += Vector3::from(o);
                 count += 1.0;
@@ -636,7 +725,7 @@ pub fn simulate_session(sim: &Simulation, opts: &SessionOptions) -> Result<Simul
         match turn {
             Some((r0, r)) => {
                 let r1 = r0 + r.duration_s;
-                for (a, b) in [(start + 1.0, r0 - 0.2), (r1 + 0.2, rest_end)] {
+                for (a, b) in [(start + interior, r0 - 0.2), (r1 + 0.2, rest_end)] {
                     if b - a >= 1.0 {
                         rests.push(StaticInterval::new(a, b));
                     }
@@ -657,8 +746,8 @@ pub fn simulate_session(sim: &Simulation, opts: &SessionOptions) -> Result<Simul
                 });
             }
             None => {
-                if rest_end - (start + 1.0) >= 1.0 {
-                    rests.push(StaticInterval::new(start + 1.0, rest_end));
+                if rest_end - (start + interior) >= 1.0 {
+                    rests.push(StaticInterval::new(start + interior, rest_end));
                 }
             }
         }

@@ -63,7 +63,9 @@ _F64_2D = np.ndarray[tuple[int, int], np.dtype[np.float64]]
 _I64_1D = np.ndarray[tuple[int], np.dtype[np.int64]]
 _Path = str | os.PathLike[str]
 _RawUnits = Literal["physical", "auto"] | tuple[_ArrayLike, float]
-_Estimator = Literal["closed", "least-squares", "minimax"]
+_Estimator = Literal[
+    "regularised-least-squares", "weighted-least-squares", "closed", "least-squares", "minimax"
+]
 _NoiseKind = Literal["uniform", "gaussian"]
 _BinaryType = Literal["f32", "f64"]
 _StopReason = Literal["converged", "fixed-count", "max-iterations"]
@@ -215,6 +217,10 @@ class Calibration:
     @property
     def g(self) -> float: ...
     @property
+    def point_estimate(self) -> dict[str, Any] | None:
+        """What the regularised point estimate found: ``model_error_rms`` and ``held`` (the
+        cross terms held towards the prior's centre); None for the other estimators."""
+    @property
     def mounting_rotation(self) -> dict[str, Any] | None:
         """The block's rotation against the stand when the vector measurement identified it
         (``rotation_vector``, ``matrix``, ``half_width_rad``); None on a rough stand."""
@@ -270,9 +276,18 @@ class Calibration:
 
 @final
 class Guaranteed:
-    """Guaranteed half-widths of the intervals around the reported parameters."""
+    """The guaranteed intervals of the true parameters (not centred on the reported values in
+    general) and their half-widths around the reported parameters."""
 
     __hash__: ClassVar[None]  # type: ignore[assignment]
+    @property
+    def intervals(self) -> _F64_2D:
+        """[lo, hi] per parameter, shape (9, 2), parameter order (biases in the reading unit)."""
+    @property
+    def bounding_estimator(self) -> Literal["closed", "minimax"]: ...
+    @property
+    def wide(self) -> list[dict[str, Any]]:
+        """The intervals too wide to be informative, each with why and what would narrow it."""
     @property
     def bias(self) -> _F64_1D: ...
     @property
@@ -554,7 +569,7 @@ def calibrate(
     positions: _ArrayLike | None = None,
     g: float = 9.80665,
     iterations: int | None = None,
-    estimator: _Estimator = "closed",
+    estimator: _Estimator = "regularised-least-squares",
     budget: Budget | dict[str, Any] | None = None,
     drop_inconsistent: bool = False,
 ) -> Calibration:
@@ -568,7 +583,7 @@ def calibrate_recording(
     plan: Plan | str = "optimal18",
     g: float = 9.80665,
     iterations: int | None = None,
-    estimator: _Estimator = "closed",
+    estimator: _Estimator = "regularised-least-squares",
     budget: Budget | dict[str, Any] | None = None,
     drop_inconsistent: bool = False,
     options: SegmentOptions | None = None,
@@ -828,6 +843,7 @@ class SegmentOptions:
         initial_rest_s: float = 2.0,
         floor_quantile: float = 0.1,
         drift_factor: float = 2.0,
+        trim_by_data: bool = True,
     ) -> SegmentOptions: ...
     @property
     def window_s(self) -> float: ...
@@ -843,7 +859,9 @@ class SegmentOptions:
     def floor_quantile(self) -> float: ...
     @property
     def drift_factor(self) -> float: ...
-    def to_dict(self) -> dict[str, float]: ...
+    @property
+    def trim_by_data(self) -> bool: ...
+    def to_dict(self) -> dict[str, float | bool]: ...
     def __eq__(self, value: object, /) -> bool: ...
     def __ne__(self, value: object, /) -> bool: ...
 
