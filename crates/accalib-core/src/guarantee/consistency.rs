@@ -398,8 +398,9 @@ fn bounding_estimator(
     // A stand plan on its nominal directions with equal per-axis bounds: the plan's rows, built
     // once (the same for every unit of a production line, docs/method.md 4.14, 12.8).
     if dirs == plan.unit_vectors() && axes == [1.0; 3] {
-        let rows = plan
-            .nominal_minimax(axes, || crate::method::minimax::minimax_rows(plan, &dirs, axes))?;
+        let rows = plan.nominal_minimax(axes, || {
+            crate::method::minimax::minimax_rows(plan, &dirs, axes)
+        })?;
         return LinearEstimator::with_rows(plan, &dirs, Some(rows), Estimator::Minimax);
     }
     let w = noise_weights(noise, c, u);
