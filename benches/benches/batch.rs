@@ -25,9 +25,7 @@ const UNITS: usize = 200;
 
 fn units_dir() -> PathBuf {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/tmp/bench-batch-units");
-    let complete = std::fs::read_to_string(dir.join("units.csv"))
-        .is_ok_and(|m| m.lines().count() == UNITS + 1);
-    if !complete {
+    if !accalib_benches::batch_is_current(&dir, UNITS) {
         std::fs::create_dir_all(&dir).unwrap();
         write_batch(&dir, UNITS).unwrap();
     }

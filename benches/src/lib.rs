@@ -48,18 +48,31 @@ pub fn unit_path(dir: &Path, k: usize) -> PathBuf {
     dir.join(format!("{}.f32", unit_name(k)))
 }
 
+/// The raw f32 frames of unit `k`, as [`write_batch`] writes them.
+pub fn unit_bytes(k: usize) -> Vec<u8> {
+    let s = batch_unit(k);
+    let mut bytes = Vec::with_capacity(s.readings.len() * 12);
+    for r in &s.readings {
+        for v in r {
+            bytes.extend_from_slice(&(*v as f32).to_le_bytes());
+        }
+    }
+    bytes
+}
+
+/// Whether `dir` holds the `n` units the current simulator writes: the manifest is complete
+/// and unit 0 is byte for byte what [`unit_bytes`] gives (units written by an older simulator
+/// are stale and must be written again).
+pub fn batch_is_current(dir: &Path, n: usize) -> bool {
+    std::fs::read_to_string(dir.join("units.csv")).is_ok_and(|m| m.lines().count() == n + 1)
+        && std::fs::read(unit_path(dir, 0)).is_ok_and(|b| b == unit_bytes(0))
+}
+
 /// Write units 0..n as raw f32 frames and the manifest `units.csv`, in parallel.
 pub fn write_batch(dir: &Path, n: usize) -> std::io::Result<()> {
-    (0..n).into_par_iter().try_for_each(|k| {
-        let s = batch_unit(k);
-        let mut bytes = Vec::with_capacity(s.readings.len() * 12);
-        for r in &s.readings {
-            for v in r {
-                bytes.extend_from_slice(&(*v as f32).to_le_bytes());
-            }
-        }
-        std::fs::write(unit_path(dir, k), bytes)
-    })?;
+    (0..n)
+        .into_par_iter()
+        .try_for_each(|k| std::fs::write(unit_path(dir, k), unit_bytes(k)))?;
     let mut m = String::from("unit,file\n");
     for k in 0..n {
         m.push_str(&format!("{},{}.f32\n", unit_name(k), unit_name(k)));
