@@ -89,7 +89,9 @@ def test_calibrate_many_names_the_faults_and_covers_the_truth(fleet) -> None:
         for p, t in zip(PARAMS, truth_values(truth)):
             value, lo, hi, half = u.parameters[p]
             assert lo <= t <= hi, (name, p, t, lo, hi)
-            assert half is not None and hi - lo >= 2 * half
+            # The guaranteed interval need not be centred on the estimate (docs/method.md
+            # 4.14): the half-width is the larger distance from the estimate to its ends.
+            assert half is not None and max(value - lo, hi - value) <= half * (1 + 1e-9)
     text = str(batch)
     assert "16 of 16 units: 14 pass, 0 fail, 1 no-guarantee, 1 error" in text
     assert batch.svg().startswith("<svg")
