@@ -286,7 +286,7 @@ impl PyCalibration {
         }
     }
 
-    fn new(inner: Calibration) -> Self {
+    pub(crate) fn new(inner: Calibration) -> Self {
         PyCalibration {
             inner,
             segmentation: None,

@@ -24,6 +24,7 @@ A file: ``accalib.calibrate_recording(accalib.Recording.read("session.csv"))``.
 
 from ._accalib import (
     AccalibError,
+    Batch,
     Budget,
     BudgetEntry,
     BudgetUsed,
@@ -52,9 +53,11 @@ from ._accalib import (
     Segmentation,
     SolverError,
     Truth,
+    UnitResult,
     __version__,
     bound,
     calibrate,
+    calibrate_many,
     calibrate_recording,
     design,
     import_calibration,
@@ -68,6 +71,7 @@ from ._accalib import (
 
 __all__ = [
     "AccalibError",
+    "Batch",
     "Budget",
     "BudgetEntry",
     "BudgetUsed",
@@ -96,9 +100,11 @@ __all__ = [
     "Segmentation",
     "SolverError",
     "Truth",
+    "UnitResult",
     "__version__",
     "bound",
     "calibrate",
+    "calibrate_many",
     "calibrate_recording",
     "design",
     "import_calibration",
