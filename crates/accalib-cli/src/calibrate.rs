@@ -155,6 +155,27 @@ pub struct CalibrateArgs {
     #[arg(long, value_name = "A..B|rest")]
     pub holdout_rows: Option<String>,
 
+    #[command(flatten)]
+    pub flags: CalibrateFlags,
+
+    /// Print the calibration file (JSON, `accalib.calibration/1`) instead of the report.
+    #[arg(long, help_heading = None)]
+    pub json: bool,
+
+    /// Write the calibration file here (whole or not at all; never over an input). With several
+    /// accelerometers, OUT.NAME.json for each.
+    #[arg(short, long, value_name = "CAL.json", help_heading = None)]
+    pub output: Option<PathBuf>,
+
+    #[command(flatten)]
+    pub force: crate::io::ForceArg,
+}
+
+/// The flags of a calibration, shared by `accalib calibrate` and `accalib batch` (every unit of
+/// a batch is calibrated as `calibrate` would with them): the plan, g', the estimator, the
+/// budget, the recording's reader, detector, raw units and gyro.
+#[derive(Debug, Clone, clap::Args)]
+pub struct CalibrateFlags {
     /// The plan that was run: optimal18, six, twelve, fourteen, a plan file (CSV with the
     /// header `n1,n2,n3`, or JSON `{"directions": [[n1, n2, n3], ...]}`), or `auto` (the
     /// directions the data show). Default: optimal18 for 18 positions, six for 6, otherwise the
@@ -211,15 +232,6 @@ pub struct CalibrateArgs {
     #[arg(long)]
     pub drop_inconsistent: bool,
 
-    /// Print the calibration file (JSON, `accalib.calibration/1`) instead of the report.
-    #[arg(long)]
-    pub json: bool,
-
-    /// Write the calibration file here (whole or not at all; never over an input). With several
-    /// accelerometers, OUT.NAME.json for each.
-    #[arg(short, long, value_name = "CAL.json")]
-    pub output: Option<PathBuf>,
-
     #[command(flatten)]
     pub reader: ReaderArgs,
 
@@ -231,9 +243,6 @@ pub struct CalibrateArgs {
 
     #[command(flatten)]
     pub gyro: crate::gyro::GyroArgs,
-
-    #[command(flatten)]
-    pub force: crate::io::ForceArg,
 }
 
 impl CalibrateArgs {
@@ -243,14 +252,24 @@ impl CalibrateArgs {
         let mut inputs: Vec<PathBuf> = self.input.iter().cloned().collect();
         let raws: Vec<&Path> = self.raw.iter().map(PathBuf::as_path).collect();
         if !raws.is_empty() {
-            inputs.extend(self.reader.inputs(&raws).into_iter().map(Path::to_path_buf));
+            inputs.extend(
+                self.flags
+                    .reader
+                    .inputs(&raws)
+                    .into_iter()
+                    .map(Path::to_path_buf),
+            );
         }
         inputs.extend(self.holdout.iter().cloned());
-        inputs.extend(crate::io::file_input(self.plan.as_deref()));
+        inputs.extend(crate::io::file_input(self.flags.plan.as_deref()));
         crate::io::guard(inputs, self.force)
     }
+}
 
-    fn request(&self) -> CalibrateRequest {
+impl CalibrateFlags {
+    /// The core's request: the estimator, the iterations and the budget (every entry given
+    /// used as given, the others from the data).
+    pub fn request(&self) -> CalibrateRequest {
         let mut options = match self.iterations {
             Some(n) => IterationOptions::fixed_iterations(n),
             None => IterationOptions::default(),
@@ -297,10 +316,10 @@ pub fn run(args: &CalibrateArgs) -> Result<ExitCode> {
         ));
     };
     for (given, flag) in [
-        (args.reader.sections.is_some(), "--sections"),
-        (args.reader.segments.is_some(), "--segments"),
-        (args.reader.gyro_file.is_some(), "--gyro-file"),
-        (args.reader.rows.is_some(), "--rows"),
+        (args.flags.reader.sections.is_some(), "--sections"),
+        (args.flags.reader.segments.is_some(), "--segments"),
+        (args.flags.reader.gyro_file.is_some(), "--gyro-file"),
+        (args.flags.reader.rows.is_some(), "--rows"),
     ] {
         if given {
             return Err(CliError::Input(format!(
@@ -309,7 +328,7 @@ pub fn run(args: &CalibrateArgs) -> Result<ExitCode> {
         }
     }
     let input = input_path.display().to_string();
-    let table = read_sample_table(input_path, &args.reader.options(false))
+    let table = read_sample_table(input_path, &args.flags.reader.options(false))
         .context(|| "cannot read the observations".to_string())?;
     let reading = table
         .layout
@@ -321,21 +340,21 @@ pub fn run(args: &CalibrateArgs) -> Result<ExitCode> {
                 .collect::<String>()
         })
         .unwrap_or_default();
-    let choice = match &args.plan {
+    let choice = match &args.flags.plan {
         Some(p) => plan_choice(p)?,
         None => PlanChoice::Plan(infer_plan(&table.samples).context(|| {
             "cannot tell which plan the data follow; name it with --plan (or --plan auto for the data's own directions)".into()
         })?),
     };
-    let request = args.request();
+    let request = args.flags.request();
     let plan = match choice {
         PlanChoice::Plan(p) => p,
         PlanChoice::Auto => {
             let tc = calibrate_table(
                 &table.samples,
                 Some(&PlanChoice::Auto),
-                args.units.units(),
-                args.g,
+                args.flags.units.units(),
+                args.flags.g,
                 &request,
             )
             .context(|| format!("cannot calibrate from `{input}` with plan `auto`"))?;
@@ -369,11 +388,11 @@ pub fn run(args: &CalibrateArgs) -> Result<ExitCode> {
             });
         }
     };
-    let obs = Observations::from_samples(&plan, &table.samples, args.g).context(|| {
+    let obs = Observations::from_samples(&plan, &table.samples, args.flags.g).context(|| {
         format!(
             "the observations in `{input}` do not fit plan `{}` with g' = {}",
             plan.name(),
-            args.g
+            args.flags.g
         )
     })?;
     let cal = accalib_core::calibrate(&obs, &request)
@@ -404,13 +423,13 @@ fn holdout_source(args: &CalibrateArgs) -> Result<Option<(RecordingSource<'stati
         return Ok(None);
     }
     let path = args.holdout.as_ref().unwrap_or(&args.raw[0]);
-    let src = args.reader.whole_source(path, false)?;
+    let src = args.flags.reader.whole_source(path, false)?;
     let label = path.display().to_string();
     let Some(rows) = &args.holdout_rows else {
         return Ok(Some((src, label)));
     };
     let range: RowRange = if rows.trim().eq_ignore_ascii_case("rest") {
-        args.reader
+        args.flags.reader
             .rows
             .as_ref()
             .and_then(RowRange::complement)
@@ -466,15 +485,18 @@ fn run_raw(args: &CalibrateArgs, guard: &OutputGuard) -> Result<ExitCode> {
         .join(", ");
     // The gyro stage is asked for by its columns, a second file, or any gyro flag (its columns
     // then found by their conventional names).
-    let gyro_asked = args.gyro.given().is_some();
-    let has_gyro =
-        args.reader.gyro_columns.is_some() || args.reader.gyro_file.is_some() || gyro_asked;
-    let intervals = args.reader.intervals(&args.detector)?;
-    let imu = args
-        .gyro
-        .options(has_gyro, args.reader.rows, intervals.annotated_rotations())?;
+    let gyro_asked = args.flags.gyro.given().is_some();
+    let has_gyro = args.flags.reader.gyro_columns.is_some()
+        || args.flags.reader.gyro_file.is_some()
+        || gyro_asked;
+    let intervals = args.flags.reader.intervals(&args.flags.detector)?;
+    let imu = args.flags.gyro.options(
+        has_gyro,
+        args.flags.reader.rows,
+        intervals.annotated_rotations(),
+    )?;
     let mut notes = Vec::new();
-    let plan = match &args.plan {
+    let plan = match &args.flags.plan {
         Some(p) => plan_choice(p)?,
         None => {
             let (plan, why) = accalib_core::recording::default_plan(&intervals);
@@ -482,7 +504,7 @@ fn run_raw(args: &CalibrateArgs, guard: &OutputGuard) -> Result<ExitCode> {
             plan
         }
     };
-    let request = args.request();
+    let request = args.flags.request();
     let holdout = holdout_source(args)?;
     if let Some(options) = imu {
         if raws.len() > 1 {
@@ -490,14 +512,14 @@ fn run_raw(args: &CalibrateArgs, guard: &OutputGuard) -> Result<ExitCode> {
                 "the gyro stage integrates the motions between the poses of one recording: give one recording with the gyro (the others can score the accelerometer with --holdout, or be calibrated without the gyro flags)".into(),
             ));
         }
-        let source = args.reader.whole_source(raws[0], gyro_asked)?;
+        let source = args.flags.reader.whole_source(raws[0], gyro_asked)?;
         return run_imu(
             args, guard, &input, &source, &intervals, &plan, &request, &options, &notes, &holdout,
         );
     }
     let sources: Vec<RecordingSource<'static>> = raws
         .iter()
-        .map(|p| args.reader.source(p, false))
+        .map(|p| args.flags.reader.source(p, false))
         .collect::<Result<_>>()?;
     let labels: Vec<String> = raws.iter().map(|p| p.display().to_string()).collect();
     let (bar, mut progress) = detection_progress("calibrating from the recording");
@@ -506,8 +528,8 @@ fn run_raw(args: &CalibrateArgs, guard: &OutputGuard) -> Result<ExitCode> {
         &labels,
         &intervals,
         &plan,
-        args.units.units(),
-        args.g,
+        args.flags.units.units(),
+        args.flags.g,
         &request,
         &mut progress,
     );
@@ -530,7 +552,7 @@ fn run_raw(args: &CalibrateArgs, guard: &OutputGuard) -> Result<ExitCode> {
                 Some(&s.triad.name),
                 &s.result.calibration.model,
                 s.result.calibration.g,
-                &args.detector,
+                &args.flags.detector,
             )? {
                 let _ = writeln!(
                     reading,
@@ -549,7 +571,7 @@ fn run_raw(args: &CalibrateArgs, guard: &OutputGuard) -> Result<ExitCode> {
     }
     let rc = sensors.remove(0).result;
     let cal = &rc.calibration;
-    let scored = score(&holdout, None, &cal.model, cal.g, &args.detector)?;
+    let scored = score(&holdout, None, &cal.model, cal.g, &args.flags.detector)?;
     if let (true, Some(sc)) = (args.json, &scored) {
         // The JSON is the calibration file; the hold-out goes beside it.
         eprintln!("{}", sc.describe());
@@ -597,8 +619,8 @@ fn run_imu(
         source,
         intervals,
         plan,
-        args.units.units(),
-        args.g,
+        args.flags.units.units(),
+        args.flags.g,
         request,
         options,
         &mut progress,
@@ -616,7 +638,7 @@ fn run_imu(
     }
     let rc = &imu.accel;
     let cal = &rc.calibration;
-    let scored = score(holdout, None, &cal.model, cal.g, &args.detector)?;
+    let scored = score(holdout, None, &cal.model, cal.g, &args.flags.detector)?;
     if let (true, Some(sc)) = (args.json, &scored) {
         eprintln!("{}", sc.describe());
     }

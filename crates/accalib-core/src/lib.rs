@@ -73,7 +73,9 @@
 //! * [`design`]: plans designed for the orientations a stand can reach ([`design_plan`],
 //!   docs/method.md 11);
 //! * [`gyro`]: the gyro triad of the same session, in the accelerometer's calibrated frame
-//!   ([`gyro::calibrate_gyro`], docs/method.md 10).
+//!   ([`gyro::calibrate_gyro`], docs/method.md 10);
+//! * [`batch`]: production batches, many units in one run, each signed off against a spec,
+//!   the fleet's statistics, resumable ([`batch::run_batch`], docs/method.md 12).
 
 /// Chainable setters named after the fields, for the `#[non_exhaustive]` option structs:
 /// `Simulation::rough_stand(plan, 7).noise(Noise::Gaussian { sigma: 1e-5 }).samples(50)`.
@@ -92,6 +94,7 @@ macro_rules! setters {
     };
 }
 
+pub mod batch;
 pub mod design;
 pub mod error;
 pub mod guarantee;

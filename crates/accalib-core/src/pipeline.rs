@@ -179,7 +179,7 @@ impl CalibrateRequest {
 /// estimate, docs/method.md 4.9).
 pub fn default_estimator(plan: &Plan, requested: Estimator, _with_budget: bool) -> Estimator {
     match requested {
-        Estimator::Closed if plan.closed_form().is_none() => Estimator::LeastSquares,
+        Estimator::Closed if !plan.has_closed_form() => Estimator::LeastSquares,
         other => other,
     }
 }

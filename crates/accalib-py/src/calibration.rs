@@ -289,7 +289,7 @@ impl PyCalibration {
         }
     }
 
-    fn new(inner: Calibration) -> Self {
+    pub(crate) fn new(inner: Calibration) -> Self {
         PyCalibration {
             inner,
             segmentation: None,
