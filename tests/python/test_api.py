@@ -491,7 +491,8 @@ def test_signatures_show_the_real_defaults() -> None:
     }
     assert list(inspect.signature(accalib.calibrate).parameters)[0] == "readings"
     rec = defaults(accalib.calibrate_recording)
-    assert rec["plan"] == "optimal18" and rec["g"] == 9.80665 and rec["estimator"] == "regularised-least-squares"
+    # None: six with imucal's section list, else optimal18 (as the CLI).
+    assert rec["plan"] is None and rec["g"] == 9.80665 and rec["estimator"] == "regularised-least-squares"
     assert rec["options"] is None and rec["sensor"] is None
     assert defaults(accalib.segment)["g"] == 9.80665
     assert defaults(accalib.SegmentOptions) == {
@@ -504,7 +505,8 @@ def test_signatures_show_the_real_defaults() -> None:
         "drift_factor": 2.0,
         "trim_by_data": True,
     }
-    assert defaults(accalib.Recording.read)["channels"] == 3
+    # Binary frames hold 3 values unless told; a text file takes no frame size at all.
+    assert defaults(accalib.Recording.read)["channels"] is None
     assert defaults(accalib.Recording.read)["raw_units"] == "physical"
     assert defaults(accalib.Recording.from_arrays)["raw_units"] == "physical"
     for f in (accalib.calibrate, accalib.calibrate_recording, accalib.segment, accalib.simulate):

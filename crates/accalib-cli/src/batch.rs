@@ -247,26 +247,38 @@ impl Batch<'_> {
             if let Some(g) = e.files.get(1) {
                 flags.reader.gyro_file = Some(g.clone());
             }
-            let source = flags.reader.source(data)?;
             let intervals = flags.reader.intervals(&flags.detector)?;
             inputs.extend(flags.reader.sections.iter().cloned());
             inputs.extend(flags.reader.segments.iter().cloned());
             let plan = match (&self.base_plan, own_plan) {
                 (Some(BasePlan::Recording(p)), false) => p.clone(),
-                _ => crate::recording::plan_choice(
-                    flags
-                        .plan
-                        .as_deref()
-                        .unwrap_or(accalib_core::recording::DEFAULT_RECORDING_PLAN),
-                )?,
+                _ => match flags.plan.as_deref() {
+                    Some(p) => crate::recording::plan_choice(p)?,
+                    // As `calibrate --raw`: six with imucal's section list, else optimal18.
+                    None => accalib_core::recording::default_plan(&intervals).0,
+                },
             };
-            let has_gyro = flags.reader.gyro_columns.is_some() || flags.reader.gyro_file.is_some();
+            // As `calibrate --raw`: the gyro stage is asked for by its columns, a second file,
+            // or any gyro flag.
+            let gyro_asked = flags.gyro.given().is_some();
+            let has_gyro = flags.reader.gyro_columns.is_some()
+                || flags.reader.gyro_file.is_some()
+                || gyro_asked;
+            let imu =
+                flags
+                    .gyro
+                    .options(has_gyro, flags.reader.rows, intervals.annotated_rotations())?;
+            let source = if imu.is_some() {
+                flags.reader.whole_source(data, gyro_asked)?
+            } else {
+                flags.reader.source(data, false)?
+            };
             UnitInput::Recording {
                 source,
                 intervals,
                 plan,
                 units: flags.units.units(),
-                imu: flags.gyro.options(has_gyro)?,
+                imu,
             }
         } else {
             if e.files.len() > 1 {
@@ -298,7 +310,7 @@ impl Batch<'_> {
                 Some(if self.args.raw {
                     let mut reader = flags.reader.clone();
                     reader.gyro_file = None;
-                    HoldOut::Recording(reader.source(&h)?, flags.detector.options())
+                    HoldOut::Recording(reader.source(&h, false)?, flags.detector.options())
                 } else {
                     HoldOut::Observations(h)
                 })

@@ -75,7 +75,7 @@ pub fn run(args: &SegmentsArgs) -> Result<ExitCode> {
     let label = args.recording.display().to_string();
     let mut inputs: Vec<PathBuf> = args
         .reader
-        .inputs(&args.recording)
+        .inputs(&[args.recording.as_path()])
         .into_iter()
         .map(Path::to_path_buf)
         .collect();
@@ -84,7 +84,7 @@ pub fn run(args: &SegmentsArgs) -> Result<ExitCode> {
     if let Some(svg) = &args.svg {
         crate::io::check_outputs(&guard, &[svg])?;
     }
-    let source = args.reader.source(&args.recording)?;
+    let source = args.reader.source(&args.recording, false)?;
     let plan = args.plan.as_deref().map(plan_choice).transpose()?;
     let intervals = args.reader.intervals(&args.detector)?;
     let (bar, mut progress) = detection_progress("detecting static intervals");

@@ -1093,12 +1093,12 @@ fn real(name: &str) -> PathBuf {
 fn imu_calibration() -> Calibration {
     use accalib_core::gyro::{GyroOptions, GyroUnit, ImuOptions, calibrate_imu};
     use accalib_core::recording::{
-        Column, Intervals, RawUnits, RecordingSource, TextFormat, TextSource, Triad, read_sections,
+        Column, Intervals, RawUnits, ReadOptions, RecordingSource, TextSource, Triad, read_sections,
     };
     let name = |n: &str| Column::Name(n.into());
     let source = RecordingSource::Text(TextSource {
         path: real("imucal_example_ferraris_session.csv"),
-        format: TextFormat::default()
+        format: ReadOptions::default()
             .index_column(Some(name("n_samples")))
             .rate_hz(Some(102.4))
             .triads(vec![

@@ -8,7 +8,7 @@ use accalib_core::gyro::{
     calibrate_imu, evaluate_motions, read_imu_samples,
 };
 use accalib_core::recording::{
-    Column, Intervals, RawUnits, RecordingSource, SegmentOptions, TextFormat, TextSource, Triad,
+    Column, Intervals, RawUnits, ReadOptions, RecordingSource, SegmentOptions, TextSource, Triad,
     detect, read_sections,
 };
 use accalib_core::{CalibrateRequest, Calibration, Plan, PlanChoice};
@@ -28,7 +28,7 @@ fn idx(i: usize) -> Column {
 /// imu_tk's two logs (`t x y z`, no header) read in step.
 fn xsens_source() -> RecordingSource<'static> {
     let fmt = |t: Triad| {
-        TextFormat::default()
+        ReadOptions::default()
             .time_column(Some(idx(0)))
             .triads(vec![t])
     };
@@ -99,7 +99,7 @@ fn imucal_source() -> RecordingSource<'static> {
     let name = |n: &str| Column::Name(n.into());
     RecordingSource::Text(TextSource {
         path: real("imucal_example_ferraris_session.csv"),
-        format: TextFormat::default()
+        format: ReadOptions::default()
             .index_column(Some(name("n_samples")))
             .rate_hz(Some(102.4))
             .triads(vec![
@@ -122,6 +122,69 @@ fn imucal_run(options: &ImuOptions) -> accalib_core::Result<accalib_core::gyro::
         options,
         &mut |_| {},
     )
+}
+
+/// Without a gyro unit, the section list's rotations tell it: imucal's gyro reads deg/s (the
+/// three −360° turns measure 180/π times that taken as rad/s), and the calibration is the one
+/// with deg/s given; the note says so and how to override it. Without rotations the unit must
+/// be given; readings whose rotations fit neither unit are refused with what was measured.
+#[test]
+fn the_gyro_unit_is_told_by_the_annotated_rotations() {
+    let given = imucal_run(&ImuOptions::new(GyroOptions::new(GyroUnit::DegPerSecond))).unwrap();
+    let inferred = imucal_run(&ImuOptions::default().unit_from_rotations(true)).unwrap();
+    assert_eq!(inferred.gyro(), given.gyro());
+    assert_eq!(inferred.gyro().unit, GyroUnit::DegPerSecond);
+    let note = inferred
+        .accel
+        .matched
+        .notes
+        .iter()
+        .find(|n| n.contains("the gyro unit was not given"))
+        .unwrap_or_else(|| panic!("{:?}", inferred.accel.matched.notes));
+    assert!(
+        note.contains("deg/s inferred from the 3 annotated rotation(s)"),
+        "{note}"
+    );
+    assert!(
+        note.contains("(`x_rot`) stated as -360°, measured -370.0°"),
+        "{note}"
+    );
+    assert!(note.contains("give the gyro unit to use another"), "{note}");
+    // A stated angle that fits neither unit (the turns were -360°, not 90°).
+    let e = imucal_run(
+        &ImuOptions::default()
+            .unit_from_rotations(true)
+            .rotation_angle_deg(90.0),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("the annotated rotations do not tell it: with the readings taken as rad/s, rotation 1 (`x_rot`) stated as 90°, measured"),
+        "{e}"
+    );
+    assert!(
+        e.contains("give the gyro unit (--gyro-unit rad/s|deg/s"),
+        "{e}"
+    );
+    // No rotations: detected intervals only.
+    let e = calibrate_imu(
+        &xsens_source(),
+        &Intervals::Detect(SegmentOptions::default()),
+        &PlanChoice::Auto,
+        RawUnits::Auto,
+        9.81744,
+        &CalibrateRequest::default(),
+        &ImuOptions::default()
+            .unit_from_rotations(true)
+            .rows(Some(RowRange::first_percent(60.0))),
+        &mut |_| {},
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("the gyro unit is not given and there is no annotated rotation"),
+        "{e}"
+    );
 }
 
 /// imucal's session with its own section list (six faces, x_rot, y_rot, z_rot at −360°): the
@@ -323,7 +386,7 @@ fn row_ranges_parse_and_are_checked() {
 fn a_recording_without_gyro_or_with_bad_options_is_refused() {
     let src = RecordingSource::Text(TextSource {
         path: real("imucal_example_ferraris_session.csv"),
-        format: TextFormat::default()
+        format: ReadOptions::default()
             .index_column(Some(Column::Name("n_samples".into())))
             .rate_hz(Some(102.4))
             .triads(vec![Triad::accel(
@@ -571,7 +634,7 @@ fn gyro_failures_name_their_cause() {
         let name = |n: &str| Column::Name(n.into());
         let source = RecordingSource::Text(TextSource {
             path: real("imucal_example_ferraris_session.csv"),
-            format: TextFormat::default()
+            format: ReadOptions::default()
                 .index_column(Some(name("n_samples")))
                 .rate_hz(Some(102.4))
                 .triads(vec![

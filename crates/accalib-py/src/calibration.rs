@@ -14,9 +14,11 @@ use crate::results::{
 };
 use crate::segmentation::PySegmentation;
 use accalib_core::io::infer_plan;
+use accalib_core::recording::{RawUnits, calibrate_table};
 use accalib_core::{BudgetSpec, PerAxis, PriorBudget};
 use accalib_core::{
-    CalibrateRequest, Calibration, Estimator, IterationOptions, Observations, Plan, Sample,
+    CalibrateRequest, Calibration, Estimator, IterationOptions, Observations, Plan, PlanChoice,
+    Sample,
 };
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
@@ -273,6 +275,7 @@ impl PyBudget {
 pub struct PyCalibration {
     inner: Calibration,
     segmentation: Option<Py<PySegmentation>>,
+    holdout: Option<accalib_core::recording::HoldoutScore>,
     /// The notes of an import ([`accalib_core::io::export::Imported::notes`]).
     import_notes: Vec<String>,
 }
@@ -290,6 +293,7 @@ impl PyCalibration {
         PyCalibration {
             inner,
             segmentation: None,
+            holdout: None,
             import_notes: Vec::new(),
         }
     }
@@ -303,8 +307,18 @@ impl PyCalibration {
         Ok(PyCalibration {
             inner,
             segmentation: Some(Py::new(py, seg)?),
+            holdout: None,
             import_notes: Vec::new(),
         })
+    }
+
+    /// The same calibration with its hold-out score (docs/method.md 8.2).
+    pub(crate) fn with_holdout(
+        mut self,
+        score: Option<accalib_core::recording::HoldoutScore>,
+    ) -> PyResult<Self> {
+        self.holdout = score;
+        Ok(self)
     }
 }
 
@@ -519,6 +533,18 @@ impl PyCalibration {
     #[getter]
     fn segmentation(&self, py: Python<'_>) -> Option<Py<PySegmentation>> {
         self.segmentation.as_ref().map(|s| s.clone_ref(py))
+    }
+
+    /// The hold-out score when the calibration was scored on a recording it did not see
+    /// (``calibrate_recording(..., holdout=...)``): a dict with ``recording``, ``sensor``,
+    /// ``windows``, ``rms`` and ``worst`` (|c|/g' - 1 over its static windows, in units of g'),
+    /// ``residuals`` (start s, end s, residual per window) and ``description``; else None.
+    #[getter]
+    fn holdout<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        self.holdout
+            .as_ref()
+            .map(|h| crate::recording::holdout_dict(py, h))
+            .transpose()
     }
 
     /// Correct raw readings: ``f = inv(matrix) @ (a - bias)`` for every row, computed in Rust
@@ -861,7 +887,11 @@ fn observations(
 /// plan : Plan or str, optional
 ///     The plan run on the stand (a ``Plan`` or a built-in name). None infers it from the
 ///     number of positions (18: optimal18, 6: six) or, with ``directions``, builds a user plan
-///     of the measured directions.
+///     of the measured directions. ``"auto"`` calibrates a table without directions
+///     (pre-averaged poses, one row each, or labelled samples with ``positions``) by the norm
+///     relation with the data's own directions, as ``accalib calibrate TABLE --plan auto``;
+///     what it noted (for instance that only means are given, so the noise comes from the
+///     model error the poses show) is in ``segmentation.matching.notes``.
 /// directions : array_like, shape (N, 3) or (M, 3), optional
 ///     Measured unit directions of the specific force (stand coordinates, pointing up): one
 ///     per position, or with ``positions`` one per sample. None uses the plan's nominal ones.
@@ -959,7 +989,18 @@ pub fn calibrate(
     };
     let plan = match plan.filter(|p| !p.is_none()) {
         None => None,
-        Some(p) => Some(PlanArg::extract(p)?),
+        Some(p) => match crate::args::ChoiceArg::extract(p)? {
+            crate::args::ChoiceArg::Plan(p) => Some(p),
+            crate::args::ChoiceArg::Auto => {
+                if directions.is_some() {
+                    return Err(input_error(
+                        "plan='auto' takes each pose's direction from its own reading (the norm relation); drop directions=, or give the plan the directions belong to",
+                    ));
+                }
+                let request = request(iterations, estimator, budget, drop_inconsistent)?;
+                return calibrate_auto_table(py, &readings, labels.as_deref(), g, &request);
+            }
+        },
     };
     if let Some(d) = &directions {
         if labels.is_none() && d.len() != readings.len() {
@@ -984,12 +1025,64 @@ pub fn calibrate(
     let request = request(iterations, estimator, budget, drop_inconsistent)?;
     let inner = py
         .detach(|| -> accalib_core::Result<Calibration> {
+            let inferred = plan.is_none() && directions.is_none();
             let plan = plan.map(PlanArg::resolve).transpose()?;
-            let obs = observations(plan, &readings, labels.as_deref(), directions.as_deref(), g)?;
+            let obs = observations(plan, &readings, labels.as_deref(), directions.as_deref(), g)
+                .map_err(|e| match e {
+                    // A table without directions that fits no plan: the auto plan fits it.
+                    accalib_core::Error::InvalidPlan(why) if inferred => {
+                        accalib_core::Error::InvalidPlan(format!(
+                            "{why}; or plan='auto' to take the poses' directions from the data (the norm relation)"
+                        ))
+                    }
+                    other => other,
+                })?;
             accalib_core::calibrate(&obs, &request)
         })
         .map_err(CoreError)?;
     Ok(PyCalibration::new(inner))
+}
+
+/// `calibrate(readings, plan="auto")`: a table of pre-averaged poses (one row each) or of
+/// labelled samples (`positions`), calibrated by the core's [`calibrate_table`] with the data's
+/// own directions (docs/method.md 8.3); what the core noted (only means given, units) is in
+/// `segmentation.matching.notes`.
+fn calibrate_auto_table(
+    py: Python<'_>,
+    readings: &[[f64; 3]],
+    labels: Option<&[usize]>,
+    g: f64,
+    request: &CalibrateRequest,
+) -> PyResult<PyCalibration> {
+    let samples: Vec<Sample> = readings
+        .iter()
+        .enumerate()
+        .map(|(i, r)| Sample {
+            position: labels.map_or(i + 1, |l| l[i]),
+            reading: *r,
+            direction: None,
+        })
+        .collect();
+    let table = py
+        .detach(|| {
+            calibrate_table(
+                &samples,
+                Some(&PlanChoice::Auto),
+                RawUnits::Physical,
+                g,
+                request,
+            )
+        })
+        .map_err(CoreError)?;
+    match table.matched {
+        Some(mut matched) => {
+            // The table's notes include the matching's.
+            matched.notes = table.notes;
+            let seg = PySegmentation::from_matched(py, matched)?;
+            PyCalibration::with_segmentation(py, table.calibration, seg)
+        }
+        None => Ok(PyCalibration::new(table.calibration)),
+    }
 }
 
 /// The estimator, iteration and budget options of a calibration.

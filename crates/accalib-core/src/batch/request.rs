@@ -18,10 +18,10 @@ use crate::error::{Error, Result};
 use crate::gyro::ImuOptions;
 use crate::method::plan::{Plan, PlanChoice, PlanKind};
 use crate::pipeline::{CalibrateRequest, Calibration};
+use crate::recording::SensorKind;
 use crate::recording::chain::{Intervals, RecordingCalibration, calibrate_sensors, segmentations};
 use crate::recording::detect::{SegmentOptions, detect};
 use crate::recording::source::RecordingSource;
-use crate::recording::text::SensorKind;
 use crate::recording::units::RawUnits;
 use std::path::PathBuf;
 use std::sync::Mutex;
@@ -70,6 +70,9 @@ pub enum UnitInput {
 /// A second recording of the same unit, not used to calibrate it: the calibration's error on
 /// its static poses is the unit's hold-out error ([`holdout_rms`]).
 #[derive(Debug, Clone, PartialEq)]
+// One per unit, built once and read once: the size of the recording's reading options does not
+// matter here.
+#[allow(clippy::large_enum_variant)]
 pub enum HoldOut {
     /// A recording, its static intervals found by the detector with these options.
     Recording(RecordingSource<'static>, SegmentOptions),

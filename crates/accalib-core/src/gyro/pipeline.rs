@@ -11,22 +11,24 @@
 //!
 //! Entry points: [`ImuOptions`], [`RowRange`], [`RowBound`], [`ImuSamples`],
 //! [`read_imu_samples`], [`gyro_from_recording`], [`calibrate_imu`], [`calibrate_imu_samples`],
-//! [`ImuCalibration`].
+//! [`ImuCalibration`], [`gyro_unit_from_rotations`] (the gyro's unit told by the annotated
+//! rotations when none is given).
 
 use crate::error::{Error, Result};
 use crate::gyro::calibrate::calibrate_gyro;
 use crate::gyro::input::{
-    AccelReference, DEFAULT_ROTATION_ANGLE_DEG, GyroRecording, KnownRotation, StaticInterval,
+    AccelReference, DEFAULT_ROTATION_ANGLE_DEG, GyroRecording, GyroUnit, KnownRotation,
+    StaticInterval,
 };
 use crate::gyro::options::GyroOptions;
 use crate::gyro::result::GyroCalibration;
 use crate::method::plan::PlanChoice;
 use crate::pipeline::{CalibrateRequest, Calibration};
-use crate::recording::annotations::{Annotations, Bound, Interval, KnownMotion};
+use crate::recording::annotations::{Bound, Interval, KnownMotion};
 use crate::recording::chain::{Intervals, RecordingCalibration, calibrate_sensors};
 use crate::recording::detect::Progress;
 use crate::recording::source::{RecordingSource, for_each_record, inspect};
-use crate::recording::text::SensorKind;
+use crate::recording::table::SensorKind;
 use crate::recording::units::RawUnits;
 use serde::{Deserialize, Serialize};
 
@@ -57,141 +59,7 @@ impl AccelReference {
     }
 }
 
-/// One end of a row range: a row number from 0, or a percentage of the recording's rows.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum RowBound {
-    /// A row number from 0 (the first data row is 0).
-    Row(usize),
-    /// A percentage of the rows (0 to 100), rounded down to a row.
-    Percent(f64),
-}
-
-impl RowBound {
-    fn resolve(self, total: usize) -> usize {
-        match self {
-            RowBound::Row(r) => r,
-            RowBound::Percent(p) => ((p / 100.0) * total as f64).floor() as usize,
-        }
-    }
-
-    fn parse(s: &str, what: &str) -> Result<RowBound> {
-        let bad = |why: String| Error::InvalidOption {
-            option: "rows".into(),
-            reason: format!(
-                "the {what} `{s}` {why}; write A..B with row numbers from 0 (`0..30705`) or percentages (`..60%`, `60%..`)"
-            ),
-        };
-        if let Some(p) = s.strip_suffix('%') {
-            let v: f64 = p
-                .trim()
-                .parse()
-                .map_err(|_| bad("is not a percentage".into()))?;
-            if !(v.is_finite() && (0.0..=100.0).contains(&v)) {
-                return Err(bad("is not between 0% and 100%".into()));
-            }
-            Ok(RowBound::Percent(v))
-        } else {
-            s.trim()
-                .parse::<usize>()
-                .map(RowBound::Row)
-                .map_err(|_| bad("is not a row number".into()))
-        }
-    }
-}
-
-/// The rows of a recording to use, `start ≤ row < end` (`A..B`; either end may be left out,
-/// or given as a percentage: `..60%` is the first 60 %).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct RowRange {
-    /// The first row (default the first of the recording).
-    pub start: Option<RowBound>,
-    /// The row after the last (default the end of the recording).
-    pub end: Option<RowBound>,
-}
-
-impl RowRange {
-    /// Rows `start ≤ row < end`, by number.
-    pub fn rows(start: usize, end: usize) -> RowRange {
-        RowRange {
-            start: Some(RowBound::Row(start)),
-            end: Some(RowBound::Row(end)),
-        }
-    }
-
-    /// The first `percent` % of the rows.
-    pub fn first_percent(percent: f64) -> RowRange {
-        RowRange {
-            start: None,
-            end: Some(RowBound::Percent(percent)),
-        }
-    }
-
-    /// Whether a bound is a percentage (the number of rows is needed).
-    fn needs_total(&self) -> bool {
-        matches!(self.start, Some(RowBound::Percent(_)))
-            || matches!(self.end, Some(RowBound::Percent(_)))
-    }
-
-    /// The rows as numbers for a recording of `total` rows, checked: a nonempty range inside
-    /// the recording.
-    pub fn resolve(&self, total: usize) -> Result<(usize, usize)> {
-        let a = self.start.map_or(0, |b| b.resolve(total));
-        let b = self.end.map_or(total, |b| b.resolve(total));
-        if a >= b || a >= total {
-            return Err(Error::InvalidOption {
-                option: "rows".into(),
-                reason: format!(
-                    "the rows {a}..{b} hold no row of the recording ({total} rows, numbered from 0); give a range A..B with A < B ≤ {total}"
-                ),
-            });
-        }
-        Ok((a, b.min(total)))
-    }
-}
-
-impl std::str::FromStr for RowRange {
-    type Err = Error;
-    /// `A..B`, `A..`, `..B`, with row numbers from 0 or percentages (`..60%`).
-    fn from_str(s: &str) -> Result<RowRange> {
-        let Some((a, b)) = s.split_once("..") else {
-            return Err(Error::InvalidOption {
-                option: "rows".into(),
-                reason: format!(
-                    "`{s}` is not a row range; write A..B with row numbers from 0 (`0..30705`) or percentages (`..60%`, `60%..`)"
-                ),
-            });
-        };
-        let bound = |x: &str, what: &str| -> Result<Option<RowBound>> {
-            if x.trim().is_empty() {
-                Ok(None)
-            } else {
-                RowBound::parse(x.trim(), what).map(Some)
-            }
-        };
-        let r = RowRange {
-            start: bound(a, "start")?,
-            end: bound(b, "end")?,
-        };
-        if let (Some(RowBound::Row(x)), Some(RowBound::Row(y))) = (r.start, r.end)
-            && x >= y
-        {
-            return Err(Error::InvalidOption {
-                option: "rows".into(),
-                reason: format!("the range `{s}` is empty: the start must be below the end"),
-            });
-        }
-        if let (Some(RowBound::Percent(x)), Some(RowBound::Percent(y))) = (r.start, r.end)
-            && x >= y
-        {
-            return Err(Error::InvalidOption {
-                option: "rows".into(),
-                reason: format!("the range `{s}` is empty: the start must be below the end"),
-            });
-        }
-        Ok(r)
-    }
-}
+pub use crate::recording::rows::{RowBound, RowRange};
 
 /// Options of the gyro stage in the recording pipeline.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -204,12 +72,17 @@ pub struct ImuOptions {
     pub rotation_angle_deg: f64,
     /// The rows of the recording to use (both sensors); default all.
     pub rows: Option<RowRange>,
+    /// Tell the gyro's unit (rad/s or deg/s) from the annotated rotations instead of taking
+    /// `gyro.unit` ([`gyro_unit_from_rotations`]); default false.
+    #[serde(default)]
+    pub unit_from_rotations: bool,
 }
 
 setters!(ImuOptions {
     gyro: GyroOptions,
     rotation_angle_deg: f64,
-    rows: Option<RowRange>
+    rows: Option<RowRange>,
+    unit_from_rotations: bool
 });
 
 impl Default for ImuOptions {
@@ -218,6 +91,7 @@ impl Default for ImuOptions {
             gyro: GyroOptions::default(),
             rotation_angle_deg: DEFAULT_ROTATION_ANGLE_DEG,
             rows: None,
+            unit_from_rotations: false,
         }
     }
 }
@@ -523,26 +397,11 @@ fn diagnose_gyro_failure(
     rotations: &[KnownRotation],
     options: &GyroOptions,
 ) -> Option<Error> {
-    use crate::gyro::input::{RotationKind, span};
     let rec = samples.recording();
     let s = options.unit.per_rad_s();
     let unit = options.unit.as_str();
     // Mean raw gyro reading of each static interval.
-    let rests: Vec<(f64, [f64; 3])> = statics
-        .iter()
-        .enumerate()
-        .filter_map(|(k, st)| {
-            let sp = span(rec.times, st.start_s, st.end_s, "static interval", k + 1).ok()?;
-            let n = (sp.last - sp.first + 1) as f64;
-            let mut m = [0.0; 3];
-            for r in &rec.gyro[sp.first..=sp.last] {
-                for i in 0..3 {
-                    m[i] += r[i] / n;
-                }
-            }
-            Some((st.start_s, m))
-        })
-        .collect();
+    let rests = rest_means(&rec, statics);
     if rests.len() >= 2 {
         let mut worst = (0.0, 0, 0, 0);
         for i in 0..3 {
@@ -584,11 +443,7 @@ fn diagnose_gyro_failure(
     }
     // The motions between poses with a nominal gyro whose columns are a signed permutation of
     // the ones given: the columns as given should fit as well as any.
-    let bias: [f64; 3] = if rests.is_empty() {
-        [0.0; 3]
-    } else {
-        std::array::from_fn(|i| rests.iter().map(|r| r.1[i]).sum::<f64>() / rests.len() as f64)
-    };
+    let bias = mean_bias(&rests);
     let rms_of = |p: &[[f64; 3]; 3]| -> Option<f64> {
         let m: [[f64; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| s * p[i][j]));
         let model = crate::gyro::GyroModel::new(bias, m, None).ok()?;
@@ -648,39 +503,15 @@ fn diagnose_gyro_failure(
         }
     }
     // Each annotated rotation's angle about the vertical, with a nominal gyro.
-    for (k, rot) in rotations.iter().enumerate() {
-        let Ok(sp) = span(rec.times, rot.start_s, rot.end_s, "rotation", k + 1) else {
-            continue;
-        };
-        let mut up = nalgebra::Vector3::zeros();
-        for a in &rec.accel[sp.first..=sp.last] {
-            up += nalgebra::Vector3::from(accel.model.correct(*a));
-        }
-        let Some(up) = up.try_normalize(0.0) else {
-            continue;
-        };
-        let rate = |i: usize| -> f64 {
-            let r = rec.gyro[i];
-            (0..3).map(|j| (r[j] - bias[j]) / s * up[j]).sum()
-        };
-        let angle: f64 = (sp.first..sp.last)
-            .map(|i| 0.5 * (rate(i) + rate(i + 1)) * (rec.times[i + 1] - rec.times[i]))
-            .sum();
-        let duration = rec.times[sp.last] - rec.times[sp.first];
-        let (stated, measured, what) = match rot.kind {
-            RotationKind::Angle { rad } => (rad.to_degrees(), angle.to_degrees(), "°"),
-            RotationKind::Rate { rad_per_s } => (
-                rad_per_s.to_degrees(),
-                (angle / duration.max(f64::MIN_POSITIVE)).to_degrees(),
-                "°/s",
-            ),
-        };
-        let slack = match rot.kind {
-            RotationKind::Angle { .. } => ROTATION_ANGLE_SLACK_DEG.max(0.1 * stated.abs()),
-            RotationKind::Rate { .. } => {
-                (ROTATION_ANGLE_SLACK_DEG / duration.max(1.0)).max(0.1 * stated.abs())
-            }
-        };
+    for RotationAngle {
+        index: k,
+        stated,
+        measured,
+        symbol: what,
+        slack,
+    } in rotation_angles(&rec, accel, rotations, bias, s)
+    {
+        let rot = &rotations[k];
         if (measured - stated).abs() > slack {
             // A ratio of 180/π either way is the unit, not the angle.
             let ratio = (measured / stated).abs();
@@ -708,6 +539,178 @@ fn diagnose_gyro_failure(
     None
 }
 
+/// The mean raw gyro reading of each static interval, with the interval's start (s).
+fn rest_means(rec: &GyroRecording<'_>, statics: &[StaticInterval]) -> Vec<(f64, [f64; 3])> {
+    use crate::gyro::input::span;
+    statics
+        .iter()
+        .enumerate()
+        .filter_map(|(k, st)| {
+            let sp = span(rec.times, st.start_s, st.end_s, "static interval", k + 1).ok()?;
+            let n = (sp.last - sp.first + 1) as f64;
+            let mut m = [0.0; 3];
+            for r in &rec.gyro[sp.first..=sp.last] {
+                for i in 0..3 {
+                    m[i] += r[i] / n;
+                }
+            }
+            Some((st.start_s, m))
+        })
+        .collect()
+}
+
+/// The mean of the rest readings (zero without any).
+fn mean_bias(rests: &[(f64, [f64; 3])]) -> [f64; 3] {
+    if rests.is_empty() {
+        [0.0; 3]
+    } else {
+        std::array::from_fn(|i| rests.iter().map(|r| r.1[i]).sum::<f64>() / rests.len() as f64)
+    }
+}
+
+/// One annotated rotation as a nominal gyro measures it about the vertical.
+struct RotationAngle {
+    /// Its index among the rotations.
+    index: usize,
+    /// The stated angle (degrees), or rate (°/s) for a turntable.
+    stated: f64,
+    /// The measured angle (degrees), or mean rate (°/s).
+    measured: f64,
+    /// `°` or `°/s`.
+    symbol: &'static str,
+    /// How far the measured value may be from the stated one for a gyro in the unit assumed.
+    slack: f64,
+}
+
+/// Each annotated rotation's angle (a turntable's: mean rate) about the vertical as the gyro
+/// measures it with `per_rad_s` raw units per rad/s and `bias` removed, the vertical being the
+/// calibrated accelerometer's mean direction over the rotation. Rotations outside the samples
+/// or without a vertical are left out.
+fn rotation_angles(
+    rec: &GyroRecording<'_>,
+    accel: &AccelReference,
+    rotations: &[KnownRotation],
+    bias: [f64; 3],
+    per_rad_s: f64,
+) -> Vec<RotationAngle> {
+    use crate::gyro::input::{RotationKind, span};
+    let s = per_rad_s;
+    let mut out = Vec::new();
+    for (k, rot) in rotations.iter().enumerate() {
+        let Ok(sp) = span(rec.times, rot.start_s, rot.end_s, "rotation", k + 1) else {
+            continue;
+        };
+        let mut up = nalgebra::Vector3::zeros();
+        for a in &rec.accel[sp.first..=sp.last] {
+            up += nalgebra::Vector3::from(accel.model.correct(*a));
+        }
+        let Some(up) = up.try_normalize(0.0) else {
+            continue;
+        };
+        let rate = |i: usize| -> f64 {
+            let r = rec.gyro[i];
+            (0..3).map(|j| (r[j] - bias[j]) / s * up[j]).sum()
+        };
+        let angle: f64 = (sp.first..sp.last)
+            .map(|i| 0.5 * (rate(i) + rate(i + 1)) * (rec.times[i + 1] - rec.times[i]))
+            .sum();
+        let duration = rec.times[sp.last] - rec.times[sp.first];
+        let (stated, measured, symbol) = match rot.kind {
+            RotationKind::Angle { rad } => (rad.to_degrees(), angle.to_degrees(), "°"),
+            RotationKind::Rate { rad_per_s } => (
+                rad_per_s.to_degrees(),
+                (angle / duration.max(f64::MIN_POSITIVE)).to_degrees(),
+                "°/s",
+            ),
+        };
+        let slack = match rot.kind {
+            RotationKind::Angle { .. } => ROTATION_ANGLE_SLACK_DEG.max(0.1 * stated.abs()),
+            RotationKind::Rate { .. } => {
+                (ROTATION_ANGLE_SLACK_DEG / duration.max(1.0)).max(0.1 * stated.abs())
+            }
+        };
+        out.push(RotationAngle {
+            index: k,
+            stated,
+            measured,
+            symbol,
+            slack,
+        });
+    }
+    out
+}
+
+/// The gyro's unit told by the annotated rotations (docs/method.md 10.11), when none was given:
+/// each rotation's angle about the vertical is measured with the readings taken as rad/s (the
+/// bias the mean at rest); a gyro in rad/s measures the stated angles, one in deg/s 180/π times
+/// them. Every rotation must agree on one of the two, else the unit has to be given. Returns
+/// the unit and a note for the report saying what was inferred and how to override it.
+pub fn gyro_unit_from_rotations(
+    samples: &ImuSamples,
+    accel: &RecordingCalibration,
+    rotations: &[Interval],
+    angle_deg: f64,
+) -> Result<(GyroUnit, String)> {
+    let give = "give the gyro unit (--gyro-unit rad/s|deg/s, or --gyro-raw-scale S for counts; Python: gyro_unit=)";
+    let known = known_rotations(samples, rotations, angle_deg)?;
+    let statics = StaticInterval::from_segments(accel.matched.segmentation.segments.iter());
+    let reference = AccelReference::from_calibration(&accel.calibration);
+    let rec = samples.recording();
+    let bias = mean_bias(&rest_means(&rec, &statics));
+    let angles = rotation_angles(&rec, &reference, &known, bias, 1.0);
+    if angles.is_empty() {
+        return Err(Error::InvalidOption {
+            option: "gyro unit".into(),
+            reason: format!(
+                "the gyro unit is not given and there is no annotated rotation (a section list's x_rot, y_rot, z_rot) to tell it from; {give}"
+            ),
+        });
+    }
+    let deg = 180.0 / std::f64::consts::PI;
+    let fits = |factor: f64| {
+        angles
+            .iter()
+            .all(|a| (a.measured / factor - a.stated).abs() <= a.slack)
+    };
+    let describe = |a: &RotationAngle, factor: f64| {
+        format!(
+            "{} stated as {}{}, measured {:.1}{}",
+            known[a.index].name(a.index + 1),
+            a.stated,
+            a.symbol,
+            a.measured / factor,
+            a.symbol
+        )
+    };
+    let (unit, factor) = match (fits(1.0), fits(deg)) {
+        (true, false) => (GyroUnit::RadPerSecond, 1.0),
+        (false, true) => (GyroUnit::DegPerSecond, deg),
+        _ => {
+            let seen: Vec<String> = angles.iter().map(|a| describe(a, 1.0)).collect();
+            return Err(Error::InvalidOption {
+                option: "gyro unit".into(),
+                reason: format!(
+                    "the gyro unit is not given and the annotated rotations do not tell it: with the readings taken as rad/s, {} (neither the stated angles nor 180/π times them); {give}",
+                    seen.join("; ")
+                ),
+            });
+        }
+    };
+    Ok((
+        unit,
+        format!(
+            "the gyro unit was not given: {} inferred from the {} annotated rotation(s) ({}); give the gyro unit to use another",
+            unit.as_str(),
+            angles.len(),
+            angles
+                .iter()
+                .map(|a| describe(a, factor))
+                .collect::<Vec<_>>()
+                .join("; ")
+        ),
+    ))
+}
+
 /// Both sensors of one session.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ImuCalibration {
@@ -728,28 +731,6 @@ impl ImuCalibration {
             .gyro
             .as_ref()
             .expect("calibrate_imu sets the gyro (invariant)")
-    }
-}
-
-/// Annotations with their sample bounds moved to the rows kept (row `first` becomes 0).
-fn shift(a: &Annotations, first: usize) -> Annotations {
-    let mv = |b: Bound| match b {
-        Bound::Sample(s) => Bound::Sample(s.saturating_sub(first)),
-        t => t,
-    };
-    let f = |v: &Vec<Interval>| {
-        v.iter()
-            .map(|i| Interval {
-                start: mv(i.start),
-                end: mv(i.end),
-                ..i.clone()
-            })
-            .collect()
-    };
-    Annotations {
-        format: a.format,
-        statics: f(&a.statics),
-        rotations: f(&a.rotations),
     }
 }
 
@@ -795,7 +776,7 @@ pub fn calibrate_imu_samples(
         Intervals::Given(a) => Some(a),
         Intervals::Detect(_) => None,
     };
-    let shifted = given.map(|a| Intervals::Given(shift(a, samples.first_row)));
+    let shifted = given.map(|a| Intervals::Given(a.shifted(samples.first_row)));
     if let Some(a) = given {
         // Annotated statics outside the rows kept would be moved onto row 0: refuse them.
         let end = samples.first_row + samples.times.len();
@@ -830,7 +811,15 @@ pub fn calibrate_imu_samples(
     )?;
     let mut accel = sensors.remove(0).result;
     let rotations = given.map_or(&[][..], |a| &a.rotations[..]);
-    let gyro = gyro_from_recording(samples, &accel, rotations, options)?;
+    let mut options = options.clone();
+    if options.unit_from_rotations {
+        let (unit, note) =
+            gyro_unit_from_rotations(samples, &accel, rotations, options.rotation_angle_deg)?;
+        options.gyro.unit = unit;
+        options.unit_from_rotations = false;
+        accel.matched.notes.push(note);
+    }
+    let gyro = gyro_from_recording(samples, &accel, rotations, &options)?;
     accel.calibration.gyro = Some(gyro);
     Ok(ImuCalibration {
         accel,
