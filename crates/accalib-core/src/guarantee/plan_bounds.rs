@@ -286,10 +286,10 @@ pub(crate) fn plan_bounds_v(
     let ident = plan.identifiable();
     let cols: Vec<usize> = (0..PARAM_COUNT).filter(|&j| ident[j]).collect();
     let h = regressor_matrix(dirs).select_columns(&cols);
-    let mut params = Vec::with_capacity(PARAM_COUNT);
-    for p in Param::ALL {
+    // One LP per parameter, independent of the others: spread over the cores.
+    let params = crate::numerics::parallel::map(&Param::ALL, |&p| {
         if !ident[p.index()] {
-            params.push(ParamBound {
+            return Ok(ParamBound {
                 param: p,
                 bound: None,
                 weights: vec![0.0; dirs.len()],
@@ -297,7 +297,6 @@ pub(crate) fn plan_bounds_v(
                 status: None,
                 iterations: 0,
             });
-            continue;
         }
         let what = format!(
             "the guaranteed error of {} (plan `{}`)",
@@ -306,15 +305,17 @@ pub(crate) fn plan_bounds_v(
         );
         let (l, cert, value, status, iterations) =
             solve_one(&h, &cols, p.index(), &weights, &systematic, &what)?;
-        params.push(ParamBound {
+        Ok(ParamBound {
             param: p,
             bound: Some(value),
             weights: l,
             certificate: cert,
             status: Some(status),
             iterations,
-        });
-    }
+        })
+    })
+    .into_iter()
+    .collect::<Result<Vec<_>>>()?;
     Ok(PlanBounds {
         plan: plan.name().to_string(),
         budget: budget.clone(),

@@ -176,12 +176,14 @@ pub(crate) fn residuals(
     let minv = ((Matrix3::identity() + x) * scale).try_inverse()?;
     let minv_a = to_m3(&minv);
     let mut d = DVector::zeros(3 * (motions.len() + rotations.len()));
-    for (m, mo) in motions.iter().enumerate() {
+    let dvs = crate::numerics::parallel::map(motions, |mo| {
         let w = rates(&mo.u, &minv_a);
         let up = [mo.up_from.x, mo.up_from.y, mo.up_from.z];
         let r = from_m3(&integrate_arrays(&mo.t, &w, vertical.map(|om| (up, om))));
-        let dv = r.transpose() * mo.up_from - mo.up_to;
-        d.fixed_rows_mut::<3>(3 * m).copy_from(&dv);
+        r.transpose() * mo.up_from - mo.up_to
+    });
+    for (m, dv) in dvs.iter().enumerate() {
+        d.fixed_rows_mut::<3>(3 * m).copy_from(dv);
     }
     let off = 3 * motions.len();
     for (k, ro) in rotations.iter().enumerate() {
@@ -190,6 +192,166 @@ pub(crate) fn residuals(
             .copy_from(&(ro.basis * e));
     }
     Some(d)
+}
+
+/// One motion's three rows of [`analyse`]: the residual, the Jacobian and, with a budget,
+/// the bound, its parts, the systematic columns and the covariance.
+struct MotionRows {
+    d: Vector3<f64>,
+    j: [[f64; 9]; 3],
+    r: Matrix3<f64>,
+    integration: f64,
+    beta: [f64; 3],
+    beta_parts: [[f64; BETA_PARTS.len()]; 3],
+    /// Per bias entry a, the column's three rows.
+    bias: [[f64; 3]; 3],
+    /// Per g-sensitivity entry 3a + b, the column's three rows.
+    g: [[f64; 3]; 9],
+    cov: Matrix3<f64>,
+}
+
+fn motion_rows(
+    mo: &Motion,
+    minv_a: &M3,
+    bmat_a: &M3,
+    budget: Option<&RowBudget>,
+    vertical: Option<f64>,
+) -> MotionRows {
+    let mut coef: Vec<M3> = Vec::new();
+    let mut ups: Vec<V3> = Vec::new();
+    let mut scratch = Vec::new();
+    let w = rates(&mo.u, minv_a);
+    let up = [mo.up_from.x, mo.up_from.y, mo.up_from.z];
+    let r = from_m3(&integrate_with_sensitivity(
+        &mo.t,
+        &w,
+        up,
+        vertical,
+        &mut coef,
+        &mut ups,
+        &mut scratch,
+    ));
+    let p = r.transpose() * mo.up_from;
+    let mut out = MotionRows {
+        d: p - mo.up_to,
+        j: [[0.0; 9]; 3],
+        r,
+        integration: 0.0,
+        beta: [0.0; 3],
+        beta_parts: [[0.0; BETA_PARTS.len()]; 3],
+        bias: [[0.0; 3]; 3],
+        g: [[0.0; 3]; 9],
+        cov: Matrix3::zeros(),
+    };
+    let px = skew(&p);
+    // ∂ε/∂X_ab = −(K_b B)[:, a], K_b = Σ_i ω̂_i[b] C_i.
+    let mut kb = [[[0.0; 3]; 3]; 3];
+    for (c, wi) in coef.iter().zip(&w) {
+        for b in 0..3 {
+            for i in 0..3 {
+                for q in 0..3 {
+                    kb[b][i][q] += c[i][q] * wi[b];
+                }
+            }
+        }
+    }
+    for a in 0..3 {
+        for b in 0..3 {
+            let kbb = from_m3(&mm(&kb[b], bmat_a));
+            let dd = px * (-kbb.column(a));
+            for c in 0..3 {
+                out.j[c][3 * a + b] = dd[c];
+            }
+        }
+    }
+    let Some(bud) = budget else {
+        return out;
+    };
+    // Rate errors: noise and unmodelled g-sensitivity (raw, through M⁻¹), Earth rate.
+    let mut e_bound = [0.0; 3];
+    let mut e_noise = [0.0; 3];
+    let mut e_earth = [0.0; 3];
+    let mut sum_cm = [[0.0; 3]; 3];
+    let mut f_cm = [[[0.0; 3]; 3]; 3];
+    let mut c_cov = [[0.0; 3]; 3];
+    let sig2 = [
+        bud.sigma_raw.x * bud.sigma_raw.x,
+        bud.sigma_raw.y * bud.sigma_raw.y,
+        bud.sigma_raw.z * bud.sigma_raw.z,
+    ];
+    let (rem, horizontal) = bud.earth;
+    for (i, c) in coef.iter().enumerate() {
+        let cm = mm(c, minv_a);
+        let fi = mo.f[i];
+        let per_sample =
+            bud.noise_raw + bud.unmodelled_g_raw * (fi[0].abs() + fi[1].abs() + fi[2].abs()) / bud.g;
+        let ni = ups[i];
+        for k in 0..3 {
+            let row = cm[k];
+            let l1 = row[0].abs() + row[1].abs() + row[2].abs();
+            // The Earth-rate remainder: any vector of length rem, or a horizontal one
+            // (perpendicular to the carried vertical) with a latitude.
+            let crow = c[k];
+            let mut e2 = crow[0] * crow[0] + crow[1] * crow[1] + crow[2] * crow[2];
+            if horizontal {
+                let dot = crow[0] * ni[0] + crow[1] * ni[1] + crow[2] * ni[2];
+                e2 = (e2 - dot * dot).max(0.0);
+            }
+            e_bound[k] += l1 * per_sample + e2.sqrt() * rem;
+            e_noise[k] += l1 * per_sample;
+            e_earth[k] += e2.sqrt() * rem;
+            for q in 0..3 {
+                sum_cm[k][q] += row[q];
+                for b in 0..3 {
+                    f_cm[b][k][q] += row[q] * fi[b];
+                }
+            }
+            for q in 0..3 {
+                c_cov[k][q] += row[0] * sig2[0] * cm[q][0]
+                    + row[1] * sig2[1] * cm[q][1]
+                    + row[2] * sig2[2] * cm[q][2];
+            }
+        }
+    }
+    let integration = match bud.integration {
+        Some(val) => Vector3::repeat(val),
+        None => {
+            let coarse = from_m3(&integrate_coarse(&mo.t, &w, vertical.map(|om| (up, om))));
+            log_so3(&(r.transpose() * coarse)).abs()
+        }
+    };
+    out.integration = integration.amax();
+    let e_bound = Vector3::from(e_bound) + integration;
+    for c in 0..3 {
+        let mut b = 0.0;
+        let mut parts = [0.0; BETA_PARTS.len()];
+        for k in 0..3 {
+            let a = px[(c, k)].abs();
+            b += a * e_bound[k];
+            parts[0] += a * e_noise[k];
+            parts[1] += a * e_earth[k];
+            parts[2] += a * integration[k];
+        }
+        parts[3] = bud.direction * (r.column(c).abs().sum() + 1.0);
+        b += parts[3];
+        out.beta[c] = b.max(1e-300);
+        out.beta_parts[c] = parts;
+    }
+    let sum_cm = from_m3(&sum_cm);
+    for a in 0..3 {
+        let col = -(px * sum_cm.column(a));
+        for c in 0..3 {
+            out.bias[a][c] = col[c];
+        }
+        for b in 0..3 {
+            let col = -(px * from_m3(&f_cm[b]).column(a));
+            for c in 0..3 {
+                out.g[3 * a + b][c] = col[c];
+            }
+        }
+    }
+    out.cov = px * from_m3(&c_cov) * px.transpose();
+    out
 }
 
 /// Everything at one matrix I + X (docs/method.md (10.6), (10.10)): the residuals and their
@@ -219,134 +381,33 @@ pub(crate) fn analyse(
     let mut motion_integration = Vec::with_capacity(motions.len());
     let minv_a = to_m3(&minv);
     let bmat_a = to_m3(&bmat);
-    let mut coef: Vec<M3> = Vec::new();
-    let mut ups: Vec<V3> = Vec::new();
-    let mut scratch = Vec::new();
-    for (m, mo) in motions.iter().enumerate() {
-        let w = rates(&mo.u, &minv_a);
-        let up = [mo.up_from.x, mo.up_from.y, mo.up_from.z];
-        let r = from_m3(&integrate_with_sensitivity(
-            &mo.t,
-            &w,
-            up,
-            vertical,
-            &mut coef,
-            &mut ups,
-            &mut scratch,
-        ));
-        let p = r.transpose() * mo.up_from;
-        let dv = p - mo.up_to;
-        d.fixed_rows_mut::<3>(3 * m).copy_from(&dv);
-        let px = skew(&p);
-        // ∂ε/∂X_ab = −(K_b B)[:, a], K_b = Σ_i ω̂_i[b] C_i.
-        let mut kb = [[[0.0; 3]; 3]; 3];
-        for (c, wi) in coef.iter().zip(&w) {
-            for b in 0..3 {
-                for i in 0..3 {
-                    for q in 0..3 {
-                        kb[b][i][q] += c[i][q] * wi[b];
-                    }
-                }
-            }
-        }
-        for a in 0..3 {
-            for b in 0..3 {
-                let kbb = from_m3(&mm(&kb[b], &bmat_a));
-                let dd = px * (-kbb.column(a));
-                for c in 0..3 {
-                    j[(3 * m + c, 3 * a + b)] = dd[c];
-                }
-            }
-        }
-        motion_rotation.push(r);
-        let Some(bud) = budget else {
-            motion_integration.push(0.0);
-            continue;
-        };
-        // Rate errors: noise and unmodelled g-sensitivity (raw, through M⁻¹), Earth rate.
-        let mut e_bound = [0.0; 3];
-        let mut e_noise = [0.0; 3];
-        let mut e_earth = [0.0; 3];
-        let mut sum_cm = [[0.0; 3]; 3];
-        let mut f_cm = [[[0.0; 3]; 3]; 3];
-        let mut c_cov = [[0.0; 3]; 3];
-        let sig2 = [
-            bud.sigma_raw.x * bud.sigma_raw.x,
-            bud.sigma_raw.y * bud.sigma_raw.y,
-            bud.sigma_raw.z * bud.sigma_raw.z,
-        ];
-        let (rem, horizontal) = bud.earth;
-        for (i, c) in coef.iter().enumerate() {
-            let cm = mm(c, &minv_a);
-            let fi = mo.f[i];
-            let per_sample = bud.noise_raw
-                + bud.unmodelled_g_raw * (fi[0].abs() + fi[1].abs() + fi[2].abs()) / bud.g;
-            let ni = ups[i];
-            for k in 0..3 {
-                let row = cm[k];
-                let l1 = row[0].abs() + row[1].abs() + row[2].abs();
-                // The Earth-rate remainder: any vector of length rem, or a horizontal one
-                // (perpendicular to the carried vertical) with a latitude.
-                let crow = c[k];
-                let mut e2 = crow[0] * crow[0] + crow[1] * crow[1] + crow[2] * crow[2];
-                if horizontal {
-                    let dot = crow[0] * ni[0] + crow[1] * ni[1] + crow[2] * ni[2];
-                    e2 = (e2 - dot * dot).max(0.0);
-                }
-                e_bound[k] += l1 * per_sample + e2.sqrt() * rem;
-                e_noise[k] += l1 * per_sample;
-                e_earth[k] += e2.sqrt() * rem;
-                for q in 0..3 {
-                    sum_cm[k][q] += row[q];
-                    for b in 0..3 {
-                        f_cm[b][k][q] += row[q] * fi[b];
-                    }
-                }
-                for q in 0..3 {
-                    c_cov[k][q] += row[0] * sig2[0] * cm[q][0]
-                        + row[1] * sig2[1] * cm[q][1]
-                        + row[2] * sig2[2] * cm[q][2];
-                }
-            }
-        }
-        let integration = match bud.integration {
-            Some(val) => Vector3::repeat(val),
-            None => {
-                let coarse = from_m3(&integrate_coarse(&mo.t, &w, vertical.map(|om| (up, om))));
-                log_so3(&(r.transpose() * coarse)).abs()
-            }
-        };
-        motion_integration.push(integration.amax());
-        let e_bound = Vector3::from(e_bound) + integration;
+    // Each motion's rows on their own (in parallel over the cores), placed in order.
+    let parts: Vec<MotionRows> = crate::numerics::parallel::map(motions, |mo| {
+        motion_rows(mo, &minv_a, &bmat_a, budget, vertical)
+    });
+    for (m, part) in parts.into_iter().enumerate() {
+        d.fixed_rows_mut::<3>(3 * m).copy_from(&part.d);
         for c in 0..3 {
-            let mut b = 0.0;
-            let mut parts = [0.0; BETA_PARTS.len()];
-            for k in 0..3 {
-                let a = px[(c, k)].abs();
-                b += a * e_bound[k];
-                parts[0] += a * e_noise[k];
-                parts[1] += a * e_earth[k];
-                parts[2] += a * integration[k];
-            }
-            parts[3] = bud.direction * (r.column(c).abs().sum() + 1.0);
-            b += parts[3];
-            beta[3 * m + c] = b.max(1e-300);
-            beta_parts[3 * m + c] = parts;
-        }
-        let sum_cm = from_m3(&sum_cm);
-        for a in 0..3 {
-            let col = -(px * sum_cm.column(a));
-            for c in 0..3 {
-                bias_columns[a][3 * m + c] = col[c];
-            }
-            for b in 0..3 {
-                let col = -(px * from_m3(&f_cm[b]).column(a));
-                for c in 0..3 {
-                    g_columns[3 * a + b][3 * m + c] = col[c];
-                }
+            for k in 0..9 {
+                j[(3 * m + c, k)] = part.j[c][k];
             }
         }
-        cov.push(px * from_m3(&c_cov) * px.transpose());
+        motion_rotation.push(part.r);
+        motion_integration.push(part.integration);
+        if budget.is_none() {
+            continue;
+        }
+        for c in 0..3 {
+            beta[3 * m + c] = part.beta[c];
+            beta_parts[3 * m + c] = part.beta_parts[c];
+            for a in 0..3 {
+                bias_columns[a][3 * m + c] = part.bias[a][c];
+            }
+            for k in 0..9 {
+                g_columns[k][3 * m + c] = part.g[k][c];
+            }
+        }
+        cov.push(part.cov);
     }
     let off = 3 * motions.len();
     for (k, ro) in rotations.iter().enumerate() {

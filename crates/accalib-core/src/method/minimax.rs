@@ -120,14 +120,17 @@ pub(crate) fn minimax_rows_masked(
     let h = regressor_matrix(directions).select_columns(&cols);
     let n = directions.len();
     let mut l = DenseMatrix::zeros(PARAM_COUNT, n);
-    for &j in &cols {
+    // One LP per parameter, independent of the others: spread over the cores.
+    let rows = crate::numerics::parallel::map(&cols, |&j| {
         let what = format!(
             "the minimax estimator of {} (plan `{}`)",
             crate::method::param::Param::ALL[j].name(),
             plan.name()
         );
-        let (w, _, _, _, _) = solve_one(&h, &cols, j, weights, &[], &what)?;
-        l.data[j * n..(j + 1) * n].copy_from_slice(&w);
+        solve_one(&h, &cols, j, weights, &[], &what).map(|r| r.0)
+    });
+    for (&j, w) in cols.iter().zip(rows) {
+        l.data[j * n..(j + 1) * n].copy_from_slice(&w?);
     }
     Ok(l)
 }

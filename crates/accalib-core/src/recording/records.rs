@@ -71,6 +71,18 @@ enum Plain {
     Quoted,
 }
 
+/// What [`Records::peek_plain`] found: the next record's line, the end, or a line that
+/// needs csv-core ([`Records::read`]).
+pub enum Peek<'a> {
+    /// The next record's line (without its terminator), whole in the buffer, without a quote
+    /// or a carriage return inside; not consumed until [`Records::accept_plain`].
+    Line(&'a [u8]),
+    /// The end of the input.
+    End,
+    /// A line that needs [`Records::read`] (quoted, split across the buffer, or too long).
+    Other,
+}
+
 /// A reader of delimited records.
 pub struct Records<R: BufRead> {
     core: csv_core::Reader,
@@ -91,6 +103,8 @@ pub struct Records<R: BufRead> {
     consumed: u64,
     first: [u8; 256],
     first_len: usize,
+    /// The length (with its terminator) of the line [`Records::peek_plain`] handed out.
+    peeked: usize,
 }
 
 impl<R: BufRead> Records<R> {
@@ -125,6 +139,7 @@ impl<R: BufRead> Records<R> {
             consumed: 0,
             first: [0; 256],
             first_len: 0,
+            peeked: 0,
         }
     }
 
@@ -296,6 +311,58 @@ impl<R: BufRead> Records<R> {
         }
         self.start_line = self.lines;
         Ok(Plain::Record)
+    }
+
+    /// The next record's line for a caller that splits it itself (the text reader's fast
+    /// path): blank and comment lines before it are consumed as [`Records::read`] skips them;
+    /// the line is consumed by [`Records::accept_plain`], or read again by [`Records::read`]
+    /// when the caller leaves it. Never used with raw bytes kept.
+    pub fn peek_plain(&mut self) -> Result<Peek<'_>, RecordError> {
+        self.peeked = 0;
+        if self.done {
+            return Ok(Peek::End);
+        }
+        if self.keep_raw {
+            return Ok(Peek::Other);
+        }
+        let end = loop {
+            let buf = self.input.fill_buf().map_err(RecordError::Io)?;
+            if buf.is_empty() {
+                return Ok(Peek::End);
+            }
+            let Some(p) = memchr::memchr(b'\n', buf) else {
+                return Ok(Peek::Other);
+            };
+            let end = if p > 0 && buf[p - 1] == b'\r' { p - 1 } else { p };
+            let line = &buf[..end];
+            if p > MAX_RECORD || memchr::memchr2(b'"', b'\r', line).is_some() {
+                return Ok(Peek::Other);
+            }
+            if line.is_empty() || (self.comments && line[0] == b'#') {
+                self.input.consume(p + 1);
+                self.consumed += (p + 1) as u64;
+                self.lines += 1;
+                continue;
+            }
+            self.peeked = p + 1;
+            break end;
+        };
+        let buf = self.input.fill_buf().map_err(RecordError::Io)?;
+        Ok(Peek::Line(&buf[..end]))
+    }
+
+    /// Consume the line [`Records::peek_plain`] handed out, as the record read (its fields are
+    /// the caller's: [`Records::len`] is 0 after it).
+    pub fn accept_plain(&mut self) {
+        let p = std::mem::take(&mut self.peeked);
+        if p == 0 {
+            return;
+        }
+        self.input.consume(p);
+        self.consumed += p as u64;
+        self.lines += 1;
+        self.start_line = self.lines;
+        self.fields = 0;
     }
 
     /// The number of fields of the record read.

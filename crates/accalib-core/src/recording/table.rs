@@ -1078,6 +1078,11 @@ impl<'r> Table<'r> {
             .collect()
     }
 
+    /// The 1-based line (text) or row number of the row just read.
+    pub(crate) fn place(&self) -> Option<usize> {
+        self.rows.place()
+    }
+
     /// Rows read so far.
     pub(crate) fn rows_read(&self) -> usize {
         self.row

@@ -20,13 +20,18 @@
 //!   file of the same session (a gyro log with the same time stamps) is read in step
 //!   ([`TextSource::companions`]).
 //! * A binary file (no text, NUL bytes) is refused as such, never split into lines.
+//! * **Fast path**: a line without a quote, whole in the buffer, is split in place and its
+//!   selected fields parsed there ([`fast_number`]: the exact Clinger path, the standard parser
+//!   otherwise); anything it does not settle (a width that differs, a field that is no plain
+//!   number, a value too large for an f64 to hold as a whole number) is read again by the
+//!   general path, which gives the same values and every message.
 //!
 //! Entry points: [`TextSource`], [`Delimiter`], [`read_bytes`], [`inspect`], [`PassThrough`].
 
 use crate::error::{Error, Result};
 use crate::io::columns::{normalise_name, quote, quote_bytes};
 use crate::recording::common::parse_err;
-use crate::recording::records::{RecordError, Records};
+use crate::recording::records::{Peek, RecordError, Records};
 use crate::recording::table::{Defaults, FileFormat, Layout, ReadOptions, Rows, Table, resolve};
 use std::io::{BufRead, Read};
 use std::path::{Path, PathBuf};
@@ -129,6 +134,219 @@ fn number(f: &[u8], comma_ok: bool) -> Option<f64> {
         }
         Err(_) => None,
     }
+}
+
+/// The powers of ten an f64 holds exactly.
+const EXACT_POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// A plain decimal (`[+-]digits[.digits][e[+-]digits]`) at `line[i..]`, read without the
+/// standard parser when Clinger's exact case holds: at most 19 digits making a whole number of
+/// at most 2^53, and a power of ten of at most 22, so one multiplication or division of two
+/// exact values, rounded once, is the correctly rounded value (the standard parser's). The
+/// value and where the number ends; `None` for anything else (the general path then reads
+/// the row).
+fn number_at(line: &[u8], mut i: usize) -> Option<(f64, usize)> {
+    let len = line.len();
+    let neg = match line.get(i)? {
+        b'-' => {
+            i += 1;
+            true
+        }
+        b'+' => {
+            i += 1;
+            false
+        }
+        _ => false,
+    };
+    let mut m: u64 = 0;
+    let int_start = i;
+    while let Some(&b) = line.get(i) {
+        let d = b.wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        m = m.wrapping_mul(10).wrapping_add(u64::from(d));
+        i += 1;
+    }
+    let mut count = i - int_start;
+    let mut scale: i32 = 0;
+    if i < len && line[i] == b'.' {
+        i += 1;
+        let frac_start = i;
+        while let Some(&b) = line.get(i) {
+            let d = b.wrapping_sub(b'0');
+            if d > 9 {
+                break;
+            }
+            m = m.wrapping_mul(10).wrapping_add(u64::from(d));
+            i += 1;
+        }
+        count += i - frac_start;
+        scale = -((i - frac_start) as i32);
+    }
+    // No digit at all, or more than 19 (the sum may have wrapped): the standard parser.
+    if count == 0 || count > 19 {
+        return None;
+    }
+    if i < len && (line[i] | 0x20) == b'e' {
+        i += 1;
+        let eneg = match line.get(i) {
+            Some(b'-') => {
+                i += 1;
+                true
+            }
+            Some(b'+') => {
+                i += 1;
+                false
+            }
+            _ => false,
+        };
+        let exp_start = i;
+        let mut e: i32 = 0;
+        while let Some(&b) = line.get(i) {
+            let d = b.wrapping_sub(b'0');
+            if d > 9 || i - exp_start >= 4 {
+                break;
+            }
+            e = e * 10 + i32::from(d);
+            i += 1;
+        }
+        if i == exp_start {
+            return None;
+        }
+        scale += if eneg { -e } else { e };
+    }
+    if m > (1u64 << 53) {
+        return None;
+    }
+    let v = if m == 0 {
+        0.0
+    } else if scale >= 0 {
+        m as f64 * *EXACT_POW10.get(scale as usize)?
+    } else {
+        m as f64 / *EXACT_POW10.get(scale.unsigned_abs() as usize)?
+    };
+    Some((if neg { -v } else { v }, i))
+}
+
+/// [`number_at`] of a whole field (blanks around it allowed).
+#[cfg(test)]
+fn fast_number(f: &[u8]) -> Option<f64> {
+    let f = f.trim_ascii();
+    match number_at(f, 0)? {
+        (v, end) if end == f.len() => Some(v),
+        _ => None,
+    }
+}
+
+#[cfg(not(any(test, fuzzing)))]
+fn fast_path_on() -> bool {
+    true
+}
+
+#[cfg(any(test, fuzzing))]
+std::thread_local! {
+    /// The fast path, on unless a test turns it off to compare it with the general path.
+    static FAST_PATH: std::cell::Cell<bool> = const { std::cell::Cell::new(true) };
+    /// Rows the fast path read on this thread (tests: that it is taken).
+    static FAST_ROWS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+#[cfg(any(test, fuzzing))]
+fn fast_path_on() -> bool {
+    FAST_PATH.with(|c| c.get())
+}
+
+/// Read with the fast path off (on this thread) and back on: the general path alone, to
+/// compare with (tests and the fuzz targets).
+#[cfg(any(test, fuzzing))]
+pub fn without_fast_path<T>(f: impl FnOnce() -> T) -> T {
+    FAST_PATH.with(|c| c.set(false));
+    let out = f();
+    FAST_PATH.with(|c| c.set(true));
+    out
+}
+
+/// No field slot: a column the caller did not ask for.
+const NO_SLOT: usize = usize::MAX;
+
+/// A row by the fast path (the module's docs): the fields of `line` split at `delimiter`
+/// (runs of spaces and tabs for [`Delimiter::Whitespace`]), each field `slot_of` gives a slot
+/// parsed by [`number_at`] into `out`, the others skipped. `false` when the general path must
+/// read the line: another number of fields than `width`, a `#` first, a field asked for that
+/// is not a plain number (a decimal comma, text, a NaN), or a value too large for an f64 to
+/// hold as a whole number.
+fn fast_fields(
+    line: &[u8],
+    delimiter: Delimiter,
+    width: usize,
+    slot_of: &[usize],
+    out: &mut [f64],
+) -> bool {
+    let len = line.len();
+    let blank = |b: u8| b == b' ' || b == b'\t';
+    let ws = delimiter == Delimiter::Whitespace;
+    let d = delimiter.byte();
+    let mut i = 0usize;
+    let mut field = 0usize;
+    loop {
+        while i < len && blank(line[i]) && (ws || line[i] != d) {
+            i += 1;
+        }
+        if ws && i == len {
+            break;
+        }
+        if field == 0 && i < len && line[i] == b'#' {
+            return false;
+        }
+        if field >= width {
+            return false;
+        }
+        let k = slot_of[field];
+        if k != NO_SLOT {
+            let Some((v, end)) = number_at(line, i) else {
+                return false;
+            };
+            if v.abs() >= 9.0e15 {
+                return false;
+            }
+            out[k] = v;
+            i = end;
+            if !ws {
+                while i < len && blank(line[i]) && line[i] != d {
+                    i += 1;
+                }
+            }
+            if i < len && !(if ws { blank(line[i]) } else { line[i] == d }) {
+                return false;
+            }
+        } else if ws {
+            while i < len && !blank(line[i]) {
+                i += 1;
+            }
+        } else {
+            i = match memchr::memchr(d, &line[i..]) {
+                Some(p) => i + p,
+                None => len,
+            };
+        }
+        field += 1;
+        if !ws {
+            if i == len {
+                break;
+            }
+            // Past the delimiter.
+            i += 1;
+            if i == len {
+                // A trailing delimiter (an empty last field): the general path.
+                return false;
+            }
+        }
+    }
+    field == width
 }
 
 fn unquote(f: &[u8]) -> &[u8] {
@@ -644,6 +862,9 @@ struct TextRows<R: BufRead> {
     comma_ok: bool,
     width: usize,
     selection: Vec<usize>,
+    /// Per field, its slot in the row (the inverse of `selection`; [`NO_SLOT`] for a field
+    /// not asked for); empty when the fast path is off (a field asked for twice).
+    slot_of: Vec<usize>,
     names: Option<Vec<String>>,
     header_present: bool,
 }
@@ -651,6 +872,17 @@ struct TextRows<R: BufRead> {
 impl<R: BufRead> TextRows<R> {
     fn new(records: Records<R>, label: &str, layout: &Layout) -> TextRows<R> {
         let d = layout.delimiter.unwrap_or(Delimiter::Comma);
+        let selection = layout.selection();
+        let mut slot_of = vec![NO_SLOT; layout.width];
+        for (k, &i) in selection.iter().enumerate() {
+            match slot_of.get_mut(i) {
+                Some(s) if *s == NO_SLOT => *s = k,
+                _ => {
+                    slot_of.clear();
+                    break;
+                }
+            }
+        }
         TextRows {
             records,
             split: Split::default(),
@@ -658,7 +890,8 @@ impl<R: BufRead> TextRows<R> {
             delimiter: d,
             comma_ok: d != Delimiter::Comma,
             width: layout.width,
-            selection: layout.selection(),
+            selection,
+            slot_of,
             names: layout.header.clone(),
             header_present: layout.header.is_some(),
         }
@@ -736,8 +969,41 @@ impl<R: BufRead> TextRows<R> {
     }
 }
 
+impl<R: BufRead> TextRows<R> {
+    /// The next row by the fast path (the module's docs): `Some(true)` a row read into `out`,
+    /// `Some(false)` the end, `None` when the general path must read the next line.
+    fn fast_row(&mut self, out: &mut [f64]) -> Result<Option<bool>> {
+        if self.slot_of.is_empty() || !fast_path_on() {
+            return Ok(None);
+        }
+        let line = match self.records.peek_plain() {
+            Ok(Peek::Line(l)) => l,
+            Ok(Peek::End) => return Ok(Some(false)),
+            Ok(Peek::Other) => return Ok(None),
+            Err(e) => {
+                return Err(match e {
+                    RecordError::Io(e) => {
+                        Error::io(Path::new(&self.label), e, "cannot read the recording")
+                    }
+                    other => parse_err(&self.label, None, None, other.message()),
+                });
+            }
+        };
+        if !fast_fields(line, self.delimiter, self.width, &self.slot_of, out) {
+            return Ok(None);
+        }
+        #[cfg(any(test, fuzzing))]
+        FAST_ROWS.with(|c| c.set(c.get() + 1));
+        self.records.accept_plain();
+        Ok(Some(true))
+    }
+}
+
 impl<R: BufRead> Rows for TextRows<R> {
     fn next_row(&mut self, out: &mut [f64]) -> Result<bool> {
+        if let Some(read) = self.fast_row(out)? {
+            return Ok(read);
+        }
         let Some(n) = self.next_record()? else {
             return Ok(false);
         };
@@ -853,63 +1119,260 @@ pub(crate) fn read_source(
     push: &mut impl FnMut(f64, &[[f64; 3]]) -> Result<bool>,
 ) -> Result<()> {
     let mut main = open(&source.path, &source.format)?;
-    let mut others = Vec::with_capacity(source.companions.len());
-    for (p, f) in &source.companions {
-        // A companion carries only its own triads (no accelerometer is looked for).
-        let mut f = f.clone();
-        f.companion = true;
-        others.push(open(p, &f)?);
+    if source.companions.is_empty() {
+        let mut out = vec![[0.0; 3]; main.layout.triads.len()];
+        while let Some(t) = main.next(&mut out)? {
+            if !push(t, &out)? {
+                return Ok(());
+            }
+        }
+        return main.finish();
     }
-    let counts: Vec<usize> = std::iter::once(main.layout.triads.len())
-        .chain(others.iter().map(|o| o.layout.triads.len()))
-        .collect();
-    let total: usize = counts.iter().sum();
-    let mut out = vec![[0.0; 3]; total];
+    // Each companion is read on a thread of its own, a block of rows at a time, while this
+    // thread reads the main file: the rows meet here in order, and every error comes at the
+    // row it belongs to, as when the files are read one after another.
+    std::thread::scope(|scope| {
+        let mut others = Vec::with_capacity(source.companions.len());
+        for (p, f) in &source.companions {
+            // A companion carries only its own triads (no accelerometer is looked for).
+            let mut f = f.clone();
+            f.companion = true;
+            let (tx, rx) = std::sync::mpsc::sync_channel::<Block>(COMPANION_BLOCKS);
+            scope.spawn(move || read_companion(p, &f, &tx));
+            let first = rx
+                .recv()
+                .unwrap_or_else(|_| Block::failed_thread(&p.display().to_string()));
+            others.push(Companion {
+                label: p.display().to_string(),
+                rx,
+                block: first,
+                at: 0,
+            });
+        }
+        // A companion that cannot be opened is refused before the main file's rows.
+        for o in &mut others {
+            if let Some(e) = o.block.open_error.take() {
+                return Err(e);
+            }
+        }
+        let counts: Vec<usize> = std::iter::once(main.layout.triads.len())
+            .chain(others.iter().map(|o| o.block.triads))
+            .collect();
+        let total: usize = counts.iter().sum();
+        let mut out = vec![[0.0; 3]; total];
+        loop {
+            let (head, mut rest) = out.split_at_mut(counts[0]);
+            let Some(t) = main.next(head)? else {
+                for o in others.iter_mut() {
+                    if let Some(row) = o.next()? {
+                        let place = row.place;
+                        return Err(parse_err(
+                            &o.label,
+                            place,
+                            None,
+                            format!(
+                                "this file has more rows than `{}` ({} rows): the files of one session must have one row per sample each",
+                                main.label,
+                                main.rows_read()
+                            ),
+                        ));
+                    }
+                }
+                break;
+            };
+            for (k, o) in others.iter_mut().enumerate() {
+                let (mine, tail) = rest.split_at_mut(counts[k + 1]);
+                rest = tail;
+                match o.next()? {
+                    None => {
+                        return Err(main.err(format!(
+                            "`{}` ends after {} rows, this file goes on: the files of one session must have one row per sample each",
+                            o.label, o.block.rows_read
+                        )));
+                    }
+                    Some(row) if (row.t - t).abs() > 1e-9 * t.abs().max(1.0) => {
+                        let (u, place) = (row.t, row.place);
+                        return Err(parse_err(
+                            &o.label,
+                            place,
+                            None,
+                            format!(
+                                "time {u} s, but row {} of `{}` is at {t} s: the files of one session must have the same time stamps",
+                                main.rows_read(),
+                                main.label
+                            ),
+                        ));
+                    }
+                    Some(row) => mine.copy_from_slice(row.values),
+                }
+            }
+            if !push(t, &out)? {
+                return Ok(());
+            }
+        }
+        main.finish()?;
+        for o in others.iter_mut() {
+            o.finish()?;
+        }
+        Ok(())
+    })
+}
+
+/// Rows per block a companion's thread hands over, and blocks in flight.
+const COMPANION_ROWS: usize = 4096;
+const COMPANION_BLOCKS: usize = 4;
+
+/// A block of a companion file's rows, as its reading thread hands them over.
+struct Block {
+    triads: usize,
+    times: Vec<f64>,
+    places: Vec<Option<usize>>,
+    values: Vec<[f64; 3]>,
+    /// Rows read before and within this block.
+    rows_read: usize,
+    /// The error after the block's rows (a row that cannot be read).
+    error: Option<Error>,
+    /// The end's checks failed ([`Table::finish`]), after the last block.
+    finish_error: Option<Error>,
+    /// The file could not be opened.
+    open_error: Option<Error>,
+    /// The file ended (checks passed) after this block.
+    end: bool,
+}
+
+impl Block {
+    fn failed_thread(label: &str) -> Block {
+        Block {
+            triads: 0,
+            times: Vec::new(),
+            places: Vec::new(),
+            values: Vec::new(),
+            rows_read: 0,
+            error: None,
+            finish_error: None,
+            open_error: Some(Error::io_other(
+                Path::new(label),
+                std::io::ErrorKind::Other,
+                "the thread reading this file stopped".into(),
+            )),
+            end: true,
+        }
+    }
+}
+
+/// A row of a companion.
+struct CompanionRow<'a> {
+    t: f64,
+    place: Option<usize>,
+    values: &'a [[f64; 3]],
+}
+
+/// The receiving end of a companion's thread.
+struct Companion {
+    label: String,
+    rx: std::sync::mpsc::Receiver<Block>,
+    block: Block,
+    at: usize,
+}
+
+impl Companion {
+    /// The next row; `None` at the end of the file; the file's error where it stands.
+    fn next(&mut self) -> Result<Option<CompanionRow<'_>>> {
+        while self.at >= self.block.times.len() {
+            if let Some(e) = self.block.error.take() {
+                return Err(e);
+            }
+            if self.block.end {
+                return Ok(None);
+            }
+            self.block = self
+                .rx
+                .recv()
+                .unwrap_or_else(|_| Block::failed_thread(&self.label));
+            if let Some(e) = self.block.open_error.take() {
+                return Err(e);
+            }
+            self.at = 0;
+        }
+        let i = self.at;
+        self.at += 1;
+        let n = self.block.triads;
+        Ok(Some(CompanionRow {
+            t: self.block.times[i],
+            place: self.block.places[i],
+            values: &self.block.values[i * n..(i + 1) * n],
+        }))
+    }
+
+    /// The file's own checks at its end.
+    fn finish(&mut self) -> Result<()> {
+        match self.block.finish_error.take() {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Read a companion file in blocks into `tx` (the thread of [`read_source`]). The first block
+/// says how many triads the file has (or why it could not be opened); the end's checks
+/// ([`Table::finish`]) run on the thread once the rows are read, and their error comes after
+/// the last row.
+fn read_companion(path: &Path, format: &ReadOptions, tx: &std::sync::mpsc::SyncSender<Block>) {
+    let mut table = match open(path, format) {
+        Ok(t) => t,
+        Err(e) => {
+            let mut b = Block::failed_thread(&path.display().to_string());
+            b.open_error = Some(e);
+            let _ = tx.send(b);
+            return;
+        }
+    };
+    let triads = table.layout.triads.len();
+    let new_block = |rows_read: usize| Block {
+        triads,
+        times: Vec::with_capacity(COMPANION_ROWS),
+        places: Vec::with_capacity(COMPANION_ROWS),
+        values: Vec::with_capacity(COMPANION_ROWS * triads),
+        rows_read,
+        error: None,
+        finish_error: None,
+        open_error: None,
+        end: false,
+    };
+    // The first block is empty: it tells the reader the file opened and its triads.
+    if tx.send(new_block(0)).is_err() {
+        return;
+    }
+    let mut row = vec![[0.0; 3]; triads];
+    let mut block = new_block(0);
     loop {
-        let (head, mut rest) = out.split_at_mut(counts[0]);
-        let Some(t) = main.next(head)? else {
-            for o in others.iter_mut() {
-                let mut scratch = vec![[0.0; 3]; o.layout.triads.len()];
-                if o.next(&mut scratch)?.is_some() {
-                    return Err(o.err(format!(
-                        "this file has more rows than `{}` ({} rows): the files of one session must have one row per sample each",
-                        main.label,
-                        main.rows_read()
-                    )));
+        match table.next(&mut row) {
+            Ok(Some(t)) => {
+                block.times.push(t);
+                block.places.push(table.place());
+                block.values.extend_from_slice(&row);
+                block.rows_read = table.rows_read();
+                if block.times.len() == COMPANION_ROWS {
+                    let full = std::mem::replace(&mut block, new_block(table.rows_read()));
+                    if tx.send(full).is_err() {
+                        return;
+                    }
                 }
             }
-            break;
-        };
-        for (k, o) in others.iter_mut().enumerate() {
-            let (mine, tail) = rest.split_at_mut(counts[k + 1]);
-            rest = tail;
-            match o.next(mine)? {
-                None => {
-                    return Err(main.err(format!(
-                        "`{}` ends after {} rows, this file goes on: the files of one session must have one row per sample each",
-                        o.label,
-                        o.rows_read()
-                    )));
-                }
-                Some(u) if (u - t).abs() > 1e-9 * t.abs().max(1.0) => {
-                    return Err(o.err(format!(
-                        "time {u} s, but row {} of `{}` is at {t} s: the files of one session must have the same time stamps",
-                        main.rows_read(),
-                        main.label
-                    )));
-                }
-                Some(_) => {}
+            Ok(None) => {
+                block.end = true;
+                block.finish_error = table.finish().err();
+                let _ = tx.send(block);
+                return;
+            }
+            Err(e) => {
+                block.error = Some(e);
+                block.end = true;
+                let _ = tx.send(block);
+                return;
             }
         }
-        if !push(t, &out)? {
-            return Ok(());
-        }
     }
-    main.finish()?;
-    for o in others.iter_mut() {
-        o.finish()?;
-    }
-    Ok(())
 }
 
 /// A text table read row by row together with each row's bytes as written, for a command that
@@ -1005,6 +1468,102 @@ mod tests {
             Ok(true)
         })?;
         Ok((layout, rows))
+    }
+
+    /// The rows and the error (its message) of `text` read by the fast and the general path.
+    fn both_paths(text: &str, format: &ReadOptions) -> (String, String) {
+        let show = |r: Result<(Layout, Rows)>| match r {
+            Ok((_, rows)) => format!(
+                "{:?}",
+                rows.iter()
+                    .map(|(t, a)| (t.to_bits(), a.iter().map(|v| v.map(f64::to_bits)).collect::<Vec<_>>()))
+                    .collect::<Vec<_>>()
+            ),
+            Err(e) => format!("error: {e}"),
+        };
+        let fast = show(read(text, format));
+        let general = show(without_fast_path(|| read(text, format)));
+        (fast, general)
+    }
+
+    #[test]
+    fn the_fast_path_reads_what_the_general_path_reads() {
+        let cases = [
+            "t,ax,ay,az\n0,1,2,3\n0.01,1.5,-2e-3,+3E2\n0.02, 1 ,2 , 3\n",
+            "t,ax,ay,az\n0,1,2,3\n0.01,1,2,3,\n0.02,1,2,3\n",
+            "t,ax,ay,az\n0,1,2,3\n0.01,1,,3\n",
+            "t,ax,ay,az\n0,1,2,3\n0.01,1,2\n",
+            "t,ax,ay,az\n0,1,2,3\n0.01,1,2,3,4\n",
+            "t,ax,ay,az\n0,1,2,3\n0.01,1,x,3\n",
+            "t,ax,ay,az\n0,1,2,3\n0.01,1,nan,3\n",
+            "t,ax,ay,az\n0,1,2,3\n0.01,1,inf,3\n",
+            "t,ax,ay,az\n0,1,2,3\n#0.01,1,2,3\n0.02,1,2,3\n",
+            "t,ax,ay,az\n0,1,2,3\n0.01,\"1\",2,3\n0.02,1,2,3\r\n0.03,1,2,3",
+            "t,ax,ay,az,name\n0,1,2,3,imu9\n0.01,1,2,3,imu9\n0.02,1,2,3,\n",
+            "t,ax,ay,az\n0,1,2,3\n0.01,12345678901234567890,2,3\n",
+            "t,ax,ay,az\n0,1,2,3\n0.01,1e400,2,3\n",
+            "t,ax,ay,az\n0,1,2,3\n0.01,1e-400,2,3\n0.02,.5,5.,-.5\n",
+            "t,ax,ay,az\n1700000000000000000,1,2,3\n1700000000010000000,1,2,3\n1700000000020000000,1,2,3\n",
+            "t;ax;ay;az\n0;1,5;2;3\n0,01;1;2;3\n0,02;1;2;3\n",
+            "t\tax\tay\taz\n0\t1\t2\t3\n0.01\t1\t\t3\n0.02\t1\t2\t3\t\n",
+            "  t   ax ay  az\n 0 1 2 3\n 0.01  1 2 3 \n0.02\t1 2 3\n\n   \n0.03 1 2 3 4\n",
+            "# time tx ty tz\n2.9840000e-02   3.3108000e+04   3.3329000e+04   3.6429000e+04\n3.9857000e-02   3.3096000e+04   3.3336000e+04   3.6437000e+04\n4.9840000e-02 3.3104000e+04 3.3333000e+04 3.6429000e+04\n",
+            "t,ax,ay,az\n0,1,2,3\n0.01,1,2,3\n0.005,1,2,3\n",
+        ];
+        let before = FAST_ROWS.with(|c| c.get());
+        for text in cases {
+            let (fast, general) = both_paths(text, &ReadOptions::default());
+            assert_eq!(fast, general, "{text:?}");
+        }
+        // The fast path read most of these rows (the rest went to the general path).
+        let fast_rows = FAST_ROWS.with(|c| c.get()) - before;
+        assert!(fast_rows >= 20, "{fast_rows} rows by the fast path");
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
+
+        #[test]
+        fn fast_numbers_are_the_standard_parser_s(
+            sign in proptest::option::of(proptest::sample::select(vec!['-', '+'])),
+            int in "[0-9]{0,21}",
+            frac in proptest::option::of("[0-9]{0,21}"),
+            exp in proptest::option::of((proptest::sample::select(vec!['e', 'E']),
+                proptest::option::of(proptest::sample::select(vec!['-', '+'])), 0u32..500)),
+        ) {
+            let mut s = String::new();
+            if let Some(c) = sign { s.push(c); }
+            s.push_str(&int);
+            if let Some(f) = &frac { s.push('.'); s.push_str(f); }
+            if let Some((e, es, v)) = exp {
+                s.push(e);
+                if let Some(c) = es { s.push(c); }
+                s.push_str(&v.to_string());
+            }
+            let std = s.parse::<f64>().ok();
+            match fast_number(s.as_bytes()) {
+                Some(v) => proptest::prop_assert_eq!(Some(v.to_bits()), std.map(f64::to_bits), "{}", s),
+                // Declined: the general path reads it (or refuses it) by the standard parser.
+                None => {}
+            }
+        }
+
+        #[test]
+        fn fast_rows_are_the_general_path_s(
+            rows in proptest::collection::vec(
+                proptest::collection::vec("[ \t]{0,2}[-+]?[0-9]{0,3}[.]?[0-9]{0,3}([eE][-+]?[0-9]{1,2})?[ \t]{0,2}|[a-z#]{1,2}|", 4..=5),
+                1..6),
+            delimiter in proptest::sample::select(vec![",", ";", "\t", "   "]),
+        ) {
+            let mut text = format!("t{d}ax{d}ay{d}az\n0{d}1{d}2{d}3\n0.01{d}1{d}2{d}3\n", d = delimiter);
+            for (k, r) in rows.iter().enumerate() {
+                text.push_str(&format!("{}{}", 0.02 + 0.01 * k as f64, delimiter));
+                text.push_str(&r[1..].join(delimiter));
+                text.push('\n');
+            }
+            let (fast, general) = both_paths(&text, &ReadOptions::default());
+            proptest::prop_assert_eq!(fast, general, "{:?}", text);
+        }
     }
 
     #[test]
