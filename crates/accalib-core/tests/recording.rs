@@ -615,3 +615,110 @@ fn binary_recordings_stream_and_reject_truncation() {
     .unwrap_err();
     assert!(matches!(e, Error::InvalidOption { .. }), "{e}");
 }
+
+/// A session of two files (accelerometer and gyro) of `n` rows; `edit` changes the gyro
+/// file's rows (by row number) before it is written.
+fn two_files(
+    tag: &str,
+    n: usize,
+    edit: impl Fn(usize, String) -> Option<String>,
+) -> (std::path::PathBuf, std::path::PathBuf) {
+    let mut acc = String::from("t,ax,ay,az\n");
+    let mut gyr = String::from("t,gx,gy,gz\n");
+    for k in 0..n {
+        let t = k as f64 * 0.01;
+        acc.push_str(&format!("{t},0.1,0.2,{}\n", 1.0 + k as f64 * 1e-6));
+        if let Some(line) = edit(k, format!("{t},{k},{},0.5\n", -(k as f64))) {
+            gyr.push_str(&line);
+        }
+    }
+    (
+        temp(&format!("{tag}-acc.csv"), acc.as_bytes()),
+        temp(&format!("{tag}-gyr.csv"), gyr.as_bytes()),
+    )
+}
+
+fn read_two(
+    acc: &std::path::Path,
+    gyr: &std::path::Path,
+    stop_at: usize,
+) -> accalib_core::Result<Vec<(f64, Vec<[f64; 3]>)>> {
+    let mut options = accalib_core::recording::ReadOptions::default();
+    options.gyro_file = Some(gyr.to_path_buf());
+    let source = accalib_core::recording::source_for_path(acc, &options)?;
+    let mut rows = Vec::new();
+    accalib_core::recording::for_each_record(&source, |t, a| {
+        rows.push((t, a.to_vec()));
+        Ok(rows.len() < stop_at)
+    })?;
+    Ok(rows)
+}
+
+#[test]
+fn a_companion_file_is_read_in_step_with_its_errors_at_their_rows() {
+    // More rows than one block of the companion's thread.
+    let n = 10_000;
+    let (acc, gyr) = two_files("step", n, |_, l| Some(l));
+    let rows = read_two(&acc, &gyr, usize::MAX).unwrap();
+    assert_eq!(rows.len(), n);
+    for (k, (t, a)) in rows.iter().enumerate() {
+        assert_eq!(*t, k as f64 * 0.01);
+        assert_eq!(a[1], [k as f64, -(k as f64), 0.5], "row {k}");
+    }
+    // Stopped early: no hang, the rows read so far.
+    assert_eq!(read_two(&acc, &gyr, 100).unwrap().len(), 100);
+
+    let msg = |r: accalib_core::Result<Vec<(f64, Vec<[f64; 3]>)>>| r.unwrap_err().to_string();
+    let (acc, short) = two_files("short", n, |k, l| (k + 1 < n).then_some(l));
+    let e = msg(read_two(&acc, &short, usize::MAX));
+    assert!(e.contains("ends after 9999 rows"), "{e}");
+    assert!(e.contains("short-gyr.csv"), "{e}");
+
+    let (acc, long) = two_files("long", n, |k, l| {
+        Some(if k + 1 == n {
+            format!("{l}{},1,1,1\n", n as f64 * 0.01)
+        } else {
+            l
+        })
+    });
+    let e = msg(read_two(&acc, &long, usize::MAX));
+    assert!(e.contains("more rows than"), "{e}");
+    assert!(e.contains("long-gyr.csv"), "{e}");
+
+    let (acc, shifted) = two_files("shift", n, |k, l| {
+        Some(if k == 7000 { "70.5,1,1,1\n".into() } else { l })
+    });
+    let e = msg(read_two(&acc, &shifted, usize::MAX));
+    assert!(e.contains("same time stamps"), "{e}");
+    // Row 7000 is line 7002 of the gyro file (the header is line 1).
+    assert!(e.contains("7002"), "{e}");
+
+    let (acc, bad) = two_files("bad", n, |k, l| {
+        Some(if k == 9000 { "90,1,x,1\n".into() } else { l })
+    });
+    let e = msg(read_two(&acc, &bad, usize::MAX));
+    assert!(e.contains("bad-gyr.csv") && e.contains("9002"), "{e}");
+    // The main file's error at an earlier row comes first, as when read one after the other.
+    let text = std::fs::read_to_string(&acc).unwrap();
+    let broken: String = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            if i == 5001 {
+                "50,1,y,1\n".to_string()
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    let acc_bad = temp("bad-main-acc.csv", broken.as_bytes());
+    let e = msg(read_two(&acc_bad, &bad, usize::MAX));
+    assert!(e.contains("bad-main-acc.csv") && e.contains("5002"), "{e}");
+
+    let e = msg(read_two(
+        &acc,
+        std::path::Path::new("/nonexistent/gyro.csv"),
+        usize::MAX,
+    ));
+    assert!(e.contains("/nonexistent/gyro.csv"), "{e}");
+}

@@ -219,9 +219,12 @@ struct MixedState {
 
 /// The mixed estimator when it is worth it (docs/method.md 4.12): a cheap screen on the stand
 /// error first (at most [`VECTOR_SCREEN`] times the largest noise bound, or small enough to
-/// identify what the norm rows cannot); then the LP over both kinds of rows, kept when it
-/// identifies a parameter the norm rows do not, with a bound below [`VECTOR_USEFUL`] of the
-/// prior's, or lowers some parameter's bound by more than 1 %.
+/// identify what the norm rows cannot); then, when the norm rows identify every parameter,
+/// their LPs, whose dual certificates tell exactly when the vector rows cannot lower any bound
+/// ([`vector_rows_idle`]: the twelve LPs over both kinds of rows are then not solved); else the
+/// LP over both kinds of rows, kept when it identifies a parameter the norm rows do not, with a
+/// bound below [`VECTOR_USEFUL`] of the prior's, or lowers some parameter's bound by more than
+/// 1 %.
 fn mixed_estimator(
     obs: &Observations,
     est: &LinearEstimator,
@@ -241,7 +244,6 @@ fn mixed_estimator(
         return None;
     }
     let dirs = obs.unit_vectors();
-    let mixed = MixedEstimator::build_v(&dirs, noise, stand).ok()?;
     let w = crate::method::vector::row_bounds(&dirs, noise, stand);
     let n = dirs.len();
     let cols: Vec<usize> = (0..PARAM_COUNT).filter(|&j| est.identified[j]).collect();
@@ -252,15 +254,31 @@ fn mixed_estimator(
         return None;
     }
     let ws: Vec<f64> = w[..n].iter().map(|v| v / wmax).collect();
+    let norm = crate::numerics::parallel::map(&cols, |&j| {
+        crate::method::minimax::solve_one(&h, &cols, j, &ws, &[], "the norm rows")
+    });
+    let mut norm_bounds = [f64::NAN; PARAM_COUNT];
+    let mut certificates = Vec::with_capacity(cols.len());
+    for (&j, r) in cols.iter().zip(norm) {
+        let (_, cert, v, _, _) = r.ok()?;
+        norm_bounds[j] = v * wmax;
+        certificates.push((j, v, cert));
+    }
+    if full {
+        let reg = crate::method::vector::stacked_regressor(&dirs);
+        let scaled: Vec<f64> = w.iter().map(|v| v / wmax).collect();
+        if certificates
+            .iter()
+            .all(|(j, v, y)| vector_rows_idle(&reg, *j, *v, y, &scaled))
+        {
+            return None;
+        }
+    }
+    let mixed = MixedEstimator::build_v(&dirs, noise, stand).ok()?;
     let mut gain = false;
     for j in 0..PARAM_COUNT {
         if est.identified[j] {
-            let Ok((_, _, v, _, _)) =
-                crate::method::minimax::solve_one(&h, &cols, j, &ws, &[], "the norm rows")
-            else {
-                return None;
-            };
-            if mixed.lp_bounds[j] < 0.99 * v * wmax {
+            if mixed.lp_bounds[j] < 0.99 * norm_bounds[j] {
                 gain = true;
             }
         } else {
@@ -271,6 +289,24 @@ fn mixed_estimator(
         }
     }
     gain.then_some(mixed)
+}
+
+/// Whether the vector rows cannot lower parameter `j`'s minimax bound by more than 1 %
+/// (docs/method.md 4.12): the dual certificate `y` of the norm rows' LP (max y_j subject to
+/// |H_s y| ≤ w_s), extended by zeros on the mounting rotation, satisfies every row's
+/// constraint |R_t y| ≤ w_t of the LP over both kinds of rows (within 10⁻⁶, the solver's
+/// tolerance), and its objective is the norm LP's `value` (within 0.5 %). Then y / (1 + 10⁻⁶)
+/// is feasible for the dual of the mixed LP, whose value is therefore at least 0.99 of the
+/// norm rows' alone. `reg` is the stacked regressor (norm rows first, `n` of them), `w` the
+/// rows' bounds on the norm LP's scale. Any doubt (a constraint beyond the margin) answers
+/// `false`: the mixed LP is then solved.
+fn vector_rows_idle(reg: &DenseMatrix, j: usize, value: f64, y: &[f64], w: &[f64]) -> bool {
+    let m = PARAM_COUNT.min(y.len());
+    y.get(j).is_some_and(|yj| yj.abs() >= 0.995 * value)
+        && (0..reg.rows).all(|t| {
+            let dot: f64 = (0..m).map(|c| reg.get(t, c) * y[c]).sum();
+            dot.abs() <= w[t] * (1.0 + 1e-6)
+        })
 }
 
 struct Resolved {
@@ -1506,4 +1542,66 @@ pub fn bound_and_check(
         inconsistent_positions,
         point_estimate: full.point.clone(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::method::plan::{Plan, regressor_matrix};
+    use nalgebra::Vector3;
+
+    /// The dual screen against the LPs it spares: wherever it says the vector rows are idle,
+    /// the LP over both kinds of rows gives no bound 1 % below the norm rows' alone; and on a
+    /// stand rough enough for the vector rows to bring nothing it spares every LP.
+    #[test]
+    fn the_dual_screen_spares_only_lps_that_bring_nothing() {
+        let mut spared_somewhere = false;
+        let mut solved_somewhere = false;
+        for plan in [Plan::optimal18(), Plan::six()] {
+            let dirs: Vec<Vector3<f64>> = plan
+                .directions()
+                .iter()
+                .map(|d| Vector3::from(*d))
+                .collect();
+            let n = dirs.len();
+            let noise = vec![[1e-5, 2e-5, 1e-5]; n];
+            let ident = plan.identifiable();
+            if !ident.iter().all(|&b| b) {
+                continue;
+            }
+            let cols: Vec<usize> = (0..PARAM_COUNT).collect();
+            let h = regressor_matrix(&dirs).select_columns(&cols);
+            let reg = crate::method::vector::stacked_regressor(&dirs);
+            for stand in [1e-7, 1e-6, 5e-6, 2e-5, 1e-4, 1e-3, 1.7e-2] {
+                let w = crate::method::vector::row_bounds(&dirs, &noise, stand);
+                let wmax = w[..n].iter().copied().fold(0.0f64, f64::max);
+                let ws: Vec<f64> = w[..n].iter().map(|v| v / wmax).collect();
+                let scaled: Vec<f64> = w.iter().map(|v| v / wmax).collect();
+                let mixed = MixedEstimator::build_v(&dirs, &noise, stand).unwrap();
+                let mut all_idle = true;
+                for j in 0..PARAM_COUNT {
+                    let (_, y, v, _, _) =
+                        crate::method::minimax::solve_one(&h, &cols, j, &ws, &[], "test").unwrap();
+                    let idle = vector_rows_idle(&reg, j, v, &y, &scaled);
+                    if idle {
+                        assert!(
+                            mixed.lp_bounds[j] >= 0.99 * v * wmax,
+                            "{} ν̄ {stand}: parameter {j} screened out, but the mixed LP gives {} against {}",
+                            plan.name(),
+                            mixed.lp_bounds[j],
+                            v * wmax
+                        );
+                    }
+                    all_idle &= idle;
+                }
+                if all_idle {
+                    spared_somewhere = true;
+                } else {
+                    solved_somewhere = true;
+                }
+            }
+        }
+        assert!(spared_somewhere, "the screen never spares the mixed LPs");
+        assert!(solved_somewhere, "the screen always spares the mixed LPs");
+    }
 }

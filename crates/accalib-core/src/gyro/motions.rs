@@ -283,8 +283,8 @@ fn motion_rows(
     for (i, c) in coef.iter().enumerate() {
         let cm = mm(c, minv_a);
         let fi = mo.f[i];
-        let per_sample =
-            bud.noise_raw + bud.unmodelled_g_raw * (fi[0].abs() + fi[1].abs() + fi[2].abs()) / bud.g;
+        let per_sample = bud.noise_raw
+            + bud.unmodelled_g_raw * (fi[0].abs() + fi[1].abs() + fi[2].abs()) / bud.g;
         let ni = ups[i];
         for k in 0..3 {
             let row = cm[k];

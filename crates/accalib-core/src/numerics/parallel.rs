@@ -1,4 +1,4 @@
-//! Independent pieces of one calibration spread over the cores (docs/method.md 8.9): the
+//! Independent pieces of one calibration spread over the cores (docs/method.md 8.4): the
 //! gyro's motions, the linear programs of a bound. Each piece is computed exactly as it would
 //! be alone and the results come back in order, so a result does not depend on the number of
 //! threads, to the last bit. Inside a batch (whose units already share the cores) the pieces

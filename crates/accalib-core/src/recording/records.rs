@@ -333,7 +333,11 @@ impl<R: BufRead> Records<R> {
             let Some(p) = memchr::memchr(b'\n', buf) else {
                 return Ok(Peek::Other);
             };
-            let end = if p > 0 && buf[p - 1] == b'\r' { p - 1 } else { p };
+            let end = if p > 0 && buf[p - 1] == b'\r' {
+                p - 1
+            } else {
+                p
+            };
             let line = &buf[..end];
             if p > MAX_RECORD || memchr::memchr2(b'"', b'\r', line).is_some() {
                 return Ok(Peek::Other);

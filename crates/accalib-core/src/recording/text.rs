@@ -20,11 +20,12 @@
 //!   file of the same session (a gyro log with the same time stamps) is read in step
 //!   ([`TextSource::companions`]).
 //! * A binary file (no text, NUL bytes) is refused as such, never split into lines.
-//! * **Fast path**: a line without a quote, whole in the buffer, is split in place and its
-//!   selected fields parsed there ([`fast_number`]: the exact Clinger path, the standard parser
-//!   otherwise); anything it does not settle (a width that differs, a field that is no plain
-//!   number, a value too large for an f64 to hold as a whole number) is read again by the
-//!   general path, which gives the same values and every message.
+//! * **Fast path** (docs/method.md 8.4): a line without a quote, whole in the buffer, is split
+//!   in place and its selected fields parsed there (`number_at`: Clinger's exact case);
+//!   anything it does not settle (a width that differs, a field that is no plain number, a
+//!   value too large for an f64 to hold as a whole number) is read again by the general path,
+//!   which gives the same values and every message. A companion file is read on a thread of
+//!   its own (`read_source`).
 //!
 //! Entry points: [`TextSource`], [`Delimiter`], [`read_bytes`], [`inspect`], [`PassThrough`].
 
@@ -242,27 +243,23 @@ fn fast_number(f: &[u8]) -> Option<f64> {
     }
 }
 
-#[cfg(not(any(test, fuzzing)))]
-fn fast_path_on() -> bool {
-    true
-}
-
-#[cfg(any(test, fuzzing))]
 std::thread_local! {
     /// The fast path, on unless a test turns it off to compare it with the general path.
     static FAST_PATH: std::cell::Cell<bool> = const { std::cell::Cell::new(true) };
+}
+
+#[cfg(test)]
+std::thread_local! {
     /// Rows the fast path read on this thread (tests: that it is taken).
     static FAST_ROWS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
 }
 
-#[cfg(any(test, fuzzing))]
 fn fast_path_on() -> bool {
     FAST_PATH.with(|c| c.get())
 }
 
 /// Read with the fast path off (on this thread) and back on: the general path alone, to
 /// compare with (tests and the fuzz targets).
-#[cfg(any(test, fuzzing))]
 pub fn without_fast_path<T>(f: impl FnOnce() -> T) -> T {
     FAST_PATH.with(|c| c.set(false));
     let out = f();
@@ -992,7 +989,7 @@ impl<R: BufRead> TextRows<R> {
         if !fast_fields(line, self.delimiter, self.width, &self.slot_of, out) {
             return Ok(None);
         }
-        #[cfg(any(test, fuzzing))]
+        #[cfg(test)]
         FAST_ROWS.with(|c| c.set(c.get() + 1));
         self.records.accept_plain();
         Ok(Some(true))
@@ -1476,7 +1473,10 @@ mod tests {
             Ok((_, rows)) => format!(
                 "{:?}",
                 rows.iter()
-                    .map(|(t, a)| (t.to_bits(), a.iter().map(|v| v.map(f64::to_bits)).collect::<Vec<_>>()))
+                    .map(|(t, a)| (
+                        t.to_bits(),
+                        a.iter().map(|v| v.map(f64::to_bits)).collect::<Vec<_>>()
+                    ))
                     .collect::<Vec<_>>()
             ),
             Err(e) => format!("error: {e}"),
@@ -1541,10 +1541,9 @@ mod tests {
                 s.push_str(&v.to_string());
             }
             let std = s.parse::<f64>().ok();
-            match fast_number(s.as_bytes()) {
-                Some(v) => proptest::prop_assert_eq!(Some(v.to_bits()), std.map(f64::to_bits), "{}", s),
-                // Declined: the general path reads it (or refuses it) by the standard parser.
-                None => {}
+            // Declined (None): the general path reads it (or refuses it) by the standard parser.
+            if let Some(v) = fast_number(s.as_bytes()) {
+                proptest::prop_assert_eq!(Some(v.to_bits()), std.map(f64::to_bits), "{}", s);
             }
         }
 
