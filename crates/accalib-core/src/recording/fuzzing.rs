@@ -83,14 +83,27 @@ pub fn run(target: Target, data: &[u8]) -> Result<()> {
         Target::RecordingText => {
             let (&opt, rest) = data.split_first().unwrap_or((&0, &[]));
             let format = text_format(opt);
-            let mut rows = 0usize;
-            read_bytes(rest, "fuzz.txt", &format, |t, triads| {
-                assert!(t.is_finite());
-                assert!(triads.iter().flatten().all(|v| v.is_finite()));
-                rows += 1;
-                Ok(rows < 1_000_000)
-            })
-            .map(|_| ())
+            let read = || {
+                let mut rows: Vec<u64> = Vec::new();
+                let r = read_bytes(rest, "fuzz.txt", &format, |t, triads| {
+                    assert!(t.is_finite());
+                    assert!(triads.iter().flatten().all(|v| v.is_finite()));
+                    rows.push(t.to_bits());
+                    rows.extend(triads.iter().flatten().map(|v| v.to_bits()));
+                    Ok(rows.len() < 4_000_000)
+                });
+                (r.map(|_| ()), rows)
+            };
+            // The fast path reads what the general path reads, and fails where it fails.
+            let (fast, fast_rows) = read();
+            let (general, general_rows) = crate::recording::text::without_fast_path(read);
+            assert_eq!(fast_rows, general_rows, "the fast path read other values");
+            assert_eq!(
+                fast.as_ref().err().map(|e| e.to_string()),
+                general.as_ref().err().map(|e| e.to_string()),
+                "the fast path failed otherwise"
+            );
+            fast
         }
         Target::BinaryFrames => {
             if data.len() < 2 {
