@@ -26,6 +26,8 @@ for t in "$@"; do
   echo "$t: exit $rc after $((end - start)) s" >> tests/fuzz/logs/summary.txt
   grep -hE "^#[0-9]+.*DONE|Done [0-9]+ runs|crash-|panicked" tests/fuzz/logs/"$t".log tests/fuzz/logs/"$t".fuzz.log 2>/dev/null | sort -u | tail -4 >> tests/fuzz/logs/summary.txt
   # Minimise the corpus in place.
-  nice -n 10 cargo +nightly fuzz cmin --fuzz-dir tests/fuzz -O "$t" "$corpus" > tests/fuzz/logs/"$t".cmin.log 2>&1 || true
+  # (With the same limits and FUZZ_FLAGS as the run: the mcap target's -malloc_limit_mb.)
+  nice -n 10 cargo +nightly fuzz cmin --fuzz-dir tests/fuzz -O "$t" "$corpus" -- \
+    -max_len=65536 -rss_limit_mb=2048 ${FUZZ_FLAGS:-} > tests/fuzz/logs/"$t".cmin.log 2>&1 || true
   echo "$t: corpus $(ls "$corpus" | wc -l) files after cmin" >> tests/fuzz/logs/summary.txt
 done

@@ -317,28 +317,70 @@ fn skip(r: &mut impl Read, n: u64) -> std::io::Result<()> {
     Ok(())
 }
 
-/// The longest header accepted (bytes): numpy writes a few hundred.
-const MAX_HEADER: usize = 1 << 20;
+/// The longest header accepted (bytes): numpy writes a few hundred, and its own reader refuses
+/// more than 10,000 unless told otherwise (`max_header_size`, numpy 1.24 on, for the same
+/// reason as here: the header is a Python literal, costly to parse).
+const MAX_HEADER: usize = 10_000;
 
 /// The deepest nesting of brackets in a header accepted: a structured dtype with sub-arrays
-/// nests `{ [ ( [ ( (`, six.
-const MAX_HEADER_NESTING: usize = 16;
+/// nests `{ [ ( [ ( (`, six; one more nested record, eight. The `npyz` crate's parser (pest,
+/// through `py_literal`) backtracks: a header that fails deep inside costs about twice as much
+/// per level (fuzzing found 450-byte headers nested 16 deep that took seconds).
+const MAX_HEADER_NESTING: usize = 8;
 
-/// The deepest nesting of `(`, `[` and `{` in a header's text (quotes not looked into: the
-/// bound is generous).
-fn bracket_depth(text: &[u8]) -> usize {
-    let (mut depth, mut deepest) = (0usize, 0usize);
-    for &b in text {
+/// Why a header's text is not a Python literal numpy could have written, found in one pass
+/// before it is parsed: a bracket that does not close or closes the wrong one, a string
+/// that does not end, or nesting deeper than [`MAX_HEADER_NESTING`] (brackets inside quoted
+/// strings are text, not nesting).
+fn header_shape_problem(text: &[u8]) -> Option<String> {
+    let mut open: Vec<u8> = Vec::new();
+    let mut i = 0;
+    while i < text.len() {
+        let b = text[i];
         match b {
-            b'(' | b'[' | b'{' => {
-                depth += 1;
-                deepest = deepest.max(depth);
+            b'\'' | b'"' => {
+                i += 1;
+                while i < text.len() && text[i] != b {
+                    if text[i] == b'\\' {
+                        i += 1;
+                    }
+                    i += 1;
+                }
+                if i >= text.len() {
+                    return Some("its header has a quoted string that does not end".into());
+                }
             }
-            b')' | b']' | b'}' => depth = depth.saturating_sub(1),
+            b'(' | b'[' | b'{' => {
+                open.push(b);
+                if open.len() > MAX_HEADER_NESTING {
+                    return Some(format!(
+                        "its header nests brackets deeper than {MAX_HEADER_NESTING} levels (numpy writes at most a few)"
+                    ));
+                }
+            }
+            b')' | b']' | b'}' => {
+                let want = match b {
+                    b')' => b'(',
+                    b']' => b'[',
+                    _ => b'{',
+                };
+                if open.pop() != Some(want) {
+                    return Some(format!(
+                        "its header closes a `{}` that is not open",
+                        b as char
+                    ));
+                }
+            }
             _ => {}
         }
+        i += 1;
     }
-    deepest
+    (!open.is_empty()).then(|| {
+        format!(
+            "its header leaves {} bracket(s) open (a header cut short?)",
+            open.len()
+        )
+    })
 }
 
 /// The header of an array in a stream, and the data's offset after it. Its stated length is
@@ -366,21 +408,19 @@ fn header_of(mut r: impl Read) -> std::io::Result<(NpyHeader, u64)> {
         if len > MAX_HEADER {
             return Err(std::io::Error::new(
                 std::io::ErrorKind::InvalidData,
-                format!("its header claims {len} bytes (numpy writes a few hundred)"),
+                format!(
+                    "its header claims {len} bytes (numpy writes a few hundred and reads at most {MAX_HEADER})"
+                ),
             ));
         }
-        // The header text is read here and its nesting checked before `npyz` parses it (its
-        // backtracking parser takes time exponential in the depth of nested brackets).
+        // The header text is read here and its brackets, strings and nesting checked before
+        // `npyz` parses it (its backtracking parser takes time exponential in the depth of
+        // nested brackets at which it fails).
         let want = (start + len).saturating_sub(head.len());
         (&mut r).take(want as u64).read_to_end(&mut head)?;
         let text = &head[start.min(head.len())..];
-        if bracket_depth(text) > MAX_HEADER_NESTING {
-            return Err(std::io::Error::new(
-                std::io::ErrorKind::InvalidData,
-                format!(
-                    "its header nests brackets deeper than {MAX_HEADER_NESTING} levels (numpy writes at most a few)"
-                ),
-            ));
+        if let Some(why) = header_shape_problem(text) {
+            return Err(std::io::Error::new(std::io::ErrorKind::InvalidData, why));
         }
     }
     let mut counted = Counted {
@@ -803,7 +843,7 @@ mod tests {
             panic!("a header nested 40 deep was accepted");
         };
         let e = e.to_string();
-        assert!(e.contains("nests brackets deeper than 16 levels"), "{e}");
+        assert!(e.contains("nests brackets deeper than 8 levels"), "{e}");
         // numpy's own header of a structured array passes the check and parses.
         let ok = "{'descr': [('t', '<f8'), ('acc', '<f8', (3,))], 'fortran_order': False, 'shape': (2,), }\n";
         let mut bytes = npy_with_header(ok);
@@ -813,6 +853,82 @@ mod tests {
         };
         assert_eq!(header.shape(), &[2]);
         assert_eq!(start as usize, 10 + ok.len());
-        assert_eq!(bracket_depth(ok.as_bytes()), 4);
+        assert_eq!(header_shape_problem(ok.as_bytes()), None);
+        // Two records nested in a record, with a sub-array: eight levels, the most accepted.
+        let nested = "{'descr': [('imu', [('acc', [('xyz', '<f8', (3,))])])], 'fortran_order': False, 'shape': (1,), }\n";
+        let mut bytes = npy_with_header(nested);
+        bytes.extend_from_slice(&[0u8; 64]);
+        let Ok((header, _)) = header_of(std::io::Cursor::new(bytes)) else {
+            panic!("a header nested eight deep was refused");
+        };
+        assert_eq!(header.shape(), &[1]);
+        // Brackets inside quoted names are text.
+        assert_eq!(
+            header_shape_problem(b"{'descr': [('a(]', '<M8[ns]')]}"),
+            None
+        );
+    }
+
+    /// The two inputs fuzzing found slow (10-14 s each in the npy target): headers cut short
+    /// 16 brackets deep, on which the crate's backtracking parser retried every level. They
+    /// are refused by their depth, with a clear error, before the crate parses them; so is a
+    /// header as deep that closes, and a shallow one cut short is refused as such.
+    #[test]
+    fn the_slow_fuzz_findings_are_refused_before_they_are_parsed() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/fuzz/seeds/npy");
+        for name in ["regress-slow-header-1", "regress-slow-header-2"] {
+            let bytes = std::fs::read(format!("{dir}/{name}")).expect("the seed is committed");
+            // (The fuzz target's first byte picks the options; the file starts after it.)
+            let Err(e) = header_of(std::io::Cursor::new(&bytes[1..])) else {
+                panic!("{name}: accepted");
+            };
+            let e = e.to_string();
+            assert_eq!(
+                e, "its header nests brackets deeper than 8 levels (numpy writes at most a few)",
+                "{name}"
+            );
+            let err = table_of_bytes(&bytes[1..], "finding.npy", false, &ReadOptions::default())
+                .err()
+                .map(|e| e.to_string())
+                .unwrap_or_default();
+            assert!(
+                err.contains("finding.npy") && err.contains("deeper than 8 levels"),
+                "{err}"
+            );
+        }
+        let closed = format!(
+            "{{'descr': {}'<f8', ('x', 1){}, 'fortran_order': False, 'shape': (1,), }}\n",
+            "[('a', ".repeat(8),
+            ")]".repeat(8)
+        );
+        let e = header_of(std::io::Cursor::new(npy_with_header(&closed)))
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(e.contains("deeper than 8 levels"), "{e}");
+        let cut = npy_with_header("{'descr': [('t', '<f8'), ('a', '<f8', (3");
+        let e = header_of(std::io::Cursor::new(cut))
+            .err()
+            .map(|e| e.to_string());
+        assert_eq!(
+            e.as_deref(),
+            Some("its header leaves 4 bracket(s) open (a header cut short?)")
+        );
+        let open_string = npy_with_header("{'descr': '<f8, 'shape': (1,)}");
+        let e = header_of(std::io::Cursor::new(open_string))
+            .err()
+            .map(|e| e.to_string());
+        assert_eq!(
+            e.as_deref(),
+            Some("its header has a quoted string that does not end")
+        );
+        let wrong = npy_with_header("{'descr': ['<f8'), 'shape': (1,)}");
+        let e = header_of(std::io::Cursor::new(wrong))
+            .err()
+            .map(|e| e.to_string());
+        assert_eq!(
+            e.as_deref(),
+            Some("its header closes a `)` that is not open")
+        );
     }
 }
