@@ -258,18 +258,21 @@ impl Batch<'_> {
                     None => accalib_core::recording::default_plan(&intervals).0,
                 },
             };
-            // As `calibrate --raw`: the gyro stage is asked for by its columns, a second file,
-            // or any gyro flag.
-            let gyro_asked = flags.gyro.given().is_some();
-            let has_gyro = flags.reader.gyro_columns.is_some()
-                || flags.reader.gyro_file.is_some()
-                || gyro_asked;
-            let imu =
-                flags
-                    .gyro
-                    .options(has_gyro, flags.reader.rows, intervals.annotated_rotations())?;
+            // As `calibrate --raw`: the core decides whether the gyro is calibrated.
+            let gyro = accalib_core::recording::gyro_choice(
+                Some(data),
+                &flags.reader.options(false),
+                &intervals,
+                flags.gyro.given().is_some(),
+                flags.gyro.no_gyro,
+            );
+            let imu = flags.gyro.options(
+                gyro.stage,
+                flags.reader.rows,
+                intervals.annotated_rotations(),
+            )?;
             let source = if imu.is_some() {
-                flags.reader.whole_source(data, gyro_asked)?
+                flags.reader.whole_source(data, gyro.find_columns)?
             } else {
                 flags.reader.source(data, false)?
             };

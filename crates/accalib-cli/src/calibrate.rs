@@ -22,7 +22,7 @@ use crate::recording::{
 use accalib_core::io::{OutputGuard, infer_plan, read_sample_table};
 use accalib_core::recording::{
     HoldoutScore, Intervals, RecordingSource, RowRange, calibrate_recordings, calibrate_table,
-    holdout_error,
+    gyro_choice, holdout_error,
 };
 use accalib_core::{BudgetSpec, PerAxis};
 use accalib_core::{
@@ -483,19 +483,22 @@ fn run_raw(args: &CalibrateArgs, guard: &OutputGuard) -> Result<ExitCode> {
         .map(|p| p.display().to_string())
         .collect::<Vec<_>>()
         .join(", ");
-    // The gyro stage is asked for by its columns, a second file, or any gyro flag (its columns
-    // then found by their conventional names).
-    let gyro_asked = args.flags.gyro.given().is_some();
-    let has_gyro = args.flags.reader.gyro_columns.is_some()
-        || args.flags.reader.gyro_file.is_some()
-        || gyro_asked;
     let intervals = args.flags.reader.intervals(&args.flags.detector)?;
+    // Whether the gyro is calibrated is the core's decision (asked for, or inferred from a
+    // section list with rotations); its note goes into the report.
+    let gyro = gyro_choice(
+        (raws.len() == 1).then(|| raws[0]),
+        &args.flags.reader.options(false),
+        &intervals,
+        args.flags.gyro.given().is_some(),
+        args.flags.gyro.no_gyro,
+    );
     let imu = args.flags.gyro.options(
-        has_gyro,
+        gyro.stage,
         args.flags.reader.rows,
         intervals.annotated_rotations(),
     )?;
-    let mut notes = Vec::new();
+    let mut notes: Vec<String> = gyro.note.into_iter().collect();
     let plan = match &args.flags.plan {
         Some(p) => plan_choice(p)?,
         None => {
@@ -512,7 +515,7 @@ fn run_raw(args: &CalibrateArgs, guard: &OutputGuard) -> Result<ExitCode> {
                 "the gyro stage integrates the motions between the poses of one recording: give one recording with the gyro (the others can score the accelerometer with --holdout, or be calibrated without the gyro flags)".into(),
             ));
         }
-        let source = args.flags.reader.whole_source(raws[0], gyro_asked)?;
+        let source = args.flags.reader.whole_source(raws[0], gyro.find_columns)?;
         return run_imu(
             args, guard, &input, &source, &intervals, &plan, &request, &options, &notes, &holdout,
         );

@@ -41,6 +41,11 @@ pub struct GyroArgs {
     /// gyro bias and only the horizontal part is left to the guarantee.
     #[arg(long, value_name = "DEG", value_parser = crate::args::finite)]
     pub latitude: Option<f64>,
+
+    /// Calibrate the accelerometer alone, although the section list names rotations and the
+    /// recording has gyro columns (which calibrate the gyro too by default).
+    #[arg(long, conflicts_with_all = ["gyro_unit", "gyro_raw_scale", "rotation_angle", "latitude", "gyro_columns", "gyro_file"])]
+    pub no_gyro: bool,
 }
 
 impl GyroArgs {

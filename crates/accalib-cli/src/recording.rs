@@ -12,7 +12,7 @@ use crate::render::{Align, Table, sci};
 use accalib_core::PlanChoice;
 use accalib_core::recording::{
     Column, Delimiter, FileFormat, Intervals, ReadOptions, RecordingSource, RowRange, TimeUnit,
-    Triad, source_for_path,
+    source_for_path,
 };
 use accalib_core::recording::{
     Matched, Progress, RawUnits, SegmentOptions, SegmentStatus, Segmentation,
@@ -21,24 +21,6 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::fmt::Write as _;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-
-/// The element type of a raw binary recording.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum BinaryArg {
-    /// Little-endian IEEE 754 single precision.
-    F32,
-    /// Little-endian IEEE 754 double precision.
-    F64,
-}
-
-impl From<BinaryArg> for FileFormat {
-    fn from(b: BinaryArg) -> FileFormat {
-        match b {
-            BinaryArg::F32 => FileFormat::F32,
-            BinaryArg::F64 => FileFormat::F64,
-        }
-    }
-}
 
 /// A core parse error as the flag parser's message.
 fn reason(e: accalib_core::Error) -> String {
@@ -106,6 +88,10 @@ fn file_format(s: &str) -> std::result::Result<FileFormat, String> {
 
 fn row_range(s: &str) -> std::result::Result<RowRange, String> {
     s.parse::<RowRange>().map_err(reason)
+}
+
+fn binary_type(s: &str) -> std::result::Result<FileFormat, String> {
+    FileFormat::binary(s).map_err(reason)
 }
 
 /// How to read a recording: the format from the file itself (delimited text, raw binary,
@@ -191,8 +177,8 @@ pub struct ReaderArgs {
 
     /// Read raw little-endian binary of this type (interleaved frames of --channels values);
     /// the same as --format f32|f64. Also chosen by the extension .f32 or .f64 (.bin needs it).
-    #[arg(long, value_enum, value_name = "f32|f64", conflicts_with = "format")]
-    pub binary: Option<BinaryArg>,
+    #[arg(long, value_name = "f32|f64", value_parser = binary_type, conflicts_with = "format")]
+    pub binary: Option<FileFormat>,
 
     /// Binary: values per frame (default 3).
     #[arg(long, value_name = "N")]
@@ -223,29 +209,11 @@ pub struct ReaderArgs {
 }
 
 impl ReaderArgs {
-    /// The accelerometer triads asked for (empty: the reader's conventional names).
-    fn triads(&self) -> Vec<Triad> {
-        if !self.sensor.is_empty() {
-            self.sensor
-                .iter()
-                .map(|(n, c)| Triad::accel(n, c.clone()))
-                .collect()
-        } else if self.accel_columns.len() == 1 {
-            vec![Triad::accel("accel", self.accel_columns[0].clone())]
-        } else {
-            self.accel_columns
-                .iter()
-                .enumerate()
-                .map(|(i, c)| Triad::accel(&format!("accel{}", i + 1), c.clone()))
-                .collect()
-        }
-    }
-
     /// The user's choices as the core takes them; `find_gyro`: read a gyro by its
     /// conventional columns when none are named (the gyro stage is asked for).
     pub fn options(&self, find_gyro: bool) -> ReadOptions {
         ReadOptions::default()
-            .format(self.format.or(self.binary.map(Into::into)))
+            .format(self.format.or(self.binary))
             .topic(self.topic.clone())
             .delimiter(self.delimiter)
             .skip_rows(self.skip_rows)
@@ -253,28 +221,25 @@ impl ReaderArgs {
             .time_column(self.time_column.clone())
             .time_unit(self.time_unit)
             .index_column(self.index_column.clone())
-            .triads(self.triads())
             .gyro_columns(self.gyro_columns.clone())
-            .find_gyro(find_gyro && self.gyro_columns.is_none() && self.gyro_file.is_none())
+            .find_gyro(find_gyro)
             .gyro_file(self.gyro_file.clone())
             .rate_hz(self.rate)
             .channels(self.channels)
             .first_accel(self.first_accel)
+            .rows(self.rows)
+            .accelerometers(self.accel_columns.clone(), self.sensor.clone())
+            .expect("clap refuses --accel-columns with --sensor (invariant)")
     }
 
     /// Where the static intervals come from: the annotation file, or detection.
     pub fn intervals(&self, detector: &DetectorArgs) -> Result<Intervals> {
-        if let Some(p) = &self.sections {
-            return accalib_core::recording::read_sections(p)
-                .map(Intervals::Given)
-                .context(|| "cannot read the section list".into());
-        }
-        if let Some(p) = &self.segments {
-            return accalib_core::recording::read_segments(p)
-                .map(Intervals::Given)
-                .context(|| "cannot read the segments file".into());
-        }
-        Ok(Intervals::Detect(detector.options()))
+        Intervals::from_files(
+            self.sections.as_deref(),
+            self.segments.as_deref(),
+            detector.options(),
+        )
+        .context(|| "cannot read the static intervals".into())
     }
 
     /// Every input file the reader opens (for the output-is-not-an-input check).
@@ -286,28 +251,25 @@ impl ReaderArgs {
         v
     }
 
-    /// The core's source for the recording at `path` (all its rows): the core decides how a
-    /// path is read ([`source_for_path`], as for Python); its refusals are said here in the
-    /// flags' words.
-    pub fn whole_source(&self, path: &Path, find_gyro: bool) -> Result<RecordingSource<'static>> {
+    /// The core's source for the recording at `path`, cut to `--rows` when given: the core
+    /// decides how a path is read ([`source_for_path`], as for Python); its refusals are said
+    /// here in the flags' words.
+    pub fn source(&self, path: &Path, find_gyro: bool) -> Result<RecordingSource<'static>> {
         source_for_path(path, &self.options(find_gyro)).map_err(|e| flag_error(e, path))
     }
 
-    /// [`ReaderArgs::whole_source`] cut to `--rows` when given.
-    pub fn source(&self, path: &Path, find_gyro: bool) -> Result<RecordingSource<'static>> {
-        let src = self.whole_source(path, find_gyro)?;
-        match &self.rows {
-            None => Ok(src),
-            Some(r) => src
-                .rows(r)
-                .context(|| format!("cannot use the rows {r} of `{}`", path.display())),
-        }
+    /// [`ReaderArgs::source`] with every row (a hold-out cuts its own).
+    pub fn whole_source(&self, path: &Path, find_gyro: bool) -> Result<RecordingSource<'static>> {
+        source_for_path(path, &self.options(find_gyro).rows(None)).map_err(|e| flag_error(e, path))
     }
 }
 
 /// The core's option names (the fields of [`ReadOptions`]) as the command line's flags.
-const FLAGS: [(&str, &str); 14] = [
+const FLAGS: [(&str, &str); 17] = [
     ("format", "--format"),
+    ("binary", "--binary"),
+    ("accel_columns", "--accel-columns"),
+    ("sensors", "--sensor"),
     ("topic", "--topic"),
     ("delimiter", "--delimiter"),
     ("skip_rows", "--skip-rows"),
@@ -330,23 +292,11 @@ fn flag_error(e: accalib_core::Error, path: &Path) -> CliError {
     let accalib_core::Error::InvalidOption { option, reason } = &e else {
         return CliError::Input(e.to_string());
     };
-    match option.as_str() {
-        "format" if reason.contains("unknown element type") => {
-            return CliError::Input(format!(
-                "`{shown}` is a binary recording (.bin) of unknown element type; give --binary f32 or --binary f64 (or --format), with --rate HZ and --channels N"
-            ));
-        }
-        "rate_hz" if reason.contains("raw binary") => {
-            return CliError::Input(format!(
-                "`{shown}` is a raw binary recording, which has no time column; give the sample rate with --rate HZ"
-            ));
-        }
-        "first_accel" => {
-            return CliError::Input(
-                "give the accelerometer of a binary frame either by --first-accel or by --accel-columns with channel indices, not both".into(),
-            );
-        }
-        _ => {}
+    // The one refusal said otherwise than the core's words.
+    if option == "rate_hz" && reason.contains("raw binary") {
+        return CliError::Input(format!(
+            "`{shown}` is a raw binary recording, which has no time column; give the sample rate with --rate HZ"
+        ));
     }
     let mut text = e.to_string();
     for (field, flag) in FLAGS {

@@ -521,6 +521,108 @@ fn imucal_section_list_without_plan_is_plan_six() {
     );
 }
 
+/// Item 5 of issue 19: a section list with rotations selects the gyro plan. imucal's real
+/// session names three rotations and has gyro columns (gyr_x, gyr_y, gyr_z): with no gyro flag
+/// the gyro is calibrated too (its unit told by the rotations), the report says so and how to
+/// skip it; the accelerometer is the same as with `--plan six` and as with `--no-gyro`; a
+/// recording without gyro columns is calibrated as before.
+#[test]
+fn imucal_section_list_with_rotations_calibrates_the_gyro() {
+    let csv = repo_root().join("tests/data/real/imucal_example_ferraris_session.csv");
+    let list = repo_root().join("tests/data/real/imucal_example_ferraris_session_list.json");
+    let text = std::fs::read_to_string(&list).unwrap();
+    assert!(
+        ["x_rot", "y_rot", "z_rot"].iter().all(|r| text.contains(r)),
+        "the real list has rotations"
+    );
+    let base = [
+        "calibrate",
+        "--raw",
+        s(&csv),
+        "--rate",
+        "102.4",
+        "--sections",
+        s(&list),
+        "--g",
+        "9.81",
+    ];
+    let run = |extra: &[&str]| {
+        let r = accalib(&[&base[..], extra].concat());
+        r.expect_code(0);
+        r
+    };
+    let inferred = json(&run(&["--json"]).stdout);
+    assert_eq!(inferred["plan"], "six");
+    assert_eq!(
+        inferred["gyro"]["unit"]["kind"], "deg-per-second",
+        "{inferred}"
+    );
+    // The same as naming the gyro columns (the unit still told by the rotations).
+    let named = json(&run(&["--gyro-columns", "gyr_x,gyr_y,gyr_z", "--json"]).stdout);
+    assert_eq!(inferred, named);
+    // The accelerometer is the same with --plan six and without the gyro.
+    let six = json(&run(&["--plan", "six", "--json"]).stdout);
+    assert_eq!(inferred, six);
+    let alone = json(&run(&["--no-gyro", "--json"]).stdout);
+    assert!(alone.get("gyro").is_none(), "{alone}");
+    for key in [
+        "plan",
+        "bias",
+        "scale_error",
+        "skew_rad",
+        "matrix",
+        "guaranteed",
+    ] {
+        assert_eq!(inferred[key], alone[key], "{key}");
+    }
+    let report = run(&[]).stdout;
+    assert!(
+        report.contains("the section list names 3 rotation(s) and the recording has gyro columns `gyr_x,gyr_y,gyr_z`: the gyro is calibrated too, its unit told by the rotations unless given (to calibrate the accelerometer alone: --no-gyro, Python gyro=False)"),
+        "{report}"
+    );
+    assert!(report.contains("Gyro (docs/method.md 10)"), "{report}");
+    let alone = run(&["--no-gyro"]).stdout;
+    assert!(!alone.contains("Gyro (docs/method.md 10)"), "{alone}");
+    assert!(!alone.contains("the gyro is calibrated too,"), "{alone}");
+    accalib(&[&base[..], &["--no-gyro", "--gyro-unit", "deg/s"]].concat())
+        .expect_code(2)
+        .expect_stderr("cannot be used with");
+    // The same session without its gyro columns: the accelerometer alone, nothing inferred.
+    let dir = scratch("logger-rotations-no-gyro");
+    let acc_only: String = std::fs::read_to_string(&csv)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            format!("{},{},{},{}\n", f[0], f[4], f[5], f[6])
+        })
+        .collect();
+    let acc_csv = write(&dir, "acc_only.csv", &acc_only);
+    let r = accalib(&[
+        "calibrate",
+        "--raw",
+        s(&acc_csv),
+        "--rate",
+        "102.4",
+        "--sections",
+        s(&list),
+        "--g",
+        "9.81",
+        "--json",
+    ]);
+    r.expect_code(0);
+    let v = json(&r.stdout);
+    assert!(v.get("gyro").is_none(), "{v}");
+    assert_eq!(v["bias"], alone_bias(&base));
+}
+
+/// The accelerometer bias of the real imucal session calibrated with `--no-gyro`.
+fn alone_bias(base: &[&str]) -> serde_json::Value {
+    let r = accalib(&[base, &["--no-gyro", "--json"]].concat());
+    r.expect_code(0);
+    json(&r.stdout)["bias"].clone()
+}
+
 #[test]
 fn apply_reads_what_calibrate_reads_and_refuses_another_unit() {
     let dir = scratch("logger-apply");

@@ -14,7 +14,7 @@ use crate::errors::{CoreError, input_error};
 use accalib_core::io::columns::{ACCEL_NAMES, INDEX_NAMES, TIME_NAMES, normalise_name, quote};
 use accalib_core::recording::{
     Column, Delimiter, FileFormat, Layout, RawUnits, ReadOptions, RecordingSource, RowRange,
-    SensorKind, TimeUnit, Triad, for_each_record, inspect, source_for_path,
+    SensorKind, TimeUnit, for_each_record, read_whole,
 };
 use numpy::IntoPyArray;
 use pyo3::prelude::*;
@@ -56,32 +56,25 @@ fn columns_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<[Column; 3]> {
     ])
 }
 
-/// The accelerometer triads: `accel_columns` (one triple, or a list of triples for several
-/// accelerometers) or `sensors` (a dict name → triple).
-fn triads_arg(
+/// The accelerometers as the core takes them ([`ReadOptions::accelerometers`]):
+/// `accel_columns` (one triple, or a list of triples for several accelerometers) or `sensors`
+/// (a dict name → triple).
+type Accelerometers = (Vec<[Column; 3]>, Vec<(String, [Column; 3])>);
+
+fn accelerometers_arg(
     accel_columns: Option<&Bound<'_, PyAny>>,
     sensors: Option<&Bound<'_, PyDict>>,
-) -> PyResult<Vec<Triad>> {
-    if let Some(d) = sensors {
-        if accel_columns.is_some() {
-            return Err(input_error(
-                "give the accelerometers either as accel_columns or as sensors, not both",
-            ));
-        }
-        let mut out = Vec::new();
-        for (k, v) in d.iter() {
-            let name: String = k
-                .extract()
-                .map_err(|_| input_error("sensors: the keys must be sensor names (str)"))?;
-            out.push(Triad::accel(
-                &name,
-                columns_arg(&v, &format!("sensors[{name:?}]"))?,
-            ));
-        }
-        return Ok(out);
+) -> PyResult<Accelerometers> {
+    let mut named = Vec::new();
+    for (k, v) in sensors.into_iter().flat_map(|d| d.iter()) {
+        let name: String = k
+            .extract()
+            .map_err(|_| input_error("sensors: the keys must be sensor names (str)"))?;
+        let cols = columns_arg(&v, &format!("sensors[{name:?}]"))?;
+        named.push((name, cols));
     }
     let Some(obj) = accel_columns else {
-        return Ok(Vec::new());
+        return Ok((Vec::new(), named));
     };
     // A list of triples (several accelerometers) or one triple.
     let nested = !obj.is_instance_of::<PyString>()
@@ -93,20 +86,14 @@ fn triads_arg(
             .is_some_and(|first| {
                 !first.is_instance_of::<PyString>() && first.extract::<usize>().is_err()
             });
-    if nested {
-        let mut out = Vec::new();
-        for (i, t) in obj.try_iter()?.enumerate() {
-            out.push(Triad::accel(
-                &format!("accel{}", i + 1),
-                columns_arg(&t?, "accel_columns")?,
-            ));
-        }
-        return Ok(out);
-    }
-    Ok(vec![Triad::accel(
-        "accel",
-        columns_arg(obj, "accel_columns")?,
-    )])
+    let columns = if nested {
+        obj.try_iter()?
+            .map(|t| columns_arg(&t?, "accel_columns"))
+            .collect::<PyResult<_>>()?
+    } else {
+        vec![columns_arg(obj, "accel_columns")?]
+    };
+    Ok((columns, named))
 }
 
 fn parse<T: std::str::FromStr<Err = accalib_core::Error>>(s: Option<&str>) -> PyResult<Option<T>> {
@@ -496,9 +483,9 @@ impl PyRecording {
             first_accel,
             format,
             topic,
+            rows,
         )?;
-        let rows = parse::<RowRange>(rows)?;
-        read_source(py, &path, &options, rows, raw_units.0)
+        read_source(py, &path, &options, raw_units.0)
     }
 
     /// The same recording with other units.
@@ -664,27 +651,13 @@ pub(crate) fn read_options(
     first_accel: Option<usize>,
     format: Option<&str>,
     topic: Option<String>,
+    rows: Option<&str>,
 ) -> PyResult<ReadOptions> {
-    if binary.is_some() && format.is_some() {
-        return Err(input_error(
-            "give the format either as binary= (\"f32\" or \"f64\") or as format=, not both",
-        ));
-    }
-    let format = match (format, binary) {
-        (Some(f), _) => Some(f),
-        (None, Some(b)) => {
-            if !matches!(b.trim().to_ascii_lowercase().as_str(), "f32" | "f64") {
-                return Err(input_error(format!(
-                    "unknown binary type `{}`; choose f32 (little-endian float32) or f64 (little-endian float64)",
-                    quote(b)
-                )));
-            }
-            Some(b)
-        }
-        (None, None) => None,
-    };
-    Ok(ReadOptions::default()
-        .format(parse::<FileFormat>(format)?)
+    let (columns, named) = accelerometers_arg(accel_columns, sensors)?;
+    let core = |e| PyErr::from(CoreError(e));
+    ReadOptions::default()
+        .format_or_binary(parse::<FileFormat>(format)?, binary)
+        .map_err(core)?
         .topic(topic)
         .delimiter(parse::<Delimiter>(delimiter)?)
         .skip_rows(skip_rows)
@@ -700,7 +673,6 @@ pub(crate) fn read_options(
                 .map(|c| column_arg(c, "index_column"))
                 .transpose()?,
         )
-        .triads(triads_arg(accel_columns, sensors)?)
         .gyro_columns(
             gyro_columns
                 .map(|g| columns_arg(g, "gyro_columns"))
@@ -709,49 +681,33 @@ pub(crate) fn read_options(
         .gyro_file(gyro_path)
         .rate_hz(rate_hz)
         .channels(channels)
-        .first_accel(first_accel))
+        .first_accel(first_accel)
+        .rows(parse::<RowRange>(rows)?)
+        .accelerometers(columns, named)
+        .map_err(core)
 }
 
-/// Read the file through the core's path-to-source decision (its `rows` only, when given),
-/// whole, with the GIL released.
+/// Read the file whole through the core ([`read_whole`]), with the GIL released.
 fn read_source(
     py: Python<'_>,
     path: &std::path::Path,
     options: &ReadOptions,
-    rows: Option<RowRange>,
     raw_units: RawUnits,
 ) -> PyResult<PyRecording> {
-    let (info, times, data) = py
-        .detach(|| -> accalib_core::Result<_> {
-            let mut source = source_for_path(path, options)?;
-            if let Some(r) = &rows {
-                source = source.rows(r)?;
-            }
-            let info = inspect(&source)?;
-            let mut times = Vec::new();
-            let mut data: Vec<Vec<[f64; 3]>> = vec![Vec::new(); info.triads.len()];
-            for_each_record(&source, |t, a| {
-                times.push(t);
-                for (k, r) in a.iter().enumerate() {
-                    data[k].push(*r);
-                }
-                Ok(true)
-            })?;
-            Ok((info, times, data))
-        })
-        .map_err(CoreError)?;
-    let sensors = info
+    let whole = py.detach(|| read_whole(path, options)).map_err(CoreError)?;
+    let sensors = whole
+        .info
         .triads
         .iter()
-        .zip(data)
+        .zip(whole.readings)
         .map(|(t, d)| (t.name.clone(), t.kind, d))
         .collect();
     Ok(PyRecording {
-        times: Some(times),
+        times: Some(whole.times),
         rate_hz: None,
         sensors,
         raw_units,
-        layouts: info.layouts,
+        layouts: whole.info.layouts,
         path: Some(path.to_path_buf()),
     })
 }

@@ -18,8 +18,7 @@ use accalib_core::CalibrateRequest;
 use accalib_core::recording::{
     HoldoutScore, Intervals, Matched, RawUnits, ReadOptions, RecordingSource, RowRange,
     SegmentOptions, Segmentation, SensorKind, Triad, calibrate_recordings, calibrate_segmentation,
-    default_plan, holdout_error, match_segments, read_sections, read_segments, segmentations,
-    source_for_path,
+    default_plan, holdout_error, match_segments, segmentations, source_for_path,
 };
 use pyo3::prelude::*;
 use pyo3::types::PyString;
@@ -33,14 +32,15 @@ fn intervals(
     segments: Option<PathBuf>,
 ) -> PyResult<Intervals> {
     let options = options.map_or_else(SegmentOptions::default, |o| o.inner);
-    match (sections, segments) {
-        (Some(_), Some(_)) => Err(input_error(
+    if sections.is_some() && segments.is_some() {
+        return Err(input_error(
             "give the static intervals either as sections= (imucal's section list) or as segments= (an edited `accalib segments --json`), not both",
-        )),
-        (Some(p), None) => Ok(Intervals::Given(read_sections(&p).map_err(CoreError)?)),
-        (None, Some(p)) => Ok(Intervals::Given(read_segments(&p).map_err(CoreError)?)),
-        (None, None) => Ok(Intervals::Detect(options)),
+        ));
     }
+    Ok(
+        Intervals::from_files(sections.as_deref(), segments.as_deref(), options)
+            .map_err(CoreError)?,
+    )
 }
 
 /// A recording argument: a `Recording` in memory, or a path, streamed by the core's readers

@@ -189,7 +189,7 @@ impl Annotations {
                         String::new()
                     } else {
                         format!(
-                            ", and its {} rotation(s) are the gyro's annotated motions (the gyro is calibrated too with --gyro-columns, its unit told by the rotations unless --gyro-unit gives it)",
+                            ", and its {} rotation(s) are the gyro's annotated motions (the gyro is calibrated too when the recording has gyro columns, its unit told by the rotations unless --gyro-unit gives it)",
                             self.rotations.len()
                         )
                     }

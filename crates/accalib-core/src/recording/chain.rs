@@ -69,6 +69,25 @@ pub enum Intervals {
 }
 
 impl Intervals {
+    /// Where the static intervals come from, as the front-ends take it: imucal's section list
+    /// at `sections` ([`crate::recording::read_sections`]), else an edited segments file at
+    /// `segments` ([`crate::recording::read_segments`]), else detection with `detect`. (Both
+    /// files at once is the front-ends' argument error, said in their words.)
+    ///
+    /// # Errors
+    /// As the two readers.
+    pub fn from_files(
+        sections: Option<&std::path::Path>,
+        segments: Option<&std::path::Path>,
+        detect: SegmentOptions,
+    ) -> Result<Intervals> {
+        match (sections, segments) {
+            (Some(p), _) => crate::recording::read_sections(p).map(Intervals::Given),
+            (None, Some(p)) => crate::recording::read_segments(p).map(Intervals::Given),
+            (None, None) => Ok(Intervals::Detect(detect)),
+        }
+    }
+
     /// The annotated rotations kept (imucal's `x_rot`, `y_rot`, `z_rot`): the gyro's known
     /// motions, which also tell its unit when none is given
     /// ([`crate::gyro::gyro_unit_from_rotations`]). Zero for detected intervals.
@@ -454,4 +473,74 @@ pub fn default_plan(intervals: &Intervals) -> (PlanChoice, Option<String>) {
     let plan = crate::method::plan::Plan::by_name(crate::recording::DEFAULT_RECORDING_PLAN)
         .expect("the default recording plan is a built-in plan (invariant)");
     (PlanChoice::Plan(plan), None)
+}
+
+/// Whether the gyro of a recording is calibrated, decided once for every front-end
+/// (docs/method.md 10.11): see [`gyro_choice`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct GyroChoice {
+    /// The gyro stage runs.
+    pub stage: bool,
+    /// The gyro's columns are to be found by their names (the format's own or the
+    /// conventional ones): [`ReadOptions::find_gyro`].
+    pub find_columns: bool,
+    /// What was inferred and how to override it, for the report; `None` when the user asked.
+    pub note: Option<String>,
+}
+
+/// Whether the gyro of the recording at `path` (read with `options`) is calibrated:
+/// - never with `skip` (CLI `--no-gyro`, Python `gyro=False`);
+/// - when it is asked for: gyro columns or a gyro file named in `options`, or an option only
+///   the gyro stage uses given (`option_given`; the columns then found by their names);
+/// - else when the section list names rotations (imucal's `x_rot`, `y_rot`, `z_rot`) and the
+///   recording has gyro columns found by their names, as the accelerometer's are: the gyro
+///   plan the section list implies, said in the note. `path` is `None` for a recording held
+///   in memory whose triads are already read, or for several recordings (the gyro stage
+///   integrates over one), and then nothing is inferred.
+pub fn gyro_choice(
+    path: Option<&std::path::Path>,
+    options: &crate::recording::ReadOptions,
+    intervals: &Intervals,
+    option_given: bool,
+    skip: bool,
+) -> GyroChoice {
+    let no = GyroChoice {
+        stage: false,
+        find_columns: false,
+        note: None,
+    };
+    if skip {
+        return no;
+    }
+    let named = options.gyro_columns.is_some()
+        || options.gyro_file.is_some()
+        || options.triads.iter().any(|t| t.kind == SensorKind::Gyro);
+    if named || option_given {
+        return GyroChoice {
+            stage: true,
+            find_columns: !named,
+            note: None,
+        };
+    }
+    let rotations = intervals.annotated_rotations();
+    let Some(path) = path.filter(|_| rotations > 0) else {
+        return no;
+    };
+    let probe = options.clone().find_gyro(true).rows(None);
+    let found = crate::recording::source_for_path(path, &probe)
+        .and_then(|s| inspect(&s))
+        .ok()
+        .and_then(|info| info.triads.into_iter().find(|t| t.kind == SensorKind::Gyro));
+    let Some(gyro) = found else {
+        return no;
+    };
+    let columns: Vec<String> = gyro.columns.iter().map(|c| c.to_string()).collect();
+    GyroChoice {
+        stage: true,
+        find_columns: true,
+        note: Some(format!(
+            "the section list names {rotations} rotation(s) and the recording has gyro columns `{}`: the gyro is calibrated too, its unit told by the rotations unless given (to calibrate the accelerometer alone: --no-gyro, Python gyro=False)",
+            columns.join(",")
+        )),
+    }
 }

@@ -34,9 +34,9 @@ pub mod units;
 
 pub use annotations::{Annotations, Interval, interval_statistics, read_sections, read_segments};
 pub use chain::{
-    Intervals, RecordingCalibration, SensorCalibration, calibrate_recording,
+    GyroChoice, Intervals, RecordingCalibration, SensorCalibration, calibrate_recording,
     calibrate_recording_with_progress, calibrate_recordings, calibrate_segmentation,
-    calibrate_sensors, combine_segmentations, default_plan, segmentations,
+    calibrate_sensors, combine_segmentations, default_plan, gyro_choice, segmentations,
 };
 pub use detect::{
     FloorSource, Progress, RejectReason, Segment, SegmentOptions, SegmentStatus, Segmentation,
@@ -50,8 +50,8 @@ pub use matching::{
 pub use poses::{TableCalibration, calibrate_table, pose_segmentation};
 pub use rows::{RowBound, RowRange};
 pub use source::{
-    BinaryType, RecordingInfo, RecordingSource, SourceInfo, for_each_record, for_each_sample,
-    inspect, source_for_path,
+    BinaryType, RecordingInfo, RecordingSource, SourceInfo, WholeRecording, for_each_record,
+    for_each_sample, inspect, read_whole, source_for_path,
 };
 pub use table::{
     Column, FileFormat, Layout, ReadOptions, SensorKind, TimeUnit, Triad, parse_columns,

@@ -285,6 +285,43 @@ pub fn inspect(source: &RecordingSource<'_>) -> Result<SourceInfo> {
     }
 }
 
+/// A recording read whole into memory: what the reader found, the sample times (s) and each
+/// triad's readings (in the order of [`SourceInfo::triads`]).
+#[derive(Debug, Clone)]
+pub struct WholeRecording {
+    /// The triads and layouts, as [`inspect`] gives them.
+    pub info: SourceInfo,
+    /// The time of each sample, s.
+    pub times: Vec<f64>,
+    /// One vector of readings per triad, each as long as `times`.
+    pub readings: Vec<Vec<[f64; 3]>>,
+}
+
+/// The file at `path` read whole with the user's choices ([`source_for_path`], its rows
+/// only when [`ReadOptions::rows`] is given): the one reading a front-end that holds a
+/// recording in memory does (Python's `Recording.read`).
+///
+/// # Errors
+/// As [`source_for_path`], [`inspect`] and [`for_each_record`].
+pub fn read_whole(path: &Path, options: &ReadOptions) -> Result<WholeRecording> {
+    let source = source_for_path(path, options)?;
+    let info = inspect(&source)?;
+    let mut times = Vec::new();
+    let mut readings: Vec<Vec<[f64; 3]>> = vec![Vec::new(); info.triads.len()];
+    for_each_record(&source, |t, a| {
+        times.push(t);
+        for (k, r) in a.iter().enumerate() {
+            readings[k].push(*r);
+        }
+        Ok(true)
+    })?;
+    Ok(WholeRecording {
+        info,
+        times,
+        readings,
+    })
+}
+
 /// Call `f(time_s, triads)` for every sample with all its triads (accelerometers first, in
 /// the order of the source), in order and in one pass, until it returns `Ok(false)`.
 pub fn for_each_record(
@@ -523,7 +560,7 @@ pub fn file_format(path: &Path, asked: Option<FileFormat>) -> Result<FileFormat>
 /// with its gyro columns (default 1,2,3). For raw binary the rate is required, and the
 /// triads are channel indices: without an accelerometer triad, three channels from
 /// `first_accel` (default 0); frame sizes and channel indices are checked by the reader (3 to
-/// 4096 values per frame).
+/// 4096 values per frame). [`ReadOptions::rows`], when given, cuts the source to those rows.
 ///
 /// # Errors
 /// [`Error::InvalidOption`] naming the option (by its field name) that does not fit the file's
@@ -532,6 +569,25 @@ pub fn file_format(path: &Path, asked: Option<FileFormat>) -> Result<FileFormat>
 /// build does not read. [`Error::Parse`] for a file of a format accalib does not read (HDF5,
 /// MAT v7.3, SQLite or ROS 1 bags), [`Error::Io`] when it cannot be opened.
 pub fn source_for_path(path: &Path, options: &ReadOptions) -> Result<RecordingSource<'static>> {
+    let whole = whole_source_for_path(path, options)?;
+    let Some(range) = &options.rows else {
+        return Ok(whole);
+    };
+    whole.rows(range).map_err(|e| Error::InvalidOption {
+        option: "rows".into(),
+        reason: format!(
+            "cannot use the rows {range} of `{}`: {}",
+            path.display(),
+            match e {
+                Error::InvalidOption { reason, .. } => reason,
+                other => other.to_string(),
+            }
+        ),
+    })
+}
+
+/// [`source_for_path`] before [`ReadOptions::rows`] cuts it.
+fn whole_source_for_path(path: &Path, options: &ReadOptions) -> Result<RecordingSource<'static>> {
     options.validate()?;
     let invalid = |option: &str, reason: String| Error::InvalidOption {
         option: option.into(),
@@ -545,7 +601,7 @@ pub fn source_for_path(path: &Path, options: &ReadOptions) -> Result<RecordingSo
         return Err(invalid(
             "format",
             format!(
-                "`{shown}` is a binary recording (.bin) of unknown element type; give the format (f32 or f64), the sample rate and the values per frame"
+                "`{shown}` is a binary recording (.bin) of unknown element type; give `binary` f32 or `binary` f64 (or `format`), with `rate_hz` HZ and `channels` N"
             ),
         ));
     }
@@ -597,7 +653,9 @@ pub fn source_for_path(path: &Path, options: &ReadOptions) -> Result<RecordingSo
             };
             let mut main = options.clone();
             if main.gyro_file.is_some() {
+                // The gyro is the companion file's: none is looked for in the main one.
                 main.gyro_columns = None;
+                main.find_gyro = false;
             }
             main.gyro_file = None;
             Ok(RecordingSource::Text(TextSource {
@@ -644,7 +702,7 @@ pub fn source_for_path(path: &Path, options: &ReadOptions) -> Result<RecordingSo
             if has_accel && options.first_accel.is_some_and(|k| k != 0) {
                 return Err(invalid(
                     "first_accel",
-                    "give the accelerometer either by its first channel or by the triads' channel indices, not both".into(),
+                    "give the accelerometer of a binary frame either by `first_accel` or by `accel_columns` with channel indices, not both".into(),
                 ));
             }
             let gyro = options.gyro_columns.clone();

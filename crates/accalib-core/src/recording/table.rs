@@ -14,6 +14,7 @@ use crate::io::columns::{
     ACCEL_NAMES, GYRO_NAMES, INDEX_NAMES, TIME_NAMES, normalise_name, quote, quote_header,
 };
 use crate::recording::common::{TimeCheck, check_rate, parse_err};
+use crate::recording::rows::RowRange;
 use crate::recording::text::Delimiter;
 use std::path::PathBuf;
 
@@ -296,6 +297,26 @@ impl std::str::FromStr for FileFormat {
     }
 }
 
+impl FileFormat {
+    /// A raw binary element type by name: `f32` or `f64` (any case).
+    ///
+    /// # Errors
+    /// [`Error::InvalidOption`] (`binary`) for any other name.
+    pub fn binary(name: &str) -> Result<FileFormat> {
+        match name.trim().to_ascii_lowercase().as_str() {
+            "f32" => Ok(FileFormat::F32),
+            "f64" => Ok(FileFormat::F64),
+            _ => Err(Error::InvalidOption {
+                option: "binary".into(),
+                reason: format!(
+                    "unknown binary type `{}`; choose f32 (little-endian float32) or f64 (little-endian float64)",
+                    quote(name)
+                ),
+            }),
+        }
+    }
+}
+
 /// How to read a recording: the user's choices, every `None` found from the file. The same
 /// options serve every format; a choice that does not fit the file's format is refused by name.
 #[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
@@ -338,6 +359,8 @@ pub struct ReadOptions {
     pub channels: Option<usize>,
     /// Raw binary: the channel of the first of the three accelerometer values (default 0).
     pub first_accel: Option<usize>,
+    /// Only these rows of the recording (for every sensor read); `None`: all of them.
+    pub rows: Option<RowRange>,
     /// Further columns read beside the triads when the file has them, by name (a table of
     /// poses: its position and direction columns); not a user choice.
     #[serde(skip)]
@@ -366,10 +389,73 @@ setters!(ReadOptions {
     rate_hz: Option<f64>,
     topic: Option<String>,
     channels: Option<usize>,
-    first_accel: Option<usize>
+    first_accel: Option<usize>,
+    rows: Option<RowRange>
 });
 
 impl ReadOptions {
+    /// The accelerometers asked for, as the front-ends take them: `columns`, one triple per
+    /// accelerometer (one is named `accel`, several `accel1`, `accel2`, ...), or `sensors`,
+    /// named triples; both empty: the format's own or conventional columns.
+    ///
+    /// # Errors
+    /// [`Error::InvalidOption`] (`sensors`) when both are given.
+    pub fn accelerometers(
+        self,
+        columns: Vec<[Column; 3]>,
+        sensors: Vec<(String, [Column; 3])>,
+    ) -> Result<Self> {
+        if !columns.is_empty() && !sensors.is_empty() {
+            return Err(Error::InvalidOption {
+                option: "sensors".into(),
+                reason:
+                    "give the accelerometers either as `accel_columns` or as `sensors`, not both"
+                        .into(),
+            });
+        }
+        let triads = if !sensors.is_empty() {
+            sensors
+                .into_iter()
+                .map(|(n, c)| Triad::accel(&n, c))
+                .collect()
+        } else if columns.len() == 1 {
+            columns
+                .into_iter()
+                .map(|c| Triad::accel("accel", c))
+                .collect()
+        } else {
+            columns
+                .into_iter()
+                .enumerate()
+                .map(|(i, c)| Triad::accel(&format!("accel{}", i + 1), c))
+                .collect()
+        };
+        Ok(self.triads(triads))
+    }
+
+    /// The format as the front-ends take it: `format`, or `binary` (raw frames, f32 or f64).
+    ///
+    /// # Errors
+    /// [`Error::InvalidOption`] (`binary`) when both are given or `binary` is not a raw
+    /// binary type.
+    pub fn format_or_binary(
+        self,
+        format: Option<FileFormat>,
+        binary: Option<&str>,
+    ) -> Result<Self> {
+        let Some(b) = binary else {
+            return Ok(self.format(format));
+        };
+        if format.is_some() {
+            return Err(Error::InvalidOption {
+                option: "binary".into(),
+                reason: "give the format either as `binary` (f32 or f64) or as `format`, not both"
+                    .into(),
+            });
+        }
+        Ok(self.format(Some(FileFormat::binary(b)?)))
+    }
+
     /// Check the options that need no file: a positive rate, distinct triad names.
     pub fn validate(&self) -> Result<()> {
         if let Some(r) = self.rate_hz {
