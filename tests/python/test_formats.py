@@ -179,3 +179,135 @@ def test_a_ros2_bag_and_a_px4_log_are_read_by_the_wheel(tmp_path, seed, fmt):
     assert rec.accel.shape[1] == 3 and len(rec) > 10
     # Near 1 g at rest, in m/s² as both formats define.
     assert 5.0 < np.median(np.linalg.norm(rec.accel, axis=1)) < 15.0
+
+
+def test_a_section_list_with_rotations_calibrates_the_gyro():
+    # imucal's list names three rotations and the recording has a gyro: the gyro is calibrated
+    # too, with its unit told by the rotations, and the notes say so; gyro=False skips it, with
+    # the same accelerometer result.
+    sections = REAL / "imucal_example_ferraris_session_list.json"
+    imu = accalib.Recording.read(
+        REAL / "imucal_example_ferraris_session.csv",
+        rate_hz=102.4,
+        gyro_columns=("gyr_x", "gyr_y", "gyr_z"),
+    )
+    inferred = accalib.calibrate_recording(imu, sections=sections, g=9.81)
+    assert inferred.gyro is not None and inferred.gyro.unit == "deg/s"
+    assert inferred == accalib.calibrate_recording(imu, sections=sections, g=9.81, gyro_unit="auto")
+    notes = inferred.segmentation.matching.notes
+    assert any(
+        "the section list names 3 rotation(s) and the recording has a gyro triad: the gyro is calibrated too" in n
+        and "Python gyro=False" in n
+        for n in notes
+    ), notes
+    alone = accalib.calibrate_recording(imu, sections=sections, g=9.81, gyro=False)
+    assert alone.gyro is None
+    np.testing.assert_array_equal(alone.bias, inferred.bias)
+    np.testing.assert_array_equal(alone.matrix, inferred.matrix)
+    assert not any("the gyro is calibrated too," in n for n in alone.segmentation.matching.notes)
+    with pytest.raises(accalib.InputError, match="gyro=False calibrates the accelerometer alone"):
+        accalib.calibrate_recording(imu, sections=sections, g=9.81, gyro=False, gyro_unit="deg/s")
+    # Without a gyro triad nothing is inferred.
+    acc = accalib.Recording.read(REAL / "imucal_example_ferraris_session.csv", rate_hz=102.4)
+    assert accalib.calibrate_recording(acc, sections=sections, g=9.81).gyro is None
+
+
+def imu_cdr(t_ns: int, accel, gyro) -> bytes:
+    """One ``sensor_msgs/msg/Imu`` in little-endian CDR, as rosbag2 stores it (the encapsulation
+    header, then the fields aligned to their size from after it)."""
+    frame = b"imu_link\0"
+    body = struct.pack("<iI", t_ns // 1_000_000_000, t_ns % 1_000_000_000)
+    body += struct.pack("<I", len(frame)) + frame
+    body += b"\0" * (-len(body) % 8)
+    body += struct.pack("<4d", 0.0, 0.0, 0.0, 1.0) + struct.pack("<9d", -1.0, *[0.0] * 8)
+    body += struct.pack("<3d", *gyro) + struct.pack("<9d", *[0.0] * 9)
+    body += struct.pack("<3d", *accel) + struct.pack("<9d", *[0.0] * 9)
+    return b"\0\x01\0\0" + body
+
+
+IMU_MSG = (
+    "std_msgs/Header header\ngeometry_msgs/Quaternion orientation\nfloat64[9] orientation_covariance\n"
+    "geometry_msgs/Vector3 angular_velocity\nfloat64[9] angular_velocity_covariance\n"
+    "geometry_msgs/Vector3 linear_acceleration\nfloat64[9] linear_acceleration_covariance\n"
+)
+
+
+def write_mcap(path, topic: str, times, accel, t0_ns: int) -> None:
+    """A ROS 2 bag in MCAP as the Rust tests' writer makes it (tests/src/formats.rs), without
+    chunks or summary: the ``ros2msg`` schema of ``sensor_msgs/msg/Imu``, one CDR channel, one
+    message per sample stamped ``t0_ns + t``."""
+
+    def s(text: str) -> bytes:
+        b = text.encode()
+        return struct.pack("<I", len(b)) + b
+
+    def record(op: int, content: bytes) -> bytes:
+        return struct.pack("<BQ", op, len(content)) + content
+
+    out = bytearray(b"\x89MCAP0\r\n")
+    out += record(0x01, s("ros2") + s("accalib tests"))
+    out += record(0x03, struct.pack("<H", 1) + s("sensor_msgs/msg/Imu") + s("ros2msg") + s(IMU_MSG))
+    out += record(0x04, struct.pack("<HH", 1, 1) + s(topic) + s("cdr") + struct.pack("<I", 0))
+    for k, (t, a) in enumerate(zip(times.tolist(), accel.tolist())):
+        ns = t0_ns + round(t * 1e9)
+        head = struct.pack("<HIQQ", 1, k, ns + 150_000, ns + 150_000)
+        out += record(0x05, head + imu_cdr(ns, a, (0.0, 0.0, 0.0)))
+    out += record(0x0F, struct.pack("<I", 0))
+    out += record(0x02, struct.pack("<QQI", 0, 0, 0))
+    out += b"\x89MCAP0\r\n"
+    path.write_bytes(bytes(out))
+
+
+SENSOR_ACCEL = (
+    "sensor_accel:uint64_t timestamp;uint64_t timestamp_sample;uint32_t device_id;float x;float y;"
+    "float z;float temperature;uint32_t error_count;uint8_t[3] clip_counter;uint8_t samples;"
+    "uint8_t[4] _padding0;"
+)
+
+
+def write_ulog(path, times, accel, t0_us: int) -> None:
+    """A PX4 ULog log as the Rust tests' writer makes it (tests/src/formats.rs), logging
+    ``sensor_accel`` instance 0 for every sample: the header, flag bits, an info and a parameter
+    message, the format, the subscription and the data, timestamps in µs from ``t0_us``."""
+
+    def record(kind: bytes, payload: bytes) -> bytes:
+        return struct.pack("<H", len(payload)) + kind + payload
+
+    out = bytearray(b"ULog\x01\x12\x35\x01" + struct.pack("<Q", t0_us))
+    out += record(b"B", b"\0" * 40)
+    out += record(b"I", bytes([len(b"char[3] sys_name")]) + b"char[3] sys_name" + b"PX4")
+    out += record(b"F", SENSOR_ACCEL.encode())
+    out += record(b"P", bytes([len(b"int32_t SYS_AUTOSTART")]) + b"int32_t SYS_AUTOSTART" + struct.pack("<i", 4001))
+    out += record(b"A", b"\0" + struct.pack("<H", 1) + b"sensor_accel")
+    for t, a in zip(times.tolist(), accel.tolist()):
+        ts = t0_us + round(t * 1e6)
+        body = struct.pack("<HQQI3ffI", 1, ts + 100, ts, 0x002D0112, *a, 41.5, 0) + bytes([0, 0, 0, 1])
+        out += record(b"D", body)
+    path.write_bytes(bytes(out))
+
+
+@pytest.mark.parametrize("fmt", ["mcap", "ulog"])
+def test_a_ros2_bag_and_a_px4_log_calibrate_as_their_samples_in_memory(tmp_path, fmt):
+    t, a, truth = session(33)
+    g = truth.g_assumed
+    if fmt == "mcap":
+        path = tmp_path / "bag_0.mcap"
+        write_mcap(path, "/imu/data_raw", t, a, 1_733_050_000_000_000_000)
+        written = a
+    else:
+        path = tmp_path / "log.ulg"
+        write_ulog(path, t, a, 1_000_000)
+        written = a.astype(np.float32).astype(np.float64)  # ULog logs float32
+    rec = accalib.Recording.read(path)
+    assert rec.layout[0]["format"] == fmt
+    # The samples read are those written (in m/s², as both formats define), at their times.
+    np.testing.assert_array_equal(rec.accel, written)
+    np.testing.assert_allclose(rec.times - rec.times[0], t - t[0], atol=2e-6)
+    memory = accalib.Recording.from_arrays(written, times=rec.times)
+    from_file = accalib.calibrate_recording(path, g=g)
+    from_memory = accalib.calibrate_recording(memory, g=g)
+    assert from_file.plan == "optimal18"
+    np.testing.assert_array_equal(from_file.bias, from_memory.bias)
+    np.testing.assert_array_equal(from_file.matrix, from_memory.matrix)
+    assert from_file == from_memory
+    np.testing.assert_allclose(from_file.bias, truth.bias, atol=2e-3)

@@ -259,9 +259,9 @@ impl Batch<'_> {
                 },
             };
             // As `calibrate --raw`: the core decides whether the gyro is calibrated.
+            let read = flags.reader.options(false);
             let gyro = accalib_core::recording::gyro_choice(
-                Some(data),
-                &flags.reader.options(false),
+                accalib_core::recording::GyroProbe::File(data, &read),
                 &intervals,
                 flags.gyro.given().is_some(),
                 flags.gyro.no_gyro,

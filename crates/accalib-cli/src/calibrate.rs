@@ -21,8 +21,8 @@ use crate::recording::{
 };
 use accalib_core::io::{OutputGuard, infer_plan, read_sample_table};
 use accalib_core::recording::{
-    HoldoutScore, Intervals, RecordingSource, RowRange, calibrate_recordings, calibrate_table,
-    gyro_choice, holdout_error,
+    GyroProbe, HoldoutScore, Intervals, RecordingSource, RowRange, calibrate_recordings,
+    calibrate_table, gyro_choice, holdout_error,
 };
 use accalib_core::{BudgetSpec, PerAxis};
 use accalib_core::{
@@ -117,8 +117,10 @@ impl From<Estimator> for EstimatorArg {
 /// default -360°), the g-sensitivity when the poses identify it, first-order guaranteed
 /// intervals. The unit is --gyro-unit rad/s|deg/s or --gyro-raw-scale S (counts per rad/s),
 /// or without either the one the section list's rotations tell (the report says so);
-/// --rows A..B (or `..60%`) uses part of the recording. The report adds a gyro section and the
-/// calibration file a `gyro` section.
+/// --rows A..B (or `..60%`) uses part of the recording. A section list that names rotations
+/// calibrates the gyro too when the recording has gyro columns found by their names
+/// (gyr_x,gyr_y,gyr_z, ...), as the report says; --no-gyro calibrates the accelerometer alone.
+/// The report adds a gyro section and the calibration file a `gyro` section.
 ///
 /// The budget: every entry you give (--noise, --stand-error, --prior-bound, --bias-bound,
 /// --g-error) is used as given; every entry you leave out is taken from the data (the noise:
@@ -486,9 +488,12 @@ fn run_raw(args: &CalibrateArgs, guard: &OutputGuard) -> Result<ExitCode> {
     let intervals = args.flags.reader.intervals(&args.flags.detector)?;
     // Whether the gyro is calibrated is the core's decision (asked for, or inferred from a
     // section list with rotations); its note goes into the report.
+    let read = args.flags.reader.options(false);
     let gyro = gyro_choice(
-        (raws.len() == 1).then(|| raws[0]),
-        &args.flags.reader.options(false),
+        match raws[..] {
+            [one] => GyroProbe::File(one, &read),
+            _ => GyroProbe::Several,
+        },
         &intervals,
         args.flags.gyro.given().is_some(),
         args.flags.gyro.no_gyro,

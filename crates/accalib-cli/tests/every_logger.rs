@@ -535,17 +535,15 @@ fn imucal_section_list_with_rotations_calibrates_the_gyro() {
         ["x_rot", "y_rot", "z_rot"].iter().all(|r| text.contains(r)),
         "the real list has rotations"
     );
-    let base = [
-        "calibrate",
-        "--raw",
-        s(&csv),
-        "--rate",
-        "102.4",
-        "--sections",
-        s(&list),
-        "--g",
-        "9.81",
-    ];
+    let sections = |recording: &Path| {
+        let args = ["calibrate", "--raw", "", "--rate", "102.4", "--sections"];
+        let mut v: Vec<String> = args.iter().map(|a| a.to_string()).collect();
+        v[2] = s(recording).to_string();
+        v.extend([s(&list).to_string(), "--g".into(), "9.81".into()]);
+        v
+    };
+    let owned = sections(&csv);
+    let base: Vec<&str> = owned.iter().map(String::as_str).collect();
     let run = |extra: &[&str]| {
         let r = accalib(&[&base[..], extra].concat());
         r.expect_code(0);
@@ -598,29 +596,13 @@ fn imucal_section_list_with_rotations_calibrates_the_gyro() {
         })
         .collect();
     let acc_csv = write(&dir, "acc_only.csv", &acc_only);
-    let r = accalib(&[
-        "calibrate",
-        "--raw",
-        s(&acc_csv),
-        "--rate",
-        "102.4",
-        "--sections",
-        s(&list),
-        "--g",
-        "9.81",
-        "--json",
-    ]);
+    let owned = sections(&acc_csv);
+    let acc_base: Vec<&str> = owned.iter().map(String::as_str).collect();
+    let r = accalib(&[&acc_base[..], &["--json"]].concat());
     r.expect_code(0);
     let v = json(&r.stdout);
     assert!(v.get("gyro").is_none(), "{v}");
-    assert_eq!(v["bias"], alone_bias(&base));
-}
-
-/// The accelerometer bias of the real imucal session calibrated with `--no-gyro`.
-fn alone_bias(base: &[&str]) -> serde_json::Value {
-    let r = accalib(&[base, &["--no-gyro", "--json"]].concat());
-    r.expect_code(0);
-    json(&r.stdout)["bias"].clone()
+    assert_eq!(v["bias"], inferred["bias"]);
 }
 
 #[test]

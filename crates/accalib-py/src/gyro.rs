@@ -177,6 +177,7 @@ pub(crate) fn gyro_options(
     latitude: Option<f64>,
     rotation_angle: Option<f64>,
     rows: Option<&str>,
+    inferred: bool,
 ) -> PyResult<Option<ImuOptions>> {
     let unit = match (gyro_unit, gyro_raw_scale) {
         (Some(_), Some(_)) => {
@@ -195,6 +196,8 @@ pub(crate) fn gyro_options(
             }
             Some(GyroUnit::Raw { per_rad_s: s })
         }
+        // The gyro stage inferred by the core (a section list with rotations): its unit too.
+        (None, None) if inferred => None,
         (None, None) => {
             let given = [
                 ("latitude", latitude.is_some()),

@@ -173,6 +173,11 @@ impl PyRecording {
         }
     }
 
+    /// Whether the recording has a gyro triad.
+    pub(crate) fn has_gyro(&self) -> bool {
+        self.sensors.iter().any(|s| s.1 == SensorKind::Gyro)
+    }
+
     /// The core's source for the accelerometer `sensor` (borrowed, in memory).
     pub(crate) fn source(&self, sensor: Option<&str>) -> PyResult<RecordingSource<'_>> {
         let k = self.accel_index(sensor)?;

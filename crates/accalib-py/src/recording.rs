@@ -16,9 +16,9 @@ use crate::read::PyRecording;
 use crate::segmentation::PySegmentation;
 use accalib_core::CalibrateRequest;
 use accalib_core::recording::{
-    HoldoutScore, Intervals, Matched, RawUnits, ReadOptions, RecordingSource, RowRange,
+    GyroProbe, HoldoutScore, Intervals, Matched, RawUnits, ReadOptions, RecordingSource, RowRange,
     SegmentOptions, Segmentation, SensorKind, Triad, calibrate_recordings, calibrate_segmentation,
-    default_plan, holdout_error, match_segments, segmentations, source_for_path,
+    default_plan, gyro_choice, holdout_error, match_segments, segmentations, source_for_path,
 };
 use pyo3::prelude::*;
 use pyo3::types::PyString;
@@ -259,10 +259,16 @@ pub(crate) fn holdout_dict<'py>(
 ///     As for ``calibrate``.
 /// options, sections, segments, sensor : optional
 ///     As for ``segment``.
+/// gyro : bool, optional
+///     Whether the gyro triad is calibrated too (one recording only). None (the default): when
+///     a gyro option is given, or when ``sections`` names rotations and the recording has a
+///     gyro triad (a path: gyro columns found by their names), as ``accalib calibrate --raw``;
+///     the matching notes then say so. ``False``: the accelerometer alone; ``True``: the gyro
+///     too (a path: its columns found by their names).
 /// gyro_unit, gyro_raw_scale, latitude, rotation_angle : optional
 ///     The gyro stage (one recording only). ``gyro_unit="auto"``: the unit (rad/s or deg/s)
-///     told by the section list's annotated rotations, as ``accalib calibrate --raw`` does when
-///     the gyro columns are named without a unit.
+///     told by the section list's annotated rotations, as when the gyro stage is inferred from
+///     them or the gyro columns are named without a unit.
 /// rows : str, optional
 ///     Only these rows of the recording(s), ``"A..B"`` or percentages (``"..60%"``).
 /// holdout : Recording or str or os.PathLike, optional
@@ -281,9 +287,9 @@ pub(crate) fn holdout_dict<'py>(
 /// IdentifiabilityError, ConvergenceError, SolverError
 ///     As for ``calibrate``.
 #[pyfunction]
-#[pyo3(signature = (recording, *, plan = None, g = GravityArg::STANDARD, iterations = None, estimator = "regularised-least-squares", budget = None, drop_inconsistent = false, options = None, sections = None, segments = None, sensor = None, gyro_unit = None, gyro_raw_scale = None, latitude = None, rotation_angle = None, rows = None, holdout = None))]
+#[pyo3(signature = (recording, *, plan = None, g = GravityArg::STANDARD, iterations = None, estimator = "regularised-least-squares", budget = None, drop_inconsistent = false, options = None, sections = None, segments = None, sensor = None, gyro = None, gyro_unit = None, gyro_raw_scale = None, latitude = None, rotation_angle = None, rows = None, holdout = None))]
 #[pyo3(
-    text_signature = "(recording, *, plan=None, g=9.80665, iterations=None, estimator='regularised-least-squares', budget=None, drop_inconsistent=False, options=None, sections=None, segments=None, sensor=None, gyro_unit=None, gyro_raw_scale=None, latitude=None, rotation_angle=None, rows=None, holdout=None)"
+    text_signature = "(recording, *, plan=None, g=9.80665, iterations=None, estimator='regularised-least-squares', budget=None, drop_inconsistent=False, options=None, sections=None, segments=None, sensor=None, gyro=None, gyro_unit=None, gyro_raw_scale=None, latitude=None, rotation_angle=None, rows=None, holdout=None)"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn calibrate_recording(
@@ -299,6 +305,7 @@ pub fn calibrate_recording(
     sections: Option<PathBuf>,
     segments: Option<PathBuf>,
     sensor: Option<String>,
+    gyro: Option<bool>,
     gyro_unit: Option<&str>,
     gyro_raw_scale: Option<f64>,
     latitude: Option<f64>,
@@ -311,7 +318,42 @@ pub fn calibrate_recording(
         .as_deref()
         .map_or_else(SegmentOptions::default, |o| o.inner);
     let intervals = intervals(options.as_deref(), sections, segments)?;
-    let imu = crate::gyro::gyro_options(gyro_unit, gyro_raw_scale, latitude, rotation_angle, rows)?;
+    let skip = gyro == Some(false);
+    if skip
+        && (gyro_unit.is_some()
+            || gyro_raw_scale.is_some()
+            || latitude.is_some()
+            || rotation_angle.is_some())
+    {
+        return Err(input_error(
+            "gyro=False calibrates the accelerometer alone: drop gyro_unit, gyro_raw_scale, latitude and rotation_angle (or gyro=False)",
+        ));
+    }
+    // Whether the gyro is calibrated is the core's decision (asked for, or inferred from a
+    // section list with rotations when the recording has a gyro).
+    let read = ReadOptions::default();
+    let gyro_stage = gyro_choice(
+        match &recs[..] {
+            [RecordingArg::File(src)] => src
+                .path()
+                .map_or(GyroProbe::Several, |p| GyroProbe::File(p, &read)),
+            [RecordingArg::Memory(r)] => GyroProbe::Memory {
+                has_gyro: r.get().has_gyro(),
+            },
+            _ => GyroProbe::Several,
+        },
+        &intervals,
+        gyro_unit.is_some() || gyro_raw_scale.is_some() || gyro == Some(true),
+        skip,
+    );
+    let imu = crate::gyro::gyro_options(
+        gyro_unit,
+        gyro_raw_scale,
+        latitude,
+        rotation_angle,
+        rows,
+        gyro_stage.stage,
+    )?;
     let rows_range = rows
         .map(|r| r.parse::<RowRange>().map_err(CoreError))
         .transpose()?;
@@ -384,8 +426,10 @@ pub fn calibrate_recording(
             RecordingArg::File(src) => {
                 // The gyro by its conventional columns (the file's own in MCAP and ULog).
                 let src = match src.path() {
-                    Some(path) => source_for_path(path, &ReadOptions::default().find_gyro(true))
-                        .map_err(CoreError)?,
+                    Some(path) => {
+                        source_for_path(path, &read.clone().find_gyro(gyro_stage.find_columns))
+                            .map_err(CoreError)?
+                    }
                     None => (**src).clone(),
                 };
                 py.detach(|| {
@@ -404,7 +448,9 @@ pub fn calibrate_recording(
         }
         .map_err(CoreError)?;
         let scored = score(py, &out.accel.calibration)?;
-        let seg = PySegmentation::from_matched(py, out.accel.matched)?;
+        let mut matched = out.accel.matched;
+        matched.notes.extend(gyro_stage.note);
+        let seg = PySegmentation::from_matched(py, matched)?;
         return PyCalibration::with_segmentation(py, out.accel.calibration, seg)?
             .with_holdout(scored);
     }

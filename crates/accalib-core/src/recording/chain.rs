@@ -488,18 +488,30 @@ pub struct GyroChoice {
     pub note: Option<String>,
 }
 
-/// Whether the gyro of the recording at `path` (read with `options`) is calibrated:
+/// The recording whose gyro [`gyro_choice`] decides on.
+#[derive(Debug, Clone, Copy)]
+pub enum GyroProbe<'a> {
+    /// A file, read with these options: its gyro columns are looked for by their names.
+    File(&'a std::path::Path, &'a crate::recording::ReadOptions),
+    /// A recording already in memory, with or without a gyro triad (none is named).
+    Memory {
+        /// It has a gyro triad.
+        has_gyro: bool,
+    },
+    /// Several recordings: the gyro stage integrates over one, nothing is inferred.
+    Several,
+}
+
+/// Whether the gyro of a recording is calibrated:
 /// - never with `skip` (CLI `--no-gyro`, Python `gyro=False`);
-/// - when it is asked for: gyro columns or a gyro file named in `options`, or an option only
-///   the gyro stage uses given (`option_given`; the columns then found by their names);
+/// - when it is asked for: gyro columns or a gyro file named in the file's options, or an
+///   option only the gyro stage uses given (`option_given`; the columns then found by their
+///   names);
 /// - else when the section list names rotations (imucal's `x_rot`, `y_rot`, `z_rot`) and the
 ///   recording has gyro columns found by their names, as the accelerometer's are: the gyro
-///   plan the section list implies, said in the note. `path` is `None` for a recording held
-///   in memory whose triads are already read, or for several recordings (the gyro stage
-///   integrates over one), and then nothing is inferred.
+///   plan the section list implies, said in the note.
 pub fn gyro_choice(
-    path: Option<&std::path::Path>,
-    options: &crate::recording::ReadOptions,
+    recording: GyroProbe<'_>,
     intervals: &Intervals,
     option_given: bool,
     skip: bool,
@@ -512,9 +524,14 @@ pub fn gyro_choice(
     if skip {
         return no;
     }
-    let named = options.gyro_columns.is_some()
-        || options.gyro_file.is_some()
-        || options.triads.iter().any(|t| t.kind == SensorKind::Gyro);
+    let named = match recording {
+        GyroProbe::File(_, options) => {
+            options.gyro_columns.is_some()
+                || options.gyro_file.is_some()
+                || options.triads.iter().any(|t| t.kind == SensorKind::Gyro)
+        }
+        _ => false,
+    };
     if named || option_given {
         return GyroChoice {
             stage: true,
@@ -523,24 +540,30 @@ pub fn gyro_choice(
         };
     }
     let rotations = intervals.annotated_rotations();
-    let Some(path) = path.filter(|_| rotations > 0) else {
+    if rotations == 0 {
         return no;
+    }
+    let columns = match recording {
+        GyroProbe::File(path, options) => {
+            let probe = options.clone().find_gyro(true).rows(None);
+            let found = crate::recording::source_for_path(path, &probe)
+                .and_then(|s| inspect(&s))
+                .ok()
+                .and_then(|info| info.triads.into_iter().find(|t| t.kind == SensorKind::Gyro));
+            let Some(gyro) = found else {
+                return no;
+            };
+            let names: Vec<String> = gyro.columns.iter().map(|c| c.to_string()).collect();
+            format!("gyro columns `{}`", names.join(","))
+        }
+        GyroProbe::Memory { has_gyro: true } => "a gyro triad".to_string(),
+        GyroProbe::Memory { has_gyro: false } | GyroProbe::Several => return no,
     };
-    let probe = options.clone().find_gyro(true).rows(None);
-    let found = crate::recording::source_for_path(path, &probe)
-        .and_then(|s| inspect(&s))
-        .ok()
-        .and_then(|info| info.triads.into_iter().find(|t| t.kind == SensorKind::Gyro));
-    let Some(gyro) = found else {
-        return no;
-    };
-    let columns: Vec<String> = gyro.columns.iter().map(|c| c.to_string()).collect();
     GyroChoice {
         stage: true,
         find_columns: true,
         note: Some(format!(
-            "the section list names {rotations} rotation(s) and the recording has gyro columns `{}`: the gyro is calibrated too, its unit told by the rotations unless given (to calibrate the accelerometer alone: --no-gyro, Python gyro=False)",
-            columns.join(",")
+            "the section list names {rotations} rotation(s) and the recording has {columns}: the gyro is calibrated too, its unit told by the rotations unless given (to calibrate the accelerometer alone: --no-gyro, Python gyro=False)"
         )),
     }
 }

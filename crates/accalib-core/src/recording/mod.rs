@@ -34,7 +34,7 @@ pub mod units;
 
 pub use annotations::{Annotations, Interval, interval_statistics, read_sections, read_segments};
 pub use chain::{
-    GyroChoice, Intervals, RecordingCalibration, SensorCalibration, calibrate_recording,
+    GyroChoice, GyroProbe, Intervals, RecordingCalibration, SensorCalibration, calibrate_recording,
     calibrate_recording_with_progress, calibrate_recordings, calibrate_segmentation,
     calibrate_sensors, combine_segmentations, default_plan, gyro_choice, segmentations,
 };

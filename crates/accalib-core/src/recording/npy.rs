@@ -901,34 +901,29 @@ mod tests {
             "[('a', ".repeat(8),
             ")]".repeat(8)
         );
-        let e = header_of(std::io::Cursor::new(npy_with_header(&closed)))
-            .err()
-            .map(|e| e.to_string())
-            .unwrap_or_default();
-        assert!(e.contains("deeper than 8 levels"), "{e}");
-        let cut = npy_with_header("{'descr': [('t', '<f8'), ('a', '<f8', (3");
-        let e = header_of(std::io::Cursor::new(cut))
-            .err()
-            .map(|e| e.to_string());
-        assert_eq!(
-            e.as_deref(),
-            Some("its header leaves 4 bracket(s) open (a header cut short?)")
-        );
-        let open_string = npy_with_header("{'descr': '<f8, 'shape': (1,)}");
-        let e = header_of(std::io::Cursor::new(open_string))
-            .err()
-            .map(|e| e.to_string());
-        assert_eq!(
-            e.as_deref(),
-            Some("its header has a quoted string that does not end")
-        );
-        let wrong = npy_with_header("{'descr': ['<f8'), 'shape': (1,)}");
-        let e = header_of(std::io::Cursor::new(wrong))
-            .err()
-            .map(|e| e.to_string());
-        assert_eq!(
-            e.as_deref(),
-            Some("its header closes a `)` that is not open")
-        );
+        // Each header refused with its reason.
+        let refusal = |text: &str| {
+            header_of(std::io::Cursor::new(npy_with_header(text)))
+                .err()
+                .map(|e| e.to_string())
+                .unwrap_or_default()
+        };
+        assert!(refusal(&closed).contains("deeper than 8 levels"));
+        for (text, why) in [
+            (
+                "{'descr': [('t', '<f8'), ('a', '<f8', (3",
+                "its header leaves 4 bracket(s) open (a header cut short?)",
+            ),
+            (
+                "{'descr': '<f8, 'shape': (1,)}",
+                "its header has a quoted string that does not end",
+            ),
+            (
+                "{'descr': ['<f8'), 'shape': (1,)}",
+                "its header closes a `)` that is not open",
+            ),
+        ] {
+            assert_eq!(refusal(text), why, "{text}");
+        }
     }
 }

@@ -596,6 +596,7 @@ def calibrate_recording(
     sections: _Path | None = None,
     segments: _Path | None = None,
     sensor: str | None = None,
+    gyro: bool | None = None,
     gyro_unit: Literal["rad/s", "deg/s", "auto"] | None = None,
     gyro_raw_scale: float | None = None,
     latitude: float | None = None,
@@ -608,7 +609,9 @@ def calibrate_recording(
     directions; default optimal18, six with imucal's section list) and calibrated; the result's
     ``segmentation`` is set. With ``gyro_unit`` or ``gyro_raw_scale`` (raw units per rad/s) the
     recording's gyro triad is calibrated too, in the accelerometer's frame (``cal.gyro``;
-    ``gyro_unit="auto"``: the unit told by the section list's rotations);
+    ``gyro_unit="auto"``: the unit told by the section list's rotations); so it is when
+    ``sections`` names rotations and the recording has a gyro (``gyro=False``: the
+    accelerometer alone);
     ``sections`` rotations (imucal's x_rot, y_rot, z_rot) are taken as ``rotation_angle`` degrees
     (default -360), ``latitude`` removes the vertical Earth rate, and ``rows`` (``"A..B"``,
     ``"..60%"``) selects the rows. ``holdout``: ``cal.holdout`` scores the result on that
