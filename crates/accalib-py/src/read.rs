@@ -11,10 +11,10 @@
 use crate::args::UnitsArg;
 use crate::convert::{array_n3, rows3, vector};
 use crate::errors::{CoreError, input_error};
-use accalib_core::io::columns::{ACCEL_NAMES, INDEX_NAMES, TIME_NAMES, normalise_name, quote};
+use accalib_core::io::columns::quote;
 use accalib_core::recording::{
-    Column, Delimiter, FileFormat, Layout, RawUnits, ReadOptions, RecordingSource, RowRange,
-    SensorKind, TimeUnit, for_each_record, read_whole,
+    Column, Delimiter, FileFormat, Layout, NamedTime, RawUnits, ReadOptions, RecordingSource,
+    RowRange, SensorKind, TimeUnit, for_each_record, named_columns, read_whole,
 };
 use numpy::IntoPyArray;
 use pyo3::prelude::*;
@@ -784,10 +784,9 @@ pub(crate) fn is_dataframe(obj: &Bound<'_, PyAny>) -> bool {
         && obj.hasattr("iloc").unwrap_or(false)
 }
 
-/// A DataFrame recording as readings and optional times: the accelerometer columns by name
-/// (`accel_columns`, else a conventional triple, [`ACCEL_NAMES`]), the times from
-/// `time_column` or a conventional time column in seconds ([`TIME_NAMES`]), else from a
-/// sample-index column ([`INDEX_NAMES`]) or the row number with `rate_hz`.
+/// A DataFrame recording as readings and optional times, its columns found by the core
+/// ([`named_columns`]: `accel_columns` else a conventional triple, the time column in the unit
+/// its name states, else a sample-index column or the row number with `rate_hz`).
 pub(crate) fn dataframe_columns(
     df: &Bound<'_, PyAny>,
     time_column: Option<&str>,
@@ -799,33 +798,7 @@ pub(crate) fn dataframe_columns(
         .try_iter()?
         .map(|c| c.and_then(|c| c.str().map(|s| s.to_string())))
         .collect::<PyResult<_>>()?;
-    let norm: Vec<String> = names.iter().map(|n| normalise_name(n)).collect();
-    let find = |n: &str| norm.iter().position(|h| *h == normalise_name(n));
-    let shown = || quote(&names.join(","));
-    let accel: [usize; 3] = match accel_columns {
-        Some(c) => {
-            let mut idx = [0; 3];
-            for (k, n) in c.iter().enumerate() {
-                idx[k] = find(n).ok_or_else(|| {
-                    input_error(format!(
-                        "the DataFrame has no column `{}`; its columns are `{}`",
-                        quote(n),
-                        shown()
-                    ))
-                })?;
-            }
-            idx
-        }
-        None => ACCEL_NAMES
-            .iter()
-            .find_map(|t| Some([find(t[0])?, find(t[1])?, find(t[2])?]))
-            .ok_or_else(|| {
-                input_error(format!(
-                    "no accelerometer columns in the DataFrame (looked for a1,a2,a3 / ax,ay,az / acc_x,acc_y,acc_z / accel_x,accel_y,accel_z); its columns are `{}`; name them with accel_columns=",
-                    shown()
-                ))
-            })?,
-    };
+    let found = named_columns(&names, time_column, accel_columns).map_err(CoreError)?;
     let column = |i: usize| -> PyResult<Vec<f64>> {
         let col = df
             .getattr("iloc")?
@@ -835,38 +808,13 @@ pub(crate) fn dataframe_columns(
             &format!("column `{}`", quote(&names[i])),
         )
     };
-    let (a, b, c) = (column(accel[0])?, column(accel[1])?, column(accel[2])?);
+    let [a, b, c] = found.accel.map(column);
+    let (a, b, c) = (a?, b?, c?);
     let readings: Vec<[f64; 3]> = (0..a.len()).map(|i| [a[i], b[i], c[i]]).collect();
-    let time_idx = match time_column {
-        Some(n) => Some(find(n).ok_or_else(|| {
-            input_error(format!(
-                "the DataFrame has no time column `{}`; its columns are `{}`",
-                quote(n),
-                shown()
-            ))
-        })?),
-        None => TIME_NAMES.iter().find_map(|n| find(n)),
+    let values = match found.time {
+        NamedTime::Column { index, .. } | NamedTime::Index(index) => column(index)?,
+        NamedTime::Rows => Vec::new(),
     };
-    if let Some(t) = time_idx {
-        return Ok((readings, Some(column(t)?)));
-    }
-    if let Some(i) = INDEX_NAMES.iter().find_map(|n| find(n)) {
-        let rate = rate_hz.ok_or_else(|| {
-            input_error(format!(
-                "the DataFrame's column `{}` is a sample index, not a time; give rate_hz=",
-                quote(&names[i])
-            ))
-        })?;
-        if !(rate.is_finite() && rate > 0.0) {
-            return Err(input_error(format!(
-                "rate_hz must be a positive number of Hz, got {rate}"
-            )));
-        }
-        let idx = column(i)?;
-        return Ok((
-            readings,
-            Some(idx.iter().map(|v| v * (1.0 / rate)).collect()),
-        ));
-    }
-    Ok((readings, None))
+    let times = found.times(&names, &values, rate_hz).map_err(CoreError)?;
+    Ok((readings, times))
 }

@@ -54,7 +54,8 @@ pub use source::{
     for_each_sample, inspect, read_whole, source_for_path,
 };
 pub use table::{
-    Column, FileFormat, Layout, ReadOptions, SensorKind, TimeUnit, Triad, parse_columns,
+    Column, FileFormat, Layout, NamedColumns, NamedTime, ReadOptions, SensorKind, TimeUnit, Triad,
+    named_columns, parse_columns,
 };
 pub use text::{Delimiter, PassThrough, TextSource};
 pub use units::RawUnits;

@@ -317,6 +317,126 @@ impl FileFormat {
     }
 }
 
+/// Where the times of a table of named columns come from ([`named_columns`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum NamedTime {
+    /// A time column, its values times `scale` in seconds (the unit its name states, as in
+    /// `time_ms`, else s).
+    Column {
+        /// The column's index.
+        index: usize,
+        /// Seconds per unit of the column.
+        scale: f64,
+    },
+    /// A sample-index column: the times are its values over the rate.
+    Index(usize),
+    /// Neither: the row number over the rate.
+    Rows,
+}
+
+/// The accelerometer and time columns of a table of named columns held by a front-end (a
+/// pandas DataFrame), found as the readers find a header's ([`NamedColumns`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct NamedColumns {
+    /// The accelerometer's three columns, axes 1, 2, 3.
+    pub accel: [usize; 3],
+    /// Where the times come from.
+    pub time: NamedTime,
+}
+
+impl NamedColumns {
+    /// The sample times (s) from the time or index column's `values` (empty for
+    /// [`NamedTime::Rows`]) and the rate; `None` when the times are the row number (the
+    /// rate then serves as it is).
+    ///
+    /// # Errors
+    /// [`Error::InvalidOption`] (`rate_hz`) for a sample index without a positive rate.
+    pub fn times(
+        &self,
+        names: &[String],
+        values: &[f64],
+        rate_hz: Option<f64>,
+    ) -> Result<Option<Vec<f64>>> {
+        match self.time {
+            NamedTime::Column { scale, .. } => Ok(Some(values.iter().map(|v| v * scale).collect())),
+            NamedTime::Rows => Ok(None),
+            NamedTime::Index(i) => {
+                let Some(rate) = rate_hz else {
+                    return Err(Error::InvalidOption {
+                        option: "rate_hz".into(),
+                        reason: format!(
+                            "the DataFrame's column `{}` is a sample index, not a time; give rate_hz= (the sample rate, Hz)",
+                            quote(&names[i])
+                        ),
+                    });
+                };
+                check_rate(rate)?;
+                Ok(Some(values.iter().map(|v| v * (1.0 / rate)).collect()))
+            }
+        }
+    }
+}
+
+/// The columns of a table with these `names` (a DataFrame): the accelerometer's
+/// (`accel_columns`, else a conventional triple, [`ACCEL_NAMES`]), the time column
+/// (`time_column`, else a conventional name, [`TIME_NAMES`], in the unit its name states),
+/// else a sample-index column ([`INDEX_NAMES`]), else the row number. Names compare as the
+/// readers compare a header's ([`normalise_name`]).
+///
+/// # Errors
+/// [`Error::InvalidOption`] naming `accel_columns` or `time_column` when a named column is not
+/// there, or no conventional accelerometer triple is.
+pub fn named_columns(
+    names: &[String],
+    time_column: Option<&str>,
+    accel_columns: Option<&[String; 3]>,
+) -> Result<NamedColumns> {
+    let norm: Vec<String> = names.iter().map(|n| normalise_name(n)).collect();
+    let find = |n: &str| norm.iter().position(|h| *h == normalise_name(n));
+    let shown = || quote(&names.join(","));
+    let missing = |option: &str, what: &str, n: &str| Error::InvalidOption {
+        option: option.into(),
+        reason: format!(
+            "the DataFrame has no {what}`{}`; its columns are `{}`",
+            quote(n),
+            shown()
+        ),
+    };
+    let accel = match accel_columns {
+        Some(c) => {
+            let mut idx = [0; 3];
+            for (k, n) in c.iter().enumerate() {
+                idx[k] = find(n).ok_or_else(|| missing("accel_columns", "column ", n))?;
+            }
+            idx
+        }
+        None => ACCEL_NAMES
+            .iter()
+            .find_map(|t| Some([find(t[0])?, find(t[1])?, find(t[2])?]))
+            .ok_or_else(|| Error::InvalidOption {
+                option: "accel_columns".into(),
+                reason: format!(
+                    "no accelerometer columns in the DataFrame (looked for {}); its columns are `{}`; name them with accel_columns=",
+                    ACCEL_NAMES.map(|t| t.join(",")).join(" / "),
+                    shown()
+                ),
+            })?,
+    };
+    let time = match time_column {
+        Some(n) => Some(find(n).ok_or_else(|| missing("time_column", "time column ", n))?),
+        None => TIME_NAMES.iter().find_map(|n| find(n)),
+    };
+    let time = match (time, INDEX_NAMES.iter().find_map(|n| find(n))) {
+        (Some(i), _) => NamedTime::Column {
+            index: i,
+            scale: TimeUnit::of_name(&norm[i]).unwrap_or(TimeUnit::S).seconds(),
+        },
+        (None, Some(i)) => NamedTime::Index(i),
+        (None, None) => NamedTime::Rows,
+    };
+    Ok(NamedColumns { accel, time })
+}
+
 /// How to read a recording: the user's choices, every `None` found from the file. The same
 /// options serve every format; a choice that does not fit the file's format is refused by name.
 #[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
@@ -1297,5 +1417,97 @@ impl<'r> Table<'r> {
             self.rate_verdict()?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn names(list: &[&str]) -> Vec<String> {
+        list.iter().map(|s| s.to_string()).collect()
+    }
+
+    #[test]
+    fn a_dataframes_columns_are_found_as_a_headers() {
+        let n = names(&["Time_ms", "AX", "ay", "az", "label"]);
+        let found = named_columns(&n, None, None).unwrap();
+        assert_eq!(found.accel, [1, 2, 3]);
+        assert_eq!(
+            found.time,
+            NamedTime::Column {
+                index: 0,
+                scale: 1e-3
+            }
+        );
+        assert_eq!(
+            found.times(&n, &[0.0, 10.0], None).unwrap(),
+            Some(vec![0.0, 0.01])
+        );
+        let n = names(&["n_samples", "x", "y", "z"]);
+        let cols = ["x", "y", "z"].map(String::from);
+        let found = named_columns(&n, None, Some(&cols)).unwrap();
+        assert_eq!(found.time, NamedTime::Index(0));
+        assert_eq!(
+            found.times(&n, &[0.0, 50.0], Some(100.0)).unwrap(),
+            Some(vec![0.0, 0.5])
+        );
+        let e = found.times(&n, &[0.0], None).unwrap_err().to_string();
+        assert!(
+            e.contains(
+                "the DataFrame's column `n_samples` is a sample index, not a time; give rate_hz="
+            ),
+            "{e}"
+        );
+        let e = found.times(&n, &[0.0], Some(-1.0)).unwrap_err().to_string();
+        assert!(e.contains("positive number of Hz"), "{e}");
+        let e = named_columns(&n, None, None).unwrap_err().to_string();
+        assert!(
+            e.contains("no accelerometer columns in the DataFrame (looked for a1,a2,a3 / ax,ay,az"),
+            "{e}"
+        );
+        assert!(e.contains("its columns are `n_samples,x,y,z`"), "{e}");
+        let e = named_columns(&n, Some("t"), Some(&cols))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("the DataFrame has no time column `t`"), "{e}");
+        let rows = named_columns(&names(&["a1", "a2", "a3"]), None, None).unwrap();
+        assert_eq!(rows.time, NamedTime::Rows);
+        assert_eq!(rows.times(&n, &[], Some(10.0)).unwrap(), None);
+    }
+
+    #[test]
+    fn the_front_ends_choices_are_decided_here() {
+        let cols = [Column::Index(1), Column::Index(2), Column::Index(3)];
+        let one = ReadOptions::default()
+            .accelerometers(vec![cols.clone()], Vec::new())
+            .unwrap();
+        assert_eq!(one.triads[0].name, "accel");
+        let two = ReadOptions::default()
+            .accelerometers(vec![cols.clone(), cols.clone()], Vec::new())
+            .unwrap();
+        assert_eq!(two.triads[1].name, "accel2");
+        let e = ReadOptions::default()
+            .accelerometers(vec![cols.clone()], vec![("imu".into(), cols)])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("either as `accel_columns` or as `sensors`, not both"),
+            "{e}"
+        );
+        let f = ReadOptions::default()
+            .format_or_binary(None, Some("F64"))
+            .unwrap();
+        assert_eq!(f.format, Some(FileFormat::F64));
+        let e = ReadOptions::default()
+            .format_or_binary(Some(FileFormat::Text), Some("f32"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("either as `binary` (f32 or f64) or as `format`, not both"),
+            "{e}"
+        );
+        let e = FileFormat::binary("int16").unwrap_err().to_string();
+        assert!(e.contains("unknown binary type `int16`; choose f32"), "{e}");
     }
 }
