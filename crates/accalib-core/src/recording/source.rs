@@ -601,7 +601,7 @@ fn whole_source_for_path(path: &Path, options: &ReadOptions) -> Result<Recording
         return Err(invalid(
             "format",
             format!(
-                "`{shown}` is a binary recording (.bin) of unknown element type; give `binary` f32 or f64 (or `format`), with `rate_hz` HZ and `channels` N"
+                "`{shown}` is a binary recording (.bin) of unknown element type (f32 or f64); give `binary` f32 or `binary` f64 (or `format`), with `rate_hz` HZ and `channels` N"
             ),
         ));
     }
