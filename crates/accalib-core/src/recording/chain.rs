@@ -482,7 +482,7 @@ pub struct GyroChoice {
     /// The gyro stage runs.
     pub stage: bool,
     /// The gyro's columns are to be found by their names (the format's own or the
-    /// conventional ones): [`ReadOptions::find_gyro`].
+    /// conventional ones): [`crate::recording::ReadOptions::find_gyro`].
     pub find_columns: bool,
     /// What was inferred and how to override it, for the report; `None` when the user asked.
     pub note: Option<String>,
