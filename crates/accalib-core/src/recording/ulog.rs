@@ -125,6 +125,46 @@ fn next_record(r: &mut impl Read, rec: &mut Record) -> std::result::Result<(), S
 
 /// Whether a record is well formed enough for the parser (which indexes some payloads without
 /// checking their length).
+/// Every record of a log from where `r` stands, read whole and checked sound ([`sound`]),
+/// handed to `f` with its number (from 1) until `f` says to stop (`Ok(false)`) or the log ends
+/// (a record cut short ends it, as a power loss leaves a log).
+fn each_record(
+    r: &mut impl Read,
+    label: &str,
+    mut f: impl FnMut(&Record, usize) -> Result<bool>,
+) -> Result<()> {
+    let mut rec = Record {
+        kind: 0,
+        payload: Vec::new(),
+        bytes: Vec::new(),
+    };
+    let mut at = 0usize;
+    loop {
+        at += 1;
+        match next_record(r, &mut rec) {
+            Ok(()) => {}
+            Err(Stop::End) => return Ok(()),
+            Err(Stop::Io(e)) => {
+                return Err(Error::io(Path::new(label), e, "cannot read the log"));
+            }
+        }
+        if !sound(&rec) {
+            return Err(ulog_error(
+                label,
+                at,
+                format!(
+                    "a `{}` record of {} bytes is too short",
+                    rec.kind as char,
+                    rec.payload.len()
+                ),
+            ));
+        }
+        if !f(&rec, at)? {
+            return Ok(());
+        }
+    }
+}
+
 fn sound(rec: &Record) -> bool {
     let p = &rec.payload;
     match rec.kind {
@@ -176,34 +216,9 @@ fn definitions(mut r: impl Read, label: &str) -> Result<Definitions> {
         parser
             .consume_bytes(&h)
             .map_err(|e| ulog_error(label, 0, e))?;
-        let mut rec = Record {
-            kind: 0,
-            payload: Vec::new(),
-            bytes: Vec::new(),
-        };
-        let mut at = 0usize;
-        loop {
-            at += 1;
-            match next_record(&mut r, &mut rec) {
-                Ok(()) => {}
-                Err(Stop::End) => break,
-                Err(Stop::Io(e)) => {
-                    return Err(Error::io(Path::new(label), e, "cannot read the log"));
-                }
-            }
-            if !sound(&rec) {
-                return Err(ulog_error(
-                    label,
-                    at,
-                    format!(
-                        "a `{}` record of {} bytes is too short",
-                        rec.kind as char,
-                        rec.payload.len()
-                    ),
-                ));
-            }
+        each_record(&mut r, label, |rec, at| {
             if rec.kind == b'D' {
-                break;
+                return Ok(false);
             }
             if rec.kind == b'A' {
                 subs.push(Subscription {
@@ -215,7 +230,8 @@ fn definitions(mut r: impl Read, label: &str) -> Result<Definitions> {
             parser
                 .consume_bytes(&rec.bytes)
                 .map_err(|e| ulog_error(label, at, e.description))?;
-        }
+            Ok(true)
+        })?;
         parser.get_final_data_format()
     };
     let mut data = data;
@@ -326,39 +342,12 @@ fn spawn(
                 parser
                     .consume_bytes(&h)
                     .map_err(|e| ulog_error(&label, 0, e))?;
-                let mut rec = Record {
-                    kind: 0,
-                    payload: Vec::new(),
-                    bytes: Vec::new(),
-                };
-                let mut at = 0usize;
-                loop {
-                    at += 1;
-                    match next_record(&mut r, &mut rec) {
-                        Ok(()) => {}
-                        Err(Stop::End) => break,
-                        Err(Stop::Io(e)) => {
-                            return Err(Error::io(Path::new(&label), e, "cannot read the log"));
-                        }
-                    }
-                    if !sound(&rec) {
-                        return Err(ulog_error(
-                            &label,
-                            at,
-                            format!(
-                                "a `{}` record of {} bytes is too short",
-                                rec.kind as char,
-                                rec.payload.len()
-                            ),
-                        ));
-                    }
+                each_record(&mut r, &label, |rec, at| {
                     parser
                         .consume_bytes(&rec.bytes)
                         .map_err(|e| ulog_error(&label, at, e.description))?;
-                    if stopped.get() {
-                        break;
-                    }
-                }
+                    Ok(!stopped.get())
+                })?;
                 drop(parser);
                 if !stopped.get() && !values.is_empty() {
                     let _ = tx.send(Ok((values, ints)));
