@@ -335,7 +335,7 @@ pub enum NamedTime {
 }
 
 /// The accelerometer and time columns of a table of named columns held by a front-end (a
-/// pandas DataFrame), found as the readers find a header's ([`NamedColumns`]).
+/// pandas DataFrame), found as the readers find a header's ([`named_columns`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct NamedColumns {
     /// The accelerometer's three columns, axes 1, 2, 3.
