@@ -21,8 +21,8 @@ use crate::recording::{
 };
 use accalib_core::io::{OutputGuard, infer_plan, read_sample_table};
 use accalib_core::recording::{
-    HoldoutScore, Intervals, RecordingSource, RowRange, calibrate_recordings, calibrate_table,
-    holdout_error,
+    GyroProbe, HoldoutScore, Intervals, RecordingSource, RowRange, calibrate_recordings,
+    calibrate_table, gyro_choice, holdout_error,
 };
 use accalib_core::{BudgetSpec, PerAxis};
 use accalib_core::{
@@ -117,8 +117,10 @@ impl From<Estimator> for EstimatorArg {
 /// default -360°), the g-sensitivity when the poses identify it, first-order guaranteed
 /// intervals. The unit is --gyro-unit rad/s|deg/s or --gyro-raw-scale S (counts per rad/s),
 /// or without either the one the section list's rotations tell (the report says so);
-/// --rows A..B (or `..60%`) uses part of the recording. The report adds a gyro section and the
-/// calibration file a `gyro` section.
+/// --rows A..B (or `..60%`) uses part of the recording. A section list that names rotations
+/// calibrates the gyro too when the recording has gyro columns found by their names
+/// (gyr_x,gyr_y,gyr_z, ...), as the report says; --no-gyro calibrates the accelerometer alone.
+/// The report adds a gyro section and the calibration file a `gyro` section.
 ///
 /// The budget: every entry you give (--noise, --stand-error, --prior-bound, --bias-bound,
 /// --g-error) is used as given; every entry you leave out is taken from the data (the noise:
@@ -483,19 +485,25 @@ fn run_raw(args: &CalibrateArgs, guard: &OutputGuard) -> Result<ExitCode> {
         .map(|p| p.display().to_string())
         .collect::<Vec<_>>()
         .join(", ");
-    // The gyro stage is asked for by its columns, a second file, or any gyro flag (its columns
-    // then found by their conventional names).
-    let gyro_asked = args.flags.gyro.given().is_some();
-    let has_gyro = args.flags.reader.gyro_columns.is_some()
-        || args.flags.reader.gyro_file.is_some()
-        || gyro_asked;
     let intervals = args.flags.reader.intervals(&args.flags.detector)?;
+    // Whether the gyro is calibrated is the core's decision (asked for, or inferred from a
+    // section list with rotations); its note goes into the report.
+    let read = args.flags.reader.options(false);
+    let gyro = gyro_choice(
+        match raws[..] {
+            [one] => GyroProbe::File(one, &read),
+            _ => GyroProbe::Several,
+        },
+        &intervals,
+        args.flags.gyro.given().is_some(),
+        args.flags.gyro.no_gyro,
+    );
     let imu = args.flags.gyro.options(
-        has_gyro,
+        gyro.stage,
         args.flags.reader.rows,
         intervals.annotated_rotations(),
     )?;
-    let mut notes = Vec::new();
+    let mut notes: Vec<String> = gyro.note.into_iter().collect();
     let plan = match &args.flags.plan {
         Some(p) => plan_choice(p)?,
         None => {
@@ -512,7 +520,7 @@ fn run_raw(args: &CalibrateArgs, guard: &OutputGuard) -> Result<ExitCode> {
                 "the gyro stage integrates the motions between the poses of one recording: give one recording with the gyro (the others can score the accelerometer with --holdout, or be calibrated without the gyro flags)".into(),
             ));
         }
-        let source = args.flags.reader.whole_source(raws[0], gyro_asked)?;
+        let source = args.flags.reader.whole_source(raws[0], gyro.find_columns)?;
         return run_imu(
             args, guard, &input, &source, &intervals, &plan, &request, &options, &notes, &holdout,
         );

@@ -11,10 +11,10 @@
 use crate::args::UnitsArg;
 use crate::convert::{array_n3, rows3, vector};
 use crate::errors::{CoreError, input_error};
-use accalib_core::io::columns::{ACCEL_NAMES, INDEX_NAMES, TIME_NAMES, normalise_name, quote};
+use accalib_core::io::columns::quote;
 use accalib_core::recording::{
-    Column, Delimiter, FileFormat, Layout, RawUnits, ReadOptions, RecordingSource, RowRange,
-    SensorKind, TimeUnit, Triad, for_each_record, inspect, source_for_path,
+    Column, Delimiter, FileFormat, Layout, NamedTime, RawUnits, ReadOptions, RecordingSource,
+    RowRange, SensorKind, TimeUnit, for_each_record, named_columns, read_whole,
 };
 use numpy::IntoPyArray;
 use pyo3::prelude::*;
@@ -56,32 +56,25 @@ fn columns_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<[Column; 3]> {
     ])
 }
 
-/// The accelerometer triads: `accel_columns` (one triple, or a list of triples for several
-/// accelerometers) or `sensors` (a dict name → triple).
-fn triads_arg(
+/// The accelerometers as the core takes them ([`ReadOptions::accelerometers`]):
+/// `accel_columns` (one triple, or a list of triples for several accelerometers) or `sensors`
+/// (a dict name → triple).
+type Accelerometers = (Vec<[Column; 3]>, Vec<(String, [Column; 3])>);
+
+fn accelerometers_arg(
     accel_columns: Option<&Bound<'_, PyAny>>,
     sensors: Option<&Bound<'_, PyDict>>,
-) -> PyResult<Vec<Triad>> {
-    if let Some(d) = sensors {
-        if accel_columns.is_some() {
-            return Err(input_error(
-                "give the accelerometers either as accel_columns or as sensors, not both",
-            ));
-        }
-        let mut out = Vec::new();
-        for (k, v) in d.iter() {
-            let name: String = k
-                .extract()
-                .map_err(|_| input_error("sensors: the keys must be sensor names (str)"))?;
-            out.push(Triad::accel(
-                &name,
-                columns_arg(&v, &format!("sensors[{name:?}]"))?,
-            ));
-        }
-        return Ok(out);
+) -> PyResult<Accelerometers> {
+    let mut named = Vec::new();
+    for (k, v) in sensors.into_iter().flat_map(|d| d.iter()) {
+        let name: String = k
+            .extract()
+            .map_err(|_| input_error("sensors: the keys must be sensor names (str)"))?;
+        let cols = columns_arg(&v, &format!("sensors[{name:?}]"))?;
+        named.push((name, cols));
     }
     let Some(obj) = accel_columns else {
-        return Ok(Vec::new());
+        return Ok((Vec::new(), named));
     };
     // A list of triples (several accelerometers) or one triple.
     let nested = !obj.is_instance_of::<PyString>()
@@ -93,20 +86,14 @@ fn triads_arg(
             .is_some_and(|first| {
                 !first.is_instance_of::<PyString>() && first.extract::<usize>().is_err()
             });
-    if nested {
-        let mut out = Vec::new();
-        for (i, t) in obj.try_iter()?.enumerate() {
-            out.push(Triad::accel(
-                &format!("accel{}", i + 1),
-                columns_arg(&t?, "accel_columns")?,
-            ));
-        }
-        return Ok(out);
-    }
-    Ok(vec![Triad::accel(
-        "accel",
-        columns_arg(obj, "accel_columns")?,
-    )])
+    let columns = if nested {
+        obj.try_iter()?
+            .map(|t| columns_arg(&t?, "accel_columns"))
+            .collect::<PyResult<_>>()?
+    } else {
+        vec![columns_arg(obj, "accel_columns")?]
+    };
+    Ok((columns, named))
 }
 
 fn parse<T: std::str::FromStr<Err = accalib_core::Error>>(s: Option<&str>) -> PyResult<Option<T>> {
@@ -184,6 +171,11 @@ impl PyRecording {
                     ))
                 }),
         }
+    }
+
+    /// Whether the recording has a gyro triad.
+    pub(crate) fn has_gyro(&self) -> bool {
+        self.sensors.iter().any(|s| s.1 == SensorKind::Gyro)
     }
 
     /// The core's source for the accelerometer `sensor` (borrowed, in memory).
@@ -496,9 +488,9 @@ impl PyRecording {
             first_accel,
             format,
             topic,
+            rows,
         )?;
-        let rows = parse::<RowRange>(rows)?;
-        read_source(py, &path, &options, rows, raw_units.0)
+        read_source(py, &path, &options, raw_units.0)
     }
 
     /// The same recording with other units.
@@ -664,27 +656,13 @@ pub(crate) fn read_options(
     first_accel: Option<usize>,
     format: Option<&str>,
     topic: Option<String>,
+    rows: Option<&str>,
 ) -> PyResult<ReadOptions> {
-    if binary.is_some() && format.is_some() {
-        return Err(input_error(
-            "give the format either as binary= (\"f32\" or \"f64\") or as format=, not both",
-        ));
-    }
-    let format = match (format, binary) {
-        (Some(f), _) => Some(f),
-        (None, Some(b)) => {
-            if !matches!(b.trim().to_ascii_lowercase().as_str(), "f32" | "f64") {
-                return Err(input_error(format!(
-                    "unknown binary type `{}`; choose f32 (little-endian float32) or f64 (little-endian float64)",
-                    quote(b)
-                )));
-            }
-            Some(b)
-        }
-        (None, None) => None,
-    };
-    Ok(ReadOptions::default()
-        .format(parse::<FileFormat>(format)?)
+    let (columns, named) = accelerometers_arg(accel_columns, sensors)?;
+    let core = |e| PyErr::from(CoreError(e));
+    ReadOptions::default()
+        .format_or_binary(parse::<FileFormat>(format)?, binary)
+        .map_err(core)?
         .topic(topic)
         .delimiter(parse::<Delimiter>(delimiter)?)
         .skip_rows(skip_rows)
@@ -700,7 +678,6 @@ pub(crate) fn read_options(
                 .map(|c| column_arg(c, "index_column"))
                 .transpose()?,
         )
-        .triads(triads_arg(accel_columns, sensors)?)
         .gyro_columns(
             gyro_columns
                 .map(|g| columns_arg(g, "gyro_columns"))
@@ -709,49 +686,33 @@ pub(crate) fn read_options(
         .gyro_file(gyro_path)
         .rate_hz(rate_hz)
         .channels(channels)
-        .first_accel(first_accel))
+        .first_accel(first_accel)
+        .rows(parse::<RowRange>(rows)?)
+        .accelerometers(columns, named)
+        .map_err(core)
 }
 
-/// Read the file through the core's path-to-source decision (its `rows` only, when given),
-/// whole, with the GIL released.
+/// Read the file whole through the core ([`read_whole`]), with the GIL released.
 fn read_source(
     py: Python<'_>,
     path: &std::path::Path,
     options: &ReadOptions,
-    rows: Option<RowRange>,
     raw_units: RawUnits,
 ) -> PyResult<PyRecording> {
-    let (info, times, data) = py
-        .detach(|| -> accalib_core::Result<_> {
-            let mut source = source_for_path(path, options)?;
-            if let Some(r) = &rows {
-                source = source.rows(r)?;
-            }
-            let info = inspect(&source)?;
-            let mut times = Vec::new();
-            let mut data: Vec<Vec<[f64; 3]>> = vec![Vec::new(); info.triads.len()];
-            for_each_record(&source, |t, a| {
-                times.push(t);
-                for (k, r) in a.iter().enumerate() {
-                    data[k].push(*r);
-                }
-                Ok(true)
-            })?;
-            Ok((info, times, data))
-        })
-        .map_err(CoreError)?;
-    let sensors = info
+    let whole = py.detach(|| read_whole(path, options)).map_err(CoreError)?;
+    let sensors = whole
+        .info
         .triads
         .iter()
-        .zip(data)
+        .zip(whole.readings)
         .map(|(t, d)| (t.name.clone(), t.kind, d))
         .collect();
     Ok(PyRecording {
-        times: Some(times),
+        times: Some(whole.times),
         rate_hz: None,
         sensors,
         raw_units,
-        layouts: info.layouts,
+        layouts: whole.info.layouts,
         path: Some(path.to_path_buf()),
     })
 }
@@ -823,10 +784,9 @@ pub(crate) fn is_dataframe(obj: &Bound<'_, PyAny>) -> bool {
         && obj.hasattr("iloc").unwrap_or(false)
 }
 
-/// A DataFrame recording as readings and optional times: the accelerometer columns by name
-/// (`accel_columns`, else a conventional triple, [`ACCEL_NAMES`]), the times from
-/// `time_column` or a conventional time column in seconds ([`TIME_NAMES`]), else from a
-/// sample-index column ([`INDEX_NAMES`]) or the row number with `rate_hz`.
+/// A DataFrame recording as readings and optional times, its columns found by the core
+/// ([`named_columns`]: `accel_columns` else a conventional triple, the time column in the unit
+/// its name states, else a sample-index column or the row number with `rate_hz`).
 pub(crate) fn dataframe_columns(
     df: &Bound<'_, PyAny>,
     time_column: Option<&str>,
@@ -838,33 +798,7 @@ pub(crate) fn dataframe_columns(
         .try_iter()?
         .map(|c| c.and_then(|c| c.str().map(|s| s.to_string())))
         .collect::<PyResult<_>>()?;
-    let norm: Vec<String> = names.iter().map(|n| normalise_name(n)).collect();
-    let find = |n: &str| norm.iter().position(|h| *h == normalise_name(n));
-    let shown = || quote(&names.join(","));
-    let accel: [usize; 3] = match accel_columns {
-        Some(c) => {
-            let mut idx = [0; 3];
-            for (k, n) in c.iter().enumerate() {
-                idx[k] = find(n).ok_or_else(|| {
-                    input_error(format!(
-                        "the DataFrame has no column `{}`; its columns are `{}`",
-                        quote(n),
-                        shown()
-                    ))
-                })?;
-            }
-            idx
-        }
-        None => ACCEL_NAMES
-            .iter()
-            .find_map(|t| Some([find(t[0])?, find(t[1])?, find(t[2])?]))
-            .ok_or_else(|| {
-                input_error(format!(
-                    "no accelerometer columns in the DataFrame (looked for a1,a2,a3 / ax,ay,az / acc_x,acc_y,acc_z / accel_x,accel_y,accel_z); its columns are `{}`; name them with accel_columns=",
-                    shown()
-                ))
-            })?,
-    };
+    let found = named_columns(&names, time_column, accel_columns).map_err(CoreError)?;
     let column = |i: usize| -> PyResult<Vec<f64>> {
         let col = df
             .getattr("iloc")?
@@ -874,38 +808,13 @@ pub(crate) fn dataframe_columns(
             &format!("column `{}`", quote(&names[i])),
         )
     };
-    let (a, b, c) = (column(accel[0])?, column(accel[1])?, column(accel[2])?);
+    let [a, b, c] = found.accel.map(column);
+    let (a, b, c) = (a?, b?, c?);
     let readings: Vec<[f64; 3]> = (0..a.len()).map(|i| [a[i], b[i], c[i]]).collect();
-    let time_idx = match time_column {
-        Some(n) => Some(find(n).ok_or_else(|| {
-            input_error(format!(
-                "the DataFrame has no time column `{}`; its columns are `{}`",
-                quote(n),
-                shown()
-            ))
-        })?),
-        None => TIME_NAMES.iter().find_map(|n| find(n)),
+    let values = match found.time {
+        NamedTime::Column { index, .. } | NamedTime::Index(index) => column(index)?,
+        NamedTime::Rows => Vec::new(),
     };
-    if let Some(t) = time_idx {
-        return Ok((readings, Some(column(t)?)));
-    }
-    if let Some(i) = INDEX_NAMES.iter().find_map(|n| find(n)) {
-        let rate = rate_hz.ok_or_else(|| {
-            input_error(format!(
-                "the DataFrame's column `{}` is a sample index, not a time; give rate_hz=",
-                quote(&names[i])
-            ))
-        })?;
-        if !(rate.is_finite() && rate > 0.0) {
-            return Err(input_error(format!(
-                "rate_hz must be a positive number of Hz, got {rate}"
-            )));
-        }
-        let idx = column(i)?;
-        return Ok((
-            readings,
-            Some(idx.iter().map(|v| v * (1.0 / rate)).collect()),
-        ));
-    }
-    Ok((readings, None))
+    let times = found.times(&names, &values, rate_hz).map_err(CoreError)?;
+    Ok((readings, times))
 }
