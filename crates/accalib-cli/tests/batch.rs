@@ -187,6 +187,20 @@ fn a_batch_names_its_faults_and_a_rerun_skips_what_is_done() {
         "{}",
         forced.stdout
     );
+    // A unit whose calibration file is gone, or not whole (a crash lost its rename, or someone
+    // cut it), is calibrated again although the journal has it.
+    std::fs::remove_file(dir.join("out/u02.json")).unwrap();
+    let cut = std::fs::read(dir.join("out/u08.json")).unwrap();
+    std::fs::write(dir.join("out/u08.json"), &cut[..cut.len() / 2]).unwrap();
+    let redone = accalib_in(&dir, &["batch", "units.csv", "-o", "out"]);
+    redone.expect_code(1);
+    assert!(
+        redone.stdout.contains("5 units calibrated, 8 done before"),
+        "{}",
+        redone.stdout
+    );
+    assert_eq!(std::fs::read(dir.join("out/u08.json")).unwrap(), cut);
+    assert!(dir.join("out/u02.json").is_file());
 }
 
 #[test]

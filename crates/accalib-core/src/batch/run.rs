@@ -22,10 +22,21 @@
 //!   written (a bounded queue between the calibrating threads and the writing threads); what
 //!   the batch keeps per unit is its name, its journal line's place and, for the fleet's
 //!   statistics, its nine estimates.
-//! * **Writing in parallel.** Each calibration file is synced before it is renamed; syncs are
-//!   slow one at a time (about 5 ms here) and fast together (the file system commits
-//!   concurrent syncs at once), so a pool of writing threads ([`BatchOptions::writers`])
-//!   does the writing while the calibrating threads go on.
+//! * **Group commit.** A calibration file is durable before its name appears, as every output
+//!   of accalib ([`crate::io::atomic`]), but a sync per file is slow (about 5 ms each here, and
+//!   kernel time that grows with the cores). So a writing thread stages each finished unit's
+//!   file (a temporary file, not synced) while the calibrating threads go on, and a committing
+//!   thread makes a group of them durable with one `syncfs` (the units finished within
+//!   50 ms, at most 512), renames them into place, and only then appends their lines to the
+//!   journal in one write. A crash can lose the renames of the last groups (the journal's lines
+//!   may survive them), so a rerun trusts a journal line only when the unit's file is there and
+//!   parses; otherwise the unit is calibrated again. The file system is synced once more at the
+//!   end, before the summary is written.
+//! * **Checked once per batch.** The output folder's path and listing, and the folder of each
+//!   unit's inputs, are resolved once; a unit costs one `stat` per input (its fingerprint), and
+//!   an output name that did not exist when the batch started is written without further
+//!   inspection (it can be neither an input, since no input lies in the output folder, nor a
+//!   read-only file). A name that existed (a rerun) is checked as every output is.
 //!
 //! Entry points: [`run_batch`], [`calibrate_all`], [`BatchOptions`], [`BatchControl`],
 //! [`BatchProgress`], [`BatchReport`], [`fingerprint`], [`JOURNAL`], [`SUMMARY_CSV`],
@@ -36,15 +47,15 @@ use crate::batch::request::{BatchContext, UnitOutcome, UnitRequest, calibrate_un
 use crate::batch::spec::Verdict;
 use crate::batch::summary::{UnitSummary, csv_header, csv_row, json_line};
 use crate::error::{Error, Result};
-use crate::io::atomic::{AtomicFile, OutputGuard, write_atomic_guarded};
+use crate::io::atomic::{AtomicFile, OutputGuard, StagedFile, commit_group};
 use crate::method::param::{PARAM_COUNT, Param};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::io::{Read, Seek, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex, mpsc};
+use std::sync::{Mutex, mpsc};
 use std::time::{Duration, Instant};
 
 /// The journal of finished units, in the output folder.
@@ -66,7 +77,8 @@ pub struct BatchOptions {
     pub force: bool,
     /// Calibrating threads; `None` uses every core.
     pub threads: Option<usize>,
-    /// Writing threads (they wait on the disk, not the processor).
+    /// How many finished units may wait for the writing thread, in pairs (the queue between
+    /// the calibrating threads and the writing thread holds `2 × writers` units).
     pub writers: usize,
     /// The |z| above which a unit is suspect.
     pub suspect_z: f64,
@@ -75,7 +87,8 @@ pub struct BatchOptions {
 }
 
 impl BatchOptions {
-    /// Run into `out_dir`, every core, 16 writers, suspect beyond |z| = 3.5.
+    /// Run into `out_dir`, every core, 32 finished units queued for writing, suspect beyond
+    /// |z| = 3.5.
     pub fn new(out_dir: impl Into<PathBuf>) -> BatchOptions {
         BatchOptions {
             out_dir: out_dir.into(),
@@ -175,14 +188,22 @@ fn fnv(bytes: &[u8], mut h: u64) -> u64 {
 /// What a unit was calibrated from, as a hash: its name, its settings, and the path, size and
 /// modification time of each of its inputs (a missing input hashes as missing).
 pub fn fingerprint(req: &UnitRequest) -> u64 {
+    fingerprint_with(req, |p| std::fs::metadata(p).ok())
+}
+
+/// [`fingerprint`] with the inputs' metadata from `meta` (`None`: missing).
+fn fingerprint_with(
+    req: &UnitRequest,
+    mut meta: impl FnMut(&Path) -> Option<std::fs::Metadata>,
+) -> u64 {
     let mut h = fnv(req.unit.as_bytes(), 0xcbf2_9ce4_8422_2325);
     h = fnv(b"\0", h);
     h = fnv(req.settings.as_bytes(), h);
     for p in &req.inputs {
         h = fnv(b"\0", h);
         h = fnv(p.to_string_lossy().as_bytes(), h);
-        match std::fs::metadata(p) {
-            Ok(m) => {
+        match meta(p) {
+            Some(m) => {
                 h = fnv(&m.len().to_le_bytes(), h);
                 let t = m
                     .modified()
@@ -191,7 +212,7 @@ pub fn fingerprint(req: &UnitRequest) -> u64 {
                     .map_or(0, |d| d.as_nanos());
                 h = fnv(&t.to_le_bytes(), h);
             }
-            Err(_) => h = fnv(b"missing", h),
+            None => h = fnv(b"missing", h),
         }
     }
     h
@@ -304,27 +325,115 @@ pub fn unit_file(out_dir: &Path, unit: &str) -> PathBuf {
     out_dir.join(format!("{unit}.json"))
 }
 
-/// What the calibrating threads hand the writing threads.
+/// What the calibrating threads hand the writing thread.
 struct Finished {
     summary: UnitSummary,
     json: Option<String>,
-    guard: OutputGuard,
+    /// The guard of a unit whose calibration file exists already (a rerun); a new file in the
+    /// output folder needs none (see [`Inspector`]).
+    guard: Option<OutputGuard>,
     fingerprint: u64,
     skipped: bool,
 }
 
-/// A unit's input that lies in the output folder, where the batch writes.
-fn input_in_output(req: &UnitRequest, out_canon: &Path) -> Option<PathBuf> {
-    req.inputs.iter().find_map(|p| {
-        let dir = std::fs::canonicalize(p).ok()?.parent()?.to_path_buf();
-        (dir == out_canon).then(|| p.clone())
-    })
+/// What the writing thread hands the committing thread: the unit's calibration file staged
+/// (written, not yet synced nor renamed), or the reason it could not be.
+struct Staged {
+    summary: UnitSummary,
+    file: Option<StagedFile>,
+    fingerprint: u64,
+    skipped: bool,
+}
+
+/// The longest a finished unit waits for others to share its group commit.
+const GROUP_WAIT: Duration = Duration::from_millis(50);
+/// The most units in one group commit.
+const GROUP_MAX: usize = 512;
+/// Units staged and not yet committed, at most (what the committing thread may lag behind).
+const STAGED_MAX: usize = 2 * GROUP_MAX;
+
+/// What the batch resolves once rather than per unit: the output folder (its canonical path
+/// and the names in it when the batch started) and the canonical folder of each folder the
+/// units' inputs are in.
+struct Inspector {
+    out_canon: PathBuf,
+    existing: HashSet<std::ffi::OsString>,
+    folders: Mutex<HashMap<PathBuf, Option<PathBuf>>>,
+}
+
+impl Inspector {
+    fn new(out: &Path) -> Result<Inspector> {
+        let out_canon = std::fs::canonicalize(out)
+            .map_err(|e| Error::io(out, e, "cannot resolve the output folder"))?;
+        let existing = std::fs::read_dir(out)
+            .map_err(|e| Error::io(out, e, "cannot list the output folder"))?
+            .filter_map(|e| e.ok().map(|e| e.file_name()))
+            .collect();
+        Ok(Inspector {
+            out_canon,
+            existing,
+            folders: Mutex::new(HashMap::new()),
+        })
+    }
+
+    /// Whether the output folder had a file of this name when the batch started.
+    fn exists(&self, name: &str) -> bool {
+        self.existing.contains(std::ffi::OsStr::new(name))
+    }
+
+    /// The canonical folder of a file (its folder resolved once per folder; a symbolic link
+    /// resolved itself).
+    fn folder(&self, p: &Path, link: bool) -> Option<PathBuf> {
+        if link {
+            return Some(std::fs::canonicalize(p).ok()?.parent()?.to_path_buf());
+        }
+        let parent = match p.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        let mut folders = self.folders.lock().unwrap_or_else(|e| e.into_inner());
+        folders
+            .entry(parent)
+            .or_insert_with_key(|d| std::fs::canonicalize(d).ok())
+            .clone()
+    }
+
+    /// The unit's fingerprint ([`fingerprint`]) and, when one of its inputs lies in the output
+    /// folder, that input: one `stat` per input.
+    fn inspect(&self, req: &UnitRequest) -> (u64, Option<PathBuf>) {
+        let mut inside = None;
+        let fp = fingerprint_with(req, |p| {
+            let m = std::fs::symlink_metadata(p).ok()?;
+            let link = m.file_type().is_symlink();
+            if inside.is_none() && self.folder(p, link).as_deref() == Some(&self.out_canon) {
+                inside = Some(p.to_path_buf());
+            }
+            if link {
+                std::fs::metadata(p).ok()
+            } else {
+                Some(m)
+            }
+        });
+        (fp, inside)
+    }
+}
+
+/// Whether a unit's calibration file is there and whole (it parses): a journal line is
+/// trusted only with it (docs/method.md 12.6: a crash may have lost the file's rename).
+fn file_whole(path: &Path) -> bool {
+    std::fs::read(path).is_ok_and(|b| serde_json::from_slice::<serde::de::IgnoredAny>(&b).is_ok())
 }
 
 /// Calibrate the units `names` (in their order; `prepare(i)` makes unit `i`'s request on the
-/// calibrating thread, or says why it cannot: that unit's `error`) into `options.out_dir`, skipping those the journal has, and write the
-/// summary of every finished unit ([`SUMMARY_CSV`], [`SUMMARY_JSONL`]). The units are
-/// signed off against `ctx`'s spec.
+/// calibrating thread, or says why it cannot: that unit's `error`) into `options.out_dir`,
+/// skipping those the journal has, and write the summary of every finished unit
+/// ([`SUMMARY_CSV`], [`SUMMARY_JSONL`]). The units are signed off against `ctx`'s spec.
+///
+/// The calibration files are written in group commits ([`crate::io::atomic::commit_group`]):
+/// the writing thread stages each file as its unit finishes, the committing thread makes the
+/// staged files durable with one sync of the file system at most every [`GROUP_WAIT`] (or
+/// [`GROUP_MAX`] units), renames them into place and then appends their units to the journal.
+/// At the end the file system is synced once more, so that every rename is durable too.
 ///
 /// # Errors
 /// When the output folder cannot be made or written, or the journal or summary cannot be
@@ -340,8 +449,7 @@ pub fn run_batch(
     let out = &options.out_dir;
     std::fs::create_dir_all(out)
         .map_err(|e| Error::io(out, e, "cannot create the output folder"))?;
-    let out_canon = std::fs::canonicalize(out)
-        .map_err(|e| Error::io(out, e, "cannot resolve the output folder"))?;
+    let inspector = Inspector::new(out)?;
     let journal_path = out.join(JOURNAL);
     let summary_csv = out.join(SUMMARY_CSV);
     let summary_jsonl = out.join(SUMMARY_JSONL);
@@ -354,16 +462,15 @@ pub fn run_batch(
     } else {
         JournalIndex::read(&journal_path)?
     };
-    let journal = Mutex::new(open_journal(&journal_path)?);
+    let mut journal = open_journal(&journal_path)?;
     let total = names.len();
     let done = AtomicUsize::new(0);
     let skipped = AtomicUsize::new(0);
     let failures = AtomicUsize::new(0);
     let calibrated = AtomicUsize::new(0);
     let write_error: Mutex<Option<Error>> = Mutex::new(None);
-    let writers = options.writers.max(1);
-    let (tx, rx) = mpsc::sync_channel::<Finished>(2 * writers);
-    let rx = Arc::new(Mutex::new(rx));
+    let (tx, rx) = mpsc::sync_channel::<Finished>(2 * options.writers.max(1));
+    let (staged_tx, staged_rx) = mpsc::sync_channel::<Staged>(STAGED_MAX);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(options.threads.unwrap_or(0))
         .thread_name(|k| format!("accalib-batch-{k}"))
@@ -373,61 +480,97 @@ pub fn run_batch(
             reason: format!("cannot start the calibrating threads: {e}"),
         })?;
     std::thread::scope(|scope| {
-        for _ in 0..writers {
-            let rx = Arc::clone(&rx);
-            let (journal, done, skipped, failures, write_error) =
-                (&journal, &done, &skipped, &failures, &write_error);
-            scope.spawn(move || {
-                loop {
-                    let item = match rx.lock().map(|r| r.recv()) {
-                        Ok(Ok(item)) => item,
-                        _ => break,
-                    };
-                    let mut summary = item.summary;
-                    let mut written = true;
-                    if let Some(json) = &item.json {
+        // The writing thread: each unit's calibration file staged (a temporary file, no sync).
+        let inspector = &inspector;
+        scope.spawn(move || {
+            for item in rx {
+                let mut summary = item.summary;
+                let file = match &item.json {
+                    None => None,
+                    Some(json) => {
                         let path = unit_file(out, &summary.unit);
-                        if let Err(e) = write_atomic_guarded(&path, json.as_bytes(), &item.guard)
-                        {
-                            summary = UnitSummary::error(
-                                &summary.unit,
-                                format!("the calibration was computed but its file cannot be written: {e}"),
-                            );
-                            written = false;
-                        } else {
-                            summary.file = path.file_name().map(|n| n.to_string_lossy().to_string());
+                        match StagedFile::stage(&path, json.as_bytes(), item.guard.as_ref()) {
+                            Ok(f) => Some(f),
+                            Err(e) => {
+                                summary = not_written(&summary.unit, &e);
+                                None
+                            }
                         }
                     }
-                    if !item.skipped {
-                        let line = JournalLine {
-                            fingerprint: format!("{:016x}", item.fingerprint),
-                            summary,
-                        };
-                        let mut text = serde_json::to_string(&line)
-                            .expect("a summary row serialises (plain data)");
-                        text.push('\n');
-                        let appended = journal
-                            .lock()
-                            .map_err(|_| ())
-                            .and_then(|mut f| f.write_all(text.as_bytes()).map_err(|_| ()));
-                        if appended.is_err() {
-                            let mut w = write_error.lock().unwrap_or_else(|e| e.into_inner());
-                            w.get_or_insert_with(|| {
-                                Error::io_other(
-                                    out,
-                                    std::io::ErrorKind::Other,
-                                    "cannot append to the batch's journal (is the disk full?)".into(),
-                                )
-                            });
+                };
+                let staged = Staged {
+                    summary,
+                    file,
+                    fingerprint: item.fingerprint,
+                    skipped: item.skipped,
+                };
+                if staged_tx.send(staged).is_err() {
+                    break;
+                }
+            }
+        });
+        // The committing thread: groups of staged files made durable at once, renamed, then
+        // journaled.
+        let (journal, done, skipped, failures, write_error) =
+            (&mut journal, &done, &skipped, &failures, &write_error);
+        scope.spawn(move || {
+            let mut renamed = false;
+            while let Ok(first) = staged_rx.recv() {
+                let deadline = Instant::now() + GROUP_WAIT;
+                let mut group = vec![first];
+                while group.len() < GROUP_MAX {
+                    let left = deadline.saturating_duration_since(Instant::now());
+                    match staged_rx.recv_timeout(left) {
+                        Ok(s) => group.push(s),
+                        Err(_) => break,
+                    }
+                }
+                let mut files = Vec::new();
+                let mut owners = Vec::new();
+                for (k, s) in group.iter_mut().enumerate() {
+                    if let Some(f) = s.file.take() {
+                        files.push(f);
+                        owners.push(k);
+                    }
+                }
+                for (k, res) in owners.into_iter().zip(commit_group(out, files)) {
+                    let s = &mut group[k];
+                    match res {
+                        Ok(()) => {
+                            renamed = true;
+                            s.summary.file = Some(format!("{}.json", s.summary.unit));
                         }
-                        if line.summary.verdict != Verdict::Pass || !written {
-                            failures.fetch_add(1, Ordering::Relaxed);
-                        }
-                    } else {
+                        Err(e) => s.summary = not_written(&s.summary.unit, &e),
+                    }
+                }
+                let mut text = String::new();
+                for s in group.iter().filter(|s| !s.skipped) {
+                    let line = JournalLine {
+                        fingerprint: format!("{:016x}", s.fingerprint),
+                        summary: s.summary.clone(),
+                    };
+                    text.push_str(
+                        &serde_json::to_string(&line)
+                            .expect("a summary row serialises (plain data)"),
+                    );
+                    text.push('\n');
+                }
+                if journal.write_all(text.as_bytes()).is_err() {
+                    let mut w = write_error.lock().unwrap_or_else(|e| e.into_inner());
+                    w.get_or_insert_with(|| {
+                        Error::io_other(
+                            out,
+                            std::io::ErrorKind::Other,
+                            "cannot append to the batch's journal (is the disk full?)".into(),
+                        )
+                    });
+                }
+                for s in &group {
+                    if s.skipped {
                         skipped.fetch_add(1, Ordering::Relaxed);
-                        if summary.verdict != Verdict::Pass {
-                            failures.fetch_add(1, Ordering::Relaxed);
-                        }
+                    }
+                    if s.summary.verdict != Verdict::Pass {
+                        failures.fetch_add(1, Ordering::Relaxed);
                     }
                     let d = done.fetch_add(1, Ordering::Relaxed) + 1;
                     (control.progress)(BatchProgress {
@@ -437,8 +580,13 @@ pub fn run_batch(
                         failures: failures.load(Ordering::Relaxed),
                     });
                 }
-            });
-        }
+            }
+            // Every rename of the batch durable before the summary is written.
+            if renamed && let Err(e) = crate::io::atomic::sync_file_system(out) {
+                let mut w = write_error.lock().unwrap_or_else(|e| e.into_inner());
+                w.get_or_insert(e);
+            }
+        });
         let unit_guard = |req: &UnitRequest| {
             let mut g =
                 OutputGuard::new(req.inputs.iter().chain(&options.inputs)).force(options.force);
@@ -454,38 +602,44 @@ pub fn run_batch(
                     Err(reason) => {
                         calibrated.fetch_add(1, Ordering::Relaxed);
                         Finished {
-                        summary: UnitSummary::error(&names[i], reason),
-                        json: None,
-                        guard: OutputGuard::default(),
-                        fingerprint: 0,
-                        skipped: false,
-                    }
+                            summary: UnitSummary::error(&names[i], reason),
+                            json: None,
+                            guard: None,
+                            fingerprint: 0,
+                            skipped: false,
+                        }
                     }
                     Ok(req) => {
-                        let fp = fingerprint(&req);
+                        let (fp, inside) = inspector.inspect(&req);
                         let known = previous.lines.get(&req.unit);
-                        let file_there = unit_file(out, &req.unit).is_file();
+                        let name = format!("{}.json", req.unit);
+                        let exists = inspector.exists(&name);
                         match known {
-                            Some((_, _, f, v)) if *f == fp && *v != Verdict::Error && file_there => {
+                            Some((_, _, f, v))
+                                if *f == fp
+                                    && *v != Verdict::Error
+                                    && exists
+                                    && file_whole(&out.join(&name)) =>
+                            {
                                 Finished {
                                     summary: UnitSummary::error(&req.unit, String::new())
                                         .with_verdict(*v),
                                     json: None,
-                                    guard: OutputGuard::default(),
+                                    guard: None,
                                     fingerprint: fp,
                                     skipped: true,
                                 }
                             }
                             _ => {
                                 calibrated.fetch_add(1, Ordering::Relaxed);
-                                if let Some(p) = input_in_output(&req, &out_canon) {
+                                if let Some(p) = inside {
                                     Finished {
                                         summary: UnitSummary::error(
                                             &req.unit,
                                             format!("its file `{}` is in the output folder, where the batch writes; move the units' files out of it or write elsewhere (-o)", p.display()),
                                         ),
                                         json: None,
-                                        guard: OutputGuard::default(),
+                                        guard: None,
                                         fingerprint: fp,
                                         skipped: false,
                                     }
@@ -501,7 +655,7 @@ pub fn run_batch(
                                             t
                                         }),
                                         summary,
-                                        guard: unit_guard(&req),
+                                        guard: exists.then(|| unit_guard(&req)),
                                         fingerprint: fp,
                                         skipped: false,
                                     }
@@ -530,6 +684,14 @@ pub fn run_batch(
     report.summary_jsonl = summary_jsonl;
     report.elapsed = start.elapsed();
     Ok(report)
+}
+
+/// The row of a unit whose calibration was computed but whose file could not be written.
+fn not_written(unit: &str, e: &Error) -> UnitSummary {
+    UnitSummary::error(
+        unit,
+        format!("the calibration was computed but its file cannot be written: {e}"),
+    )
 }
 
 impl UnitSummary {

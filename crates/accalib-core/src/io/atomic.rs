@@ -19,8 +19,24 @@
 //!   file is filled and synced first, then they are renamed in turn, and when a rename fails
 //!   the files already replaced are put back.
 //!
+//! **Durability.** A file written by [`AtomicFile`] (and every function here but the group
+//! commit) is synced (`fsync`) before it is renamed: when the call returns its content is on
+//! disk, and the rename reaches the disk with the file system's next commit (on ext4 within
+//! its commit interval, 5 s by default, or at the next sync). Many files written at once (a
+//! batch's calibration files, docs/method.md 12.6) are written in a **group commit**
+//! ([`StagedFile`], [`commit_group`]): each is written to its temporary file without a sync,
+//! then one `syncfs` of the file system they are on (Linux; elsewhere each file is synced as it
+//! is staged) makes all of them durable at once, and only then are they renamed in turn. So a
+//! name never shows a file that is not whole on disk, as with one file; what a crash can lose is
+//! the renames since the last commit of the file system, which leaves the old content (or no
+//! file) under that name, never a part of the new one. A caller that records a renamed file
+//! elsewhere (the batch's journal) checks the file is there and whole before trusting the
+//! record, and [`sync_file_system`] makes the renames themselves durable (the batch does so once
+//! at its end).
+//!
 //! Entry points: [`write_atomic`], [`write_atomic_with`], [`AtomicFile`], [`commit_all`],
-//! [`OutputGuard`], [`check_not_input`], [`remove_pending`].
+//! [`StagedFile`], [`commit_group`], [`sync_file_system`], [`OutputGuard`],
+//! [`check_not_input`], [`remove_pending`].
 
 use crate::error::{Error, Result};
 use std::io::Write;
@@ -31,6 +47,12 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 /// Temporary files created and not yet renamed or removed.
 static PENDING: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 static COUNTER: AtomicUsize = AtomicUsize::new(0);
+
+/// This process's id, asked of the system once (it names the temporary files).
+fn pid() -> u32 {
+    static PID: std::sync::OnceLock<u32> = std::sync::OnceLock::new();
+    *PID.get_or_init(std::process::id)
+}
 
 fn pending() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
     PENDING.lock().unwrap_or_else(|e| e.into_inner())
@@ -258,6 +280,16 @@ impl OutputGuard {
     }
 }
 
+/// The temporary file beside `dir/name`: `.NAME.tmp-PID-N`, N counting this process's files.
+fn temporary_name(dir: &Path, name: &std::ffi::OsStr) -> PathBuf {
+    dir.join(format!(
+        ".{}.tmp-{}-{}",
+        name.to_string_lossy(),
+        pid(),
+        COUNTER.fetch_add(1, Ordering::Relaxed)
+    ))
+}
+
 /// An output file being written: a temporary file beside the target, renamed over it by
 /// [`AtomicFile::commit`], removed when dropped uncommitted.
 #[derive(Debug)]
@@ -290,12 +322,7 @@ impl AtomicFile {
             Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
             _ => PathBuf::from("."),
         };
-        let tmp = dir.join(format!(
-            ".{}.tmp-{}-{}",
-            name.to_string_lossy(),
-            std::process::id(),
-            COUNTER.fetch_add(1, Ordering::Relaxed)
-        ));
+        let tmp = temporary_name(&dir, name);
         let mut list = pending();
         let file = std::fs::OpenOptions::new()
             .write(true)
@@ -429,6 +456,151 @@ pub fn commit_all(mut files: Vec<AtomicFile>) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// A file of a group commit ([`commit_group`]): its content is in its temporary file beside
+/// the target, not yet synced (on Linux) nor renamed. Dropped without being committed, the
+/// temporary file is removed.
+#[derive(Debug)]
+pub struct StagedFile {
+    target: PathBuf,
+    tmp: PathBuf,
+}
+
+impl StagedFile {
+    /// Write `bytes` to a new temporary file beside `path` (not synced on Linux: the group's
+    /// `syncfs` does it), once `guard` accepts the path. With `guard` `None` the caller vouches
+    /// that `path` names nothing yet and is no input (the batch knows its output folder's
+    /// listing and that no input lies in it): nothing is inspected, the file is only created.
+    ///
+    /// # Errors
+    /// When the guard refuses the path, or the file cannot be created or written (nothing is
+    /// left behind).
+    pub fn stage(path: &Path, bytes: &[u8], guard: Option<&OutputGuard>) -> Result<StagedFile> {
+        let (target, existing) = match guard {
+            Some(g) => {
+                g.check(path)?;
+                let target = resolve_output(path)?;
+                let existing = std::fs::metadata(&target).ok();
+                (target, existing)
+            }
+            None => (path.to_path_buf(), None),
+        };
+        let name = target.file_name().ok_or_else(|| {
+            Error::io_other(
+                path,
+                std::io::ErrorKind::InvalidInput,
+                "not a file path; give the name of the file to write".into(),
+            )
+        })?;
+        let dir = match target.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        let tmp = temporary_name(&dir, name);
+        let io_err = |e: std::io::Error| {
+            Error::io(
+                path,
+                e,
+                "cannot write the output file (check that the directory exists and is writable; nothing was written)",
+            )
+        };
+        let mut list = pending();
+        let mut file = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)
+            .map_err(io_err)?;
+        list.push(tmp.clone());
+        drop(list);
+        let staged = StagedFile { target, tmp };
+        if let Some(m) = existing {
+            let _ = std::fs::set_permissions(&staged.tmp, m.permissions());
+        }
+        file.write_all(bytes).map_err(io_err)?;
+        #[cfg(not(target_os = "linux"))]
+        file.sync_all().map_err(io_err)?;
+        Ok(staged)
+    }
+
+    /// The file it will replace (symbolic links followed).
+    pub fn target(&self) -> &Path {
+        &self.target
+    }
+
+    fn rename(&self) -> std::io::Result<()> {
+        std::fs::rename(&self.tmp, &self.target)?;
+        forget(&self.tmp);
+        Ok(())
+    }
+}
+
+impl Drop for StagedFile {
+    fn drop(&mut self) {
+        if pending().contains(&self.tmp) {
+            let _ = std::fs::remove_file(&self.tmp);
+            forget(&self.tmp);
+        }
+    }
+}
+
+/// Make the whole file system that `dir` is on durable: every file written and renamed on it so
+/// far is on disk when this returns (`syncfs` on Linux; elsewhere nothing is left to do, since
+/// every staged file was synced when staged).
+///
+/// # Errors
+/// When `dir` cannot be opened or the system reports a write-back error.
+pub fn sync_file_system(dir: &Path) -> Result<()> {
+    #[cfg(target_os = "linux")]
+    {
+        let d = std::fs::File::open(dir)
+            .map_err(|e| Error::io(dir, e, "cannot open the output folder to sync it"))?;
+        rustix::fs::syncfs(&d).map_err(|e| {
+            Error::io(
+                dir,
+                std::io::Error::from(e),
+                "cannot make the output files durable (syncfs failed: is the disk full or failing?)",
+            )
+        })?;
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = dir;
+    Ok(())
+}
+
+/// Commit a group of staged files, all in folder `dir`'s file system: one
+/// [`sync_file_system`] makes every temporary file durable, then each is renamed over its
+/// target. The result per file, in order: a file whose rename fails (or every file, when the
+/// sync fails) is not written and its temporary file is removed; the others are in place.
+pub fn commit_group(dir: &Path, files: Vec<StagedFile>) -> Vec<Result<()>> {
+    if files.is_empty() {
+        return Vec::new();
+    }
+    if let Err(e) = sync_file_system(dir) {
+        let msg = e.to_string();
+        return files
+            .into_iter()
+            .map(|f| {
+                Err(Error::io_other(
+                    &f.target,
+                    std::io::ErrorKind::Other,
+                    format!("{msg} (nothing was written)"),
+                ))
+            })
+            .collect();
+    }
+    files
+        .into_iter()
+        .map(|f| {
+            f.rename().map_err(|e| {
+                Error::io(
+                    &f.target,
+                    e,
+                    "cannot write the output file (nothing was written)",
+                )
+            })
+        })
+        .collect()
 }
 
 /// Write a file whole or not at all ([`AtomicFile`]; a read-only target is refused).
@@ -601,7 +773,53 @@ mod tests {
         assert_eq!(std::fs::read(&a).unwrap(), b"new a");
         assert_eq!(std::fs::read(d.join("b.json")).unwrap(), b"b");
         assert!(leftovers(&d).is_empty());
-        assert_eq!(remove_pending(), 0);
+        // (Not `remove_pending`: it would remove the other tests' files being written.)
+        assert!(
+            pending().iter().all(|p| !p.starts_with(&d)),
+            "nothing of this test is pending"
+        );
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_group_commit_writes_every_file_whole_and_leaves_nothing() {
+        use std::os::unix::fs::PermissionsExt;
+        let d = dir("group");
+        let old = d.join("old.json");
+        std::fs::write(&old, b"before").unwrap();
+        std::fs::set_permissions(&old, std::fs::Permissions::from_mode(0o600)).unwrap();
+        let input = d.join("input.csv");
+        std::fs::write(&input, b"data").unwrap();
+        let guard = OutputGuard::new([&input]);
+        let a = StagedFile::stage(&d.join("a.json"), b"a", None).unwrap();
+        let b = StagedFile::stage(&old, b"after", Some(&guard)).unwrap();
+        // Staged, nothing is under the names yet.
+        assert!(!d.join("a.json").exists());
+        assert_eq!(std::fs::read(&old).unwrap(), b"before");
+        assert_eq!(leftovers(&d).len(), 2);
+        let e = StagedFile::stage(&input, b"x", Some(&guard)).unwrap_err();
+        assert!(e.to_string().contains("same file as the input"), "{e}");
+        let e = StagedFile::stage(&d.join("missing").join("c.json"), b"c", None).unwrap_err();
+        assert!(e.to_string().contains("nothing was written"), "{e}");
+        // Dropped uncommitted: removed.
+        drop(StagedFile::stage(&d.join("dropped.json"), b"d", None).unwrap());
+        assert_eq!(leftovers(&d).len(), 2);
+        let done = commit_group(&d, vec![a, b]);
+        assert!(done.iter().all(Result::is_ok), "{done:?}");
+        assert_eq!(std::fs::read(d.join("a.json")).unwrap(), b"a");
+        assert_eq!(std::fs::read(&old).unwrap(), b"after");
+        let mode = std::fs::metadata(&old).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode, 0o600, "the replaced file keeps its mode");
+        assert!(!d.join("dropped.json").exists());
+        assert!(leftovers(&d).is_empty(), "{:?}", leftovers(&d));
+        // (Not `remove_pending`: it would remove the other tests' files being written.)
+        assert!(
+            pending().iter().all(|p| !p.starts_with(&d)),
+            "nothing of this test is pending"
+        );
+        assert!(commit_group(&d, Vec::new()).is_empty());
+        sync_file_system(&d).unwrap();
         std::fs::remove_dir_all(&d).unwrap();
     }
 }
