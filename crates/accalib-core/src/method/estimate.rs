@@ -164,6 +164,28 @@ impl LinearEstimator {
                 axes,
             });
         }
+        if matches!(
+            kind,
+            Estimator::LeastSquares | Estimator::Weighted | Estimator::Regularised
+        ) && directions == plan.unit_vectors()
+        {
+            // Least squares at the nominal directions: the plan builds it once.
+            let c = plan.nominal_least_squares(|| {
+                let e = Self::with_rows(plan, directions, None, Estimator::LeastSquares)?;
+                Ok(CachedEstimator {
+                    closed: false,
+                    matrix: e.matrix,
+                    regressor: e.regressor,
+                })
+            })?;
+            return Ok(LinearEstimator {
+                kind,
+                identified: plan.identifiable(),
+                matrix: c.matrix.clone(),
+                regressor: c.regressor.clone(),
+                axes,
+            });
+        }
         let l = match kind {
             Estimator::Closed => plan.closed_form(),
             Estimator::LeastSquares | Estimator::Weighted | Estimator::Regularised => None,

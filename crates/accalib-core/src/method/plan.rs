@@ -53,6 +53,10 @@ pub struct Plan {
     /// The estimator for the nominal directions, built once (docs/method.md 8): it does not
     /// depend on the data. Shared by the plan's clones (a plan never changes).
     pub(crate) nominal: NominalCache,
+    /// The least-squares estimator for the nominal directions (the linear part of the
+    /// regularised estimate, and the hat matrix of the consistency check), built once: it
+    /// depends on the directions only.
+    pub(crate) least_squares: NominalCache,
     /// The closed-form rows (docs/method.md 3.1), found once: they depend on the directions
     /// only.
     closed: Arc<OnceLock<Option<DenseMatrix>>>,
@@ -248,6 +252,7 @@ impl Plan {
             identifiable,
             rank,
             nominal: NominalCache::default(),
+            least_squares: NominalCache::default(),
             closed: Arc::default(),
             minimax: MinimaxCache::default(),
         }
@@ -283,6 +288,19 @@ impl Plan {
         build: impl FnOnce() -> Result<CachedEstimator>,
     ) -> Result<&CachedEstimator> {
         self.nominal
+            .0
+            .get_or_init(build)
+            .as_ref()
+            .map_err(Clone::clone)
+    }
+
+    /// The cached least-squares estimator for the nominal directions, built by `build` on
+    /// first use.
+    pub(crate) fn nominal_least_squares(
+        &self,
+        build: impl FnOnce() -> Result<CachedEstimator>,
+    ) -> Result<&CachedEstimator> {
+        self.least_squares
             .0
             .get_or_init(build)
             .as_ref()

@@ -301,13 +301,19 @@ fn weighted_step(
         if !var.iter().all(|v| v.is_finite() && *v > 0.0) {
             return None;
         }
-        let wv: Vec<f64> = w.iter().copied().collect();
-        let tau2 = cross_prior_variance(&wv, &var);
         // What poses covering the sphere would give a cross term with the same weights: Σω/15
         // (the sphere metric); a coordinate with less than 1/WEAK_FACTOR² of it (a standard
         // error more than WEAK_FACTOR times the sphere's) is barely determined.
         let iso = omega.iter().sum::<f64>() * sphere_metric()[6][6] / scale.max(1e-300);
         let weak = iso / (crate::method::plan::WEAK_FACTOR.powi(2));
+        // The prior's spread only matters for a barely determined coordinate: not searched for
+        // when there is none (the usual case on a stand plan).
+        let tau2 = if eig.eigenvalues.iter().any(|&e| e < weak) {
+            let wv: Vec<f64> = w.iter().copied().collect();
+            cross_prior_variance(&wv, &var)
+        } else {
+            0.0
+        };
         let mut wt = w.clone();
         for d in 0..cross.len() {
             let rho = if eig.eigenvalues[d] < weak {
@@ -472,6 +478,19 @@ impl WeightedSteps {
     /// The plain weighted least-squares estimator at the final directions (for the fit's
     /// residuals).
     pub(crate) fn final_estimator(&self, dirs: &[Vector3<f64>]) -> Result<LinearEstimator> {
+        if dirs == self.plan.unit_vectors() {
+            // The plan's own directions (a stand plan): its cached least squares, the same
+            // estimator as for a plan rebuilt from them.
+            let mut e = LinearEstimator::build_weighted(
+                &self.plan,
+                dirs,
+                Estimator::LeastSquares,
+                [1.0; 3],
+            )?;
+            e.kind = self.kind;
+            e.identified = self.plan.identifiable();
+            return Ok(e);
+        }
         let plan = Plan::from_directions(
             self.plan.name(),
             &dirs.iter().map(|n| [n.x, n.y, n.z]).collect::<Vec<_>>(),
