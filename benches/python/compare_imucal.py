@@ -154,6 +154,38 @@ def per_call_seconds(fn: Callable[[], object], min_time: float = 0.5, repeats: i
     return statistics.median(samples)
 
 
+def side_by_side(
+    calls: dict[str, Callable[[], object]], min_time: float = 0.1, rounds: int = 7
+) -> tuple[dict[str, float], dict[str, float]]:
+    """Per call, the median and the fastest of `rounds` loops of each function, the loops of
+    all the functions interleaved round by round (a change of the machine's load hits them
+    alike)."""
+    loops = {}
+    for what, fn in calls.items():
+        fn()
+        n = 1
+        while True:
+            t = time.perf_counter()
+            for _ in range(n):
+                fn()
+            if time.perf_counter() - t >= min_time:
+                break
+            n *= 2
+        loops[what] = n
+    seen: dict[str, list[float]] = {what: [] for what in calls}
+    for _ in range(rounds):
+        for what, fn in calls.items():
+            n = loops[what]
+            t = time.perf_counter()
+            for _ in range(n):
+                fn()
+            seen[what].append((time.perf_counter() - t) / n)
+    return (
+        {w: statistics.median(v) for w, v in seen.items()},
+        {w: min(v) for w, v in seen.items()},
+    )
+
+
 def fmt(x: float) -> str:
     return "n/a (not identified)" if np.isnan(x) else f"{x:.2e}"
 
@@ -224,23 +256,28 @@ def main() -> None:
     six, opt, _ = simulate_pair(7, ONE_DEGREE_RAD)
     regions = ferraris_regions(six)
     plan6, plan18 = accalib.Plan.six(), accalib.Plan.optimal18()
-    timings = {
-        "imucal FerrarisCalibration.compute (6 positions × 100 samples + gyro regions)": per_call_seconds(
+    # The arrays taken out of the simulated sessions once, as imucal's regions are built once:
+    # `Observations.samples` and `.sample_positions` copy into new arrays at every access.
+    s6, p6, r6 = six.samples, six.sample_positions, six.readings
+    s18, p18, r18 = opt.samples, opt.sample_positions, opt.readings
+    calls = {
+        "imucal FerrarisCalibration.compute (6 positions × 100 samples + gyro regions)": (
             lambda: imucal_calibrate(regions, six.g)
         ),
-        "accalib.calibrate, 6 positions × 100 raw samples": per_call_seconds(
-            lambda: accalib.calibrate(six.samples, positions=six.sample_positions, plan=plan6, g=six.g)
+        "accalib.calibrate, 6 positions × 100 raw samples": (
+            lambda: accalib.calibrate(s6, positions=p6, plan=plan6, g=six.g)
         ),
-        "accalib.calibrate, 6 per-position means": per_call_seconds(
-            lambda: accalib.calibrate(six.readings, plan=plan6, g=six.g)
+        "accalib.calibrate, 6 per-position means": (
+            lambda: accalib.calibrate(r6, plan=plan6, g=six.g)
         ),
-        "accalib.calibrate, 18 positions × 100 raw samples": per_call_seconds(
-            lambda: accalib.calibrate(opt.samples, positions=opt.sample_positions, plan=plan18, g=opt.g)
+        "accalib.calibrate, 18 positions × 100 raw samples": (
+            lambda: accalib.calibrate(s18, positions=p18, plan=plan18, g=opt.g)
         ),
-        "accalib.calibrate, 18 per-position means": per_call_seconds(
-            lambda: accalib.calibrate(opt.readings, plan=plan18, g=opt.g)
+        "accalib.calibrate, 18 per-position means": (
+            lambda: accalib.calibrate(r18, plan=plan18, g=opt.g)
         ),
     }
+    timings, fastest = side_by_side(calls)
     # Python call overhead against the Rust bench `calibrate/optimal18_to_convergence_*`:
     # the same observations (Simulation::rough_stand(optimal18, 1), uniform noise 1e-5, one
     # sample per position) calibrated from Python.
@@ -263,6 +300,7 @@ def main() -> None:
     iterations = accalib.calibrate(bench_obs.readings, plan=plan18, g=bench_obs.g).iterations
 
     imucal_t = timings[next(iter(timings))]
+    imucal_fast = fastest[next(iter(fastest))]
     print(f"# accalib {accalib.__version__} vs imucal {imucal.__version__}")
     print(
         f"python {platform.python_version()}, numpy {np.__version__}, {platform.machine()}, "
@@ -302,12 +340,15 @@ def main() -> None:
         f"{skew_ratio:.0f}× (goal ≥ 100×)"
     )
     print()
-    print("## Time per calibration (median of 5 loops, same process)")
+    print("## Time per calibration (7 rounds of loops, the calls interleaved, same process)")
     print()
-    print("| what | per call | imucal / this |")
-    print("|---|---|---|")
+    print("| what | per call, median | imucal / this | per call, fastest loop | imucal / this |")
+    print("|---|---|---|---|---|")
     for what, s in timings.items():
-        print(f"| {what} | {fmt_time(s)} | {imucal_t / s:.1f}× |")
+        f = fastest[what]
+        print(
+            f"| {what} | {fmt_time(s)} | {imucal_t / s:.1f}× | {fmt_time(f)} | {imucal_fast / f:.1f}× |"
+        )
     print()
     print(f"## Python call overhead (the Rust bench's data; {iterations} iterations to converge)")
     print()
@@ -324,6 +365,7 @@ def main() -> None:
                     "six_position_agreement_exact_stand": agreement,
                     "rough_stand_skew_ratio_imucal_over_accalib18": skew_ratio,
                     "seconds_per_call": timings,
+                    "seconds_per_call_fastest": fastest,
                     "python_overhead_seconds_per_call": overhead,
                 },
                 f,

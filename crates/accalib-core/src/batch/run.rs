@@ -431,8 +431,8 @@ fn file_whole(path: &Path) -> bool {
 ///
 /// The calibration files are written in group commits ([`crate::io::atomic::commit_group`]):
 /// the writing thread stages each file as its unit finishes, the committing thread makes the
-/// staged files durable with one sync of the file system at most every [`GROUP_WAIT`] (or
-/// [`GROUP_MAX`] units), renames them into place and then appends their units to the journal.
+/// staged files durable with one sync of the file system for the units finished within 50 ms
+/// (at most 512), renames them into place and then appends their units to the journal.
 /// At the end the file system is synced once more, so that every rename is durable too.
 ///
 /// # Errors
