@@ -226,7 +226,9 @@ impl BatchMeans {
 /// order is fixed: the results do not depend on the machine).
 const LANES: usize = 4;
 
-/// `(Σx, Σx²)` of `x`, in [`LANES`] interleaved partial sums.
+/// `(Σx, Σx²)` of `x`, in [`LANES`] interleaved partial sums (the reference `axis_pass` is
+/// tested against).
+#[cfg(test)]
 fn sum_and_squares(x: &[f64]) -> (f64, f64) {
     let (mut a1, mut a2) = ([0.0f64; LANES], [0.0f64; LANES]);
     let (chunks, rest) = x.as_chunks::<LANES>();
@@ -271,6 +273,7 @@ fn least_step(x: &[f64]) -> f64 {
 
 /// The pairs of `src` summed into `dst` (`dst[j] = src[2j] + src[2j + 1]`, `src` twice as
 /// long as `dst`), and `(Σm, Σm²)` of the pairs' means `m = sum · inv`.
+#[cfg(test)]
 fn pair_sums(src: &[f64], dst: &mut [f64], inv: f64) -> (f64, f64) {
     let (mut a1, mut a2) = ([0.0f64; LANES], [0.0f64; LANES]);
     let (s, s_rest) = src.as_chunks::<{ 2 * LANES }>();
@@ -298,15 +301,118 @@ fn pair_sums(src: &[f64], dst: &mut [f64], inv: f64) -> (f64, f64) {
     (s1, s2)
 }
 
+/// One axis of a position's samples reduced in one pass over its values `x` (the readings as
+/// they are): the smallest step ([`least_step`]), the shifted sums `(Σy, Σy²)` with
+/// `y = x − shift` in [`LANES`] interleaved partial sums (as `sum_and_squares` over the
+/// shifted values), and the level-1 batch sums `half[j] = y[2j] + y[2j + 1]` with `(Σm, Σm²)` of
+/// their means `m = ½ half[j]` (as `pair_sums`). The same operations in the same order as
+/// those functions one after the other, so the same numbers, without the passes in between.
+fn axis_pass(x: &[f64], shift: f64, half: &mut [f64]) -> (f64, (f64, f64), (f64, f64)) {
+    let step = least_step(x);
+    let pairs = x.len() / 2;
+    let (mut a1, mut a2) = ([0.0f64; LANES], [0.0f64; LANES]);
+    let (mut p1, mut p2) = ([0.0f64; LANES], [0.0f64; LANES]);
+    let (chunks, rest) = x.as_chunks::<{ 2 * LANES }>();
+    let (d, d_rest) = half[..pairs].as_chunks_mut::<LANES>();
+    for (cs, cd) in chunks.iter().zip(d.iter_mut()) {
+        let y: [f64; 2 * LANES] = std::array::from_fn(|i| cs[i] - shift);
+        for l in 0..LANES {
+            a1[l] += y[l];
+            a2[l] += y[l] * y[l];
+        }
+        for l in 0..LANES {
+            a1[l] += y[LANES + l];
+            a2[l] += y[LANES + l] * y[LANES + l];
+        }
+        for l in 0..LANES {
+            let sum = y[2 * l] + y[2 * l + 1];
+            let m = sum * 0.5;
+            p1[l] += m;
+            p2[l] += m * m;
+            cd[l] = sum;
+        }
+    }
+    // What is left after the chunks: one more chunk of LANES for the sums when there is one,
+    // then one value at a time; the pairs one at a time.
+    let mut tail = [0.0f64; 2 * LANES];
+    let t = rest.len();
+    for (o, v) in tail.iter_mut().zip(rest) {
+        *o = v - shift;
+    }
+    let (mut k0, mut s1, mut s2);
+    if t >= LANES {
+        for l in 0..LANES {
+            a1[l] += tail[l];
+            a2[l] += tail[l] * tail[l];
+        }
+        k0 = LANES;
+    } else {
+        k0 = 0;
+    }
+    s1 = (a1[0] + a1[1]) + (a1[2] + a1[3]);
+    s2 = (a2[0] + a2[1]) + (a2[2] + a2[3]);
+    while k0 < t {
+        s1 += tail[k0];
+        s2 += tail[k0] * tail[k0];
+        k0 += 1;
+    }
+    let (mut q1, mut q2) = (
+        (p1[0] + p1[1]) + (p1[2] + p1[3]),
+        (p2[0] + p2[1]) + (p2[2] + p2[3]),
+    );
+    for (j, out) in d_rest.iter_mut().enumerate() {
+        let sum = tail[2 * j] + tail[2 * j + 1];
+        let m = sum * 0.5;
+        q1 += m;
+        q2 += m * m;
+        *out = sum;
+    }
+    (step, (s1, s2), (q1, q2))
+}
+
+/// `pair_sums` in place: the first `pairs` values of `buf` become the sums of the pairs of
+/// its first `2 · pairs` (each chunk is read before it is written, and a sum lands at or before
+/// the values it came from).
+fn pair_sums_in_place(buf: &mut [f64], pairs: usize, inv: f64) -> (f64, f64) {
+    let (mut a1, mut a2) = ([0.0f64; LANES], [0.0f64; LANES]);
+    let full = pairs / LANES;
+    for c in 0..full {
+        let mut src = [0.0f64; 2 * LANES];
+        src.copy_from_slice(&buf[2 * LANES * c..2 * LANES * (c + 1)]);
+        let mut dst = [0.0f64; LANES];
+        for l in 0..LANES {
+            let sum = src[2 * l] + src[2 * l + 1];
+            let m = sum * inv;
+            a1[l] += m;
+            a2[l] += m * m;
+            dst[l] = sum;
+        }
+        buf[LANES * c..LANES * (c + 1)].copy_from_slice(&dst);
+    }
+    let (mut s1, mut s2) = (
+        (a1[0] + a1[1]) + (a1[2] + a1[3]),
+        (a2[0] + a2[1]) + (a2[2] + a2[3]),
+    );
+    for j in LANES * full..pairs {
+        let sum = buf[2 * j] + buf[2 * j + 1];
+        let m = sum * inv;
+        s1 += m;
+        s2 += m * m;
+        buf[j] = sum;
+    }
+    (s1, s2)
+}
+
 /// The samples of one position, held together (in their order), reduced at once (`col` and
 /// `half` are scratch space, reused from one position to the next): the batch
 /// means of [`BatchMeans`] (levels with at least two batches, the quantisation step; the same
 /// statistics as pushing the samples one by one, up to the sums' rounding) and the level-0
-/// shifted sums `(shift, Σx, Σx²)` that the position's mean and spread are taken from. One
-/// axis at a time, level by level (each level's batch sums are the pairs of the level below):
-/// a few packed operations per sample instead of [`BatchMeans::push`]'s bookkeeping, since
-/// `Observations::from_samples` is the per-unit cost from raw samples (docs/method.md 4.8,
-/// 12.7).
+/// shifted sums `(shift, Σx, Σx²)` that the position's mean and spread are taken from. The
+/// samples are laid out by axis in one pass; each axis is then reduced in one pass for the
+/// step, the level-0 sums and the level-1 batches ([`axis_pass`]), and each further level's
+/// batch sums are the pairs of the level below, in place: a few packed operations per sample
+/// instead of [`BatchMeans::push`]'s bookkeeping, since `Observations::from_samples` is the
+/// per-unit cost from raw samples (docs/method.md 4.8, 12.7).
 pub(crate) fn position_statistics(
     xs: &[Sample],
     col: &mut Vec<f64>,
@@ -326,44 +432,50 @@ pub(crate) fn position_statistics(
     while kept < MAX_LEVELS && (n >> kept) >= 2 {
         kept += 1;
     }
-    let mut level_sums = vec![([0.0f64; 3], [0.0f64; 3]); kept];
+    let mut level_sums = [([0.0f64; 3], [0.0f64; 3]); MAX_LEVELS];
     let (mut sum1, mut sum2, mut step) = ([0.0f64; 3], [0.0f64; 3], [0.0f64; 3]);
     col.clear();
-    col.resize(n, 0.0);
+    col.resize(3 * n, 0.0);
     half.clear();
     half.resize(n / 2, 0.0);
+    {
+        let (c0, rest) = col.split_at_mut(n);
+        let (c1, c2) = rest.split_at_mut(n);
+        for (((a, b), c), r) in c0.iter_mut().zip(c1.iter_mut()).zip(c2.iter_mut()).zip(xs) {
+            *a = r.reading[0];
+            *b = r.reading[1];
+            *c = r.reading[2];
+        }
+    }
     for k in 0..3 {
-        for (c, r) in col.iter_mut().zip(xs) {
-            *c = r.reading[k];
-        }
-        // The step from the readings themselves, then the values shifted by the first.
-        step[k] = least_step(col);
-        for c in col.iter_mut() {
-            *c -= shift[k];
-        }
-        let (a1, a2) = sum_and_squares(col);
+        let x = &col[k * n..(k + 1) * n];
+        let (st, (a1, a2), (b1, b2)) = axis_pass(x, shift[k], half);
+        step[k] = st;
         sum1[k] = a1;
         sum2[k] = a2;
         if kept > 0 {
             level_sums[0].0[k] = a1;
             level_sums[0].1[k] = a2;
         }
-        // Level l: sums of 2^l samples, each the pair of level l − 1's sums, its mean the
+        if kept > 1 {
+            level_sums[1].0[k] = b1;
+            level_sums[1].1[k] = b2;
+        }
+        // Level l ≥ 2: sums of 2^l samples, each the pair of level l − 1's sums, its mean the
         // sum over 2^l.
-        let mut len = n;
-        let mut weight = 1.0f64;
-        for sums in level_sums.iter_mut().skip(1) {
+        let mut len = n / 2;
+        let mut weight = 2.0f64;
+        for sums in level_sums[..kept].iter_mut().skip(2) {
             let pairs = len / 2;
             let inv = 1.0 / (weight + weight);
-            let (a1, a2) = pair_sums(&col[..2 * pairs], &mut half[..pairs], inv);
+            let (a1, a2) = pair_sums_in_place(half, pairs, inv);
             sums.0[k] = a1;
             sums.1[k] = a2;
-            col[..pairs].copy_from_slice(&half[..pairs]);
             len = pairs;
             weight += weight;
         }
     }
-    let levels = level_sums
+    let levels = level_sums[..kept]
         .iter()
         .enumerate()
         .map(|(l, (s1, s2))| {
@@ -937,6 +1049,33 @@ mod tests {
         let plan = Plan::optimal18();
         let obs = Observations::from_means(&plan, &ideal_means(&plan, 9.81), 9.81).unwrap();
         assert!(obs.z().iter().all(|z| z.abs() < 1e-15));
+    }
+
+    #[test]
+    fn the_fused_passes_are_the_passes_one_after_the_other() {
+        let mut rng = crate::simulate::rng::Rng::new(5);
+        for n in (0usize..40).chain([63, 64, 65, 100, 1000, 1001, 4097]) {
+            let x: Vec<f64> = (0..n)
+                .map(|i| 9.81 + 1e-3 * rng.normal() + if i % 5 == 0 { 1e-4 } else { 0.0 })
+                .collect();
+            let shift = x.first().copied().unwrap_or(0.0);
+            let mut half = vec![0.0; n / 2];
+            let (step, sums, level1) = axis_pass(&x, shift, &mut half);
+            // The reference: shift, sum, pair, one pass after the other.
+            let y: Vec<f64> = x.iter().map(|v| v - shift).collect();
+            let mut half_ref = vec![0.0; n / 2];
+            let level1_ref = pair_sums(&y[..2 * (n / 2)], &mut half_ref, 0.5);
+            assert_eq!(step, least_step(&x), "n = {n}");
+            assert_eq!(sums, sum_and_squares(&y), "n = {n}");
+            assert_eq!(level1, level1_ref, "n = {n}");
+            assert_eq!(half, half_ref, "n = {n}");
+            // The next level in place against the copy.
+            let pairs = half.len() / 2;
+            let mut next = vec![0.0; pairs];
+            let want = pair_sums(&half_ref[..2 * pairs], &mut next, 0.25);
+            assert_eq!(pair_sums_in_place(&mut half, pairs, 0.25), want, "n = {n}");
+            assert_eq!(&half[..pairs], &next[..], "n = {n}");
+        }
     }
 
     #[test]
