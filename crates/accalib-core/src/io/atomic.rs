@@ -281,6 +281,23 @@ impl OutputGuard {
 }
 
 /// The temporary file beside `dir/name`: `.NAME.tmp-PID-N`, N counting this process's files.
+/// The temporary file beside `target` (the resolved output of the `path` the user gave, named
+/// in the error when `target` is no file path).
+fn temporary_beside(path: &Path, target: &Path) -> Result<PathBuf> {
+    let name = target.file_name().ok_or_else(|| {
+        Error::io_other(
+            path,
+            std::io::ErrorKind::InvalidInput,
+            "not a file path; give the name of the file to write".into(),
+        )
+    })?;
+    let dir = match target.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    Ok(temporary_name(&dir, name))
+}
+
 fn temporary_name(dir: &Path, name: &std::ffi::OsStr) -> PathBuf {
     dir.join(format!(
         ".{}.tmp-{}-{}",
@@ -311,18 +328,7 @@ impl AtomicFile {
     pub fn create_guarded(path: &Path, guard: &OutputGuard) -> Result<AtomicFile> {
         guard.check(path)?;
         let target = resolve_output(path)?;
-        let name = target.file_name().ok_or_else(|| {
-            Error::io_other(
-                path,
-                std::io::ErrorKind::InvalidInput,
-                "not a file path; give the name of the file to write".into(),
-            )
-        })?;
-        let dir = match target.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
-        let tmp = temporary_name(&dir, name);
+        let tmp = temporary_beside(path, &target)?;
         let mut list = pending();
         let file = std::fs::OpenOptions::new()
             .write(true)
@@ -486,18 +492,7 @@ impl StagedFile {
             }
             None => (path.to_path_buf(), None),
         };
-        let name = target.file_name().ok_or_else(|| {
-            Error::io_other(
-                path,
-                std::io::ErrorKind::InvalidInput,
-                "not a file path; give the name of the file to write".into(),
-            )
-        })?;
-        let dir = match target.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
-        let tmp = temporary_name(&dir, name);
+        let tmp = temporary_beside(path, &target)?;
         let io_err = |e: std::io::Error| {
             Error::io(
                 path,
