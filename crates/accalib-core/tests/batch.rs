@@ -207,24 +207,30 @@ fn a_batch_of_200_names_its_faults_covers_the_truth_and_resumes_after_an_interru
     let truths = write_units(&data);
     let names: Vec<String> = (0..UNITS).map(name).collect();
     let plan = PlanChoice::Plan(Plan::optimal18());
-    let prepare = |i: usize| Ok::<_, String>(request(&data, i, &plan));
     let ctx = BatchContext::new(None);
     let options = BatchOptions::new(&out).threads(Some(2)).writers(8);
 
-    // First run, interrupted after 60 units have finished.
+    // First run, interrupted once 60 units have started (as Ctrl-C does, whatever the
+    // progress says: the progress comes with each group commit, so it may report the first
+    // units only after every unit has run when the disk is slow to sync).
     let cancel = AtomicBool::new(false);
+    let started = AtomicUsize::new(0);
+    let prepare_first = |i: usize| {
+        if started.fetch_add(1, Ordering::Relaxed) + 1 >= 60 {
+            cancel.store(true, Ordering::Relaxed);
+        }
+        Ok::<_, String>(request(&data, i, &plan))
+    };
+    let prepare = |i: usize| Ok::<_, String>(request(&data, i, &plan));
     let seen = AtomicUsize::new(0);
     let progress = |p: BatchProgress| {
         seen.fetch_max(p.done, Ordering::Relaxed);
-        if p.done >= 60 {
-            cancel.store(true, Ordering::Relaxed);
-        }
     };
     let control = BatchControl {
         cancel: &cancel,
         progress: &progress,
     };
-    let first = run_batch(&names, &prepare, &ctx, &options, &control).unwrap();
+    let first = run_batch(&names, &prepare_first, &ctx, &options, &control).unwrap();
     assert!(first.interrupted, "the run was interrupted");
     let partial = rows(&out);
     assert!(
